@@ -1,0 +1,162 @@
+#pragma once
+/// The session state machine of docs/protocol.md, shared by both transports: the server's WebSocket
+/// sessions and the browser's Web Worker (wasm). It owns a Simulation, takes JSON text messages and
+/// returns JSON text events plus what the transport must do (send a frame, change a subscription).
+/// No clocks, threads, sockets or files here: the transport passes its wall time to advance() and
+/// resolves lessons through a callback.
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "hooke/simulation.hpp"
+
+namespace hooke {
+
+/// The files of one lesson (lessons/NN-name/ on the server, bundled in the browser).
+struct LessonFiles {
+    std::string id;             ///< folder name, e.g. "02-top"
+    std::string scene_json;     ///< scene.json text
+    std::string lesson_md;      ///< lesson.md text
+    std::string expected_json;  ///< expected.json text (may be empty)
+};
+
+/// Finds a lesson by id; nullopt when there is none. Must not throw for an unknown id.
+using LessonResolver = std::function<std::optional<LessonFiles>(const std::string& id)>;
+
+/// Everything a session may be asked to do, bounded (all configurable by the transport).
+struct ControllerLimits {
+    Limits scene;                              ///< particles / springs / planes per scene
+    std::size_t max_message_bytes = 1 << 20;   ///< largest accepted text message [bytes]
+    double max_messages_per_s = 100;           ///< enforced by the transport; reported in hello [1/s]
+    std::size_t max_step_n = 100000;           ///< largest n of one "step" message [steps]
+    std::size_t max_steps_per_advance = 200000;///< catch-up cap per advance() call [steps]
+    double max_catchup_s = 0.25;               ///< wall time one advance() may make up [s]
+    double min_rate = 1e-3;                    ///< slowest real-time rate [-]
+    double max_rate = 100;                     ///< fastest real-time rate [-]
+    double max_frame_hz = 120;                 ///< highest subscription rate [1/s]
+    std::size_t max_snapshots = 16;            ///< stored snapshots (oldest dropped) [-]
+};
+
+/// Who sent a message: a private session, the teacher driving a class, or a read-only student.
+enum class Role { solo, teacher, viewer };
+
+/// Session status as carried in events and frames (frame header codes in parentheses).
+enum class SessionStatus : std::uint32_t { empty = 0, paused = 1, playing = 2, unstable = 3 };
+
+/// A client's frame subscription.
+struct Subscription {
+    double rate_hz = 30;   ///< frames per second; 0 stops frames [1/s]
+    bool strains = false;  ///< include spring strains in frames
+};
+
+/// What handling a message (or advancing time) produced.
+struct Reply {
+    std::vector<std::string> reply;      ///< events (JSON text) for the sender only
+    std::vector<std::string> broadcast;  ///< events for every client of the session, sender included
+    bool frame = false;                  ///< the state changed: send every client a frame now
+    std::optional<Subscription> subscribe;  ///< the sender asked for this subscription
+    void merge(Reply&& other);
+};
+
+/// Binary frame layout constants (docs/protocol.md "Frames").
+namespace frame_format {
+inline constexpr std::uint32_t magic = 0x52464B48;  ///< bytes 'H' 'K' 'F' 'R'
+inline constexpr std::uint16_t version = 1;
+inline constexpr std::size_t header_bytes = 56;
+inline constexpr std::uint16_t flag_strains = 1;
+inline constexpr std::uint16_t flag_behind = 2;
+/// Names of the float64 diagnostics, in frame order (the first 17 are the `hooke run` CSV columns).
+const std::vector<std::string>& diagnostic_names();
+}  // namespace frame_format
+
+/// A decoded frame (tests, benchmarks, fuzzing; the browser decodes with DataView).
+struct FrameView {
+    std::uint16_t version = 0, flags = 0;
+    std::uint32_t sequence = 0, status = 0, n = 0, springs = 0, revision = 0;
+    double t = 0;                   ///< [s]
+    double send_ms = 0;             ///< [ms since epoch]
+    std::uint64_t hash = 0;
+    std::vector<double> diagnostics;
+    std::vector<float> positions;   ///< 3n [m]
+    std::vector<float> strains;     ///< springs, when flag_strains [-]
+};
+/// Parse a frame; nullopt when the bytes are not a well-formed version-1 frame.
+std::optional<FrameView> decode_frame(const std::uint8_t* data, std::size_t size);
+
+class Controller {
+public:
+    /// `transport` is reported in hello ("server" or "worker").
+    explicit Controller(ControllerLimits limits = {}, LessonResolver lessons = {},
+                        std::string transport = "server");
+    ~Controller();
+    Controller(Controller&&) noexcept;
+    Controller& operator=(Controller&&) noexcept;
+
+    /// Handle one text message from a client with the given role. Never throws: every problem
+    /// becomes an "error" event in Reply::reply and leaves the session unchanged.
+    Reply handle(std::string_view text, Role role = Role::solo);
+
+    /// Advance simulated time by rate * wall_seconds while playing (bounded catch-up).
+    Reply advance(double wall_seconds);
+
+    /// Encode the current state as a binary frame (increments the sequence).
+    void encode_frame(std::vector<std::uint8_t>& out, double send_ms, bool strains);
+    std::vector<std::uint8_t> frame(double send_ms, bool strains = false);
+
+    /// The "hello" event for a client of this role (servers send it when a connection opens).
+    std::string hello(Role role) const;
+    /// The events describing the current session ("loaded", "status", "advisor") for a client that
+    /// joins late; empty when nothing is loaded.
+    std::vector<std::string> describe() const;
+
+    SessionStatus status() const { return status_; }
+    bool loaded() const { return sim_ != nullptr; }
+    const Simulation* simulation() const { return sim_.get(); }
+    double rate() const { return rate_; }
+    bool behind() const { return behind_; }
+    std::uint32_t sequence() const { return sequence_; }
+    const ControllerLimits& limits() const { return limits_; }
+    /// Lesson id of the current scene, or empty.
+    const std::string& lesson() const { return lesson_id_; }
+
+    /// An "error" event (JSON text). `pointer` is a JSON pointer into the message.
+    static std::string error_event(std::string_view code, std::string_view pointer,
+                                   std::string_view message, const nlohmann::json* req = nullptr);
+
+private:
+    Reply dispatch(const nlohmann::json& msg, Role role);
+    Reply do_load(const nlohmann::json& msg);
+    Reply do_edit(const nlohmann::json& edits, const std::string& pointer, bool is_array);
+    Reply after_model_change(const char* reason, bool structural);
+    std::string status_event() const;
+    std::string loaded_event(const char* reason) const;
+    std::string advisor_event() const;
+    void set_status(SessionStatus s, Reply& out);
+    void refresh_advisor();
+
+    ControllerLimits limits_;
+    LessonResolver lessons_;
+    std::string transport_;
+    std::unique_ptr<Simulation> sim_;
+    std::string lesson_id_, lesson_title_;
+    SessionStatus status_ = SessionStatus::empty;
+    double rate_ = 1.0;           ///< simulated seconds per wall second
+    double debt_ = 0;             ///< simulated time owed to real time [s]
+    bool behind_ = false;
+    double since_capped_ = 0;     ///< wall time since the catch-up cap last hit [s]
+    std::uint32_t sequence_ = 0;
+    double omega_max_ = 0;        ///< cached from the advisor at load/edit [rad/s]
+    double h_omega_limit_ = 0;    ///< the integrator's h*omega limit (inf: unconditional)
+    std::map<std::string, Snapshot> snapshots_;
+    std::deque<std::string> snapshot_order_;
+};
+
+}  // namespace hooke

@@ -1,0 +1,433 @@
+// hooke::Controller: the protocol state machine (docs/protocol.md). Messages are validated field by
+// field (errors name a JSON pointer into the message); the core's SceneError pointers are prefixed
+// with the field that carried the scene or edit ("/scene", "/edit/2").
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "hooke/controller.hpp"
+#include "protocol/fields.hpp"
+
+namespace hooke {
+
+using nlohmann::json;
+using protocol::MessageError;
+using protocol::check_fields;
+
+namespace {
+
+/// Rethrow a core rejection as a message error whose pointers are relative to the message.
+[[noreturn]] void rethrow_scene_error(const SceneError& e, const std::string& prefix, const char* code = "invalid") {
+    json issues = json::array();
+    for (const Issue& i : e.issues()) issues.push_back({{"pointer", prefix + i.pointer}, {"message", i.message}});
+    const std::string first_ptr = e.issues().empty() ? prefix : prefix + e.issues().front().pointer;
+    const std::string first_msg = e.issues().empty() ? std::string(e.what()) : e.issues().front().message;
+    MessageError err(code, first_ptr, first_msg);
+    err.issues = std::move(issues);
+    throw err;
+}
+
+/// Count check before parsing, so an oversized scene gets the "limit" code, not a parse error.
+void check_scene_size(const json& doc, const std::string& prefix, const Limits& lim) {
+    if (!doc.is_object()) return;
+    auto count = [&](const char* key, std::size_t max) {
+        auto it = doc.find(key);
+        if (it != doc.end() && it->is_array() && it->size() > max)
+            throw MessageError("limit", prefix + "/" + key,
+                               "at most " + std::to_string(max) + " " + key + " per scene, got " +
+                                   std::to_string(it->size()));
+    };
+    count("particles", lim.max_particles);
+    count("springs", lim.max_springs);
+    count("planes", lim.max_planes);
+}
+
+std::string title_of(const std::string& md) {
+    std::size_t pos = 0;
+    while (pos < md.size()) {
+        std::size_t end = md.find('\n', pos);
+        if (end == std::string::npos) end = md.size();
+        if (md.compare(pos, 2, "# ") == 0) return md.substr(pos + 2, end - pos - 2);
+        pos = end + 1;
+    }
+    return {};
+}
+
+std::string blowup_event(const BlowUp& b) {
+    return json{{"type", "blowup"}, {"t_detected", b.t_detected}, {"t_good", b.t_good}, {"h", b.h},
+                {"omega_max", b.omega_max}, {"stable_dt", b.stable_dt}, {"reason", b.reason},
+                {"message", b.message}}
+        .dump();
+}
+
+bool viewer_may_send(const std::string& type) {
+    return type == "hello" || type == "subscribe" || type == "get_scene" || type == "ping";
+}
+
+}  // namespace
+
+Controller::Controller(ControllerLimits limits, LessonResolver lessons, std::string transport)
+    : limits_(limits), lessons_(std::move(lessons)), transport_(std::move(transport)) {}
+Controller::~Controller() = default;
+Controller::Controller(Controller&&) noexcept = default;
+Controller& Controller::operator=(Controller&&) noexcept = default;
+
+void Controller::set_status(SessionStatus s, Reply& out) {
+    if (s == status_) return;
+    status_ = s;
+    debt_ = 0;
+    out.broadcast.push_back(status_event());
+}
+
+Reply Controller::handle(std::string_view text, Role role) {
+    Reply out;
+    if (text.size() > limits_.max_message_bytes) {
+        out.reply.push_back(error_event("too_large", "",
+                                        "message of " + std::to_string(text.size()) + " bytes exceeds the limit of " +
+                                            std::to_string(limits_.max_message_bytes) + " bytes"));
+        return out;
+    }
+    json msg = json::parse(text.begin(), text.end(), nullptr, false);
+    if (msg.is_discarded()) {
+        out.reply.push_back(error_event("bad_json", "", "message is not valid JSON"));
+        return out;
+    }
+    if (!msg.is_object()) {
+        out.reply.push_back(error_event("bad_json", "", "message must be a JSON object"));
+        return out;
+    }
+    const json* req = nullptr;
+    if (auto it = msg.find("req"); it != msg.end()) {
+        if (it->dump().size() > 64) {
+            out.reply.push_back(error_event("invalid", "/req", "/req: must be at most 64 characters of JSON"));
+            return out;
+        }
+        req = &*it;
+    }
+    try {
+        auto t = msg.find("type");
+        if (t == msg.end()) throw MessageError("invalid", "/type", "required");
+        if (!t->is_string()) throw MessageError("invalid", "/type", "must be a string, got " + protocol::short_dump(*t));
+        const std::string type = t->get<std::string>();
+        if (role == Role::viewer && !viewer_may_send(type))
+            throw MessageError("read_only", "/type",
+                               protocol::short_dump(type) + " is not allowed for a class viewer (read-only)");
+        out = dispatch(msg, role);
+    } catch (const MessageError& e) {
+        json ev = json::parse(error_event(e.code, e.pointer, e.what(), req));
+        if (!e.issues.empty()) ev["issues"] = e.issues;
+        out = Reply{};
+        out.reply.push_back(ev.dump());
+        return out;
+    } catch (const SceneError& e) {
+        out = Reply{};
+        out.reply.push_back(error_event("invalid", e.issues().empty() ? "" : e.issues().front().pointer, e.what(), req));
+        return out;
+    } catch (const std::exception& e) {
+        out = Reply{};
+        out.reply.push_back(error_event("invalid", "", e.what(), req));
+        return out;
+    }
+    // Echo the request id on the events that answer the sender.
+    if (req) {
+        for (auto& e : out.reply) {
+            json ev = json::parse(e);
+            ev["req"] = *req;
+            e = ev.dump();
+        }
+    }
+    return out;
+}
+
+Reply Controller::dispatch(const json& msg, Role role) {
+    const std::string type = msg["type"].get<std::string>();
+    Reply out;
+    auto need_scene = [&] {
+        if (!sim_) throw MessageError("not_loaded", "/type", "no scene loaded: send \"load\" first");
+    };
+    auto need_stable = [&] {
+        if (status_ == SessionStatus::unstable)
+            throw MessageError("invalid", "/type",
+                               "the run is unstable: change dt or the model (edit), restore a snapshot, or reset");
+    };
+    if (type == "hello") {
+        check_fields(msg, {"type", "req", "protocol"});
+        protocol::get_integer(msg, "protocol", 1, 1, 1);
+        out.reply.push_back(hello(role));
+    } else if (type == "load") {
+        check_fields(msg, {"type", "req", "lesson", "scene", "play"});
+        out = do_load(msg);
+    } else if (type == "play") {
+        check_fields(msg, {"type", "req"});
+        need_scene();
+        need_stable();
+        set_status(SessionStatus::playing, out);
+    } else if (type == "pause") {
+        check_fields(msg, {"type", "req"});
+        need_scene();
+        if (status_ == SessionStatus::playing) set_status(SessionStatus::paused, out);
+    } else if (type == "step") {
+        check_fields(msg, {"type", "req", "n"});
+        const auto n = protocol::get_integer(msg, "n", 1, static_cast<long long>(limits_.max_step_n), 1);
+        need_scene();
+        need_stable();
+        set_status(SessionStatus::paused, out);
+        sim_->step(static_cast<std::size_t>(n));
+        if (sim_->status() == RunStatus::unstable) {
+            out.broadcast.push_back(blowup_event(*sim_->blowup()));
+            set_status(SessionStatus::unstable, out);
+        }
+        out.frame = true;
+    } else if (type == "reset") {
+        check_fields(msg, {"type", "req"});
+        need_scene();
+        sim_->reset();
+        sim_->clear_blowup();
+        status_ = SessionStatus::paused;
+        debt_ = 0;
+        refresh_advisor();
+        out.broadcast.push_back(loaded_event("reset"));
+        out.broadcast.push_back(status_event());
+        out.frame = true;
+    } else if (type == "set_rate") {
+        check_fields(msg, {"type", "req", "rate"});
+        rate_ = protocol::get_number(msg, "rate", limits_.min_rate, limits_.max_rate);
+        debt_ = 0;
+        out.broadcast.push_back(status_event());
+    } else if (type == "edit") {
+        check_fields(msg, {"type", "req", "edit"});
+        need_scene();
+        auto it = msg.find("edit");
+        if (it == msg.end()) throw MessageError("invalid", "/edit", "required");
+        if (it->is_array()) {
+            if (it->empty() || it->size() > 1000)
+                throw MessageError("invalid", "/edit", "must hold 1 to 1000 edits, got " + std::to_string(it->size()));
+            out = do_edit(*it, "/edit", true);
+        } else {
+            out = do_edit(json::array({*it}), "/edit", false);
+        }
+    } else if (type == "set_dt" || type == "set_integrator") {
+        const bool is_dt = type == "set_dt";
+        check_fields(msg, {"type", "req", is_dt ? "dt" : "name"});
+        need_scene();
+        const char* key = is_dt ? "dt" : "name";
+        if (!msg.contains(key)) throw MessageError("invalid", std::string("/") + key, "required");
+        json edit = {{"op", type}, {key, msg[key]}};
+        out = do_edit(json::array({edit}), "", false);
+    } else if (type == "snapshot") {
+        check_fields(msg, {"type", "req", "name"});
+        need_scene();
+        const std::string name = protocol::get_string(msg, "name", 64, std::string("default"));
+        if (snapshots_.count(name) == 0) {
+            snapshot_order_.push_back(name);
+            while (snapshot_order_.size() > limits_.max_snapshots) {
+                snapshots_.erase(snapshot_order_.front());
+                snapshot_order_.pop_front();
+            }
+        }
+        snapshots_.insert_or_assign(name, sim_->snapshot());
+        out.reply.push_back(json{{"type", "snapshot"}, {"name", name}, {"t", sim_->state().t},
+                                 {"revision", sim_->revision()},
+                                 {"names", json(std::vector<std::string>(snapshot_order_.begin(), snapshot_order_.end()))}}
+                                .dump());
+    } else if (type == "restore") {
+        check_fields(msg, {"type", "req", "name"});
+        need_scene();
+        const std::string name = protocol::get_string(msg, "name", 64, std::string("default"));
+        auto it = snapshots_.find(name);
+        if (it == snapshots_.end()) throw MessageError("not_found", "/name", "no snapshot named \"" + name + "\"");
+        sim_->restore(it->second);
+        sim_->clear_blowup();
+        status_ = SessionStatus::paused;
+        debt_ = 0;
+        refresh_advisor();
+        out.broadcast.push_back(loaded_event("restore"));
+        out.broadcast.push_back(status_event());
+        out.broadcast.push_back(advisor_event());
+        out.frame = true;
+    } else if (type == "subscribe") {
+        check_fields(msg, {"type", "req", "rate_hz", "strains"});
+        Subscription s;
+        s.rate_hz = protocol::get_number(msg, "rate_hz", 0, limits_.max_frame_hz, 30.0);
+        s.strains = protocol::get_bool(msg, "strains", false);
+        out.subscribe = s;
+        out.reply.push_back(json{{"type", "subscribed"}, {"rate_hz", s.rate_hz}, {"strains", s.strains}}.dump());
+    } else if (type == "get_scene") {
+        check_fields(msg, {"type", "req"});
+        need_scene();
+        out.reply.push_back(json{{"type", "scene"}, {"scene", scene_to_json(sim_->spec())}}.dump());
+    } else if (type == "advise") {
+        check_fields(msg, {"type", "req"});
+        need_scene();
+        out.reply.push_back(advisor_event());
+    } else if (type == "ping") {
+        check_fields(msg, {"type", "req", "t"});
+        const double t = protocol::get_number(msg, "t", -1e300, 1e300, 0.0);
+        out.reply.push_back(json{{"type", "pong"}, {"t", t}}.dump());
+    } else if (type == "host" || type == "join" || type == "leave") {
+        throw MessageError("unsupported", "/type",
+                           "\"" + type + "\" needs the class server; this " + transport_ + " runs a private session");
+    } else {
+        throw MessageError("unknown_type", "/type", "unknown message type " + protocol::short_dump(type));
+    }
+    return out;
+}
+
+Reply Controller::do_load(const json& msg) {
+    const bool has_lesson = msg.contains("lesson"), has_scene = msg.contains("scene");
+    if (has_lesson == has_scene) throw MessageError("invalid", "", "give exactly one of \"lesson\" or \"scene\"");
+    const bool play = protocol::get_bool(msg, "play", false);
+    SceneSpec spec;
+    std::string lesson_id, title;
+    if (has_lesson) {
+        lesson_id = protocol::get_string(msg, "lesson", 128);
+        std::optional<LessonFiles> files;
+        if (lessons_) files = lessons_(lesson_id);
+        if (!files) throw MessageError("not_found", "/lesson", "no lesson \"" + lesson_id + "\"");
+        json doc = json::parse(files->scene_json, nullptr, false);
+        if (doc.is_discarded()) throw MessageError("invalid", "/lesson", "lesson scene.json is not valid JSON");
+        check_scene_size(doc, "/lesson", limits_.scene);
+        try {
+            spec = parse_scene(doc, limits_.scene);
+        } catch (const SceneError& e) {
+            rethrow_scene_error(e, "/lesson");
+        }
+        title = title_of(files->lesson_md);
+    } else {
+        const json& s = msg["scene"];
+        json parsed;
+        const json* doc = &s;
+        if (s.is_string()) {
+            parsed = json::parse(s.get<std::string>(), nullptr, false);
+            if (parsed.is_discarded()) throw MessageError("invalid", "/scene", "scene text is not valid JSON");
+            doc = &parsed;
+        }
+        if (!doc->is_object()) throw MessageError("invalid", "/scene", "must be a scene object");
+        check_scene_size(*doc, "/scene", limits_.scene);
+        try {
+            spec = parse_scene(*doc, limits_.scene);
+        } catch (const SceneError& e) {
+            rethrow_scene_error(e, "/scene");
+        }
+    }
+    std::unique_ptr<Simulation> sim;
+    try {
+        sim = std::make_unique<Simulation>(std::move(spec), limits_.scene);
+    } catch (const SceneError& e) {
+        rethrow_scene_error(e, has_lesson ? "/lesson" : "/scene");
+    }
+    sim_ = std::move(sim);
+    lesson_id_ = lesson_id;
+    lesson_title_ = title;
+    snapshots_.clear();
+    snapshot_order_.clear();
+    debt_ = 0;
+    behind_ = false;
+    status_ = play ? SessionStatus::playing : SessionStatus::paused;
+    refresh_advisor();
+    Reply out;
+    out.broadcast.push_back(loaded_event("load"));
+    out.broadcast.push_back(status_event());
+    out.broadcast.push_back(advisor_event());
+    out.frame = true;
+    return out;
+}
+
+Reply Controller::do_edit(const json& edits, const std::string& prefix, bool is_array) {
+    const Model& before = sim_->model();
+    const std::vector<std::string> ids_before = before.ids;
+    const std::size_t springs_before = before.n_springs(), free_before = before.n_free;
+    const Snapshot undo = sim_->snapshot();
+    for (std::size_t i = 0; i < edits.size(); ++i) {
+        const std::string where = is_array ? prefix + "/" + std::to_string(i) : prefix;
+        const json& e = edits[i];
+        if (!e.is_object()) {
+            if (i > 0) sim_->restore(undo);
+            throw MessageError("invalid", where.empty() ? "" : where, "an edit must be a JSON object");
+        }
+        try {
+            sim_->apply_edit(e);
+        } catch (const SceneError& err) {
+            if (i > 0) sim_->restore(undo);
+            rethrow_scene_error(err, where);
+        } catch (const std::exception& err) {
+            if (i > 0) sim_->restore(undo);
+            throw MessageError("invalid", where, err.what());
+        }
+    }
+    const Model& after = sim_->model();
+    const bool structural = after.ids != ids_before || after.n_springs() != springs_before || after.n_free != free_before;
+    Reply out;
+    if (status_ == SessionStatus::unstable || sim_->status() == RunStatus::unstable) {
+        sim_->clear_blowup();
+        set_status(SessionStatus::paused, out);
+    }
+    refresh_advisor();
+    out.broadcast.insert(out.broadcast.begin(),
+                         json{{"type", "edited"}, {"edits", edits}, {"revision", sim_->revision()}}.dump());
+    if (structural) out.broadcast.insert(out.broadcast.begin() + 1, loaded_event("edit"));
+    out.broadcast.push_back(advisor_event());
+    out.frame = true;
+    return out;
+}
+
+Reply Controller::advance(double wall_seconds) {
+    Reply out;
+    if (!sim_ || status_ != SessionStatus::playing) return out;
+    if (!(wall_seconds > 0) || !std::isfinite(wall_seconds)) return out;
+    bool capped = false;
+    if (wall_seconds > limits_.max_catchup_s) {
+        wall_seconds = limits_.max_catchup_s;
+        capped = true;
+    }
+    debt_ += wall_seconds * rate_;  // simulated time owed [s]
+    const std::size_t budget = limits_.max_steps_per_advance;
+    if (!sim_->integrator().adaptive()) {
+        const double want = std::floor(debt_ / sim_->dt());
+        std::size_t n = 0;
+        if (want > static_cast<double>(budget)) {
+            n = budget;
+            capped = true;
+            debt_ = 0;
+        } else {
+            n = static_cast<std::size_t>(want);
+            debt_ -= static_cast<double>(n) * sim_->dt();
+        }
+        if (n > 0) sim_->step(n);
+    } else {
+        const double target = sim_->state().t + debt_;
+        std::size_t k = 0;
+        while (sim_->state().t < target && k < budget && sim_->status() == RunStatus::ok) {
+            sim_->step(1);
+            ++k;
+        }
+        if (k == budget && sim_->state().t < target) {
+            capped = true;
+            debt_ = 0;
+        } else {
+            debt_ = target - sim_->state().t;
+        }
+    }
+    // `behind` with hysteresis: set at once, cleared after 1 s of keeping up, so it does not flap.
+    if (capped) {
+        since_capped_ = 0;
+        if (!behind_) {
+            behind_ = true;
+            out.broadcast.push_back(status_event());
+        }
+    } else {
+        since_capped_ += wall_seconds;
+        if (behind_ && since_capped_ > 1.0) {
+            behind_ = false;
+            out.broadcast.push_back(status_event());
+        }
+    }
+    if (sim_->status() == RunStatus::unstable) {
+        out.broadcast.push_back(blowup_event(*sim_->blowup()));
+        set_status(SessionStatus::unstable, out);
+        out.frame = true;
+    }
+    return out;
+}
+
+}  // namespace hooke

@@ -1,0 +1,139 @@
+// The JSON events of docs/protocol.md built from the Controller's simulation.
+#include <cmath>
+#include <limits>
+
+#include <nlohmann/json.hpp>
+
+#include "hooke/controller.hpp"
+
+namespace hooke {
+
+using nlohmann::json;
+
+namespace {
+const char* status_name(SessionStatus s) {
+    switch (s) {
+        case SessionStatus::empty: return "empty";
+        case SessionStatus::paused: return "paused";
+        case SessionStatus::playing: return "playing";
+        case SessionStatus::unstable: return "unstable";
+    }
+    return "empty";
+}
+const char* role_name(Role r) {
+    switch (r) {
+        case Role::solo: return "solo";
+        case Role::teacher: return "teacher";
+        case Role::viewer: return "viewer";
+    }
+    return "solo";
+}
+/// JSON has no infinity: unconditional limits are written as null.
+json finite_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+json vec3(const Vec3& v) { return json::array({v[0], v[1], v[2]}); }
+}  // namespace
+
+void Reply::merge(Reply&& other) {
+    for (auto& e : other.reply) reply.push_back(std::move(e));
+    for (auto& e : other.broadcast) broadcast.push_back(std::move(e));
+    frame = frame || other.frame;
+    if (other.subscribe) subscribe = other.subscribe;
+}
+
+std::string Controller::error_event(std::string_view code, std::string_view pointer,
+                                    std::string_view message, const json* req) {
+    json e = {{"type", "error"}, {"code", code}, {"pointer", pointer}, {"message", message}};
+    if (req) e["req"] = *req;
+    return e.dump();
+}
+
+std::string Controller::hello(Role role) const {
+    json limits = {{"max_particles", limits_.scene.max_particles},
+                   {"max_springs", limits_.scene.max_springs},
+                   {"max_message_bytes", limits_.max_message_bytes},
+                   {"max_messages_per_s", limits_.max_messages_per_s},
+                   {"max_step_n", limits_.max_step_n},
+                   {"max_frame_hz", limits_.max_frame_hz},
+                   {"min_rate", limits_.min_rate},
+                   {"max_rate", limits_.max_rate},
+                   {"max_snapshots", limits_.max_snapshots}};
+    json frame = {{"magic", frame_format::magic},
+                  {"version", frame_format::version},
+                  {"header_bytes", frame_format::header_bytes},
+                  {"diagnostics", frame_format::diagnostic_names()}};
+    return json{{"type", "hello"}, {"protocol", 1}, {"version", HOOKE_VERSION},
+                {"transport", transport_}, {"role", role_name(role)}, {"limits", limits},
+                {"frame", frame}}
+        .dump();
+}
+
+std::string Controller::status_event() const {
+    json e = {{"type", "status"}, {"status", status_name(status_)}, {"rate", rate_}, {"behind", behind_}};
+    if (sim_) {
+        e["t"] = sim_->state().t;
+        e["dt"] = sim_->dt();
+        e["integrator"] = sim_->spec().integrator.name;
+    } else {
+        e["t"] = 0.0;
+        e["dt"] = nullptr;
+        e["integrator"] = nullptr;
+    }
+    return e.dump();
+}
+
+void Controller::refresh_advisor() {
+    omega_max_ = 0;
+    h_omega_limit_ = std::numeric_limits<double>::infinity();
+    if (!sim_) return;
+    const StabilityReport r = sim_->advisor();
+    omega_max_ = r.omega_max;
+    if (const auto* lim = r.find(sim_->spec().integrator.name)) h_omega_limit_ = lim->h_omega;
+}
+
+std::string Controller::advisor_event() const {
+    const StabilityReport r = sim_->advisor();
+    const std::string& name = sim_->spec().integrator.name;
+    const double dt = sim_->dt();
+    const double h_omega = dt * r.omega_max;
+    json stable = json::object();
+    for (const auto& l : r.limits) stable[l.integrator] = finite_or_null(l.stable_dt);
+    const auto* lim = r.find(name);
+    const double limit = lim ? lim->h_omega : std::numeric_limits<double>::infinity();
+    const double ratio = std::isinf(limit) ? 0.0 : (limit > 0 ? h_omega / limit : std::numeric_limits<double>::infinity());
+    const char* level = ratio > 1 ? "unstable" : (ratio > 0.8 ? "warning" : "ok");
+    return json{{"type", "advisor"}, {"omega_max", r.omega_max}, {"zeta", r.zeta}, {"dt", dt},
+                {"integrator", name}, {"h_omega", h_omega}, {"limit", finite_or_null(limit)},
+                {"ratio", finite_or_null(ratio)},
+                {"stable_dt", lim ? finite_or_null(lim->stable_dt) : json(nullptr)},
+                {"stable", stable}, {"level", level}}
+        .dump();
+}
+
+std::string Controller::loaded_event(const char* reason) const {
+    const Model& m = sim_->model();
+    const SceneSpec& spec = sim_->spec();
+    json pinned = json::array(), springs = json::array(), planes = json::array(), tracked = json::object();
+    for (std::size_t i = 0; i < m.n; ++i) pinned.push_back(i >= m.n_free);
+    for (std::size_t k = 0; k < m.n_springs(); ++k) springs.push_back({m.spring_a[k], m.spring_b[k]});
+    for (const Plane& p : m.planes)
+        planes.push_back({{"point", vec3(p.point)}, {"normal", vec3(p.normal)}, {"reach", p.reach},
+                          {"strength", p.strength}, {"friction", p.friction}, {"damping", p.damping}});
+    for (const char* id : {"v", "p"})
+        if (long i = m.index_of(id); i >= 0) tracked[id] = i;
+    json source = lesson_id_.empty() ? json{{"scene", true}} : json{{"lesson", lesson_id_}};
+    json e = {{"type", "loaded"}, {"reason", reason}, {"source", source}, {"name", spec.name},
+              {"description", spec.description}, {"revision", sim_->revision()}, {"t", sim_->state().t},
+              {"ids", m.ids}, {"scene_index", m.scene_index}, {"mass", m.mass}, {"pinned", pinned},
+              {"springs", springs}, {"rest", m.spring_rest}, {"k", m.spring_k}, {"c", m.spring_c},
+              {"planes", planes}, {"gravity", vec3(m.gravity)}, {"integrator", spec.integrator.name},
+              {"dt", sim_->dt()}, {"tracked", tracked}};
+    if (!lesson_title_.empty()) e["title"] = lesson_title_;
+    return e.dump();
+}
+
+std::vector<std::string> Controller::describe() const {
+    if (!sim_) return {status_event()};
+    return {loaded_event("load"), status_event(), advisor_event()};
+}
+
+}  // namespace hooke

@@ -1,0 +1,137 @@
+// Binary state frames (docs/protocol.md "Frames"): 56-byte little-endian header, float64
+// diagnostics, float32 positions in model order, optional float32 spring strains.
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "hooke/controller.hpp"
+
+namespace hooke {
+
+static_assert(std::endian::native == std::endian::little,
+              "frames are little-endian; a big-endian port must byte-swap here");
+
+namespace frame_format {
+const std::vector<std::string>& diagnostic_names() {
+    static const std::vector<std::string> names = {
+        "t", "kinetic", "spring", "gravity", "contact", "dissipated", "total",
+        "px", "py", "pz", "Lx", "Ly", "Lz", "comx", "comy", "comz", "max_strain",
+        "energy_reference", "drift", "dt", "h_omega", "limit", "steps", "force_evals",
+        "Ixx", "Ixy", "Ixz", "Iyx", "Iyy", "Iyz", "Izx", "Izy", "Izz"};
+    return names;
+}
+}  // namespace frame_format
+
+namespace {
+template <class T>
+void put(std::uint8_t* base, std::size_t offset, T value) {
+    std::memcpy(base + offset, &value, sizeof(T));
+}
+template <class T>
+T get(const std::uint8_t* base, std::size_t offset) {
+    T value;
+    std::memcpy(&value, base + offset, sizeof(T));
+    return value;
+}
+}  // namespace
+
+void Controller::encode_frame(std::vector<std::uint8_t>& out, double send_ms, bool strains) {
+    using namespace frame_format;
+    const std::size_t d = diagnostic_names().size();
+    const std::size_t n = sim_ ? sim_->model().n : 0;
+    const std::size_t s = sim_ ? sim_->model().n_springs() : 0;
+    if (!sim_) strains = false;
+    const std::size_t bytes = header_bytes + 8 * d + 12 * n + (strains ? 4 * s : 0);
+    out.resize(bytes);
+    std::uint8_t* p = out.data();
+    std::uint16_t flags = (strains ? flag_strains : 0) | (behind_ ? flag_behind : 0);
+    put<std::uint32_t>(p, 0, magic);
+    put<std::uint16_t>(p, 4, version);
+    put<std::uint16_t>(p, 6, flags);
+    put<std::uint32_t>(p, 8, sequence_++);
+    put<std::uint32_t>(p, 12, static_cast<std::uint32_t>(status_));
+    put<double>(p, 16, sim_ ? sim_->state().t : 0.0);
+    put<double>(p, 24, send_ms);
+    put<std::uint32_t>(p, 32, static_cast<std::uint32_t>(n));
+    put<std::uint32_t>(p, 36, static_cast<std::uint32_t>(s));
+    put<std::uint32_t>(p, 40, static_cast<std::uint32_t>(d));
+    put<std::uint32_t>(p, 44, sim_ ? static_cast<std::uint32_t>(sim_->revision()) : 0u);
+    put<std::uint64_t>(p, 48, sim_ ? sim_->hash() : 0u);
+
+    std::vector<double> diag(d, 0.0);
+    if (sim_) {
+        const Diagnostics g = sim_->diagnostics();
+        const double dt = sim_->dt();
+        const double values[] = {g.t, g.kinetic, g.spring, g.gravity, g.contact, g.dissipated, g.total,
+                                 g.momentum[0], g.momentum[1], g.momentum[2],
+                                 g.angular_momentum[0], g.angular_momentum[1], g.angular_momentum[2],
+                                 g.com[0], g.com[1], g.com[2], g.max_strain,
+                                 sim_->energy_reference(), g.total - sim_->energy_reference(), dt,
+                                 dt * omega_max_, h_omega_limit_,
+                                 static_cast<double>(sim_->steps_taken()),
+                                 static_cast<double>(sim_->force_evals())};
+        std::size_t i = 0;
+        for (double v : values) diag[i++] = v;
+        for (double v : g.inertia) diag[i++] = v;
+    } else {
+        diag[21] = std::numeric_limits<double>::infinity();
+    }
+    std::memcpy(p + header_bytes, diag.data(), 8 * d);
+
+    std::size_t off = header_bytes + 8 * d;
+    if (sim_) {
+        const std::vector<double>& x = sim_->state().x;
+        for (std::size_t i = 0; i < 3 * n; ++i, off += 4) put<float>(p, off, static_cast<float>(x[i]));
+        if (strains) {
+            const Model& m = sim_->model();
+            for (std::size_t k = 0; k < s; ++k, off += 4) {
+                const std::size_t a = m.spring_a[k], b = m.spring_b[k];
+                // strain = (L - L0) / L0, L = |x_b - x_a|
+                const double dx = x[3 * b] - x[3 * a], dy = x[3 * b + 1] - x[3 * a + 1],
+                             dz = x[3 * b + 2] - x[3 * a + 2];
+                const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+                const double rest = m.spring_rest[k];
+                put<float>(p, off, static_cast<float>(rest > 0 ? (len - rest) / rest : 0.0));
+            }
+        }
+    }
+}
+
+std::vector<std::uint8_t> Controller::frame(double send_ms, bool strains) {
+    std::vector<std::uint8_t> out;
+    encode_frame(out, send_ms, strains);
+    return out;
+}
+
+std::optional<FrameView> decode_frame(const std::uint8_t* p, std::size_t size) {
+    using namespace frame_format;
+    if (p == nullptr || size < header_bytes || get<std::uint32_t>(p, 0) != magic) return std::nullopt;
+    FrameView f;
+    f.version = get<std::uint16_t>(p, 4);
+    f.flags = get<std::uint16_t>(p, 6);
+    f.sequence = get<std::uint32_t>(p, 8);
+    f.status = get<std::uint32_t>(p, 12);
+    f.t = get<double>(p, 16);
+    f.send_ms = get<double>(p, 24);
+    f.n = get<std::uint32_t>(p, 32);
+    f.springs = get<std::uint32_t>(p, 36);
+    const std::uint64_t d = get<std::uint32_t>(p, 40);
+    f.revision = get<std::uint32_t>(p, 44);
+    f.hash = get<std::uint64_t>(p, 48);
+    if (f.version != version) return std::nullopt;
+    const std::uint64_t need = header_bytes + 8 * d + 12 * std::uint64_t{f.n} +
+                               ((f.flags & flag_strains) ? 4 * std::uint64_t{f.springs} : 0);
+    if (need != size) return std::nullopt;
+    f.diagnostics.resize(d);
+    if (d > 0) std::memcpy(f.diagnostics.data(), p + header_bytes, 8 * d);
+    f.positions.resize(3 * std::size_t{f.n});
+    if (f.n > 0) std::memcpy(f.positions.data(), p + header_bytes + 8 * d, 12 * std::size_t{f.n});
+    if ((f.flags & flag_strains) && f.springs > 0) {
+        f.strains.resize(f.springs);
+        std::memcpy(f.strains.data(), p + header_bytes + 8 * d + 12 * std::size_t{f.n}, 4 * std::size_t{f.springs});
+    }
+    return f;
+}
+
+}  // namespace hooke
