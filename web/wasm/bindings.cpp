@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hooke/diagnostics.hpp"
+#include "hooke/generators.hpp"
 #include "hooke/integrator.hpp"
 #include "hooke/scene.hpp"
 #include "protocol_bridge.hpp"
@@ -35,6 +36,19 @@ std::string validate(const std::string& text) {
     nlohmann::json out = nlohmann::json::array();
     for (const auto& issue : hooke::validate_scene(text)) out.push_back({{"pointer", issue.pointer}, {"message", issue.message}});
     return out.dump();
+}
+
+/// `hooke generate KIND --key value` as a function: params is a JSON object {key: value}.
+/// Returns the scene JSON text, or "error: ..." naming the bad parameter.
+std::string generate_scene(const std::string& kind, const std::string& params_json) {
+    try {
+        std::vector<std::pair<std::string, std::string>> params;
+        for (const auto& [k, v] : nlohmann::json::parse(params_json).items())
+            params.emplace_back(k, v.is_string() ? v.get<std::string>() : v.dump());
+        return hooke::scene_to_json_text(hooke::generate(kind, params), -1);
+    } catch (const std::exception& e) {
+        return std::string("error: ") + e.what();
+    }
 }
 
 std::string integrators() { return nlohmann::json(hooke::integrator_names()).dump(); }
@@ -88,6 +102,7 @@ EMSCRIPTEN_BINDINGS(hooke_module) {
         .function("maxPositionDifference", &max_diff);
     emscripten::function("validateScene", &validate);
     emscripten::function("integratorNames", &integrators);
+    emscripten::function("generateScene", &generate_scene);
     emscripten::function("stabilityLimit", &limit_of);
     emscripten::function("diagSlots", &diag_slots);
     hooke::web::register_protocol_bindings();

@@ -1,5 +1,104 @@
+/// embind class `Controller`: hooke::Controller (docs/protocol.md) for the browser worker. The worker
+/// is a transport like the server: it feeds message text to handle(), wall time to advance(), and
+/// posts the returned events and frames to the page. Lessons are bundled in the page and registered
+/// with addLesson() so `{"type":"load","lesson":"02-top"}` works offline.
 #include "protocol_bridge.hpp"
 
+#include <emscripten/bind.h>
+#include <emscripten/val.h>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hooke/controller.hpp"
+
 namespace hooke::web {
-void register_protocol_bindings() {}
+namespace {
+
+using emscripten::val;
+
+class WorkerController {
+public:
+    WorkerController()
+        : controller_(ControllerLimits{}, [this](const std::string& id) { return find(id); }, "worker") {}
+
+    void add_lesson(const std::string& id, const std::string& scene, const std::string& md, const std::string& expected) {
+        lessons_[id] = LessonFiles{id, scene, md, expected};
+    }
+
+    /// One client message -> {reply: [text], broadcast: [text], frame: bool, subscribe: {rate_hz, strains} | null}.
+    val handle(const std::string& text) { return to_js(controller_.handle(text, Role::solo)); }
+    val advance(double wall_seconds) { return to_js(controller_.advance(wall_seconds)); }
+
+    /// Encode the current state; the view is valid until the next frame() call (copy it to post).
+    val frame(double send_ms, bool strains) {
+        controller_.encode_frame(buffer_, send_ms, strains);
+        return val(emscripten::typed_memory_view(buffer_.size(), buffer_.data()));
+    }
+
+    std::string hello() const { return controller_.hello(Role::solo); }
+    int status() const { return static_cast<int>(controller_.status()); }
+    bool loaded() const { return controller_.loaded(); }
+    /// State hash of the current state as 16 hex digits ("" when nothing is loaded).
+    std::string hash() const {
+        const Simulation* s = controller_.simulation();
+        return s ? hash_hex(s->hash()) : "";
+    }
+    double time() const {
+        const Simulation* s = controller_.simulation();
+        return s ? s->state().t : 0.0;
+    }
+
+private:
+    std::optional<LessonFiles> find(const std::string& id) const {
+        auto it = lessons_.find(id);
+        if (it == lessons_.end()) return std::nullopt;
+        return it->second;
+    }
+
+    static val strings(const std::vector<std::string>& v) {
+        val a = val::array();
+        for (std::size_t i = 0; i < v.size(); ++i) a.set(i, val(v[i]));
+        return a;
+    }
+
+    static val to_js(const Reply& r) {
+        val o = val::object();
+        o.set("reply", strings(r.reply));
+        o.set("broadcast", strings(r.broadcast));
+        o.set("frame", val(r.frame));
+        if (r.subscribe) {
+            val s = val::object();
+            s.set("rate_hz", val(r.subscribe->rate_hz));
+            s.set("strains", val(r.subscribe->strains));
+            o.set("subscribe", s);
+        } else {
+            o.set("subscribe", val::null());
+        }
+        return o;
+    }
+
+    std::map<std::string, LessonFiles> lessons_;  // declared before controller_: its resolver reads it
+    Controller controller_;
+    std::vector<std::uint8_t> buffer_;
+};
+
+}  // namespace
+
+void register_protocol_bindings() {
+    emscripten::class_<WorkerController>("Controller")
+        .constructor<>()
+        .function("addLesson", &WorkerController::add_lesson)
+        .function("handle", &WorkerController::handle)
+        .function("advance", &WorkerController::advance)
+        .function("frame", &WorkerController::frame)
+        .function("hello", &WorkerController::hello)
+        .function("status", &WorkerController::status)
+        .function("loaded", &WorkerController::loaded)
+        .function("hash", &WorkerController::hash)
+        .function("time", &WorkerController::time);
+}
+
 }  // namespace hooke::web

@@ -1,0 +1,139 @@
+// The page's model of one simulation session: it sends protocol messages, keeps the newest frame
+// and the model (from `loaded`), feeds the view, plots, gauge and inspector, and handles blow-ups
+// (pause, advisor message, rewind to the last good snapshot, "use stable dt").
+import { DIAG, type AdvisorEvent, type BlowupEvent, type Control, type Frame, type Loaded, type SimEvent, type Status } from './protocol';
+import { SocketSession, WorkerSession, type Session, type SessionHandlers } from './transport';
+import type { Edit } from './history';
+
+export type Role = 'solo' | 'teacher' | 'viewer';
+
+export interface AppListener {
+  loaded(m: Loaded): void;
+  status(s: Status): void;
+  advisor(a: AdvisorEvent): void;
+  blowup(b: BlowupEvent, rewound: Promise<number | null>): void;
+  error(message: string): void;
+  classInfo(code: string, role: Role, viewers: number): void;
+  edited(): void;
+  closed(why: string): void;
+}
+
+/// A simulation session and what the page knows about it.
+export class SimClient {
+  session: Session;
+  model: Loaded | null = null;
+  frame: Frame | null = null;
+  frameCount = 0;
+  status: Status = 'empty';
+  advisor: AdvisorEvent | null = null;
+  role: Role = 'solo';
+  rate = 1;
+  lastBlowup: BlowupEvent | null = null;
+  events: SimEvent[] = [];  // recent events (tests and debugging)
+  private nextReq = 1;
+  private pending = new Map<string, { resolve: (e: SimEvent) => void; reject: (e: Error) => void; type: string }>();
+  private goodSnapshot = false;
+  private lastSnapshotMs = 0;
+
+  constructor(where: 'worker' | { url: string }, private listener: AppListener, readonly name = 'main') {
+    const h: SessionHandlers = {
+      onEvent: (e) => this.onEvent(e),
+      onFrame: (f) => { this.frame = f; this.frameCount++; this.maybeSnapshot(f); },
+      onClose: (why) => listener.closed(why),
+    };
+    this.session = where === 'worker' ? new WorkerSession(h) : new SocketSession(where.url, h);
+  }
+
+  get where(): 'worker' | 'server' { return this.session.where; }
+  get readOnly(): boolean { return this.role === 'viewer'; }
+
+  send(msg: Control): void { this.session.send(msg); }
+
+  /// Send and wait for the reply event of type `type` carrying the same req (or its error).
+  ask(msg: Control, type: string, timeoutMs = 10000): Promise<SimEvent> {
+    const req = `${this.name}-${this.nextReq++}`;
+    return new Promise((resolve, reject) => {
+      this.pending.set(req, { resolve, reject, type });
+      this.send({ ...msg, req });
+      setTimeout(() => { if (this.pending.delete(req)) reject(new Error(`no ${type} reply to ${msg.type}`)); }, timeoutMs);
+    });
+  }
+
+  async scene(): Promise<Record<string, unknown>> {
+    const e = (await this.ask({ type: 'get_scene' }, 'scene')) as { scene: Record<string, unknown> };
+    return e.scene;
+  }
+
+  edit(edits: Edit[]): void { this.send({ type: 'edit', edit: edits.length === 1 ? edits[0] : edits }); }
+
+  close(): void { this.session.close(); }
+
+  /// Periodic "good" snapshot while the run is healthy: the rewind target after a blow-up.
+  private maybeSnapshot(f: Frame): void {
+    if (this.readOnly || f.status !== 'playing') return;
+    const now = performance.now();
+    const ratio = f.diag[DIAG.h_omega] / f.diag[DIAG.limit];
+    if (now - this.lastSnapshotMs > 2000 && !(ratio > 1)) {
+      this.lastSnapshotMs = now;
+      this.send({ type: 'snapshot', name: 'good' });
+    }
+  }
+
+  private onEvent(e: SimEvent): void {
+    this.events.push(e);
+    if (this.events.length > 300) this.events.splice(0, 100);
+    const req = (e as { req?: unknown }).req;
+    let answered = false;  // an error that a pending ask() receives is reported by its caller
+    if (typeof req === 'string' && this.pending.has(req)) {
+      const p = this.pending.get(req)!;
+      if (e.type === 'error') { this.pending.delete(req); answered = true; p.reject(new Error((e as { message: string }).message)); }
+      else if (e.type === p.type) { this.pending.delete(req); p.resolve(e); }
+    }
+    switch (e.type) {
+      case 'hello': this.role = e.role; break;
+      case 'loaded':
+        this.model = e;
+        if ((e.reason === 'load' || e.reason === 'reset') && !this.readOnly) {
+          this.send({ type: 'snapshot', name: 'good' });
+          this.goodSnapshot = true;
+          this.lastSnapshotMs = performance.now();
+        }
+        this.listener.loaded(e);
+        break;
+      case 'status': this.status = e.status; this.rate = e.rate; this.listener.status(e.status); break;
+      case 'advisor': this.advisor = e; this.listener.advisor(e); break;
+      case 'blowup': this.onBlowup(e); break;
+      case 'edited': this.applyEdited(e.edits as Edit[]); this.listener.edited(); break;
+      case 'class': this.role = e.role; this.listener.classInfo(e.code, e.role, e.viewers); break;
+      case 'error': if (!answered) this.listener.error(e.message); break;
+      default: break;
+    }
+  }
+
+  private onBlowup(b: BlowupEvent): void {
+    this.lastBlowup = b;
+    // The run is paused at the core's last good state; rewind further, to the page's last good
+    // snapshot, so the student sees the motion from a healthy moment again.
+    const rewound = this.goodSnapshot && !this.readOnly
+      ? this.ask({ type: 'restore', name: 'good' }, 'loaded').then((ev) => (ev as Loaded).t).catch(() => null)
+      : Promise.resolve(null);
+    this.listener.blowup(b, rewound);
+  }
+
+  /// Keep the local model copy in step with accepted non-structural edits.
+  private applyEdited(edits: Edit[]): void {
+    const m = this.model;
+    if (!m) return;
+    for (const e of edits) {
+      if (e.op === 'set_spring' && typeof e.index === 'number') {
+        if (typeof e.k === 'number') m.k[e.index] = e.k;
+        if (typeof e.c === 'number') m.c[e.index] = e.c;
+        if (typeof e.rest === 'number') m.rest[e.index] = e.rest;
+      } else if (e.op === 'set_particle' && typeof e.id === 'string' && typeof e.m === 'number') {
+        const i = m.ids.indexOf(e.id);
+        if (i >= 0) m.mass[i] = e.m;
+      } else if (e.op === 'set_dt' && typeof e.dt === 'number') m.dt = e.dt;
+      else if (e.op === 'set_integrator' && typeof e.name === 'string') m.integrator = e.name;
+    }
+  }
+}

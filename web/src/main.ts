@@ -1,0 +1,368 @@
+// The page: lesson picker and text, 3D view, controls, inspector, plots, stability gauge,
+// compare, speed-vs-accuracy sweep, share/export, run here / on the server, class mode.
+import { marked } from 'marked';
+import './style.css';
+import { SimClient, type AppListener, type Role } from './app';
+import { History, type Edit } from './history';
+import { Inspector } from './inspector';
+import { lessonFiles, lessonTitle } from './lessons';
+import { Plots } from './plots';
+import { DIAG, type AdvisorEvent, type Frame, type Loaded, type Status } from './protocol';
+import { decodeShare, download, downloadCanvasPng, encodeShare, loadSavedScene, saveScene } from './share';
+import { SweepPanel } from './sweep';
+import { theoryOf } from './theory';
+import { fetchServerConfig, socketUrl, type ServerConfig } from './transport';
+import { View3D } from './view3d';
+
+const $ = <T extends HTMLElement = HTMLElement>(id: string) => document.getElementById(id) as T;
+const lessons = lessonFiles();
+const params = new URLSearchParams(location.search);
+
+const view = new View3D($('view'));
+const plots = new Plots($('plots'));
+const history = new History(() => { $<HTMLButtonElement>('undo').disabled = !history.canUndo || ro(); $<HTMLButtonElement>('redo').disabled = !history.canRedo || ro(); });
+let client: SimClient;
+let compare: SimClient | null = null;
+let serverConfig: ServerConfig | null = null;
+let lessonId = '';
+let lastDrawnSeq = -1, lastCompareSeq = -1, lastPlotDraw = 0;
+let classCode = '';
+const ro = () => client?.readOnly ?? false;
+
+function toast(text: string, ms = 4000): void {
+  const t = $('toast');
+  t.textContent = text;
+  t.hidden = false;
+  clearTimeout((toast as unknown as { h: number }).h);
+  (toast as unknown as { h: number }).h = window.setTimeout(() => { t.hidden = true; }, ms);
+}
+
+const inspector = new Inspector($('inspector'), {
+  model: () => client.model,
+  positions: () => client.frame?.positions ?? null,
+  strains: () => client.frame?.strains ?? null,
+  edit: (redo, undo) => sendEdit(redo, undo),
+  select: (p) => view.select(p),
+  readOnly: ro,
+});
+
+function sendEdit(redo: Edit[], undo: Edit[] | null): void {
+  if (ro()) return;
+  client.edit(redo);
+  compare?.edit(redo.filter((e) => e.op !== 'set_integrator'));
+  if (undo) history.record(redo, undo);
+}
+
+// ---- session events ----
+function listener(main: boolean): AppListener {
+  return {
+    loaded: (m) => { if (main) onLoaded(m); else view.setGhost(m); },
+    status: (s) => { if (main) onStatus(s); },
+    advisor: (a) => { if (main) onAdvisor(a); },
+    blowup: (b, rewound) => {
+      if (!main) return;
+      $('blowup').hidden = false;
+      $('blowup-msg').textContent = b.message;
+      $('rewind-msg').textContent = 'rewinding…';
+      const stable = b.stable_dt && b.stable_dt > 0 ? b.stable_dt : null;
+      const btn = $<HTMLButtonElement>('use-stable');
+      btn.disabled = !stable || ro();
+      btn.dataset.dt = stable ? String(Number((0.75 * stable).toPrecision(2))) : '';
+      btn.textContent = stable ? `Use stable dt (${btn.dataset.dt} s)` : 'Use stable dt';
+      void rewound.then((t) => { $('rewind-msg').textContent = t === null ? `stopped at the last good state, t = ${b.t_good.toFixed(4)} s` : `rewound to the last good snapshot, t = ${t.toFixed(4)} s`; });
+      compare?.send({ type: 'pause' });
+    },
+    error: (msg) => { console.warn(`[${main ? 'session' : 'compare'}] ${msg}`); toast(msg); },
+    classInfo: (code, role, viewers) => onClassInfo(code, role, viewers),
+    edited: () => { if (main) { inspector.render(); syncInputs(); } },
+    closed: (why) => { if (main) toast(why, 8000); },
+  };
+}
+
+function onLoaded(m: Loaded): void {
+  view.setModel(m, client.frame && client.frame.n === m.ids.length ? client.frame.positions : null, m.reason === 'load');
+  lastDrawnSeq = -1;
+  if (m.reason === 'load' || m.reason === 'reset' || m.reason === 'restore') {
+    plots.clear();
+    $('blowup').hidden = m.reason === 'restore' ? $('blowup').hidden : true;
+  }
+  if (m.reason === 'load') {
+    history.clear();
+    const isTop = m.tracked.v !== undefined && m.tracked.p !== undefined;
+    plots.setTop(isTop, isTop ? theoryOf(lessons.find((l) => l.id === lessonId)?.expected ?? '') : null);
+  }
+  inspector.refresh();
+  syncInputs();
+}
+
+function onStatus(s: Status): void {
+  $('hud-status').textContent = s;
+  $('hud-status').className = `status ${s}`;
+  $('play').textContent = s === 'playing' ? 'Pause' : 'Play';
+  syncInputs();
+}
+
+function onAdvisor(a: AdvisorEvent): void {
+  updateGauge(a.h_omega, a.limit ?? Infinity);
+}
+
+function updateGauge(hOmega: number, limit: number): void {
+  const ratio = Number.isFinite(limit) && limit > 0 ? hOmega / limit : 0;
+  const g = $('gauge');
+  g.className = ratio > 1 ? 'unstable' : ratio > 0.8 ? 'warning' : '';
+  $('gauge-fill').style.width = `${Math.min(100, ratio * 100)}%`;
+  const lim = Number.isFinite(limit) ? limit.toFixed(2) : '∞ (unconditionally stable)';
+  $('gauge-text').textContent = `dt·ω_max = ${hOmega.toFixed(3)} of limit ${lim}: ${(ratio * 100).toFixed(0)} %${ratio > 0.8 ? ' — WARNING: close to the stability limit' : ''}`;
+}
+
+function syncInputs(): void {
+  const m = client.model;
+  const readOnly = ro();
+  for (const id of ['play', 'step', 'reset', 'rate', 'dt', 'integrator', 'use-stable', 'sweep-run', 'compare-on', 'lesson']) $<HTMLInputElement>(id).disabled = readOnly;
+  if (!m) return;
+  const dtIn = $<HTMLInputElement>('dt');
+  if (document.activeElement !== dtIn) dtIn.value = String(m.dt);
+  $<HTMLSelectElement>('integrator').value = m.integrator;
+  const rateIn = $<HTMLInputElement>('rate');
+  if (document.activeElement !== rateIn) rateIn.value = String(client.rate);
+}
+
+function onClassInfo(code: string, role: Role, viewers: number): void {
+  classCode = role === 'solo' ? '' : code;
+  $('class-info').textContent = role === 'teacher' ? `class ${code}: ${viewers} student(s)` : role === 'viewer' ? `watching class ${code} (read-only)` : '';
+  syncInputs();
+  history.clear();
+  inspector.render();
+}
+
+// ---- frames -> view, plots, HUD (at display rate, newest frame only) ----
+function tiltAndPrecession(f: Frame, m: Loaded): { tilt: number; precession: number } | null {
+  if (m.tracked.v === undefined || m.tracked.p === undefined) return null;
+  const v = 3 * m.tracked.v, p = 3 * m.tracked.p, x = f.positions;
+  const ux = x[p] - x[v], uy = x[p + 1] - x[v + 1], uz = x[p + 2] - x[v + 2];
+  return { tilt: Math.atan2(Math.hypot(ux, uy), uz), precession: Math.atan2(uy, ux) };
+}
+let phiTurns = 0, phiLast = 0;
+
+function frameLoop(now: number): void {
+  const f = client?.frame, m = client?.model;
+  if (f && m && f.seq !== lastDrawnSeq && f.n === m.ids.length) {
+    lastDrawnSeq = f.seq;
+    const d = f.diag;
+    view.update(f.positions, f.strains, [d[DIAG.lx], d[DIAG.ly], d[DIAG.lz]]);
+    const cf = compare?.frame;
+    if (cf && cf.seq !== lastCompareSeq) { lastCompareSeq = cf.seq; view.updateGhost(cf.positions); }
+    let top = tiltAndPrecession(f, m);
+    if (top) {
+      // unwrap the azimuth so the precession angle grows continuously
+      if (plots.precession.length === 0) { phiTurns = 0; phiLast = top.precession; }
+      if (top.precession - phiLast > Math.PI) phiTurns -= 2 * Math.PI;
+      if (top.precession - phiLast < -Math.PI) phiTurns += 2 * Math.PI;
+      phiLast = top.precession;
+      top = { tilt: top.tilt, precession: top.precession + phiTurns };
+    }
+    const lastT = plots.energy.cols[0][plots.energy.length - 1];
+    if (lastT === undefined || f.t > lastT) {
+      plots.add(f.t, [d[DIAG.kinetic], d[DIAG.spring], d[DIAG.gravity], d[DIAG.contact], d[DIAG.dissipated], d[DIAG.total]],
+        d[DIAG.drift], d[DIAG.lz], cf ? [cf.diag[DIAG.drift], cf.diag[DIAG.lz]] : [NaN, NaN], top);
+    }
+    updateGauge(d[DIAG.h_omega], d[DIAG.limit]);
+    $('hud-t').textContent = `t = ${f.t.toFixed(3)} s`;
+    $('hud-rate').textContent = f.behind ? '(behind real time)' : '';
+    inspector.tick();
+  }
+  if (now - lastPlotDraw > 100) { lastPlotDraw = now; plots.redraw(); }
+  view.render();
+  requestAnimationFrame(frameLoop);
+}
+
+// ---- sessions ----
+function startSession(where: 'worker' | 'server'): SimClient {
+  client?.close();
+  const c = new SimClient(where === 'worker' ? 'worker' : { url: socketUrl(serverConfig!) }, listener(true));
+  client = c;
+  c.send({ type: 'subscribe', rate_hz: 30, strains: true });
+  $('where').textContent = where === 'worker' ? 'local (Web Worker)' : 'server';
+  $('where').className = `badge ${where}`;
+  $('run-here').classList.toggle('on', where === 'worker');
+  $('run-server').classList.toggle('on', where === 'server');
+  return c;
+}
+
+function loadLesson(id: string, play = false): void {
+  lessonId = id;
+  const l = lessons.find((x) => x.id === id);
+  $('lesson-text').innerHTML = l ? (marked.parse(l.markdown) as string) : '';
+  $<HTMLSelectElement>('lesson').value = id;
+  client.send({ type: 'load', lesson: id, play });
+  if (compare) void restartCompare();
+}
+
+async function switchTo(where: 'worker' | 'server'): Promise<void> {
+  if (client.where === where) return;
+  let scene: Record<string, unknown> | null = null;
+  try { scene = client.model ? await client.scene() : null; } catch { scene = null; }
+  startSession(where);
+  if (scene) client.send({ type: 'load', scene });
+  else if (lessonId) client.send({ type: 'load', lesson: lessonId });
+}
+
+async function restartCompare(): Promise<void> {
+  compare?.close();
+  compare = null;
+  view.setGhost(null);
+  if (!$<HTMLInputElement>('compare-on').checked) return;
+  const scene = await client.scene();
+  const c = new SimClient('worker', listener(false), 'compare');
+  compare = c;
+  c.send({ type: 'subscribe', rate_hz: 30 });
+  c.send({ type: 'load', scene });
+  c.send({ type: 'set_integrator', name: $<HTMLSelectElement>('compare-integrator').value });
+  c.send({ type: 'set_rate', rate: client.rate });
+  if (client.status === 'playing') c.send({ type: 'play' });
+}
+
+function both(msg: { type: string; [k: string]: unknown }): void {
+  if (ro()) return;
+  client.send(msg);
+  compare?.send(msg);
+}
+
+// ---- controls ----
+function wireControls(): void {
+  const lessonSel = $<HTMLSelectElement>('lesson');
+  for (const l of lessons) lessonSel.add(new Option(lessonTitle(l), l.id));
+  lessonSel.onchange = () => loadLesson(lessonSel.value);
+  const names = ['explicit_euler', 'symplectic_euler', 'verlet', 'rk4'];
+  for (const sel of [$<HTMLSelectElement>('integrator'), $<HTMLSelectElement>('compare-integrator')]) for (const n of names) sel.add(new Option(n, n));
+  $<HTMLSelectElement>('compare-integrator').value = 'verlet';
+  const playPause = () => both({ type: client.status === 'playing' ? 'pause' : 'play' });
+  $('play').onclick = playPause;
+  $('step').onclick = () => both({ type: 'step', n: 1 });
+  $('reset').onclick = () => both({ type: 'reset' });
+  $('rate').onchange = () => both({ type: 'set_rate', rate: Number($<HTMLInputElement>('rate').value) });
+  $('dt').onchange = () => { const m = client.model; const dt = Number($<HTMLInputElement>('dt').value); sendEdit([{ op: 'set_dt', dt }], m ? [{ op: 'set_dt', dt: m.dt }] : null); };
+  $('integrator').onchange = () => { const m = client.model; const name = $<HTMLSelectElement>('integrator').value; client.send({ type: 'set_integrator', name }); if (m) history.record([{ op: 'set_integrator', name }], [{ op: 'set_integrator', name: m.integrator }]); };
+  $('undo').onclick = () => { const e = history.undo(); if (e) { client.edit(e); compare?.edit(e.filter((x) => x.op !== 'set_integrator')); } };
+  $('redo').onclick = () => { const e = history.redo(); if (e) { client.edit(e); compare?.edit(e.filter((x) => x.op !== 'set_integrator')); } };
+  $('use-stable').onclick = () => {
+    const dt = Number($('use-stable').dataset.dt);
+    if (dt > 0) { sendEdit([{ op: 'set_dt', dt }], client.model ? [{ op: 'set_dt', dt: client.model.dt }] : null); $('blowup').hidden = true; }
+  };
+  $('compare-on').onchange = () => void restartCompare();
+  $('compare-integrator').onchange = () => void restartCompare();
+  window.addEventListener('keydown', (e) => {
+    const t = e.target as HTMLElement;
+    if (t.tagName === 'INPUT' || t.tagName === 'SELECT' || t.tagName === 'TEXTAREA') return;
+    if (e.key === ' ') { e.preventDefault(); playPause(); }
+    else if (e.key === 's') both({ type: 'step', n: 1 });
+    else if (e.key === 'r') both({ type: 'reset' });
+    else if ((e.ctrlKey || e.metaKey) && e.key === 'z') $('undo').click();
+    else if ((e.ctrlKey || e.metaKey) && e.key === 'y') $('redo').click();
+  });
+  // click (not drag) on the view: inspect
+  let down: { x: number; y: number } | null = null;
+  const canvas = view.renderer.domElement;
+  canvas.addEventListener('pointerdown', (e) => { down = { x: e.clientX, y: e.clientY }; });
+  canvas.addEventListener('pointerup', (e) => {
+    if (down && Math.hypot(e.clientX - down.x, e.clientY - down.y) < 4) inspector.picked(view.pick(e.clientX, e.clientY));
+    down = null;
+  });
+  const sweep = new SweepPanel($<HTMLCanvasElement>('sweep-plot'), $<HTMLProgressElement>('sweep-progress'), toast);
+  $('sweep-run').onclick = async () => {
+    $<HTMLButtonElement>('sweep-run').disabled = true;
+    try { await sweep.run(JSON.stringify(await client.scene()), ['symplectic_euler', 'verlet', 'rk4']); }
+    catch (e) { toast(String(e)); }
+    $<HTMLButtonElement>('sweep-run').disabled = false;
+  };
+  (window as unknown as { hookeSweep: SweepPanel }).hookeSweep = sweep;
+  wireShare();
+  wireServer();
+}
+
+function wireShare(): void {
+  $('share').onclick = async () => {
+    const scene = await client.scene();
+    const url = `${location.origin}${location.pathname}#${await encodeShare({ scene, lesson: lessonId, rate: client.rate, compare: compare ? $<HTMLSelectElement>('compare-integrator').value : null })}`;
+    window.history.replaceState(null, '', url);
+    await navigator.clipboard?.writeText(url).catch(() => undefined);
+    toast('link with this scene copied to the clipboard (and in the address bar)');
+  };
+  $('save').onclick = async () => {
+    try {
+      const id = await saveScene(await client.scene());
+      const url = `${location.origin}${location.pathname}?scene=${encodeURIComponent(id)}`;
+      window.history.replaceState(null, '', url);
+      await navigator.clipboard?.writeText(url).catch(() => undefined);
+      toast(`saved: ${url}`, 8000);
+    } catch (e) { toast(String(e)); }
+  };
+  const stamp = () => `${lessonId || 'scene'}-t${(client.frame?.t ?? 0).toFixed(2)}`;
+  $('csv').onclick = () => download(`${stamp()}.csv`, plots.toCsv(), 'text/csv');
+  $('json').onclick = () => download(`${stamp()}.json`, plots.toJson(), 'application/json');
+  $('png').onclick = () => { view.render(); downloadCanvasPng(view.renderer.domElement, `${stamp()}.png`); };
+}
+
+function wireServer(): void {
+  $('run-here').onclick = () => void switchTo('worker');
+  $('run-server').onclick = () => void switchTo('server');
+  $('host-class').onclick = async () => {
+    try {
+      const r = await fetch('api/classes', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: '{}' });
+      const body = (await r.json()) as { code?: string; token?: string; message?: string; error?: string };
+      if (!r.ok || !body.code || !body.token) throw new Error(`cannot create a class: ${body.message ?? body.error ?? r.status}`);
+      if (client.where !== 'server') await switchTo('server');
+      const scene = client.model ? await client.scene() : null;
+      await client.ask({ type: 'host', class: body.code, token: body.token }, 'class');
+      if (scene) client.send({ type: 'load', scene });
+      $<HTMLInputElement>('join-code').value = body.code;
+      toast(`class ${body.code}: students open this page and join with the code`, 10000);
+    } catch (e) { toast(String(e)); }
+  };
+  $('join-class').onclick = () => void joinClass($<HTMLInputElement>('join-code').value.trim());
+}
+
+async function joinClass(code: string): Promise<void> {
+  if (!code || !serverConfig) return;
+  if (client.where !== 'server') startSession('server');
+  try { await client.ask({ type: 'join', class: code }, 'class'); } catch (e) { toast(String(e)); }
+}
+
+async function start(): Promise<void> {
+  wireControls();
+  serverConfig = await fetchServerConfig();
+  for (const id of ['run-server', 'save', 'host-class', 'join-class']) $<HTMLButtonElement>(id).disabled = !serverConfig;
+  const wantServer = !!serverConfig && (params.get('run') === 'server' || params.has('join'));
+  startSession(wantServer ? 'server' : 'worker');
+  requestAnimationFrame(frameLoop);
+  try {
+    const shared = await decodeShare(location.hash);
+    if (shared) {
+      lessonId = shared.lesson ?? '';
+      const l = lessons.find((x) => x.id === lessonId);
+      $('lesson-text').innerHTML = l ? (marked.parse(l.markdown) as string) : '';
+      if (lessonId) $<HTMLSelectElement>('lesson').value = lessonId;
+      client.send({ type: 'load', scene: shared.scene });
+      if (shared.rate) client.send({ type: 'set_rate', rate: shared.rate });
+      return;
+    }
+    if (params.has('scene') && serverConfig) { client.send({ type: 'load', scene: await loadSavedScene(params.get('scene')!) }); return; }
+  } catch (e) { toast(`cannot open the link: ${e}`); }
+  if (params.has('join') && serverConfig) { await joinClass(params.get('join')!); return; }
+  const first = params.get('lesson') ?? lessons[0]?.id;
+  if (first) loadLesson(first, params.get('play') === '1');
+}
+
+// Test and debugging handle (read by tests/web): nothing here changes the simulation by itself.
+Object.assign(window, {
+  hooke: {
+    get client() { return client; },
+    get compare() { return compare; },
+    get classCode() { return classCode; },
+    plots, view, inspector,
+    plotRows: () => plots.count(),
+    loadLesson,
+  },
+});
+
+void start();

@@ -1,0 +1,95 @@
+// The session protocol of docs/protocol.md (version 1), as the page reads it: event types and the
+// binary frame layout. The same bytes come from the Web Worker (wasm core) and from hooke-server.
+
+export const FRAME_MAGIC = 0x52464b48; // bytes "H K F R"
+export const FRAME_HEADER_BYTES = 56;
+export const PROTOCOL_VERSION = 1;
+
+/// Diagnostics order inside a frame (docs/protocol.md "Diagnostics order").
+export const DIAG = {
+  t: 0, kinetic: 1, spring: 2, gravity: 3, contact: 4, dissipated: 5, total: 6,
+  px: 7, py: 8, pz: 9, lx: 10, ly: 11, lz: 12, comx: 13, comy: 14, comz: 15,
+  max_strain: 16, energy_reference: 17, drift: 18, dt: 19, h_omega: 20, limit: 21,
+  steps: 22, force_evals: 23, inertia: 24,
+} as const;
+
+export type Status = 'empty' | 'paused' | 'playing' | 'unstable';
+const STATUS_CODES: Status[] = ['empty', 'paused', 'playing', 'unstable'];
+
+export interface Frame {
+  seq: number;
+  status: Status;
+  behind: boolean;
+  t: number;          // simulation time [s]
+  sendMs: number;     // transport clock [ms since epoch]
+  n: number;          // particles
+  s: number;          // springs
+  revision: number;   // model revision (low 32 bits)
+  hash: bigint;       // hooke::state_hash
+  diag: Float64Array; // diagnostics (DIAG order)
+  positions: Float32Array; // 3n, model order [m]
+  strains: Float32Array | null; // s, scene order [-]
+}
+
+/// Decode one binary frame; throws with the reason on a malformed buffer.
+export function decodeFrame(buf: ArrayBuffer): Frame {
+  if (buf.byteLength < FRAME_HEADER_BYTES) throw new Error(`frame: ${buf.byteLength} bytes is shorter than the header`);
+  const dv = new DataView(buf);
+  const magic = dv.getUint32(0, true);
+  if (magic !== FRAME_MAGIC) throw new Error(`frame: bad magic 0x${magic.toString(16)}`);
+  const version = dv.getUint16(4, true);
+  if (version !== PROTOCOL_VERSION) throw new Error(`frame: protocol version ${version}, expected ${PROTOCOL_VERSION}`);
+  const flags = dv.getUint16(6, true);
+  const n = dv.getUint32(32, true), s = dv.getUint32(36, true), d = dv.getUint32(40, true);
+  const hasStrains = (flags & 1) !== 0;
+  const need = FRAME_HEADER_BYTES + 8 * d + 12 * n + (hasStrains ? 4 * s : 0);
+  if (buf.byteLength < need) throw new Error(`frame: ${buf.byteLength} bytes, header announces ${need}`);
+  const posOff = FRAME_HEADER_BYTES + 8 * d;
+  return {
+    seq: dv.getUint32(8, true),
+    status: STATUS_CODES[dv.getUint32(12, true)] ?? 'empty',
+    behind: (flags & 2) !== 0,
+    t: dv.getFloat64(16, true),
+    sendMs: dv.getFloat64(24, true),
+    n, s,
+    revision: dv.getUint32(44, true),
+    hash: dv.getBigUint64(48, true),
+    diag: new Float64Array(buf, FRAME_HEADER_BYTES, d),
+    positions: new Float32Array(buf, posOff, 3 * n),
+    strains: hasStrains ? new Float32Array(buf, posOff + 12 * n, s) : null,
+  };
+}
+
+export interface Plane { point: number[]; normal: number[]; reach: number; strength: number; friction: number; damping: number }
+
+/// The `loaded` event: the model in model order.
+export interface Loaded {
+  type: 'loaded';
+  source?: { lesson?: string; scene?: boolean };
+  name: string; description: string; revision: number; t: number;
+  ids: string[]; scene_index: number[]; mass: number[]; pinned: boolean[];
+  springs: [number, number][]; rest: number[]; k: number[]; c: number[];
+  planes: Plane[]; gravity: number[]; integrator: string; dt: number;
+  tracked: { v?: number; p?: number };
+  reason: 'load' | 'reset' | 'restore' | 'edit';
+}
+
+export interface StatusEvent { type: 'status'; status: Status; t: number; rate: number; dt: number; integrator: string; behind: boolean }
+export interface AdvisorEvent {
+  type: 'advisor'; omega_max: number; zeta: number; dt: number; integrator: string; h_omega: number;
+  limit: number | null; ratio: number; stable_dt: number | null; stable: Record<string, number | null>;
+  level: 'ok' | 'warning' | 'unstable';
+}
+export interface BlowupEvent { type: 'blowup'; t_detected: number; t_good: number; h: number; omega_max: number; stable_dt: number | null; reason: string; message: string }
+export interface ErrorEvent { type: 'error'; code: string; message: string; pointer?: string; req?: unknown; issues?: { pointer: string; message: string }[] }
+export interface HelloEvent { type: 'hello'; protocol: number; version: string; transport: 'server' | 'worker'; role: 'solo' | 'teacher' | 'viewer'; limits: Record<string, number> }
+export interface ClassEvent { type: 'class'; code: string; role: 'solo' | 'teacher' | 'viewer'; viewers: number }
+export interface EditedEvent { type: 'edited'; edits: Record<string, unknown>[]; revision: number }
+export interface SnapshotEvent { type: 'snapshot'; name: string; t: number; revision: number; names: string[] }
+export interface SceneEvent { type: 'scene'; scene: Record<string, unknown> }
+
+export type SimEvent = Loaded | StatusEvent | AdvisorEvent | BlowupEvent | ErrorEvent | HelloEvent | ClassEvent |
+  EditedEvent | SnapshotEvent | SceneEvent | { type: 'subscribed' | 'pong'; [k: string]: unknown };
+
+/// A control message (docs/protocol.md "Client -> simulation").
+export type Control = { type: string; req?: unknown; [k: string]: unknown };

@@ -1,0 +1,111 @@
+// One protocol, two transports (ARCHITECTURE): the page talks to a simulation through `Session`,
+// backed either by a Web Worker running the wasm core or by a WebSocket to hooke-server.
+// The page never needs to know which, except to show where the simulation runs.
+import { decodeFrame, type Control, type Frame, type SimEvent } from './protocol';
+
+export type Where = 'worker' | 'server';
+
+export interface Session {
+  readonly where: Where;
+  send(msg: Control): void;
+  close(): void;
+  /// Resolves when the transport is open (the worker's wasm is loaded / the socket is connected).
+  ready: Promise<void>;
+}
+
+export interface SessionHandlers {
+  onEvent(ev: SimEvent): void;
+  onFrame(frame: Frame): void;
+  onClose?(why: string): void;
+}
+
+function dispatch(h: SessionHandlers, data: unknown): void {
+  if (typeof data === 'string') {
+    let ev: SimEvent;
+    try { ev = JSON.parse(data) as SimEvent; } catch (e) { console.warn('bad event JSON', e); return; }
+    h.onEvent(ev);
+  } else if (data instanceof ArrayBuffer) {
+    h.onFrame(decodeFrame(data));
+  }
+}
+
+/// The simulation in a Web Worker (local mode: works with no server at all).
+export class WorkerSession implements Session {
+  readonly where = 'worker' as const;
+  readonly ready: Promise<void>;
+  private worker: Worker;
+  private queue: string[] = [];
+  private open = false;
+
+  constructor(h: SessionHandlers) {
+    this.worker = new Worker(new URL('./sim_worker.ts', import.meta.url), { type: 'module' });
+    let resolveReady!: () => void;
+    this.ready = new Promise((r) => { resolveReady = r; });
+    this.worker.onmessage = (e: MessageEvent) => {
+      if (!this.open && typeof e.data === 'string' && e.data.includes('"hello"')) {
+        this.open = true;
+        for (const m of this.queue) this.worker.postMessage(m);
+        this.queue = [];
+        resolveReady();
+      }
+      dispatch(h, e.data);
+    };
+    this.worker.onerror = (e) => { console.error('worker error', e.message); h.onClose?.(`worker failed: ${e.message}`); };
+  }
+
+  send(msg: Control): void {
+    const text = JSON.stringify(msg);
+    if (this.open) this.worker.postMessage(text); else this.queue.push(text);
+  }
+
+  close(): void { this.worker.terminate(); }
+}
+
+/// The simulation on hooke-server over a WebSocket (same messages).
+export class SocketSession implements Session {
+  readonly where = 'server' as const;
+  readonly ready: Promise<void>;
+  private ws: WebSocket;
+  private queue: string[] = [];
+
+  constructor(url: string, h: SessionHandlers) {
+    this.ws = new WebSocket(url);
+    this.ws.binaryType = 'arraybuffer';
+    this.ready = new Promise((resolve, reject) => {
+      this.ws.onopen = () => {
+        for (const m of this.queue) this.ws.send(m);
+        this.queue = [];
+        resolve();
+      };
+      this.ws.onerror = () => reject(new Error(`cannot connect to ${url}`));
+    });
+    this.ws.onmessage = (e: MessageEvent) => dispatch(h, e.data);
+    this.ws.onclose = (e) => h.onClose?.(`server connection closed (${e.code}${e.reason ? ': ' + e.reason : ''})`);
+  }
+
+  send(msg: Control): void {
+    const text = JSON.stringify(msg);
+    if (this.ws.readyState === WebSocket.OPEN) this.ws.send(text); else this.queue.push(text);
+  }
+
+  close(): void { this.ws.close(); }
+}
+
+/// Server configuration from GET /api/config, or null when the page is served statically.
+export interface ServerConfig { ws_port: number; ws_url?: string; version?: string; limits?: Record<string, number> }
+
+export async function fetchServerConfig(): Promise<ServerConfig | null> {
+  try {
+    const r = await fetch('api/config', { headers: { Accept: 'application/json' } });
+    if (!r.ok || !(r.headers.get('content-type') ?? '').includes('json')) return null;
+    return (await r.json()) as ServerConfig;
+  } catch {
+    return null;
+  }
+}
+
+export function socketUrl(cfg: ServerConfig): string {
+  if (cfg.ws_url) return cfg.ws_url;
+  const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
+  return `${proto}//${location.hostname}:${cfg.ws_port}/ws`;
+}

@@ -1,0 +1,318 @@
+// The 3D view (three.js, z up): particles sized by mass, pinned ones marked, springs coloured by
+// strain, floor planes, a fading trail of the tracked particle (the top's p), the top's axis and
+// angular-momentum vector, and an optional ghost (the compared integrator). Picking by click.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import type { Loaded } from './protocol';
+
+const TRAIL = 900;          // points in the trail ring buffer
+const STRAIN_FULL = 2e-3;   // |strain| drawn at full colour [-]
+
+export type Pick = { kind: 'particle'; index: number } | { kind: 'spring'; index: number } | null;
+
+interface Body {
+  group: THREE.Group;
+  balls: THREE.InstancedMesh;
+  lines: THREE.LineSegments;
+  linePos: Float32Array;
+  lineCol: Float32Array;
+}
+
+export class View3D {
+  readonly renderer: THREE.WebGLRenderer;
+  private scene = new THREE.Scene();
+  private camera: THREE.PerspectiveCamera;
+  private controls: OrbitControls;
+  private model: Loaded | null = null;
+  private body: Body | null = null;
+  private ghost: Body | null = null;
+  private pinMarks = new THREE.Group();
+  private floors = new THREE.Group();
+  private trail: THREE.Line;
+  private trailPos = new Float32Array(TRAIL * 3);
+  private trailCol = new Float32Array(TRAIL * 3);
+  private trailCount = 0;
+  private axisArrow = new THREE.ArrowHelper(new THREE.Vector3(0, 0, 1), new THREE.Vector3(), 1, 0x33cc66);
+  private lArrow = new THREE.ArrowHelper(new THREE.Vector3(0, 0, 1), new THREE.Vector3(), 1, 0xffaa22);
+  private selected = new THREE.Mesh(new THREE.SphereGeometry(1, 16, 12), new THREE.MeshBasicMaterial({ color: 0xffff00, wireframe: true }));
+  private selectedSpring = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0xffff00 }));
+  private radius: number[] = [];
+  private sceneSize = 1;
+  private lastPositions: Float32Array | null = null;
+  private raycaster = new THREE.Raycaster();
+  private lScale = 1;
+  private needFit = false;   // fit the camera on the first frame with real positions
+  trackIndex = -1;          // particle whose trail is drawn (-1: none)
+
+  constructor(private host: HTMLElement) {
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    host.appendChild(this.renderer.domElement);
+    this.scene.background = new THREE.Color(0x10141c);
+    this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 1000);
+    this.camera.up.set(0, 0, 1); // z is up
+    this.camera.position.set(3, -4, 2);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x334455, 2.2));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.5);
+    sun.position.set(2, -3, 5);
+    this.scene.add(sun, this.floors, this.pinMarks, this.axisArrow, this.lArrow, this.selected, this.selectedSpring);
+    const tg = new THREE.BufferGeometry();
+    tg.setAttribute('position', new THREE.BufferAttribute(this.trailPos, 3));
+    tg.setAttribute('color', new THREE.BufferAttribute(this.trailCol, 3));
+    this.trail = new THREE.Line(tg, new THREE.LineBasicMaterial({ vertexColors: true }));
+    this.trail.frustumCulled = false;
+    this.scene.add(this.trail);
+    this.axisArrow.visible = this.lArrow.visible = this.selected.visible = this.selectedSpring.visible = false;
+    new ResizeObserver(() => this.resize()).observe(host);
+    this.resize();
+  }
+
+  private resize(): void {
+    const w = Math.max(1, this.host.clientWidth), h = Math.max(1, this.host.clientHeight);
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+
+  private makeBody(m: Loaded, opacity: number): Body {
+    const group = new THREE.Group();
+    const geo = new THREE.SphereGeometry(1, 20, 14);
+    const mat = new THREE.MeshStandardMaterial({ color: 0xffffff, roughness: 0.5, transparent: opacity < 1, opacity });
+    const balls = new THREE.InstancedMesh(geo, mat, Math.max(1, m.ids.length));
+    balls.count = m.ids.length;
+    balls.frustumCulled = false;
+    const c = new THREE.Color();
+    for (let i = 0; i < m.ids.length; i++) {
+      c.set(opacity < 1 ? 0x88aaff : m.pinned[i] ? 0xff4455 : 0xd8dde6);
+      balls.setColorAt(i, c);
+    }
+    const linePos = new Float32Array(m.springs.length * 6);
+    const lineCol = new Float32Array(m.springs.length * 6).fill(0.6);
+    const lg = new THREE.BufferGeometry();
+    lg.setAttribute('position', new THREE.BufferAttribute(linePos, 3));
+    lg.setAttribute('color', new THREE.BufferAttribute(lineCol, 3));
+    const lines = new THREE.LineSegments(lg, new THREE.LineBasicMaterial({ vertexColors: true, transparent: opacity < 1, opacity }));
+    lines.frustumCulled = false;
+    group.add(balls, lines);
+    this.scene.add(group);
+    return { group, balls, lines, linePos, lineCol };
+  }
+
+  private dropBody(b: Body | null): void {
+    if (!b) return;
+    this.scene.remove(b.group);
+    b.balls.geometry.dispose();
+    b.lines.geometry.dispose();
+  }
+
+  /// A new model (load, reset, restore, structural edit). `refit` moves the camera to fit it.
+  setModel(m: Loaded, positions: Float32Array | null, refit: boolean): void {
+    this.model = m;
+    this.dropBody(this.body);
+    this.body = this.makeBody(m, 1);
+    const pos = positions ?? new Float32Array(m.ids.length * 3);
+    // Size of the scene from the springs' rest lengths (a stable scale while things move).
+    const rest = m.rest.length ? m.rest.slice().sort((a, b) => a - b)[Math.floor(m.rest.length / 2)] : 0.2;
+    const maxMass = Math.max(...m.mass, 1e-12);
+    this.radius = m.mass.map((mm) => 0.12 * rest * Math.max(0.35, Math.cbrt(mm / maxMass)));
+    this.pinMarks.clear();
+    for (let i = 0; i < m.ids.length; i++) {
+      if (!m.pinned[i]) continue;
+      const r = this.radius[i] * 1.7;
+      const ring = new THREE.Mesh(new THREE.TorusGeometry(r, r * 0.18, 8, 24), new THREE.MeshBasicMaterial({ color: 0xff4455 }));
+      ring.position.set(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+      ring.userData.index = i;
+      this.pinMarks.add(ring);
+    }
+    this.rest = rest;
+    const isTop = m.tracked.v !== undefined && m.tracked.p !== undefined;
+    this.trackIndex = isTop ? m.tracked.p! : -1;
+    this.axisArrow.visible = this.lArrow.visible = isTop;
+    if (m.reason !== 'edit') this.clearTrail();
+    this.needFit = refit;
+    if (positions) this.update(pos, null, null);
+  }
+
+  /// Floors and camera from the first real positions of a new scene.
+  private layout(pos: Float32Array, refit: boolean): void {
+    const m = this.model!;
+    const box = new THREE.Box3();
+    for (let i = 0; i < m.ids.length; i++) box.expandByPoint(new THREE.Vector3(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]));
+    const size = box.getSize(new THREE.Vector3());
+    this.sceneSize = Math.max(size.x, size.y, size.z, this.rest, 0.1);
+    this.floors.clear();
+    this.addFloors(m, box);
+    if (refit) this.fit(box);
+  }
+  private rest = 0.2;
+
+  private addFloors(m: Loaded, box: THREE.Box3): void {
+    const extent = this.sceneSize * 6;
+    for (const p of m.planes) {
+      const n = new THREE.Vector3(p.normal[0], p.normal[1], p.normal[2]).normalize();
+      const plane = new THREE.Mesh(new THREE.PlaneGeometry(extent, extent),
+        new THREE.MeshStandardMaterial({ color: 0x2a3340, side: THREE.DoubleSide, transparent: true, opacity: 0.85 }));
+      plane.quaternion.setFromUnitVectors(new THREE.Vector3(0, 0, 1), n);
+      plane.position.set(p.point[0], p.point[1], p.point[2]);
+      const grid = new THREE.GridHelper(extent, 24, 0x556677, 0x3a4450);
+      grid.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), n);
+      grid.position.copy(plane.position).addScaledVector(n, 1e-3);
+      this.floors.add(plane, grid);
+    }
+    if (m.planes.length === 0) {
+      // No floor in the model: a reference grid below the body (drawn only, no physics).
+      const grid = new THREE.GridHelper(extent, 24, 0x3a4656, 0x262e3a);
+      grid.rotation.x = Math.PI / 2;
+      grid.position.set((box.min.x + box.max.x) / 2, (box.min.y + box.max.y) / 2, box.min.z - this.sceneSize);
+      this.floors.add(grid);
+    }
+  }
+
+  private fit(box: THREE.Box3): void {
+    const c = box.getCenter(new THREE.Vector3());
+    const d = this.sceneSize * 2.6 + 0.5;
+    this.controls.target.copy(c);
+    this.camera.position.set(c.x + d * 0.8, c.y - d, c.z + d * 0.45);
+    this.camera.near = d / 200;
+    this.camera.far = d * 100;
+    this.camera.updateProjectionMatrix();
+    this.controls.update();
+  }
+
+  /// The second integrator's body, drawn translucent over the first; null removes it.
+  setGhost(m: Loaded | null): void {
+    this.dropBody(this.ghost);
+    this.ghost = m ? this.makeBody(m, 0.35) : null;
+  }
+
+  private place(b: Body, pos: Float32Array, strains: Float32Array | null): void {
+    const m = this.model!;
+    const mtx = new THREE.Matrix4();
+    for (let i = 0; i < b.balls.count; i++) {
+      const r = this.radius[i] ?? 0.02;
+      mtx.makeScale(r, r, r).setPosition(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+      b.balls.setMatrixAt(i, mtx);
+    }
+    b.balls.instanceMatrix.needsUpdate = true;
+    if (b.balls.instanceColor) b.balls.instanceColor.needsUpdate = true;
+    const lp = b.linePos, lc = b.lineCol;
+    for (let s = 0; s < m.springs.length; s++) {
+      const [a, c] = m.springs[s];
+      lp.set(pos.subarray(3 * a, 3 * a + 3), 6 * s);
+      lp.set(pos.subarray(3 * c, 3 * c + 3), 6 * s + 3);
+      if (strains) {
+        // tension red, compression blue, grey at rest
+        const e = Math.max(-1, Math.min(1, strains[s] / STRAIN_FULL));
+        const r = 0.55 + 0.45 * Math.max(0, e), g = 0.58 - 0.4 * Math.abs(e), bl = 0.6 + 0.4 * Math.max(0, -e);
+        for (const o of [0, 3]) { lc[6 * s + o] = r; lc[6 * s + o + 1] = g; lc[6 * s + o + 2] = bl; }
+      }
+    }
+    b.lines.geometry.attributes.position.needsUpdate = true;
+    b.lines.geometry.attributes.color.needsUpdate = true;
+  }
+
+  /// Newest frame: positions (model order), strains (scene spring order), angular momentum.
+  update(pos: Float32Array, strains: Float32Array | null, L: number[] | null): void {
+    const m = this.model;
+    if (!this.body || !m || pos.length < 3 * m.ids.length) return;
+    this.lastPositions = pos;
+    if (this.needFit) { this.needFit = false; this.layout(pos, true); }
+    this.place(this.body, pos, strains);
+    for (const ring of this.pinMarks.children) {
+      const i = ring.userData.index as number;
+      ring.position.set(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+    }
+    if (this.trackIndex >= 0) this.pushTrail(pos, this.trackIndex);
+    if (this.axisArrow.visible && m.tracked.v !== undefined && m.tracked.p !== undefined) {
+      const v = new THREE.Vector3().fromArray(pos, 3 * m.tracked.v);
+      const p = new THREE.Vector3().fromArray(pos, 3 * m.tracked.p);
+      const axis = p.clone().sub(v);
+      const len = axis.length();
+      this.axisArrow.position.copy(v);
+      this.axisArrow.setDirection(axis.normalize());
+      this.axisArrow.setLength(len * 1.35, len * 0.12, len * 0.06);
+      if (L) {
+        const lv = new THREE.Vector3(L[0], L[1], L[2]);
+        const ll = lv.length();
+        if (ll > 0) {
+          if (this.lScale === 1) this.lScale = (len * 1.1) / ll; // first frame sets the scale [m per kg m^2/s]
+          this.lArrow.position.copy(v);
+          this.lArrow.setDirection(lv.normalize());
+          this.lArrow.setLength(ll * this.lScale, len * 0.1, len * 0.05);
+        }
+      }
+    }
+    this.updateSelection();
+  }
+
+  updateGhost(pos: Float32Array): void {
+    if (this.ghost && this.model && pos.length >= 3 * this.model.ids.length) this.place(this.ghost, pos, null);
+  }
+
+  private pushTrail(pos: Float32Array, i: number): void {
+    // newest point at the front; colours fade with age
+    this.trailPos.copyWithin(3, 0, (TRAIL - 1) * 3);
+    this.trailPos[0] = pos[3 * i]; this.trailPos[1] = pos[3 * i + 1]; this.trailPos[2] = pos[3 * i + 2];
+    this.trailCount = Math.min(TRAIL, this.trailCount + 1);
+    for (let k = 0; k < this.trailCount; k++) {
+      const a = 1 - k / TRAIL;
+      this.trailCol[3 * k] = 0.2 + 0.8 * a; this.trailCol[3 * k + 1] = 0.35 + 0.5 * a; this.trailCol[3 * k + 2] = 0.1 + 0.1 * a;
+    }
+    this.trail.geometry.setDrawRange(0, this.trailCount);
+    this.trail.geometry.attributes.position.needsUpdate = true;
+    this.trail.geometry.attributes.color.needsUpdate = true;
+  }
+
+  clearTrail(): void {
+    this.trailCount = 0;
+    this.lScale = 1;
+    this.trail.geometry.setDrawRange(0, 0);
+  }
+
+  private sel: Pick = null;
+  select(p: Pick): void { this.sel = p; this.updateSelection(); }
+
+  private updateSelection(): void {
+    const pos = this.lastPositions, m = this.model;
+    this.selected.visible = this.selectedSpring.visible = false;
+    if (!pos || !m || !this.sel) return;
+    if (this.sel.kind === 'particle' && this.sel.index < m.ids.length) {
+      const i = this.sel.index, r = (this.radius[i] ?? 0.02) * 1.6;
+      this.selected.position.set(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+      this.selected.scale.set(r, r, r);
+      this.selected.visible = true;
+    } else if (this.sel.kind === 'spring' && this.sel.index < m.springs.length) {
+      const [a, b] = m.springs[this.sel.index];
+      this.selectedSpring.geometry.setFromPoints([new THREE.Vector3().fromArray(pos, 3 * a), new THREE.Vector3().fromArray(pos, 3 * b)]);
+      this.selectedSpring.visible = true;
+    }
+  }
+
+  /// What is under the pointer (client coordinates): a particle first, else the nearest spring.
+  pick(clientX: number, clientY: number): Pick {
+    if (!this.body || !this.model) return null;
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((clientX - rect.left) / rect.width) * 2 - 1, -((clientY - rect.top) / rect.height) * 2 + 1);
+    this.raycaster.setFromCamera(ndc, this.camera);
+    const hit = this.raycaster.intersectObject(this.body.balls, false)[0];
+    if (hit && hit.instanceId !== undefined) return { kind: 'particle', index: hit.instanceId };
+    this.raycaster.params.Line = { threshold: this.sceneSize * 0.02 };
+    const lh = this.raycaster.intersectObject(this.body.lines, false)[0];
+    if (lh && lh.index !== undefined) return { kind: 'spring', index: Math.floor(lh.index / 2) };
+    return null;
+  }
+
+  /// Screen position of a particle (client coordinates), for tests and tooltips.
+  screenOf(i: number): { x: number; y: number } | null {
+    if (!this.lastPositions) return null;
+    const v = new THREE.Vector3().fromArray(this.lastPositions, 3 * i).project(this.camera);
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    return { x: rect.left + ((v.x + 1) / 2) * rect.width, y: rect.top + ((1 - v.y) / 2) * rect.height };
+  }
+
+  render(): void {
+    this.controls.update();
+    this.renderer.render(this.scene, this.camera);
+  }
+}
