@@ -66,6 +66,7 @@ double EmbeddedStepper::norm_scaled(const double* e, const double* y, const doub
 // the last k with f(t + h, ynew). Returns the scaled error (inf for non-finite values).
 double EmbeddedStepper::attempt(const Rhs& f, double t, const double* y, double h) {
     const std::size_t n = dim_;
+    h_trial_ = h;
     double err = 0;
     if (method_ == Method::dopri5) {
         namespace T = tableau::dopri5;
@@ -158,6 +159,7 @@ double EmbeddedStepper::initial_step(const Rhs& f, double t, const double* y, do
 double EmbeddedStepper::step(const Rhs& f, double& t, double* y, double h_limit) {
     if (!(h_limit > 0)) throw std::invalid_argument("EmbeddedStepper::step: h_limit must be > 0");
     if (options_.max_step > 0) h_limit = std::min(h_limit, options_.max_step);
+    h_trial_ = h_ > 0 ? std::min(h_, h_limit) : h_limit;
     if (!have_f0_) {
         f(t, y, k_[0].data());
         ++stats_.evals;

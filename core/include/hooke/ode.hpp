@@ -82,6 +82,9 @@ public:
     /// controller's proposal for the next step, is kept internally. Throws OdeError on underflow.
     double step(const Rhs& f, double& t, double* y, double h_limit);
 
+    /// The step of the trial in progress (read by right-hand sides that depend on h, such as the
+    /// plane friction cap); after step() returns, the accepted step.
+    double trial_step() const { return h_trial_; }
     /// Proposed next step (0 before the first step).
     double proposed_step() const { return h_; }
     /// Scaled error of the last accepted step (<= 1).
@@ -103,6 +106,7 @@ private:
     bool custom_ranges_ = false;
     bool have_f0_ = false;   // k_[0] holds f(t, y) of the current point (FSAL)
     double h_ = 0;           // proposed next step
+    double h_trial_ = 0;     // step of the current trial
     double err_old_ = 1e-4;  // PI controller memory
     double last_err_ = 0;
     Stats stats_;
