@@ -288,7 +288,7 @@ Reply Controller::do_load(const json& msg) {
         if (doc.is_discarded()) throw MessageError("invalid", "/lesson", "lesson scene.json is not valid JSON");
         check_scene_size(doc, "/lesson", limits_.scene);
         try {
-            spec = parse_scene(doc, limits_.scene);
+            spec = parse_scene_json(doc, limits_.scene);
         } catch (const SceneError& e) {
             rethrow_scene_error(e, "/lesson");
         }
@@ -305,7 +305,7 @@ Reply Controller::do_load(const json& msg) {
         if (!doc->is_object()) throw MessageError("invalid", "/scene", "must be a scene object");
         check_scene_size(*doc, "/scene", limits_.scene);
         try {
-            spec = parse_scene(*doc, limits_.scene);
+            spec = parse_scene_json(*doc, limits_.scene);
         } catch (const SceneError& e) {
             rethrow_scene_error(e, "/scene");
         }

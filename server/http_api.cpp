@@ -1,0 +1,302 @@
+// HTTP routes (issue 4 "hooke-server"): /api/config, /healthz, /metrics, lessons, scene validation
+// and storage, headless runs, classes, and the static web root.
+#include "http_api.hpp"
+
+#include <httplib.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "hooke/simulation.hpp"
+#include "log.hpp"
+#include "run_csv.hpp"
+#include "static_files.hpp"
+
+namespace hooke::server {
+
+using nlohmann::json;
+
+namespace {
+void send_json(httplib::Response& res, int status, const json& body) {
+    res.status = status;
+    res.set_content(body.dump(), "application/json");
+}
+void send_error(httplib::Response& res, int status, const std::string& code, const std::string& message,
+                const std::string& pointer = "") {
+    send_json(res, status, {{"error", {{"code", code}, {"message", message}, {"pointer", pointer}}}});
+}
+json issues_json(const std::vector<Issue>& issues) {
+    json out = json::array();
+    for (const Issue& i : issues) out.push_back({{"pointer", i.pointer}, {"message", i.message}});
+    return out;
+}
+Limits scene_limits(const Options& o) {
+    Limits l;
+    l.max_particles = o.max_particles;
+    l.max_springs = o.max_springs;
+    return l;
+}
+}  // namespace
+
+HttpApi::HttpApi(const Options& options, LessonLibrary& lessons, SceneStore& store, ClassRegistry& classes,
+                 Metrics& metrics)
+    : opt_(options), lessons_(lessons), store_(store), classes_(classes), metrics_(metrics),
+      http_(std::make_unique<httplib::Server>()) {
+    const int threads = opt_.http_threads;
+    http_->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<size_t>(threads)); };
+    http_->set_payload_max_length(opt_.max_message_bytes);
+    http_->set_read_timeout(10, 0);
+    http_->set_write_timeout(10, 0);
+    http_->set_logger([this](const httplib::Request& req, const httplib::Response& res) {
+        ++metrics_.http_requests;
+        if (!opt_.quiet)
+            log_line("http", req.remote_addr + " " + req.method + " " + req.path + " " + std::to_string(res.status) +
+                                 " " + std::to_string(res.body.size()) + "B");
+    });
+    routes();
+}
+
+HttpApi::~HttpApi() = default;
+
+int HttpApi::bind() {
+    const int port = opt_.port == 0 ? http_->bind_to_any_port(opt_.host) : (http_->bind_to_port(opt_.host, opt_.port) ? opt_.port : -1);
+    if (port <= 0) throw std::runtime_error("cannot listen for HTTP on " + opt_.host + ":" + std::to_string(opt_.port));
+    return port;
+}
+
+void HttpApi::serve() { http_->listen_after_bind(); }
+void HttpApi::stop() { http_->stop(); }
+
+void HttpApi::routes() {
+    auto& s = *http_;
+
+    s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
+        send_json(res, 200, {{"status", "ok"}});
+    });
+
+    s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
+        res.set_content(metrics_.render(classes_.size()), "text/plain; version=0.0.4");
+    });
+
+    s.Get("/api/config", [this](const httplib::Request&, httplib::Response& res) {
+        json limits = {{"max_sessions", opt_.max_sessions}, {"max_viewers", opt_.max_viewers},
+                       {"max_classes", opt_.max_classes}, {"max_particles", opt_.max_particles},
+                       {"max_springs", opt_.max_springs}, {"max_message_bytes", opt_.max_message_bytes},
+                       {"max_messages_per_s", opt_.max_messages_per_s},
+                       {"max_run_duration", opt_.max_run_duration}, {"max_run_steps", opt_.max_run_steps},
+                       {"max_run_rows", opt_.max_run_rows}, {"max_frame_hz", opt_.max_frame_hz}};
+        send_json(res, 200,
+                  {{"version", HOOKE_VERSION}, {"protocol", 1}, {"ws_port", ws_port_}, {"ws_path", "/ws"},
+                   {"ws_url", opt_.public_ws_url.empty() ? json(nullptr) : json(opt_.public_ws_url)},
+                   {"limits", limits}});
+    });
+
+    s.Get("/api/lessons", [this](const httplib::Request&, httplib::Response& res) {
+        json out = json::array();
+        for (const LessonInfo& l : lessons_.list()) out.push_back({{"id", l.id}, {"title", l.title}});
+        send_json(res, 200, out);
+    });
+
+    s.Get(R"(/api/lessons/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
+        const std::string id = req.matches[1];
+        auto files = lessons_.get(id);
+        if (!files) return send_error(res, 404, "not_found", "no lesson \"" + id + "\"");
+        json scene = json::parse(files->scene_json, nullptr, false);
+        json expected = files->expected_json.empty() ? json(nullptr) : json::parse(files->expected_json, nullptr, false);
+        if (scene.is_discarded()) return send_error(res, 500, "invalid", "lesson scene.json is not valid JSON");
+        if (expected.is_discarded()) expected = nullptr;
+        const std::string title = markdown_title(files->lesson_md);
+        send_json(res, 200,
+                  {{"id", id}, {"title", title.empty() ? id : title}, {"scene", scene},
+                   {"lesson", files->lesson_md}, {"expected", expected}});
+    });
+
+    s.Post("/api/scenes/validate", [this](const httplib::Request& req, httplib::Response& res) {
+        const std::vector<Issue> issues = validate_scene(req.body, scene_limits(opt_));
+        send_json(res, 200, {{"valid", issues.empty()}, {"errors", issues_json(issues)}});
+    });
+
+    s.Post("/api/scenes", [this](const httplib::Request& req, httplib::Response& res) {
+        const std::vector<Issue> issues = validate_scene(req.body, scene_limits(opt_));
+        if (!issues.empty())
+            return send_json(res, 422, {{"error", {{"code", "invalid"}, {"message", issues.front().to_string()},
+                                                   {"pointer", issues.front().pointer}}},
+                                        {"errors", issues_json(issues)}});
+        std::string id;
+        try {
+            id = store_.save(req.body);
+        } catch (const std::exception& e) {
+            log_line("store", std::string("save failed: ") + e.what());
+            return send_error(res, 500, "store", "could not save the scene");
+        }
+        ++metrics_.scenes_saved;
+        log_line("store", "saved scene " + id + " (" + std::to_string(req.body.size()) + " bytes)");
+        send_json(res, 201, {{"id", id}, {"url", "/api/scenes/" + id}});
+    });
+
+    s.Get(R"(/api/scenes/([A-Za-z0-9]{1,32}))", [this](const httplib::Request& req, httplib::Response& res) {
+        auto text = store_.load(req.matches[1]);
+        if (!text) return send_error(res, 404, "not_found", "no scene \"" + std::string(req.matches[1]) + "\"");
+        res.set_content(*text, "application/json");
+    });
+
+    s.Post("/api/runs", [this](const httplib::Request& req, httplib::Response& res) {
+        json body = json::parse(req.body, nullptr, false);
+        if (body.is_discarded() || !body.is_object())
+            return send_error(res, 400, "bad_json", "the body must be a JSON object");
+        static const char* allowed[] = {"scene", "lesson", "scene_id", "duration", "every", "track",
+                                        "integrator", "dt", "format"};
+        for (auto it = body.begin(); it != body.end(); ++it) {
+            bool ok = false;
+            for (const char* a : allowed) ok = ok || it.key() == a;
+            if (!ok) return send_error(res, 400, "invalid", "/" + it.key() + ": unknown field", "/" + it.key());
+        }
+        const int sources = int(body.contains("scene")) + int(body.contains("lesson")) + int(body.contains("scene_id"));
+        if (sources != 1)
+            return send_error(res, 400, "invalid", "give exactly one of \"scene\", \"lesson\" or \"scene_id\"");
+        std::string scene_text, where;
+        if (body.contains("scene")) {
+            scene_text = body["scene"].is_string() ? body["scene"].get<std::string>() : body["scene"].dump();
+            where = "/scene";
+        } else if (body.contains("lesson")) {
+            if (!body["lesson"].is_string()) return send_error(res, 400, "invalid", "/lesson: must be a string", "/lesson");
+            auto files = lessons_.get(body["lesson"].get<std::string>());
+            if (!files) return send_error(res, 404, "not_found", "/lesson: no such lesson", "/lesson");
+            scene_text = files->scene_json;
+            where = "/lesson";
+        } else {
+            if (!body["scene_id"].is_string()) return send_error(res, 400, "invalid", "/scene_id: must be a string", "/scene_id");
+            auto text = store_.load(body["scene_id"].get<std::string>());
+            if (!text) return send_error(res, 404, "not_found", "/scene_id: no such scene", "/scene_id");
+            scene_text = *text;
+            where = "/scene_id";
+        }
+        auto number = [&](const char* key, double fallback, double lo, double hi, double& out) -> bool {
+            if (!body.contains(key)) {
+                out = fallback;
+                return true;
+            }
+            const json& v = body[key];
+            if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < lo || v.get<double>() > hi) {
+                std::ostringstream m;
+                m << "/" << key << ": must be a number in [" << lo << ", " << hi << "], got " << v.dump().substr(0, 40);
+                send_error(res, 400, v.is_number() && key == std::string("duration") && v.get<double>() > hi ? "limit" : "invalid",
+                           m.str(), std::string("/") + key);
+                return false;
+            }
+            out = v.get<double>();
+            return true;
+        };
+        double duration = 0, every = 0;
+        if (!number("duration", 1.0, 0.0, opt_.max_run_duration, duration)) return;
+        if (!number("every", 0.0, 0.0, 1e6, every)) return;
+        RunCsvOptions ro;
+        ro.duration = duration;
+        ro.every = every;
+        ro.max_steps = opt_.max_run_steps;
+        if (body.contains("track")) {
+            if (!body["track"].is_array()) return send_error(res, 400, "invalid", "/track: must be an array of ids", "/track");
+            for (std::size_t i = 0; i < body["track"].size(); ++i) {
+                if (!body["track"][i].is_string() || i >= 64)
+                    return send_error(res, 400, "invalid", "/track/" + std::to_string(i) + ": must be a particle id (at most 64)",
+                                      "/track/" + std::to_string(i));
+                ro.track.push_back(body["track"][i].get<std::string>());
+            }
+        }
+        const std::string format = body.value("format", std::string("csv"));
+        if (format != "csv" && format != "json") return send_error(res, 400, "invalid", "/format: \"csv\" or \"json\"", "/format");
+        try {
+            Simulation sim = Simulation::from_json_text(scene_text, scene_limits(opt_));
+            if (body.contains("integrator")) {
+                if (!body["integrator"].is_string()) return send_error(res, 400, "invalid", "/integrator: must be a string", "/integrator");
+                sim.apply_edit({{"op", "set_integrator"}, {"name", body["integrator"]}});
+            }
+            if (body.contains("dt")) sim.apply_edit({{"op", "set_dt"}, {"dt", body["dt"]}});
+            // Rows: one per step (every = 0) or per sample; refuse a run whose CSV would exceed the cap.
+            const double per_row = std::max(every, sim.dt());
+            const double rows = std::floor(duration / per_row) + 2;
+            if (rows > static_cast<double>(opt_.max_run_rows))
+                return send_error(res, 400, "limit",
+                                  "the run would write " + std::to_string(static_cast<long long>(rows)) + " rows, more than " +
+                                      std::to_string(opt_.max_run_rows) + ": raise \"every\" or shorten \"duration\"",
+                                  "/every");
+            const auto t0 = std::chrono::steady_clock::now();
+            RunCsvResult r = run_csv(sim, ro);
+            const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+            ++metrics_.runs;
+            if (!opt_.quiet)
+                log_line("run", std::to_string(r.steps) + " steps, " + std::to_string(r.rows) + " rows, " + r.status + ", " +
+                                    std::to_string(ms) + " ms");
+            res.set_header("X-Hooke-Status", r.status);
+            res.set_header("X-Hooke-Steps", std::to_string(r.steps));
+            if (format == "csv") {
+                if (!r.message.empty()) res.set_header("X-Hooke-Message", r.message);
+                res.set_content(r.csv, "text/csv; charset=utf-8");
+            } else {
+                json rows_json = json::array();
+                std::istringstream in(r.csv);
+                std::string line;
+                std::getline(in, line);
+                json columns = json::array();
+                for (std::size_t p = 0, e; p <= line.size(); p = e + 1) {
+                    e = line.find(',', p);
+                    if (e == std::string::npos) e = line.size();
+                    columns.push_back(line.substr(p, e - p));
+                }
+                while (std::getline(in, line)) {
+                    json row = json::array();
+                    for (std::size_t p = 0, e; p <= line.size(); p = e + 1) {
+                        e = line.find(',', p);
+                        if (e == std::string::npos) e = line.size();
+                        row.push_back(std::strtod(line.c_str() + p, nullptr));
+                    }
+                    rows_json.push_back(std::move(row));
+                }
+                send_json(res, 200, {{"status", r.status}, {"message", r.message}, {"steps", r.steps},
+                                     {"columns", columns}, {"rows", rows_json}});
+            }
+        } catch (const SceneError& e) {
+            json errs = issues_json(e.issues());
+            for (auto& i : errs) i["pointer"] = where + i["pointer"].get<std::string>();
+            send_json(res, 422, {{"error", {{"code", "invalid"}, {"message", errs.empty() ? std::string(e.what()) :
+                                                                   errs[0]["pointer"].get<std::string>() + ": " +
+                                                                   errs[0]["message"].get<std::string>()},
+                                            {"pointer", errs.empty() ? where : errs[0]["pointer"].get<std::string>()}}},
+                                 {"errors", errs}});
+        } catch (const std::exception& e) {
+            send_error(res, 400, "invalid", e.what());
+        }
+    });
+
+    s.Post("/api/classes", [this](const httplib::Request& req, httplib::Response& res) {
+        auto rec = classes_.create();
+        if (!rec)
+            return send_error(res, 429, "limit", "at most " + std::to_string(opt_.max_classes) + " classes at once");
+        // The token goes to the teacher only, in this response; it is never logged.
+        log_line("class", "created class " + rec->code + " for " + req.remote_addr);
+        send_json(res, 201, {{"code", rec->code}, {"token", rec->token}, {"ws_port", ws_port_}, {"ws_path", "/ws"}});
+    });
+
+    // Static web root for every other GET.
+    s.Get(R"(/.*)", [this](const httplib::Request& req, httplib::Response& res) {
+        if (req.path.rfind("/api/", 0) == 0) return send_error(res, 404, "not_found", "no such endpoint " + req.path);
+        if (suspicious_target(req.target)) return send_error(res, 400, "refused", "encoded path separators or dots are refused");
+        if (opt_.web_root.empty()) return send_error(res, 404, "not_found", "no web root configured (--web-root)");
+        std::filesystem::path file;
+        switch (resolve_static(opt_.web_root, req.path, file)) {
+            case StaticResult::refused: return send_error(res, 403, "refused", "path outside the web root");
+            case StaticResult::not_found: return send_error(res, 404, "not_found", "no file " + req.path);
+            case StaticResult::ok: break;
+        }
+        std::ifstream in(file, std::ios::binary);
+        std::ostringstream ss;
+        ss << in.rdbuf();
+        res.set_content(ss.str(), mime_type(file.string()));
+    });
+}
+
+}  // namespace hooke::server

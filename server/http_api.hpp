@@ -1,0 +1,42 @@
+#pragma once
+/// The HTTP listener (cpp-httplib): static web root and the JSON API of issue 4.
+#include <memory>
+#include <string>
+
+#include "classes.hpp"
+#include "lessons.hpp"
+#include "metrics.hpp"
+#include "options.hpp"
+#include "scene_store.hpp"
+
+namespace httplib {
+class Server;
+}
+
+namespace hooke::server {
+
+class HttpApi {
+public:
+    HttpApi(const Options& options, LessonLibrary& lessons, SceneStore& store, ClassRegistry& classes,
+            Metrics& metrics);
+    ~HttpApi();
+    /// Bind the listener; returns the port (the free one chosen when options.port is 0). Throws on failure.
+    int bind();
+    /// Serve until stop() (blocking; run it on its own thread).
+    void serve();
+    void stop();
+    /// The WebSocket port reported by /api/config (set once the WebSocket listener is bound).
+    void set_ws_port(int port) { ws_port_ = port; }
+
+private:
+    void routes();
+    const Options& opt_;
+    LessonLibrary& lessons_;
+    SceneStore& store_;
+    ClassRegistry& classes_;
+    Metrics& metrics_;
+    std::unique_ptr<httplib::Server> http_;
+    int ws_port_ = 0;
+};
+
+}  // namespace hooke::server

@@ -1,0 +1,13 @@
+#pragma once
+/// One line per event on stderr: "2026-12-13T01:02:03.456Z http GET /api/lessons 200 1234B 0.8ms".
+/// Secrets (teacher tokens) are never passed here.
+#include <string_view>
+
+namespace hooke::server {
+
+/// Write one log line (thread-safe). `kind` is a short tag: http, ws, class, store, server.
+void log_line(std::string_view kind, std::string_view text);
+/// Silence logging (benchmarks with hundreds of clients).
+void set_log_enabled(bool enabled);
+
+}  // namespace hooke::server

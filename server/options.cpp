@@ -1,0 +1,94 @@
+#include "options.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string_view>
+
+namespace hooke::server {
+
+namespace {
+double to_number(std::string_view opt, const std::string& v, double lo, double hi) {
+    std::size_t used = 0;
+    double x = 0;
+    try {
+        x = std::stod(v, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used != v.size() || v.empty() || !std::isfinite(x) || x < lo || x > hi)
+        throw std::invalid_argument(std::string(opt) + ": expected a number in [" + std::to_string(lo) + ", " +
+                                    std::to_string(hi) + "], got \"" + v + "\"");
+    return x;
+}
+std::size_t to_count(std::string_view opt, const std::string& v, double hi) {
+    const double x = to_number(opt, v, 0, hi);
+    if (x != std::floor(x)) throw std::invalid_argument(std::string(opt) + ": expected an integer, got \"" + v + "\"");
+    return static_cast<std::size_t>(x);
+}
+}  // namespace
+
+std::string usage() {
+    return "usage: hooke-server [options]\n"
+           "  --host ADDR              bind address (default 127.0.0.1; 0.0.0.0 for a class on the LAN)\n"
+           "  --port N                 HTTP port (default 8080; 0 = any free port)\n"
+           "  --ws-port N              WebSocket port (default 8081; 0 = any free port)\n"
+           "  --data-dir DIR           SQLite folder for saved scenes (default ./data)\n"
+           "  --web-root DIR           static files of the web build (default: none)\n"
+           "  --lessons-dir DIR        lessons folder (default: the source tree's lessons/)\n"
+           "  --public-ws-url URL      WebSocket URL given to pages (e.g. /ws behind a reverse proxy)\n"
+           "  --allow-origin ORIGIN    extra allowed Origin, repeatable ('*' allows any)\n"
+           "  --quiet                  no per-request log lines\n"
+           "limits:\n"
+           "  --max-sessions N (64)  --max-viewers N (300)  --max-classes N (32)  --class-hours H (12)\n"
+           "  --max-particles N (20000)  --max-springs N (200000)  --max-message-bytes N (1048576)\n"
+           "  --max-messages-per-s R (100)  --max-run-duration S (60)  --max-run-steps N (2000000)\n"
+           "  --max-run-rows N (100000)  --max-frame-hz F (120)  --max-steps-per-tick N (200000)\n"
+           "  --http-threads N (4)\n";
+}
+
+Options parse_options(int argc, char** argv, bool& help) {
+    Options o;
+    help = false;
+    for (int i = 1; i < argc; ++i) {
+        const std::string opt = argv[i];
+        if (opt == "--help" || opt == "-h") {
+            help = true;
+            continue;
+        }
+        if (opt == "--quiet") {
+            o.quiet = true;
+            continue;
+        }
+        if (opt.rfind("--", 0) != 0) throw std::invalid_argument("unexpected argument \"" + opt + "\"");
+        if (i + 1 >= argc) throw std::invalid_argument(opt + ": missing value");
+        const std::string v = argv[++i];
+        if (opt == "--host") o.host = v;
+        else if (opt == "--port") o.port = static_cast<int>(to_count(opt, v, 65535));
+        else if (opt == "--ws-port") o.ws_port = static_cast<int>(to_count(opt, v, 65535));
+        else if (opt == "--data-dir") o.data_dir = v;
+        else if (opt == "--web-root") o.web_root = v;
+        else if (opt == "--lessons-dir") o.lessons_dir = v;
+        else if (opt == "--public-ws-url") o.public_ws_url = v;
+        else if (opt == "--allow-origin") o.allow_origins.push_back(v);
+        else if (opt == "--max-sessions") o.max_sessions = to_count(opt, v, 1e6);
+        else if (opt == "--max-viewers") o.max_viewers = to_count(opt, v, 1e6);
+        else if (opt == "--max-classes") o.max_classes = to_count(opt, v, 1e6);
+        else if (opt == "--class-hours") o.class_hours = to_number(opt, v, 0.001, 1e4);
+        else if (opt == "--max-particles") o.max_particles = to_count(opt, v, 1e8);
+        else if (opt == "--max-springs") o.max_springs = to_count(opt, v, 1e9);
+        else if (opt == "--max-message-bytes") o.max_message_bytes = to_count(opt, v, 1 << 30);
+        else if (opt == "--max-messages-per-s") o.max_messages_per_s = to_number(opt, v, 0.1, 1e6);
+        else if (opt == "--max-run-duration") o.max_run_duration = to_number(opt, v, 0, 1e7);
+        else if (opt == "--max-run-steps") o.max_run_steps = to_count(opt, v, 1e12);
+        else if (opt == "--max-run-rows") o.max_run_rows = to_count(opt, v, 1e9);
+        else if (opt == "--max-frame-hz") o.max_frame_hz = to_number(opt, v, 1, 1000);
+        else if (opt == "--max-steps-per-tick") o.max_steps_per_tick = to_count(opt, v, 1e9);
+        else if (opt == "--http-threads") o.http_threads = static_cast<int>(to_count(opt, v, 256));
+        else throw std::invalid_argument("unknown option \"" + opt + "\" (see --help)");
+    }
+    if (o.max_sessions == 0) throw std::invalid_argument("--max-sessions: must be at least 1");
+    if (o.http_threads == 0) throw std::invalid_argument("--http-threads: must be at least 1");
+    return o;
+}
+
+}  // namespace hooke::server

@@ -1,0 +1,303 @@
+// Session hub: routes client messages to Controllers, runs class mode, schedules frames.
+#include "session_hub.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include <nlohmann/json.hpp>
+
+#include "log.hpp"
+
+namespace hooke::server {
+
+using nlohmann::json;
+
+namespace {
+double epoch_ms() {
+    using namespace std::chrono;
+    return duration<double, std::milli>(system_clock::now().time_since_epoch()).count();
+}
+bool is_error_event(const std::string& e) { return e.find("\"type\":\"error\"") != std::string::npos; }
+}  // namespace
+
+SessionHub::SessionHub(const Options& options, LessonLibrary& lessons, ClassRegistry& classes, Metrics& metrics)
+    : opt_(options), lessons_(lessons), classes_(classes), metrics_(metrics) {}
+
+SessionHub::~SessionHub() = default;
+
+ControllerLimits SessionHub::controller_limits() const {
+    ControllerLimits l;
+    l.scene.max_particles = opt_.max_particles;
+    l.scene.max_springs = opt_.max_springs;
+    l.max_message_bytes = opt_.max_message_bytes;
+    l.max_messages_per_s = opt_.max_messages_per_s;
+    l.max_frame_hz = opt_.max_frame_hz;
+    l.max_steps_per_advance = opt_.max_steps_per_tick;
+    return l;
+}
+
+Session* SessionHub::new_session(const std::string& class_code, double now_s) {
+    auto s = std::make_unique<Session>();
+    s->controller = std::make_unique<Controller>(
+        controller_limits(), [this](const std::string& id) { return lessons_.get(id); }, "server");
+    s->class_code = class_code;
+    s->last_tick_s = now_s;
+    Session* raw = s.get();
+    sessions_.push_back(std::move(s));
+    ++metrics_.sessions;
+    if (!class_code.empty()) class_sessions_[class_code] = raw;
+    return raw;
+}
+
+void SessionHub::attach(Client& c, Session* s, Role role, double now_s) {
+    c.session = s;
+    c.role = role;
+    c.next_frame_s = now_s;
+    s->clients.push_back(&c);
+    if (role == Role::viewer) ++metrics_.viewers;
+}
+
+void SessionHub::detach(Client& c) {
+    Session* s = c.session;
+    if (!s) return;
+    s->clients.erase(std::remove(s->clients.begin(), s->clients.end(), &c), s->clients.end());
+    if (c.role == Role::viewer) --metrics_.viewers;
+    c.session = nullptr;
+    const bool drop = s->class_code.empty() || (s->clients.empty() && !classes_.exists(s->class_code));
+    if (!s->class_code.empty() && !drop) notify_viewer_count(*s);
+    if (drop) {
+        if (!s->class_code.empty()) class_sessions_.erase(s->class_code);
+        sessions_.erase(std::remove_if(sessions_.begin(), sessions_.end(),
+                                       [s](const std::unique_ptr<Session>& p) { return p.get() == s; }),
+                        sessions_.end());
+        --metrics_.sessions;
+    }
+}
+
+std::size_t SessionHub::viewers_of(const Session& s) const {
+    return static_cast<std::size_t>(
+        std::count_if(s.clients.begin(), s.clients.end(), [](const Client* c) { return c->role == Role::viewer; }));
+}
+
+void SessionHub::notify_viewer_count(Session& s) {
+    const std::string e = json{{"type", "class"}, {"code", s.class_code}, {"role", "teacher"},
+                               {"viewers", viewers_of(s)}}.dump();
+    for (Client* c : s.clients)
+        if (c->role == Role::teacher) c->send_text(e);
+}
+
+void SessionHub::error(Client& c, const std::string& code, const std::string& pointer, const std::string& message,
+                       const std::string& req_json) {
+    ++metrics_.ws_errors;
+    json req;
+    if (!req_json.empty()) req = json::parse(req_json, nullptr, false);
+    c.send_text(Controller::error_event(code, pointer, message, req_json.empty() ? nullptr : &req));
+}
+
+bool SessionHub::on_open(Client& c, double now_s) {
+    ++metrics_.connections;
+    c.tokens = std::max(1.0, opt_.max_messages_per_s);
+    c.bucket_time_s = now_s;
+    Controller hello_source(controller_limits(), {}, "server");
+    c.send_text(hello_source.hello(Role::solo));
+    if (sessions_.size() >= opt_.max_sessions) {
+        error(c, "limit", "", "the server runs its limit of " + std::to_string(opt_.max_sessions) +
+                                  " sessions; try again later");
+        if (!opt_.quiet) log_line("ws", c.peer + " #" + std::to_string(c.id) + " refused: session limit");
+        return false;
+    }
+    attach(c, new_session("", now_s), Role::solo, now_s);
+    if (!opt_.quiet) log_line("ws", c.peer + " #" + std::to_string(c.id) + " open (" + std::to_string(sessions_.size()) + " sessions)");
+    return true;
+}
+
+void SessionHub::on_close(Client& c) {
+    detach(c);
+    --metrics_.connections;
+    if (!opt_.quiet) log_line("ws", c.peer + " #" + std::to_string(c.id) + " closed");
+}
+
+void SessionHub::on_rejected(Client& c, std::size_t bytes, bool binary, double) {
+    ++metrics_.ws_messages;
+    if (binary) error(c, "invalid", "", "binary messages are not accepted from clients; send JSON text");
+    else
+        error(c, "too_large", "", "message of " + std::to_string(bytes) + " bytes exceeds the limit of " +
+                                      std::to_string(opt_.max_message_bytes) + " bytes");
+}
+
+void SessionHub::on_message(Client& c, std::string_view text, double now_s) {
+    ++metrics_.ws_messages;
+    // Token bucket: refills at max_messages_per_s, holds one second's worth.
+    const double cap = std::max(1.0, opt_.max_messages_per_s);
+    c.tokens = std::min(cap, c.tokens + (now_s - c.bucket_time_s) * opt_.max_messages_per_s);
+    c.bucket_time_s = now_s;
+    if (c.tokens < 1.0) {
+        if (now_s - c.last_limit_error_s >= 1.0) {
+            c.last_limit_error_s = now_s;
+            error(c, "rate_limited", "", "more than " + std::to_string(opt_.max_messages_per_s) +
+                                             " messages per second; messages are being dropped");
+        }
+        return;
+    }
+    c.tokens -= 1.0;
+    if (text.find("\"host\"") != std::string_view::npos || text.find("\"join\"") != std::string_view::npos ||
+        text.find("\"leave\"") != std::string_view::npos) {
+        json msg = json::parse(text.begin(), text.end(), nullptr, false);
+        if (msg.is_object() && msg.contains("type") && msg["type"].is_string()) {
+            const std::string type = msg["type"].get<std::string>();
+            if (type == "host" || type == "join" || type == "leave") return handle_class_message(c, type, text, now_s);
+        }
+    }
+    if (!c.session) return error(c, "not_loaded", "", "this connection has no session");
+    Session& s = *c.session;
+    deliver(s, s.controller->handle(text, c.role), &c);
+}
+
+void SessionHub::deliver(Session& s, Reply&& r, Client* sender) {
+    if (sender) {
+        for (auto& e : r.reply) {
+            if (is_error_event(e)) ++metrics_.ws_errors;
+            sender->send_text(std::move(e));
+        }
+        if (r.subscribe) {
+            sender->sub = *r.subscribe;
+            sender->next_frame_s = 0;
+        }
+    }
+    for (const auto& e : r.broadcast)
+        for (Client* c : s.clients) c->send_text(e);
+    if (r.frame) send_frame_now(s);
+}
+
+std::shared_ptr<const std::vector<std::uint8_t>> SessionHub::encode(Session& s, bool strains) {
+    auto buf = std::make_shared<std::vector<std::uint8_t>>();
+    s.controller->encode_frame(*buf, epoch_ms(), strains);
+    return buf;
+}
+
+void SessionHub::send_frame_now(Session& s, Client* only) {
+    bool strains = false;
+    for (Client* c : s.clients) strains = strains || (c->sub.strains && (!only || c == only));
+    auto frame = encode(s, strains);
+    for (Client* c : s.clients)
+        if ((!only || c == only) && c->sub.rate_hz > 0) c->send_frame(frame);
+}
+
+void SessionHub::handle_class_message(Client& c, const std::string& type, std::string_view text, double now_s) {
+    json msg = json::parse(text.begin(), text.end());
+    std::string req = msg.contains("req") ? msg["req"].dump() : "";
+    if (req.size() > 64) return error(c, "invalid", "/req", "/req: must be at most 64 characters of JSON");
+    std::vector<std::string> allowed = {"type", "req"};
+    if (type != "leave") allowed.push_back("class");
+    if (type == "host") allowed.push_back("token");
+    for (auto it = msg.begin(); it != msg.end(); ++it)
+        if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end())
+            return error(c, "invalid", "/" + it.key(), "/" + it.key() + ": unknown field", req);
+    auto reply_class = [&](const std::string& code, const char* role, std::size_t viewers) {
+        json e = {{"type", "class"}, {"code", code.empty() ? json(nullptr) : json(code)}, {"role", role},
+                  {"viewers", viewers}};
+        if (!req.empty()) e["req"] = json::parse(req);
+        c.send_text(e.dump());
+    };
+    const std::size_t freed = (c.session && c.session->class_code.empty()) ? 1 : 0;  // our private session
+    if (type == "leave") {
+        if (!c.session || c.session->class_code.empty()) return reply_class("", "solo", 0);
+        if (sessions_.size() >= opt_.max_sessions)
+            return error(c, "limit", "", "the server runs its limit of " + std::to_string(opt_.max_sessions) + " sessions", req);
+        const std::string code = c.session->class_code;
+        detach(c);
+        attach(c, new_session("", now_s), Role::solo, now_s);
+        if (!opt_.quiet) log_line("class", code + " #" + std::to_string(c.id) + " left");
+        return reply_class("", "solo", 0);
+    }
+    if (!msg.contains("class") || !msg["class"].is_string() || msg["class"].get<std::string>().size() > 16)
+        return error(c, "invalid", "/class", "/class: required, the class join code", req);
+    const std::string code = ClassRegistry::normalise(msg["class"].get<std::string>());
+    Role role = Role::viewer;
+    if (type == "host") {
+        if (!msg.contains("token") || !msg["token"].is_string())
+            return error(c, "invalid", "/token", "/token: required, the teacher token", req);
+        switch (classes_.check_teacher(code, msg["token"].get<std::string>())) {
+            case ClassRegistry::Check::unknown: return error(c, "not_found", "/class", "/class: no class " + code, req);
+            case ClassRegistry::Check::forbidden:
+                if (!opt_.quiet) log_line("class", code + " #" + std::to_string(c.id) + " wrong teacher token");
+                return error(c, "forbidden", "/token", "/token: not the teacher token of class " + code, req);
+            case ClassRegistry::Check::ok: break;
+        }
+        role = Role::teacher;
+    } else if (!classes_.exists(code)) {
+        return error(c, "not_found", "/class", "/class: no class " + code, req);
+    }
+    Session* s = nullptr;
+    if (auto it = class_sessions_.find(code); it != class_sessions_.end()) s = it->second;
+    if (s && s == c.session && c.role == role) return reply_class(code, role == Role::teacher ? "teacher" : "viewer", viewers_of(*s));
+    if (role == Role::viewer && s && viewers_of(*s) >= opt_.max_viewers)
+        return error(c, "limit", "/class", "class " + code + " has its limit of " + std::to_string(opt_.max_viewers) + " viewers", req);
+    if (!s && sessions_.size() - freed >= opt_.max_sessions)
+        return error(c, "limit", "", "the server runs its limit of " + std::to_string(opt_.max_sessions) + " sessions", req);
+    detach(c);
+    if (!s) s = new_session(code, now_s);
+    attach(c, s, role, now_s);
+    if (!opt_.quiet)
+        log_line("class", code + " #" + std::to_string(c.id) + " " + (role == Role::teacher ? "teacher" : "viewer") +
+                              " joined (" + std::to_string(viewers_of(*s)) + " viewers)");
+    reply_class(code, role == Role::teacher ? "teacher" : "viewer", viewers_of(*s));
+    for (auto& e : s->controller->describe()) c.send_text(std::move(e));
+    if (s->controller->loaded()) send_frame_now(*s, &c);
+    if (role == Role::viewer) notify_viewer_count(*s);
+}
+
+void SessionHub::tick(double now_s) {
+    if (now_s - last_expiry_check_s_ > 1.0) {
+        last_expiry_check_s_ = now_s;
+        std::vector<Session*> expired;
+        for (auto& s : sessions_)
+            if (!s->class_code.empty() && s->clients.empty() && !classes_.exists(s->class_code)) expired.push_back(s.get());
+        for (Session* s : expired) {
+            class_sessions_.erase(s->class_code);
+            sessions_.erase(std::remove_if(sessions_.begin(), sessions_.end(),
+                                           [s](const std::unique_ptr<Session>& p) { return p.get() == s; }),
+                            sessions_.end());
+            --metrics_.sessions;
+        }
+    }
+    for (std::size_t i = 0; i < sessions_.size(); ++i) {
+        Session& s = *sessions_[i];
+        const double wall = now_s - s.last_tick_s;
+        s.last_tick_s = now_s;
+        const auto t0 = std::chrono::steady_clock::now();
+        Reply r = s.controller->advance(wall);
+        const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
+        if (const Simulation* sim = s.controller->simulation()) {
+            const std::uint64_t steps = sim->steps_taken();
+            if (steps > s.steps_seen) {
+                metrics_.steps += steps - s.steps_seen;
+                metrics_.step_ns += static_cast<std::uint64_t>(ns);
+            }
+            s.steps_seen = steps;
+        }
+        deliver(s, std::move(r), nullptr);
+        if (s.controller->status() != SessionStatus::playing) continue;
+        // Frames due at each client's own rate; one encoding shared by all of them.
+        std::vector<Client*> due;
+        bool strains = false;
+        for (Client* c : s.clients) {
+            if (c->sub.rate_hz <= 0 || now_s < c->next_frame_s) continue;
+            due.push_back(c);
+            strains = strains || c->sub.strains;
+            const double period = 1.0 / c->sub.rate_hz;
+            c->next_frame_s += period;
+            if (c->next_frame_s <= now_s) c->next_frame_s = now_s + period;
+        }
+        if (due.empty()) continue;
+        auto frame = encode(s, strains);
+        for (Client* c : due) c->send_frame(frame);
+    }
+}
+
+void SessionHub::shutdown(std::string_view reason) {
+    for (auto& s : sessions_)
+        for (Client* c : s->clients) c->close_after_send(reason);
+}
+
+}  // namespace hooke::server
