@@ -6,11 +6,13 @@ import { resolve } from 'node:path';
 const root = resolve(__dirname, '..');
 const wasmDir = process.env.HOOKE_WASM_DIR ?? resolve(root, 'build-wasm/wasm');
 const outDir = process.env.HOOKE_SITE_DIR ?? resolve(root, 'build-wasm/site');
+// HOOKE_LESSONS_DIR: bundle another lessons folder (default: the repository's lessons/).
+const lessonsDir = process.env.HOOKE_LESSONS_DIR ?? resolve(root, 'lessons');
 
 export default defineConfig({
   base: './',  // relative URLs: the built folder works from any static server path
-  resolve: { alias: { '@wasm': wasmDir, '@lessons': resolve(root, 'lessons') } },
-  server: { fs: { allow: [root, wasmDir] } },
+  resolve: { alias: { '@wasm': wasmDir, '@lessons': lessonsDir } },
+  server: { fs: { allow: [root, wasmDir, lessonsDir] } },
   worker: { format: 'es' },
   build: { outDir, emptyOutDir: true, target: 'es2022', chunkSizeWarningLimit: 2000 },
 });

@@ -88,6 +88,9 @@ export class SimClient {
       const p = this.pending.get(req)!;
       if (e.type === 'error') { this.pending.delete(req); answered = true; p.reject(new Error((e as { message: string }).message)); }
       else if (e.type === p.type) { this.pending.delete(req); p.resolve(e); }
+    } else if (req === undefined && e.type !== 'error') {
+      // Broadcast events (loaded, class) may come without the req: the oldest ask of that type takes it.
+      for (const [k, p] of this.pending) if (p.type === e.type) { this.pending.delete(k); p.resolve(e); break; }
     }
     switch (e.type) {
       case 'hello': this.role = e.role; break;

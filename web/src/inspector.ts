@@ -123,6 +123,7 @@ export class Inspector {
         return;
       }
       const v = Number(el.value);
+      if (f === 'm' && v === m.mass[i]) return; // a change event on blur with nothing changed
       if (f === 'm') this.host.edit([{ op: 'set_particle', id, m: v }], [{ op: 'set_particle', id, m: m.mass[i] }]);
       else if (pos) {
         const old = [pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]];
@@ -133,6 +134,7 @@ export class Inspector {
     } else {
       const s = this.sel.index, v = Number(el.value);
       const old = f === 'k' ? m.k[s] : f === 'c' ? m.c[s] : m.rest[s];
+      if (v === old) return; // a change event on blur with nothing changed
       this.host.edit([{ op: 'set_spring', index: s, [f]: v }], [{ op: 'set_spring', index: s, [f]: old }]);
     }
   }

@@ -112,7 +112,7 @@ function updateGauge(hOmega: number, limit: number): void {
   g.className = ratio > 1 ? 'unstable' : ratio > 0.8 ? 'warning' : '';
   $('gauge-fill').style.width = `${Math.min(100, ratio * 100)}%`;
   const lim = Number.isFinite(limit) ? limit.toFixed(2) : '∞ (unconditionally stable)';
-  $('gauge-text').textContent = `dt·ω_max = ${hOmega.toFixed(3)} of limit ${lim}: ${(ratio * 100).toFixed(0)} %${ratio > 0.8 ? ' — WARNING: close to the stability limit' : ''}`;
+  $('gauge-text').textContent = `dt·ω_max = ${hOmega.toFixed(3)} of limit ${lim}: ${(ratio * 100).toFixed(0)} %${ratio > 1 ? ' — UNSTABLE: above the limit' : ratio > 0.8 ? ' — WARNING: close to the stability limit' : ''}`;
 }
 
 function syncInputs(): void {
@@ -309,8 +309,8 @@ function wireServer(): void {
   $('host-class').onclick = async () => {
     try {
       const r = await fetch('api/classes', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: '{}' });
-      const body = (await r.json()) as { code?: string; token?: string; message?: string; error?: string };
-      if (!r.ok || !body.code || !body.token) throw new Error(`cannot create a class: ${body.message ?? body.error ?? r.status}`);
+      const body = (await r.json()) as { code?: string; token?: string; error?: { message?: string } };
+      if (!r.ok || !body.code || !body.token) throw new Error(`cannot create a class: ${body.error?.message ?? `HTTP ${r.status}`}`);
       if (client.where !== 'server') await switchTo('server');
       const scene = client.model ? await client.scene() : null;
       await client.ask({ type: 'host', class: body.code, token: body.token }, 'class');

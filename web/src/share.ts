@@ -47,9 +47,12 @@ export async function decodeShare(hash: string): Promise<Shared | null> {
 /// Save on the server; returns the short id.
 export async function saveScene(scene: unknown): Promise<string> {
   const r = await fetch('api/scenes', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(scene) });
-  const body = await r.json().catch(() => ({}));
-  if (!r.ok) throw new Error(`save failed (${r.status}): ${(body as { error?: string; message?: string }).message ?? (body as { error?: string }).error ?? ''}`);
-  const id = (body as { id?: string }).id;
+  const body = (await r.json().catch(() => ({}))) as { id?: string; error?: { message?: string } | string };
+  if (!r.ok) {
+    const why = typeof body.error === 'string' ? body.error : body.error?.message ?? '';
+    throw new Error(`save failed (HTTP ${r.status}): ${why}`);
+  }
+  const id = body.id;
   if (!id) throw new Error('save: the server returned no id');
   return id;
 }

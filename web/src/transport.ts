@@ -92,7 +92,7 @@ export class SocketSession implements Session {
 }
 
 /// Server configuration from GET /api/config, or null when the page is served statically.
-export interface ServerConfig { ws_port: number; ws_url?: string; version?: string; limits?: Record<string, number> }
+export interface ServerConfig { ws_port: number; ws_path?: string; ws_url?: string | null; version?: string; limits?: Record<string, number> }
 
 export async function fetchServerConfig(): Promise<ServerConfig | null> {
   try {
@@ -107,5 +107,5 @@ export async function fetchServerConfig(): Promise<ServerConfig | null> {
 export function socketUrl(cfg: ServerConfig): string {
   if (cfg.ws_url) return cfg.ws_url;
   const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
-  return `${proto}//${location.hostname}:${cfg.ws_port}/ws`;
+  return `${proto}//${location.hostname}:${cfg.ws_port}${cfg.ws_path ?? '/ws'}`;
 }

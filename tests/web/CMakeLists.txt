@@ -1,0 +1,26 @@
+# Browser-app tests (issue 5), registered with the native build's ctest:
+#   web_build       fixture: scripts/build-web.sh (wasm core with emcmake + Vite site), idempotent
+#   web_wasm_hash   node: wasm state hash == native `hooke hash` after 20,000 steps, every lesson
+#   web_browser     Debian chromium via npm playwright-core: every lesson, edits, advisor/rewind,
+#                   share link, remote mode and class mode against a test hooke-server
+set(HOOKE_WEB_BUILD ${PROJECT_SOURCE_DIR}/build-wasm)
+set(HOOKE_WEB_TMP ${HOOKE_WEB_BUILD}/tmp)
+file(MAKE_DIRECTORY ${HOOKE_WEB_TMP})
+
+find_program(HOOKE_NODE node REQUIRED)
+
+add_test(NAME web_build COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/build-web.sh)
+set_tests_properties(web_build PROPERTIES FIXTURES_SETUP hooke_web TIMEOUT 1200)
+
+add_test(NAME web_wasm_hash
+  COMMAND ${HOOKE_NODE} --no-experimental-fetch --test ${CMAKE_CURRENT_SOURCE_DIR}/wasm_hash.test.cjs)
+set_tests_properties(web_wasm_hash PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 ENVIRONMENT
+  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_CLI=$<TARGET_FILE:hooke>;HOOKE_WASM_NODE=${HOOKE_WEB_BUILD}/wasm/hooke_node.cjs;TMPDIR=${HOOKE_WEB_TMP}")
+
+set(HOOKE_WEB_SERVER "")
+if(TARGET hooke-server)
+  set(HOOKE_WEB_SERVER "$<TARGET_FILE:hooke-server>")
+endif()
+add_test(NAME web_browser COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/browser.test.mjs)
+set_tests_properties(web_browser PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 900 RUN_SERIAL ON ENVIRONMENT
+  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")

@@ -1,0 +1,69 @@
+// Determinism across platforms (ARCHITECTURE "Determinism by construction"): for every lesson, and
+// for each generated preset, the wasm core's state hash after 20,000 steps equals the native one
+// printed by `hooke hash SCENE --steps 20000`.
+// Run: node --no-experimental-fetch --test tests/web/wasm_hash.test.cjs
+// Env: HOOKE_SOURCE_DIR (repo), HOOKE_CLI (native hooke), HOOKE_WASM_NODE (build-wasm/wasm/hooke_node.cjs).
+const test = require('node:test');
+const assert = require('node:assert/strict');
+const { execFileSync } = require('node:child_process');
+const fs = require('node:fs');
+const os = require('node:os');
+const path = require('node:path');
+
+const STEPS = 20000;
+const src = process.env.HOOKE_SOURCE_DIR ?? path.resolve(__dirname, '../..');
+const cli = process.env.HOOKE_CLI;
+const wasmPath = process.env.HOOKE_WASM_NODE ?? path.join(src, 'build-wasm/wasm/hooke_node.cjs');
+
+function nativeHash(scenePath) {
+  try {
+    return execFileSync(cli, ['hash', scenePath, '--steps', String(STEPS)], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] }).trim();
+  } catch (e) {
+    // a blow-up exits non-zero but still prints the hash of the (restored) last good state
+    if (e.stdout && /^[0-9a-f]{16}$/.test(e.stdout.trim())) return e.stdout.trim();
+    throw new Error(`hooke hash ${scenePath}: ${e.stderr || e.message}`);
+  }
+}
+
+function wasmHash(mod, text) {
+  const sim = new mod.Sim();
+  const err = sim.load(text);
+  assert.equal(err, '', `wasm load: ${err}`);
+  sim.step(STEPS);
+  const h = sim.hash();
+  sim.delete();
+  return h;
+}
+
+const lessonsDir = path.join(src, 'lessons');
+const lessons = fs.existsSync(lessonsDir)
+  ? fs.readdirSync(lessonsDir).filter((d) => fs.existsSync(path.join(lessonsDir, d, 'scene.json'))).sort()
+  : [];
+
+test('native CLI and wasm module are built', () => {
+  assert.ok(cli && fs.existsSync(cli), `HOOKE_CLI must name the native hooke binary (got ${cli})`);
+  assert.ok(fs.existsSync(wasmPath), `wasm node module missing: ${wasmPath} (run scripts/build-web.sh)`);
+});
+
+test('wasm state hash equals native after 20,000 steps', async (t) => {
+  const mod = await require(wasmPath)();
+  const tmp = fs.mkdtempSync(path.join(process.env.TMPDIR ?? os.tmpdir(), 'hooke-hash-'));
+  const cases = lessons.map((id) => ({ name: `lesson ${id}`, file: path.join(lessonsDir, id, 'scene.json') }));
+  // The presets as the core generates them (also exercised while lessons are being written).
+  for (const [kind, params] of [['top', {}], ['cube', {}], ['rope', {}], ['irregular', {}], ['cube', { lattice: 3 }]]) {
+    const text = mod.generateScene(kind, JSON.stringify(params));
+    assert.ok(!text.startsWith('error:'), text);
+    const file = path.join(tmp, `${kind}-${Object.values(params).join('-') || 'default'}.json`);
+    fs.writeFileSync(file, text);
+    cases.push({ name: `generated ${path.basename(file)}`, file });
+  }
+  for (const c of cases) {
+    await t.test(c.name, () => {
+      const text = fs.readFileSync(c.file, 'utf8');
+      const native = nativeHash(c.file);
+      assert.match(native, /^[0-9a-f]{16}$/);
+      assert.equal(wasmHash(mod, text), native, `${c.name}: wasm and native states differ after ${STEPS} steps`);
+    });
+  }
+  fs.rmSync(tmp, { recursive: true, force: true });
+});
