@@ -57,9 +57,12 @@ void AdaptiveModelIntegrator::rhs(const double* y, double* dydt) const {
 StepStats AdaptiveModelIntegrator::step(const Model& m, State& s, Workspace& ws, double h) {
     const std::size_t n3 = 3 * m.n;
     bool fresh = !ws.cache_valid || model_ != &m || n3 != n3_ || s.t != t_end_;
-    if (n3 + 1 != stepper_.dim()) {
-        stepper_.resize(n3 + 1);  // allocation only when the model's size changes
-        y_.assign(n3 + 1, 0.0);
+    if (2 * n3 + 1 != stepper_.dim() || m.n_free != n_free_) {
+        stepper_.resize(2 * n3 + 1);  // allocation only when the model's size changes
+        y_.assign(2 * n3 + 1, 0.0);
+        const std::size_t f3 = 3 * m.n_free;
+        stepper_.set_norm_ranges({{0, f3}, {n3, n3 + f3}, {2 * n3, 2 * n3 + 1}});
+        n_free_ = m.n_free;
         fresh = true;
     }
     model_ = &m;
@@ -72,8 +75,6 @@ StepStats AdaptiveModelIntegrator::step(const Model& m, State& s, Workspace& ws,
         std::copy(s.x.begin(), s.x.end(), y_.begin());
         std::copy(s.v.begin(), s.v.end(), y_.begin() + long(n3));
         y_[2 * n3] = s.dissipated;
-        const std::size_t f3 = 3 * m.n_free;
-        stepper_.set_norm_ranges({{0, f3}, {n3, n3 + f3}, {2 * n3, 2 * n3 + 1}});
         stepper_.invalidate();
     }
     // The friction cap depends on h: a derivative from the previous step's h is not reusable.

@@ -32,7 +32,7 @@ private:
     ode::EmbeddedStepper stepper_;
     std::vector<double> y_;
     const Model* model_ = nullptr;
-    std::size_t n3_ = 0;
+    std::size_t n3_ = 0, n_free_ = 0;
     double t_end_ = 0;
 };
 

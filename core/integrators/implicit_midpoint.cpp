@@ -31,7 +31,7 @@ public:
         for (std::size_t i = 0; i < f3; ++i) vscale = std::max(vscale, std::fabs(v[i]));
         // Predictor: the previous step's velocity change scaled to this h (zero on the first step).
         if (!(h == last_h_ && s.t == t_end_ && &m == model_)) std::fill(c.dv.begin(), c.dv.end(), 0.0);
-        double power = 0, dmax = 0;
+        double power = 0, dmax = 0, dprev = 0, scale = 0;
         int it = 0;
         for (it = 1; it <= c.newton_max_iter; ++it) {
             for (std::size_t i = 0; i < f3; ++i) {
@@ -43,8 +43,9 @@ public:
             // -R = h f - M dv
             for (std::size_t i = 0; i < f3; ++i) c.b[i] = h * c.f[i] - m.mass[i / 3] * c.dv[i];
             c.solver.solve(*c.jac, 1, -0.5 * h, -0.25 * h * h, c.b.data(), c.delta.data());
+            dprev = dmax;
             dmax = 0;
-            double scale = vscale;
+            scale = vscale;
             for (std::size_t i = 0; i < f3; ++i) {
                 c.dv[i] += c.delta[i];
                 dmax = std::max(dmax, std::fabs(c.delta[i]));
@@ -52,8 +53,10 @@ public:
             }
             if (!std::isfinite(dmax)) break;
             if (dmax <= c.newton_tol * scale || scale == 0) break;
+            // Round-off floor (k (L - L0) cancels to ~ k eps L): corrections stop shrinking.
+            if (it >= 3 && dmax >= 0.5 * dprev && dmax <= 1e-9 * scale) break;
         }
-        if (!std::isfinite(dmax) || it > c.newton_max_iter) {
+        if (!std::isfinite(dmax) || (it > c.newton_max_iter && !(dmax <= 1e-9 * scale))) {
             char buf[200];
             std::snprintf(buf, sizeof buf,
                           "implicit_midpoint: Newton did not converge at t = %.6g with dt = %.3g "
