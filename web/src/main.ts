@@ -79,7 +79,15 @@ function listener(main: boolean): AppListener {
   };
 }
 
+function showLessonText(id: string): void {
+  const l = lessons.find((x) => x.id === id);
+  $('lesson-text').innerHTML = l ? (marked.parse(l.markdown) as string) : '';
+  if (l) $<HTMLSelectElement>('lesson').value = id;
+}
+
 function onLoaded(m: Loaded): void {
+  // a class viewer (or a server-side load) learns the lesson from the event
+  if (m.source?.lesson && m.source.lesson !== lessonId) { lessonId = m.source.lesson; showLessonText(lessonId); }
   view.setModel(m, client.frame && client.frame.n === m.ids.length ? client.frame.positions : null, m.reason === 'load');
   lastDrawnSeq = -1;
   if (m.reason === 'load' || m.reason === 'reset' || m.reason === 'restore') {
@@ -311,10 +319,12 @@ function wireServer(): void {
       const r = await fetch('api/classes', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: '{}' });
       const body = (await r.json()) as { code?: string; token?: string; error?: { message?: string } };
       if (!r.ok || !body.code || !body.token) throw new Error(`cannot create a class: ${body.error?.message ?? `HTTP ${r.status}`}`);
-      if (client.where !== 'server') await switchTo('server');
+      // the class session starts empty: take the current scene along
       const scene = client.model ? await client.scene() : null;
+      if (client.where !== 'server') startSession('server');
       await client.ask({ type: 'host', class: body.code, token: body.token }, 'class');
       if (scene) client.send({ type: 'load', scene });
+      else if (lessonId) client.send({ type: 'load', lesson: lessonId });
       $<HTMLInputElement>('join-code').value = body.code;
       toast(`class ${body.code}: students open this page and join with the code`, 10000);
     } catch (e) { toast(String(e)); }
