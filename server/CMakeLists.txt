@@ -1,7 +1,7 @@
 # hooke-server: cpp-httplib (Debian's shared library, via pkg-config), Boost.Beast (header-only),
 # SQLite. The Beast code is in ws_server.cpp only.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 find_package(Boost 1.74 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
