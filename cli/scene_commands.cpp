@@ -1,0 +1,158 @@
+// hooke info | run | validate | hash: commands that load one scene file.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "hooke/simulation.hpp"
+#include "hooke/theory.hpp"
+#include "protocol/run_csv.hpp"
+
+namespace hooke::cli {
+
+namespace {
+
+Simulation load(const std::string& path) { return Simulation::from_json_text(read_file(path)); }
+
+/// Apply --integrator and --dt overrides (validated like live edits).
+void apply_overrides(Simulation& sim, const Args& args) {
+    if (auto name = args.value("integrator")) {
+        if (!is_integrator(*name)) {
+            std::string known;
+            for (const auto& n : integrator_names()) known += (known.empty() ? "" : ", ") + n;
+            throw UsageError("--integrator: unknown integrator '" + *name + "' (known: " + known + ")");
+        }
+        sim.set_integrator(*name);
+    }
+    if (auto dt = args.number("dt")) sim.set_dt(*dt);
+}
+
+nlohmann::json finite_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+nlohmann::json mat(const Mat3& m) {
+    return nlohmann::json::array({{m[0], m[1], m[2]}, {m[3], m[4], m[5]}, {m[6], m[7], m[8]}});
+}
+
+}  // namespace
+
+int cmd_info(int argc, char** argv) {
+    Args args(argc, argv, 2, {}, {"json"});
+    const std::string path = args.positional(0, "SCENE");
+    Simulation sim = load(path);
+    const Model& m = sim.model();
+    const Diagnostics d = sim.diagnostics();
+    const StabilityReport adv = sim.advisor();
+    const theory::RigidParams rp = theory::rigid_params(m, sim.state());
+    if (args.flag("json")) {
+        nlohmann::json j;
+        j["name"] = sim.spec().name;
+        j["particles"] = m.n;
+        j["free_particles"] = m.n_free;
+        j["pinned_particles"] = m.n - m.n_free;
+        j["springs"] = m.n_springs();
+        j["planes"] = m.planes.size();
+        j["mass"] = d.mass;
+        j["com"] = d.com;
+        j["inertia_com"] = mat(d.inertia);
+        j["inertia_pivot"] = mat(rp.inertia_pivot);
+        j["pivot"] = m.pivot >= 0 ? nlohmann::json(m.ids[std::size_t(m.pivot)]) : nlohmann::json(nullptr);
+        j["force_terms"] = m.active_terms();
+        j["integrator"] = sim.spec().integrator.name;
+        j["dt"] = sim.dt();
+        j["omega_max"] = adv.omega_max;
+        j["zeta"] = adv.zeta;
+        nlohmann::json sd = nlohmann::json::object(), ho = nlohmann::json::object();
+        for (const auto& l : adv.limits) {
+            sd[l.integrator] = finite_or_null(l.stable_dt);
+            ho[l.integrator] = finite_or_null(l.h_omega);
+        }
+        j["stable_dt"] = sd;
+        j["h_omega_limit"] = ho;
+        std::printf("%s\n", j.dump(2).c_str());
+        return kExitOk;
+    }
+    std::printf("scene          %s\n", sim.spec().name.empty() ? path.c_str() : sim.spec().name.c_str());
+    std::printf("particles      %zu (%zu free, %zu pinned)\n", m.n, m.n_free, m.n - m.n_free);
+    std::printf("springs        %zu\nplanes         %zu\n", m.n_springs(), m.planes.size());
+    std::printf("mass           %.6g kg\n", d.mass);
+    std::printf("centre of mass (%.6g, %.6g, %.6g) m\n", d.com[0], d.com[1], d.com[2]);
+    auto print_mat = [](const char* title, const Mat3& I) {
+        std::printf("%s\n", title);
+        for (int r = 0; r < 3; ++r) std::printf("  [%12.6g %12.6g %12.6g]\n", I[3 * r], I[3 * r + 1], I[3 * r + 2]);
+    };
+    print_mat("inertia about the centre of mass [kg m^2]", d.inertia);
+    if (m.pivot >= 0) print_mat(("inertia about the pivot '" + m.ids[std::size_t(m.pivot)] + "' [kg m^2]").c_str(), rp.inertia_pivot);
+    std::string terms;
+    for (const auto& t : m.active_terms()) terms += (terms.empty() ? "" : ", ") + t;
+    std::printf("force terms    %s\n", terms.c_str());
+    std::printf("integrator     %s, dt = %.4g s\n", sim.spec().integrator.name.c_str(), sim.dt());
+    std::printf("omega_max      %.6g rad/s (damping ratio %.3g of that mode)\n", adv.omega_max, adv.zeta);
+    std::printf("%-18s %12s %14s %10s\n", "integrator", "h*omega lim", "stable dt [s]", "dt/stable");
+    for (const auto& l : adv.limits) {
+        const double ratio = sim.dt() / l.stable_dt;
+        std::printf("%-18s %12.4g %14.4g %10s\n", l.integrator.c_str(), l.h_omega, l.stable_dt,
+                    std::isfinite(ratio) ? (std::to_string(ratio).substr(0, 6)).c_str() : "-");
+    }
+    return kExitOk;
+}
+
+int cmd_run(int argc, char** argv) {
+    Args args(argc, argv, 2, {"integrator", "dt", "duration", "every", "csv"}, {}, {"track"});
+    const std::string path = args.positional(0, "SCENE");
+    Simulation sim = load(path);
+    apply_overrides(sim, args);
+    RunCsvOptions opt;
+    opt.duration = args.number("duration").value_or(1.0);
+    opt.every = args.number("every").value_or(0.01);
+    opt.track = args.values("track");
+    for (const auto& id : opt.track)
+        if (sim.model().index_of(id) < 0) throw UsageError("--track: no particle with id '" + id + "'");
+    const RunCsvResult r = run_csv(sim, opt);
+    if (auto file = args.value("csv")) {
+        std::ofstream out(*file, std::ios::binary);
+        if (!out) throw std::runtime_error("cannot write " + *file);
+        out << r.csv;
+        if (!out) throw std::runtime_error("cannot write " + *file);
+    } else {
+        std::fwrite(r.csv.data(), 1, r.csv.size(), stdout);
+    }
+    if (r.status == "unstable") {
+        std::fprintf(stderr, "%s\n", r.message.c_str());
+        return kExitUnstable;
+    }
+    return kExitOk;
+}
+
+int cmd_validate(int argc, char** argv) {
+    Args args(argc, argv, 2, {});
+    const std::string path = args.positional(0, "SCENE");
+    const auto issues = validate_scene(read_file(path));
+    if (!issues.empty()) {
+        for (const auto& i : issues) std::fprintf(stderr, "%s\n", i.to_string().c_str());
+        return kExitBadInput;
+    }
+    const SceneSpec spec = parse_scene(read_file(path));
+    std::printf("ok: %zu particles, %zu springs, %zu planes\n", spec.particles.size(), spec.springs.size(), spec.planes.size());
+    return kExitOk;
+}
+
+int cmd_hash(int argc, char** argv) {
+    Args args(argc, argv, 2, {"steps", "integrator", "dt"});
+    const std::string path = args.positional(0, "SCENE");
+    const auto steps = args.integer("steps", 0);
+    if (!steps) throw UsageError("--steps N is required");
+    Simulation sim = load(path);
+    apply_overrides(sim, args);
+    sim.step(std::size_t(*steps));
+    std::printf("%s\n", hash_hex(sim.hash()).c_str());
+    if (sim.blowup()) {
+        std::fprintf(stderr, "%s\n", sim.blowup()->message.c_str());
+        return kExitUnstable;
+    }
+    return kExitOk;
+}
+
+}  // namespace hooke::cli

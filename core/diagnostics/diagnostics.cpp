@@ -1,0 +1,68 @@
+// Energies and invariants of PHYSICS.md section 2. Plain loops in a fixed order (deterministic).
+#include "hooke/diagnostics.hpp"
+
+#include "forces/forces.hpp"
+
+namespace hooke {
+
+Mat3 inertia_about(const Model& m, const State& s, const Vec3& o) {
+    // I = sum m (|r|^2 1 - r r^T), r = x - o
+    Mat3 I{};
+    for (std::size_t p = 0; p < m.n; ++p) {
+        const double rx = s.x[3 * p] - o[0], ry = s.x[3 * p + 1] - o[1], rz = s.x[3 * p + 2] - o[2];
+        const double mp = m.mass[p], r2 = rx * rx + ry * ry + rz * rz;
+        I[0] += mp * (r2 - rx * rx);
+        I[4] += mp * (r2 - ry * ry);
+        I[8] += mp * (r2 - rz * rz);
+        I[1] -= mp * rx * ry;
+        I[2] -= mp * rx * rz;
+        I[5] -= mp * ry * rz;
+    }
+    I[3] = I[1];
+    I[6] = I[2];
+    I[7] = I[5];
+    return I;
+}
+
+double mechanical_energy(const Model& m, const State& s) {
+    const Diagnostics d = compute_diagnostics(m, s);
+    return d.kinetic + d.spring + d.gravity + d.contact;
+}
+
+Diagnostics compute_diagnostics(const Model& m, const State& s) {
+    Diagnostics d;
+    d.t = s.t;
+    d.dissipated = s.dissipated;
+    d.spring = spring_energy(m, s.x.data(), &d.max_strain);
+    d.contact = contact_energy(m, s.x.data());
+    for (std::size_t p = 0; p < m.n; ++p) {
+        const double mp = m.mass[p];
+        const double* x = &s.x[3 * p];
+        const double* v = &s.v[3 * p];
+        d.mass += mp;
+        d.kinetic += 0.5 * mp * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        d.gravity -= mp * (m.gravity[0] * x[0] + m.gravity[1] * x[1] + m.gravity[2] * x[2]);
+        for (int c = 0; c < 3; ++c) {
+            d.momentum[c] += mp * v[c];
+            d.com[c] += mp * x[c];
+        }
+    }
+    for (double& c : d.com) c /= d.mass;
+    d.total = d.kinetic + d.spring + d.gravity + d.contact + d.dissipated;
+    // L = sum m (x - o) x v about the pivot (first pinned particle) or the centre of mass.
+    Vec3 o = d.com;
+    if (m.pivot >= 0)
+        for (int c = 0; c < 3; ++c) o[c] = s.x[3 * std::size_t(m.pivot) + c];
+    for (std::size_t p = 0; p < m.n; ++p) {
+        const double rx = s.x[3 * p] - o[0], ry = s.x[3 * p + 1] - o[1], rz = s.x[3 * p + 2] - o[2];
+        const double* v = &s.v[3 * p];
+        const double mp = m.mass[p];
+        d.angular_momentum[0] += mp * (ry * v[2] - rz * v[1]);
+        d.angular_momentum[1] += mp * (rz * v[0] - rx * v[2]);
+        d.angular_momentum[2] += mp * (rx * v[1] - ry * v[0]);
+    }
+    d.inertia = inertia_about(m, s, d.com);
+    return d;
+}
+
+}  // namespace hooke

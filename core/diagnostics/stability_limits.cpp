@@ -1,0 +1,106 @@
+// Stability limits of each integrator on the linear mode x'' = -omega^2 x - 2 zeta omega x'
+// (PHYSICS.md section 3). Each method's one-step map is written out for this scalar mode, mirroring
+// the real step in core/integrators/, and the limit on h omega is the first h where the spectral
+// radius of that map exceeds 1. Tests check these limits against measured thresholds of the real code.
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "hooke/diagnostics.hpp"
+
+namespace hooke {
+
+namespace {
+
+using Mat = Eigen::MatrixXd;
+
+/// Amplification matrix for omega = 1, step z = h omega, damping ratio zeta. Empty: no matrix form.
+Mat amplification(std::string_view method, double z, double zeta) {
+    const double g = 2 * zeta;  // a = -x - g v
+    if (method == "explicit_euler") {
+        Mat A(2, 2);
+        A << 1, z, -z, 1 - g * z;
+        return A;
+    }
+    if (method == "symplectic_euler") {
+        // v' = v + z(-x - g v); x' = x + z v'
+        Mat A(2, 2);
+        A << 1 - z * z, z * (1 - g * z), -z, 1 - g * z;
+        return A;
+    }
+    if (method == "verlet") {
+        // state (x, v, a_cached): v+ = v + z/2 a; x' = x + z v+; a' = -x' - g v+; v' = v+ + z/2 a'
+        Mat A(3, 3);
+        for (int col = 0; col < 3; ++col) {
+            double y[3] = {0, 0, 0};
+            y[col] = 1;
+            const double vp = y[1] + 0.5 * z * y[2];
+            const double x1 = y[0] + z * vp;
+            const double a1 = -x1 - g * vp;
+            const double v1 = vp + 0.5 * z * a1;
+            A(0, col) = x1;
+            A(1, col) = v1;
+            A(2, col) = a1;
+        }
+        return A;
+    }
+    // Runge-Kutta methods: R(zJ) with J = [[0, 1], [-1, -g]] and R the stability polynomial.
+    std::vector<double> coeffs;  // R(w) = sum coeffs[k] w^k
+    if (method == "rk4") coeffs = {1, 1, 1.0 / 2, 1.0 / 6, 1.0 / 24};
+    else if (method == "rk45") coeffs = {1, 1, 1.0 / 2, 1.0 / 6, 1.0 / 24, 1.0 / 120, 1.0 / 600};  // Dormand-Prince 5
+    else if (method == "dop853") {
+        // order 8: Taylor terms up to w^8 (its 12-stage polynomial differs only beyond order 8)
+        double f = 1;
+        for (int k = 0; k <= 8; ++k) {
+            coeffs.push_back(1 / f);
+            f *= (k + 1);
+        }
+    } else
+        return Mat();
+    Mat J(2, 2);
+    J << 0, 1, -1, -g;
+    const Mat W = z * J;
+    Mat R = Mat::Zero(2, 2), P = Mat::Identity(2, 2);
+    for (double c : coeffs) {
+        R += c * P;
+        P = P * W;
+    }
+    return R;
+}
+
+double spectral_radius(const Mat& A) {
+    Eigen::EigenSolver<Mat> es(A, false);
+    double r = 0;
+    for (int i = 0; i < A.rows(); ++i) r = std::max(r, std::abs(es.eigenvalues()[i]));
+    return r;
+}
+
+}  // namespace
+
+double stability_limit(std::string_view method, double zeta) {
+    if (method == "implicit_euler" || method == "implicit_midpoint") return std::numeric_limits<double>::infinity();
+    if (amplification(method, 0.1, zeta).size() == 0) return std::numeric_limits<double>::quiet_NaN();
+    const double tol = 1e-9;
+    auto unstable = [&](double z) { return spectral_radius(amplification(method, z, zeta)) > 1 + tol; };
+    // Scan a geometric grid for the first unstable z (limits range from 2 zeta to about 6), then bisect.
+    double lo = 0, hi = 0;
+    for (double z = 1e-6; z < 20; z *= 1.02) {
+        if (unstable(z)) {
+            hi = z;
+            break;
+        }
+        lo = z;
+    }
+    if (hi == 0) return std::numeric_limits<double>::infinity();
+    if (lo == 0) return 0;  // unstable at every step we can represent (explicit Euler, undamped)
+    for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (unstable(mid) ? hi : lo) = mid;
+    }
+    return lo;
+}
+
+}  // namespace hooke

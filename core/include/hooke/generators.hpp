@@ -1,0 +1,71 @@
+#pragma once
+/// Scene builders for the lesson presets (PHYSICS.md section 5). Builders may use sin/cos;
+/// the lessons store the explicit coordinates they produce.
+#include <string>
+#include <vector>
+
+#include "hooke/scene.hpp"
+
+namespace hooke {
+
+struct CubeParams {
+    double size = 1.0;       ///< edge b [m]
+    double mass = 1.0;       ///< total M [kg], split over 8 corners
+    double k = 1e5;          ///< [N/m]
+    double c = 10;           ///< [kg/s]
+    int lattice = 1;         ///< particles per edge - 1 (1: the paper's 8-corner cube)
+    bool pinned = true;      ///< corner p0 pinned at the origin
+    double dt = 5e-4;        ///< [s]
+};
+
+struct TopParams {
+    double mass = 1.0;       ///< M [kg]
+    double radius = 0.5;     ///< r [m]
+    double height = 1.0;     ///< h [m]
+    int n = 12;              ///< ring particles
+    double k = 1e6;          ///< [N/m]
+    double c = 0;            ///< [kg/s]
+    double omega = 100;      ///< spin about the axis [rad/s]
+    double tilt_deg = 30;    ///< delta: tilt about the y axis [deg]
+    double precession = 0;   ///< initial precession rate about z [rad/s]
+    double unbalance = 1;    ///< mass factor of ring particle 0 (2: the unbalanced top)
+    bool pinned = true;      ///< vertex v pinned at the origin
+    bool floor = false;      ///< add a floor plane under the vertex
+    double dt = 2.5e-4;      ///< [s]
+};
+
+struct IrregularParams {
+    int vertices = 10;       ///< hull vertices
+    double size = 0.5;       ///< typical radius [m]
+    double mass = 1.0;       ///< [kg]
+    double k = 1e5;          ///< [N/m]
+    double c = 5;            ///< [kg/s]
+    double height = 1.5;     ///< drop height of the centre [m]
+    double friction = 0.5;   ///< floor mu
+    unsigned seed = 7;       ///< deterministic shape
+    double dt = 2e-4;        ///< [s]
+};
+
+struct RopeParams {
+    int links = 20;          ///< chain particles (excluding the anchor)
+    double length = 2.0;     ///< [m]
+    double link_mass = 0.1;  ///< [kg]
+    double end_mass = 70;    ///< [kg]
+    double k = 1e5;          ///< [N/m]
+    double c = 50;           ///< [kg/s]
+    double angle_deg = 30;   ///< initial angle from the vertical [deg]
+    double dt = 2e-4;        ///< [s]
+};
+
+SceneSpec make_cube(const CubeParams& p);
+SceneSpec make_top(const TopParams& p);
+SceneSpec make_irregular(const IrregularParams& p);
+SceneSpec make_rope(const RopeParams& p);
+
+/// `hooke generate KIND --key value ...`: builds a scene from command-line style parameters.
+/// Throws std::invalid_argument naming the bad parameter.
+SceneSpec generate(const std::string& kind, const std::vector<std::pair<std::string, std::string>>& params);
+/// Help text listing each kind's parameters and defaults.
+std::string generate_help();
+
+}  // namespace hooke

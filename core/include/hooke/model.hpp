@@ -1,0 +1,82 @@
+#pragma once
+/// The compiled Model (what the scene is; constant during a step) and the State ({t, x, v}).
+/// Particles are stored in *model order*: free particles first (scene order), then pinned ones,
+/// so the integrators' unknowns are the contiguous first 3 * n_free entries of x and v.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hooke/scene.hpp"
+
+namespace hooke {
+
+struct Plane {
+    Vec3 point;          ///< [m]
+    Vec3 normal;         ///< unit normal [-]
+    double reach;        ///< Delta [m]
+    double strength;     ///< K [N m^2]
+    double friction;     ///< mu [-]
+    double damping;      ///< c_n [kg/s]
+};
+
+/// Which force terms this model contains; compile() keeps only these.
+struct ForceTerms {
+    bool gravity = false;         ///< g != 0
+    bool spring_damping = false;  ///< some spring has c > 0
+    bool planes = false;          ///< at least one plane
+    bool plane_friction = false;  ///< some plane has mu > 0
+    bool plane_damping = false;   ///< some plane has c_n > 0
+};
+
+struct Model {
+    std::size_t n = 0;        ///< particles
+    std::size_t n_free = 0;   ///< free particles (the first n_free in model order)
+
+    // particles, model order (n)
+    std::vector<std::string> ids;            ///< id of each particle
+    std::vector<std::uint32_t> scene_index;  ///< model index -> scene index
+    std::vector<std::uint32_t> model_index;  ///< scene index -> model index
+    std::vector<double> mass;                ///< [kg] (n)
+    std::vector<double> inv_mass;            ///< 1/m [1/kg], 0 for pinned (n)
+
+    // springs (n_springs), ends in model order
+    std::vector<std::uint32_t> spring_a, spring_b;
+    std::vector<double> spring_k;     ///< stiffness [N/m]
+    std::vector<double> spring_c;     ///< dashpot [kg/s]
+    std::vector<double> spring_rest;  ///< rest length L0 [m]
+
+    std::vector<Plane> planes;
+    Vec3 gravity{0, 0, 0};            ///< [m/s^2]
+    ForceTerms terms;
+    IntegratorSpec integrator;
+
+    /// Pivot for angular momentum: the first pinned particle in scene order (model index), or -1.
+    long pivot = -1;
+
+    std::size_t n_springs() const { return spring_k.size(); }
+    /// Model index of a particle id, or -1.
+    long index_of(std::string_view id) const;
+    /// Names of the active force terms, e.g. {"springs", "spring_damping", "gravity"}.
+    std::vector<std::string> active_terms() const;
+};
+
+/// Validate once and build the Model. Throws SceneError (JSON pointers into the scene).
+Model compile(const SceneSpec& spec, const Limits& limits = {});
+
+/// Simulation state in model order: time, positions, velocities, dissipated work.
+struct State {
+    double t = 0;                 ///< time [s]
+    std::vector<double> x;        ///< positions [m] (3n)
+    std::vector<double> v;        ///< velocities [m/s] (3n); zero for pinned particles
+    double dissipated = 0;        ///< W: work removed by dampers, friction and the barrier [J]
+};
+
+/// Initial state of a compiled scene (positions and velocities from the spec; pinned at rest).
+State initial_state(const SceneSpec& spec, const Model& model);
+
+/// FNV-1a 64-bit hash over the bytes of t, x, v and W: equal hashes mean bit-identical states.
+std::uint64_t state_hash(const State& state);
+/// The hash as 16 lowercase hex digits.
+std::string hash_hex(std::uint64_t hash);
+
+}  // namespace hooke

@@ -1,0 +1,131 @@
+#pragma once
+/// Simulation: the facade every front end (CLI, server, wasm) drives.
+/// Owns the scene spec, the compiled model, the state, the integrator and the blow-up monitor.
+/// Edits are validated like a scene: a rejected edit throws SceneError and changes nothing;
+/// an accepted edit builds a new model revision and keeps the state (remapped by particle id).
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "hooke/diagnostics.hpp"
+#include "hooke/integrator.hpp"
+#include "hooke/model.hpp"
+#include "hooke/scene.hpp"
+
+namespace hooke {
+
+enum class RunStatus { ok, unstable };
+
+/// A detected blow-up: the run stopped at the last good state.
+struct BlowUp {
+    double t_detected = 0;   ///< time at which the bad state was seen [s]
+    double t_good = 0;       ///< time of the restored last good state [s]
+    double h = 0;            ///< step in use [s]
+    double omega_max = 0;    ///< [rad/s]
+    double stable_dt = 0;    ///< largest stable step for the integrator in use [s]
+    std::string reason;      ///< "non-finite state" or "energy grew by ... J"
+    std::string message;     ///< the full report (instability_message)
+};
+
+/// A copy of everything needed to come back to this moment (state and model revision).
+struct Snapshot {
+    SceneSpec spec;
+    State state;
+    double energy_reference = 0;
+    std::uint64_t revision = 0;
+};
+
+class Simulation {
+public:
+    explicit Simulation(SceneSpec spec, Limits limits = {});
+    /// Parse + compile; throws SceneError.
+    static Simulation from_json_text(std::string_view text, Limits limits = {});
+
+    Simulation(Simulation&&) noexcept;
+    Simulation& operator=(Simulation&&) noexcept;
+    ~Simulation();
+
+    const SceneSpec& spec() const { return spec_; }
+    const Model& model() const { return model_; }
+    const State& state() const { return state_; }
+    const Limits& limits() const { return limits_; }
+    const Integrator& integrator() const { return *integrator_; }
+    double dt() const { return spec_.integrator.dt; }
+    std::uint64_t revision() const { return revision_; }
+
+    /// Advance `n` steps (stops early on a blow-up). Returns the status after stepping.
+    RunStatus step(std::size_t n = 1);
+    /// Advance until state().t >= t_end (last step not shortened); stops early on a blow-up.
+    RunStatus run_until(double t_end);
+    RunStatus status() const { return blowup_ ? RunStatus::unstable : RunStatus::ok; }
+    const std::optional<BlowUp>& blowup() const { return blowup_; }
+    /// Clear the blow-up flag (after the user changed dt or the model) so stepping may resume.
+    void clear_blowup() { blowup_.reset(); }
+
+    /// Accumulated statistics since load/reset.
+    std::uint64_t steps_taken() const { return steps_; }
+    std::uint64_t force_evals() const { return force_evals_; }
+    std::uint64_t rejected_steps() const { return rejected_; }
+    std::uint64_t solver_iterations() const { return solver_iterations_; }
+
+    Diagnostics diagnostics() const { return compute_diagnostics(model_, state_); }
+    StabilityReport advisor() const { return advise(model_, state_); }
+    std::uint64_t hash() const { return state_hash(state_); }
+    /// E0 plus work injected by edits: the monitor's reference for E + W [J].
+    double energy_reference() const { return energy_reference_; }
+
+    Snapshot snapshot() const;
+    void restore(const Snapshot& snap);
+    /// Back to the scene's initial state (with the current, possibly edited, parameters).
+    void reset();
+    /// Replace the whole scene (validated first; on error nothing changes).
+    void load(SceneSpec spec);
+
+    // ---- live edits (ids are particle ids; spring index is in scene order) ----
+    void set_particle_mass(std::string_view id, double m);
+    void set_particle_position(std::string_view id, const Vec3& x);
+    void set_particle_velocity(std::string_view id, const Vec3& v);
+    void set_particle_pinned(std::string_view id, bool pinned);
+    /// Adds a particle at the end of the scene order; returns its id.
+    std::string add_particle(const ParticleSpec& p);
+    /// Removes the particle and every spring attached to it.
+    void remove_particle(std::string_view id);
+    void set_spring(std::size_t index, std::optional<double> k, std::optional<double> c,
+                    std::optional<double> rest);
+    /// Adds a spring; rest length defaults to the particles' current distance. Returns its index.
+    std::size_t add_spring(std::string_view a, std::string_view b, double k, double c,
+                           std::optional<double> rest = std::nullopt);
+    void remove_spring(std::size_t index);
+    void set_gravity(const Vec3& g);
+    void set_integrator(std::string_view name);
+    void set_dt(double dt);
+    /// One edit as JSON, e.g. {"op":"set_spring","index":3,"k":2e5}. Errors name the field
+    /// ("/k: must be > 0, got -5"). See docs/scene-format.md, "Live edits".
+    void apply_edit(const nlohmann::json& edit);
+
+private:
+    void install(SceneSpec spec, State state, bool keep_energy_reference);
+    void edit_spec(const std::function<void(SceneSpec&)>& change, const char* what);
+    /// Checks the state; energy growth only when `energy` (every few steps). Restores the last good state on a blow-up.
+    void check_monitor(bool energy);
+
+    SceneSpec spec_;
+    Limits limits_;
+    Model model_;
+    State state_;
+    Workspace ws_;
+    std::unique_ptr<Integrator> integrator_;
+    State checkpoint_;
+    double energy_reference_ = 0;
+    double energy_scale_ = 1;
+    std::optional<BlowUp> blowup_;
+    std::uint64_t revision_ = 0;
+    std::uint64_t steps_ = 0, force_evals_ = 0, rejected_ = 0, solver_iterations_ = 0;
+    std::uint64_t steps_since_check_ = 0;
+};
+
+}  // namespace hooke

@@ -1,0 +1,53 @@
+// Integrators by name. Each entry: the name used in scenes, the CLI and the protocol, and its factory.
+#include <stdexcept>
+
+#include "integrators/methods.hpp"
+#include "integrators/accuracy_methods.hpp"
+
+namespace hooke {
+
+namespace {
+struct Entry {
+    const char* name;
+    std::unique_ptr<Integrator> (*make)(const IntegratorSpec&);
+};
+
+const std::vector<Entry>& entries() {
+    static const std::vector<Entry> table = {
+        {"explicit_euler", make_explicit_euler},
+        {"symplectic_euler", make_symplectic_euler},
+        {"verlet", make_verlet},
+        {"rk4", make_rk4},
+        {"rk45", make_rk45},
+        {"dop853", make_dop853},
+        {"implicit_euler", make_implicit_euler},
+        {"implicit_midpoint", make_implicit_midpoint},
+    };
+    return table;
+}
+}  // namespace
+
+const std::vector<std::string>& integrator_names() {
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> n;
+        for (const auto& e : entries()) n.emplace_back(e.name);
+        return n;
+    }();
+    return names;
+}
+
+bool is_integrator(std::string_view name) {
+    for (const auto& e : entries())
+        if (name == e.name) return true;
+    return false;
+}
+
+std::unique_ptr<Integrator> make_integrator(std::string_view name, const IntegratorSpec& spec) {
+    for (const auto& e : entries())
+        if (name == e.name) return e.make(spec);
+    std::string known;
+    for (const auto& e : entries()) known += (known.empty() ? "" : ", ") + std::string(e.name);
+    throw std::invalid_argument("unknown integrator '" + std::string(name) + "' (known: " + known + ")");
+}
+
+}  // namespace hooke

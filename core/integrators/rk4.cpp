@@ -1,0 +1,72 @@
+// Classical Runge-Kutta 4 on (x, v, W): four force evaluations per step, fourth order,
+// stable for h omega < 2.83 on the undamped oscillator (slowly dissipative near the limit).
+//   k1 = f(x, v), k2 = f(x + h/2 v, v + h/2 a1), k3 = f(x + h/2 v2, v + h/2 a2), k4 = f(x + h v3, v + h a3)
+//   x' = x + h/6 (v + 2 v2 + 2 v3 + v4),  v' = v + h/6 (a1 + 2 a2 + 2 a3 + a4),  W' = W + h/6 (P1 + 2P2 + 2P3 + P4)
+#include "forces/forces.hpp"
+#include "integrators/fixed_step.hpp"
+#include "integrators/methods.hpp"
+
+namespace hooke {
+
+namespace {
+class RK4 final : public Integrator {
+public:
+    std::string_view name() const override { return "rk4"; }
+    std::string_view label() const override { return "RK4"; }
+    int evals_per_step() const override { return 4; }
+    StepStats step(const Model& m, State& s, Workspace& ws, double h) override {
+        ws.reserve(m, 5);
+        double* xs = ws[0];    // stage position
+        double* vs = ws[1];    // stage velocity
+        double* a = ws[2];     // stage acceleration
+        double* sx = ws[3];    // running sum of position slopes
+        double* sv = ws[4];    // running sum of velocity slopes
+        const double* x = s.x.data();
+        const double* v = s.v.data();
+        const std::size_t e = 3 * m.n_free;
+        const double hh = 0.5 * h;
+        detail::copy_pinned(m, s, xs, vs);
+
+        double p = eval_accel(m, x, v, h, a);
+        double psum = p;
+        for (std::size_t i = 0; i < e; ++i) {
+            sx[i] = v[i];
+            sv[i] = a[i];
+            xs[i] = x[i] + hh * v[i];
+            vs[i] = v[i] + hh * a[i];
+        }
+        p = eval_accel(m, xs, vs, h, a);
+        psum += 2 * p;
+        for (std::size_t i = 0; i < e; ++i) {
+            sx[i] += 2 * vs[i];
+            sv[i] += 2 * a[i];
+            xs[i] = x[i] + hh * vs[i];
+            vs[i] = v[i] + hh * a[i];
+        }
+        p = eval_accel(m, xs, vs, h, a);
+        psum += 2 * p;
+        for (std::size_t i = 0; i < e; ++i) {
+            sx[i] += 2 * vs[i];
+            sv[i] += 2 * a[i];
+            xs[i] = x[i] + h * vs[i];
+            vs[i] = v[i] + h * a[i];
+        }
+        p = eval_accel(m, xs, vs, h, a);
+        psum += p;
+        const double h6 = h / 6;
+        double* xo = s.x.data();
+        double* vo = s.v.data();
+        for (std::size_t i = 0; i < e; ++i) {
+            xo[i] += h6 * (sx[i] + vs[i]);
+            vo[i] += h6 * (sv[i] + a[i]);
+        }
+        s.dissipated += h6 * psum;
+        s.t += h;
+        return {4, 1, 0, 0, h, 0};
+    }
+};
+}  // namespace
+
+std::unique_ptr<Integrator> make_rk4(const IntegratorSpec&) { return std::make_unique<RK4>(); }
+
+}  // namespace hooke

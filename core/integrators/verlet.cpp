@@ -1,0 +1,53 @@
+// Velocity Verlet, one force evaluation per step (the force at the end of a step is reused at the
+// start of the next):  v+ = v + h/2 a,  x' = x + h v+,  a' = a(x', v+),  v' = v+ + h/2 a'.
+// With dampers the end force uses the half-step velocity v+ (the only one known at that point).
+// Second order, symplectic when undamped; stable for h omega < 2.
+#include "forces/forces.hpp"
+#include "integrators/fixed_step.hpp"
+#include "integrators/methods.hpp"
+
+namespace hooke {
+
+namespace {
+class Verlet final : public Integrator {
+public:
+    std::string_view name() const override { return "verlet"; }
+    std::string_view label() const override { return "velocity Verlet"; }
+    int evals_per_step() const override { return 1; }
+    StepStats step(const Model& m, State& s, Workspace& ws, double h) override {
+        ws.reserve(m, 1);
+        double* a = ws[0];
+        int evals = 1;
+        // The cache is the force at the start of this step; it is stale after an edit, a restore,
+        // a barrier event or a change of h (the friction cap depends on h).
+        if (!ws.cache_valid || h != cached_h_) {
+            power_ = eval_accel(m, s.x.data(), s.v.data(), h, a);
+            ++evals;
+        }
+        double* x = s.x.data();
+        double* v = s.v.data();
+        const double hh = 0.5 * h;
+        const std::size_t e = 3 * m.n_free;
+        for (std::size_t i = 0; i < e; ++i) {
+            v[i] += hh * a[i];
+            x[i] += h * v[i];
+        }
+        const double p0 = power_;
+        power_ = eval_accel(m, x, v, h, a);
+        for (std::size_t i = 0; i < e; ++i) v[i] += hh * a[i];
+        s.dissipated += hh * (p0 + power_);  // trapezoid on the dissipation power
+        s.t += h;
+        ws.cache_valid = true;
+        cached_h_ = h;
+        return {evals, 1, 0, 0, h, 0};
+    }
+
+private:
+    double power_ = 0;
+    double cached_h_ = 0;
+};
+}  // namespace
+
+std::unique_ptr<Integrator> make_verlet(const IntegratorSpec&) { return std::make_unique<Verlet>(); }
+
+}  // namespace hooke

@@ -1,0 +1,245 @@
+// Scene JSON -> SceneSpec (docs/scene-format.md). Every problem is collected with its JSON pointer.
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "hooke/scene.hpp"
+#include "scenes/check.hpp"
+#include "scenes/json_reader.hpp"
+
+namespace hooke {
+
+using nlohmann::json;
+using detail::JsonReader;
+
+SceneError::SceneError(std::vector<Issue> issues)
+    : std::runtime_error([&] {
+          std::string s;
+          for (const auto& i : issues) {
+              if (!s.empty()) s += '\n';
+              s += i.to_string();
+          }
+          return s.empty() ? std::string("invalid scene") : s;
+      }()),
+      issues_(std::move(issues)) {}
+
+std::optional<std::size_t> SceneSpec::find(std::string_view id) const {
+    for (std::size_t i = 0; i < particles.size(); ++i)
+        if (particles[i].id == id) return i;
+    return std::nullopt;
+}
+
+namespace {
+
+struct Defaults {
+    double k = 0, c = 0, m = 1;
+    bool has_k = false;
+};
+
+Defaults read_defaults(JsonReader& r, const json& doc) {
+    Defaults d;
+    auto it = doc.find("defaults");
+    if (it == doc.end()) return d;
+    if (!it->is_object()) {
+        r.fail("/defaults", "must be an object");
+        return d;
+    }
+    r.only(*it, "/defaults", {"k", "c", "m"});
+    d.has_k = r.number(*it, "/defaults", "k", d.k);
+    if (d.has_k) r.positive("/defaults/k", d.k);
+    if (r.number(*it, "/defaults", "c", d.c)) r.non_negative("/defaults/c", d.c);
+    if (r.number(*it, "/defaults", "m", d.m)) r.positive("/defaults/m", d.m);
+    return d;
+}
+
+void read_particles(JsonReader& r, const json& doc, const Defaults& d, SceneSpec& spec) {
+    auto it = doc.find("particles");
+    if (it == doc.end()) {
+        r.fail("/particles", "missing (a scene needs at least one particle)");
+        return;
+    }
+    if (!it->is_array()) {
+        r.fail("/particles", "must be an array");
+        return;
+    }
+    for (std::size_t i = 0; i < it->size(); ++i) {
+        const json& pj = (*it)[i];
+        const std::string ptr = "/particles/" + std::to_string(i);
+        ParticleSpec p;
+        p.id = std::to_string(i);
+        p.m = d.m;
+        if (!pj.is_object()) {
+            r.fail(ptr, "must be an object");
+            spec.particles.push_back(p);
+            continue;
+        }
+        r.only(pj, ptr, {"id", "x", "v", "m", "pinned"});
+        r.string(pj, ptr, "id", p.id);
+        if (!pj.contains("x")) r.fail(ptr + "/x", "missing (position [x, y, z] in m)");
+        r.vec3(pj, ptr, "x", p.x);
+        r.vec3(pj, ptr, "v", p.v);
+        if (r.number(pj, ptr, "m", p.m)) r.positive(ptr + "/m", p.m);
+        r.boolean(pj, ptr, "pinned", p.pinned);
+        spec.particles.push_back(p);
+    }
+}
+
+/// A spring end: a particle id (string) or a scene index (non-negative integer).
+bool read_end(JsonReader& r, const json& sj, const std::string& ptr, const char* key,
+              const std::map<std::string, std::size_t>& by_id, std::size_t n, std::size_t& out) {
+    auto it = sj.find(key);
+    const std::string p = ptr + "/" + key;
+    if (it == sj.end()) {
+        r.fail(p, "missing (a particle id or index)");
+        return false;
+    }
+    if (it->is_string()) {
+        auto f = by_id.find(it->get<std::string>());
+        if (f == by_id.end()) {
+            r.fail(p, "no particle with id '" + it->get<std::string>() + "'");
+            return false;
+        }
+        out = f->second;
+        return true;
+    }
+    if (it->is_number_integer() && it->get<long long>() >= 0) {
+        const auto idx = static_cast<std::size_t>(it->get<long long>());
+        if (idx >= n) {
+            r.fail(p, "particle index " + std::to_string(idx) + " out of range (" + std::to_string(n) + " particles)");
+            return false;
+        }
+        out = idx;
+        return true;
+    }
+    r.fail(p, "must be a particle id (string) or index (integer >= 0)");
+    return false;
+}
+
+void read_springs(JsonReader& r, const json& doc, const Defaults& d, SceneSpec& spec) {
+    auto it = doc.find("springs");
+    if (it == doc.end()) return;
+    if (!it->is_array()) {
+        r.fail("/springs", "must be an array");
+        return;
+    }
+    std::map<std::string, std::size_t> by_id;
+    for (std::size_t i = 0; i < spec.particles.size(); ++i) by_id.emplace(spec.particles[i].id, i);
+    for (std::size_t s = 0; s < it->size(); ++s) {
+        const json& sj = (*it)[s];
+        const std::string ptr = "/springs/" + std::to_string(s);
+        if (!sj.is_object()) {
+            r.fail(ptr, "must be an object");
+            continue;
+        }
+        r.only(sj, ptr, {"a", "b", "k", "c", "rest"});
+        SpringSpec sp;
+        sp.k = d.k;
+        sp.c = d.c;
+        bool ok = read_end(r, sj, ptr, "a", by_id, spec.particles.size(), sp.a);
+        ok = read_end(r, sj, ptr, "b", by_id, spec.particles.size(), sp.b) && ok;
+        if (!r.number(sj, ptr, "k", sp.k) && !d.has_k && !sj.contains("k"))
+            r.fail(ptr + "/k", "missing (stiffness in N/m; or set /defaults/k)");
+        r.number(sj, ptr, "c", sp.c);
+        double rest = 0;
+        if (r.number(sj, ptr, "rest", rest)) sp.rest = rest;
+        if (ok) spec.springs.push_back(sp);
+        else spec.springs.push_back(SpringSpec{0, 0, 1, 0, std::nullopt});  // keep indices aligned
+    }
+}
+
+void read_planes(JsonReader& r, const json& doc, SceneSpec& spec) {
+    auto it = doc.find("planes");
+    if (it == doc.end()) return;
+    if (!it->is_array()) {
+        r.fail("/planes", "must be an array");
+        return;
+    }
+    for (std::size_t i = 0; i < it->size(); ++i) {
+        const json& pj = (*it)[i];
+        const std::string ptr = "/planes/" + std::to_string(i);
+        if (!pj.is_object()) {
+            r.fail(ptr, "must be an object");
+            continue;
+        }
+        r.only(pj, ptr, {"point", "normal", "reach", "strength", "friction", "damping"});
+        PlaneSpec pl;
+        r.vec3(pj, ptr, "point", pl.point);
+        r.vec3(pj, ptr, "normal", pl.normal);
+        r.number(pj, ptr, "reach", pl.reach);
+        r.number(pj, ptr, "strength", pl.strength);
+        r.number(pj, ptr, "friction", pl.friction);
+        r.number(pj, ptr, "damping", pl.damping);
+        spec.planes.push_back(pl);
+    }
+}
+
+void read_integrator(JsonReader& r, const json& doc, SceneSpec& spec) {
+    auto it = doc.find("integrator");
+    if (it == doc.end()) return;
+    if (!it->is_object()) {
+        r.fail("/integrator", "must be an object");
+        return;
+    }
+    r.only(*it, "/integrator", {"name", "dt", "options"});
+    r.string(*it, "/integrator", "name", spec.integrator.name);
+    r.number(*it, "/integrator", "dt", spec.integrator.dt);
+    auto o = it->find("options");
+    if (o == it->end()) return;
+    if (!o->is_object()) {
+        r.fail("/integrator/options", "must be an object of numbers");
+        return;
+    }
+    for (auto e = o->begin(); e != o->end(); ++e) {
+        double x = 0;
+        if (r.number(*o, "/integrator/options", e.key().c_str(), x)) spec.integrator.options[e.key()] = x;
+    }
+}
+
+}  // namespace
+
+SceneSpec parse_scene_json(const json& doc, const Limits& limits) {
+    JsonReader r;
+    SceneSpec spec;
+    if (!doc.is_object()) throw SceneError("", "a scene must be a JSON object");
+    r.only(doc, "", {"name", "description", "gravity", "defaults", "particles", "springs", "planes", "integrator"});
+    r.string(doc, "", "name", spec.name);
+    r.string(doc, "", "description", spec.description);
+    r.vec3(doc, "", "gravity", spec.gravity);
+    // Check the counts before reading arrays element by element, so an oversized scene fails fast.
+    auto count = [&](const char* key) { auto it = doc.find(key); return it != doc.end() && it->is_array() ? it->size() : 0; };
+    if (count("particles") > limits.max_particles)
+        throw SceneError("/particles", std::to_string(count("particles")) + " particles exceed the limit of " +
+                                             std::to_string(limits.max_particles));
+    if (count("springs") > limits.max_springs)
+        throw SceneError("/springs", std::to_string(count("springs")) + " springs exceed the limit of " +
+                                           std::to_string(limits.max_springs));
+    const Defaults d = read_defaults(r, doc);
+    read_particles(r, doc, d, spec);
+    read_springs(r, doc, d, spec);
+    read_planes(r, doc, spec);
+    read_integrator(r, doc, spec);
+    if (r.issues.empty()) r.issues = detail::check_spec(spec, limits);
+    if (!r.issues.empty()) throw SceneError(std::move(r.issues));
+    return spec;
+}
+
+SceneSpec parse_scene(std::string_view text, const Limits& limits) {
+    json doc;
+    try {
+        doc = json::parse(text.begin(), text.end());
+    } catch (const json::parse_error& e) {
+        throw SceneError("", std::string("not valid JSON: ") + e.what());
+    }
+    return parse_scene_json(doc, limits);
+}
+
+std::vector<Issue> validate_scene(std::string_view text, const Limits& limits) {
+    try {
+        parse_scene(text, limits);
+        return {};
+    } catch (const SceneError& e) {
+        return e.issues();
+    }
+}
+
+}  // namespace hooke

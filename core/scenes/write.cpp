@@ -1,0 +1,63 @@
+// SceneSpec -> scene JSON: explicit coordinates, spring ends by id, a defaults block when every
+// spring shares k and c (keeps lesson files short and easy to edit by hand).
+#include <nlohmann/json.hpp>
+
+#include "hooke/scene.hpp"
+
+namespace hooke {
+
+using nlohmann::json;
+
+namespace {
+json vec(const Vec3& a) { return json::array({a[0], a[1], a[2]}); }
+bool is_zero(const Vec3& a) { return a[0] == 0 && a[1] == 0 && a[2] == 0; }
+}  // namespace
+
+json scene_to_json(const SceneSpec& spec) {
+    json doc = json::object();
+    if (!spec.name.empty()) doc["name"] = spec.name;
+    if (!spec.description.empty()) doc["description"] = spec.description;
+    doc["gravity"] = vec(spec.gravity);
+
+    bool uniform = !spec.springs.empty();
+    for (const auto& s : spec.springs)
+        uniform = uniform && s.k == spec.springs.front().k && s.c == spec.springs.front().c;
+    if (uniform) doc["defaults"] = {{"k", spec.springs.front().k}, {"c", spec.springs.front().c}};
+
+    json parts = json::array();
+    for (const auto& p : spec.particles) {
+        json pj = {{"id", p.id}, {"x", vec(p.x)}, {"m", p.m}};
+        if (!is_zero(p.v)) pj["v"] = vec(p.v);
+        if (p.pinned) pj["pinned"] = true;
+        parts.push_back(std::move(pj));
+    }
+    doc["particles"] = std::move(parts);
+
+    json springs = json::array();
+    for (const auto& s : spec.springs) {
+        json sj = {{"a", spec.particles[s.a].id}, {"b", spec.particles[s.b].id}};
+        if (!uniform) {
+            sj["k"] = s.k;
+            sj["c"] = s.c;
+        }
+        if (s.rest) sj["rest"] = *s.rest;
+        springs.push_back(std::move(sj));
+    }
+    doc["springs"] = std::move(springs);
+
+    if (!spec.planes.empty()) {
+        json planes = json::array();
+        for (const auto& pl : spec.planes)
+            planes.push_back({{"point", vec(pl.point)}, {"normal", vec(pl.normal)}, {"reach", pl.reach},
+                              {"strength", pl.strength}, {"friction", pl.friction}, {"damping", pl.damping}});
+        doc["planes"] = std::move(planes);
+    }
+    json integ = {{"name", spec.integrator.name}, {"dt", spec.integrator.dt}};
+    if (!spec.integrator.options.empty()) integ["options"] = spec.integrator.options;
+    doc["integrator"] = std::move(integ);
+    return doc;
+}
+
+std::string scene_to_json_text(const SceneSpec& spec, int indent) { return scene_to_json(spec).dump(indent); }
+
+}  // namespace hooke

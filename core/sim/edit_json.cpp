@@ -1,0 +1,143 @@
+// Simulation::apply_edit: one live edit as JSON (docs/scene-format.md, "Live edits"), dispatched to
+// the typed edit methods. Field errors name the pointer inside the edit message ("/k: must be > 0").
+#include <nlohmann/json.hpp>
+
+#include "hooke/simulation.hpp"
+#include "scenes/json_reader.hpp"
+
+namespace hooke {
+
+using nlohmann::json;
+
+namespace {
+
+struct EditReader {
+    const json& e;
+    detail::JsonReader r;
+
+    void done() {
+        if (!r.issues.empty()) throw SceneError(std::move(r.issues));
+    }
+    std::optional<double> num(const char* key) {
+        double x = 0;
+        if (r.number(e, "", key, x)) return x;
+        return std::nullopt;
+    }
+    std::optional<Vec3> vec(const char* key) {
+        Vec3 a{};
+        if (r.vec3(e, "", key, a)) return a;
+        return std::nullopt;
+    }
+    std::string str(const char* key) {
+        std::string s;
+        if (!e.contains(key)) r.fail(std::string("/") + key, "missing");
+        else r.string(e, "", key, s);
+        return s;
+    }
+    std::size_t index(const char* key) {
+        auto it = e.find(key);
+        if (it == e.end()) {
+            r.fail(std::string("/") + key, "missing");
+            return 0;
+        }
+        if (!it->is_number_integer() || it->get<long long>() < 0) {
+            r.fail(std::string("/") + key, "must be an integer >= 0");
+            return 0;
+        }
+        return std::size_t(it->get<long long>());
+    }
+};
+
+}  // namespace
+
+void Simulation::apply_edit(const json& e) {
+    if (!e.is_object()) throw SceneError("", "an edit must be a JSON object with an \"op\"");
+    auto op_it = e.find("op");
+    if (op_it == e.end() || !op_it->is_string()) throw SceneError("/op", "missing (one of set_particle, add_particle, "
+                                                                           "remove_particle, set_spring, add_spring, remove_spring, "
+                                                                           "set_gravity, set_integrator, set_dt)");
+    const std::string op = op_it->get<std::string>();
+    EditReader in{e, {}};
+    if (op == "set_particle") {
+        in.r.only(e, "", {"op", "id", "m", "x", "v", "pinned"});
+        const std::string id = in.str("id");
+        auto m = in.num("m");
+        auto x = in.vec("x");
+        auto v = in.vec("v");
+        bool pinned = false;
+        const bool has_pinned = in.r.boolean(e, "", "pinned", pinned);
+        in.done();
+        // All-or-nothing: several fields are applied one by one; a later rejection rolls back.
+        const Snapshot before = snapshot();
+        const auto blown = blowup_;
+        try {
+            if (m) set_particle_mass(id, *m);
+            if (has_pinned) set_particle_pinned(id, pinned);
+            if (x) set_particle_position(id, *x);
+            if (v) set_particle_velocity(id, *v);
+        } catch (...) {
+            restore(before);
+            blowup_ = blown;
+            throw;
+        }
+    } else if (op == "add_particle") {
+        in.r.only(e, "", {"op", "id", "m", "x", "v", "pinned"});
+        ParticleSpec p;
+        if (e.contains("id")) p.id = in.str("id");
+        if (!e.contains("x")) in.r.fail("/x", "missing (position [x, y, z] in m)");
+        if (auto x = in.vec("x")) p.x = *x;
+        if (auto v = in.vec("v")) p.v = *v;
+        if (auto m = in.num("m")) p.m = *m;
+        in.r.boolean(e, "", "pinned", p.pinned);
+        in.done();
+        add_particle(p);
+    } else if (op == "remove_particle") {
+        in.r.only(e, "", {"op", "id"});
+        const std::string id = in.str("id");
+        in.done();
+        remove_particle(id);
+    } else if (op == "set_spring") {
+        in.r.only(e, "", {"op", "index", "k", "c", "rest"});
+        const std::size_t index = in.index("index");
+        auto k = in.num("k");
+        auto c = in.num("c");
+        auto rest = in.num("rest");
+        in.done();
+        set_spring(index, k, c, rest);
+    } else if (op == "add_spring") {
+        in.r.only(e, "", {"op", "a", "b", "k", "c", "rest"});
+        const std::string a = in.str("a"), b = in.str("b");
+        auto k = in.num("k");
+        auto c = in.num("c");
+        auto rest = in.num("rest");
+        if (!k) in.r.fail("/k", "missing (stiffness in N/m)");
+        in.done();
+        add_spring(a, b, *k, c.value_or(0.0), rest);
+    } else if (op == "remove_spring") {
+        in.r.only(e, "", {"op", "index"});
+        const std::size_t index = in.index("index");
+        in.done();
+        remove_spring(index);
+    } else if (op == "set_gravity") {
+        in.r.only(e, "", {"op", "g"});
+        auto g = in.vec("g");
+        if (!g && !e.contains("g")) in.r.fail("/g", "missing (gravity [x, y, z] in m/s^2)");
+        in.done();
+        set_gravity(*g);
+    } else if (op == "set_integrator") {
+        in.r.only(e, "", {"op", "name"});
+        const std::string name = in.str("name");
+        in.done();
+        set_integrator(name);
+    } else if (op == "set_dt") {
+        in.r.only(e, "", {"op", "dt"});
+        auto dt = in.num("dt");
+        if (!dt && !e.contains("dt")) in.r.fail("/dt", "missing (time step in s)");
+        in.done();
+        set_dt(*dt);
+    } else {
+        throw SceneError("/op", "unknown edit '" + op + "'");
+    }
+}
+
+}  // namespace hooke

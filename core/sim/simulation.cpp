@@ -1,0 +1,151 @@
+// Simulation: model + state + integrator + the blow-up monitor (PHYSICS.md section 3).
+#include "hooke/simulation.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "forces/forces.hpp"
+
+namespace hooke {
+
+namespace {
+
+/// Steps between monitor checks. Checking costs about one force evaluation; a blow-up grows by
+/// orders of magnitude per step, so 16 steps late is still long before anything overflows.
+constexpr std::uint64_t kCheckEvery = 16;
+/// E + W may exceed its reference by this fraction of the energy scale before we call it a blow-up.
+constexpr double kEnergyMargin = 1e-2;
+
+bool all_finite(const State& s) {
+    double acc = s.t + s.dissipated;
+    for (double e : s.x) acc += e * 0.0;  // NaN/inf propagate through the product
+    for (double e : s.v) acc += e * 0.0;
+    return std::isfinite(acc);
+}
+
+}  // namespace
+
+Simulation::Simulation(SceneSpec spec, Limits limits) : limits_(limits) {
+    State s = initial_state(spec, compile(spec, limits_));
+    install(std::move(spec), std::move(s), false);
+}
+
+Simulation Simulation::from_json_text(std::string_view text, Limits limits) {
+    return Simulation(parse_scene(text, limits), limits);
+}
+
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+Simulation::~Simulation() = default;
+
+void Simulation::install(SceneSpec spec, State state, bool keep_energy_reference) {
+    Model model = compile(spec, limits_);  // throws before anything changes
+    auto integrator = make_integrator(spec.integrator.name, spec.integrator);
+    double drift = 0;
+    if (keep_energy_reference && !state_.x.empty()) drift = diagnostics().total - energy_reference_;
+    spec_ = std::move(spec);
+    model_ = std::move(model);
+    state_ = std::move(state);
+    integrator_ = std::move(integrator);
+    ws_ = Workspace{};
+    const Diagnostics d = compute_diagnostics(model_, state_);
+    // Work injected by an edit moves the reference; the integration drift so far is kept.
+    energy_reference_ = d.total - drift;
+    energy_scale_ = std::max({std::fabs(d.total), d.kinetic + d.spring + std::fabs(d.gravity) + d.contact, 1e-9});
+    checkpoint_ = state_;
+    steps_since_check_ = 0;
+    ++revision_;
+}
+
+void Simulation::check_monitor(bool energy) {
+    if (energy) steps_since_check_ = 0;
+    std::string reason;
+    if (!all_finite(state_)) {
+        reason = "non-finite state";
+    } else if (energy) {
+        double strain = 0;
+        const double* x = state_.x.data();
+        double e = spring_energy(model_, x, &strain) + contact_energy(model_, x) + state_.dissipated;
+        for (std::size_t p = 0; p < model_.n; ++p) {
+            const double* xi = x + 3 * p;
+            const double* vi = &state_.v[3 * p];
+            e += 0.5 * model_.mass[p] * (vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
+            e -= model_.mass[p] * (model_.gravity[0] * xi[0] + model_.gravity[1] * xi[1] + model_.gravity[2] * xi[2]);
+        }
+        const double excess = e - energy_reference_;
+        if (!std::isfinite(e) || excess > kEnergyMargin * energy_scale_) {
+            char buf[160];
+            std::snprintf(buf, sizeof buf, "energy E + W grew by %.3g J (limit %.3g J)", excess, kEnergyMargin * energy_scale_);
+            reason = buf;
+        }
+    }
+    if (reason.empty()) {
+        if (energy) checkpoint_ = state_;
+        return;
+    }
+    BlowUp b;
+    b.t_detected = state_.t;
+    b.h = dt();
+    state_ = checkpoint_;  // the last good state
+    ws_.cache_valid = false;
+    b.t_good = state_.t;
+    const StabilityReport report = advise(model_, state_);
+    b.omega_max = report.omega_max;
+    if (const auto* l = report.find(spec_.integrator.name)) b.stable_dt = l->stable_dt;
+    b.reason = reason;
+    b.message = instability_message(b.t_detected, b.h, report, spec_.integrator.name) + " (" + reason + ")";
+    blowup_ = std::move(b);
+}
+
+RunStatus Simulation::step(std::size_t n) {
+    if (blowup_) return RunStatus::unstable;
+    const double h = dt();
+    for (std::size_t i = 0; i < n; ++i) {
+        const StepStats st = advance(model_, state_, ws_, *integrator_, h);
+        ++steps_;
+        force_evals_ += std::uint64_t(st.force_evals);
+        rejected_ += std::uint64_t(st.rejected);
+        solver_iterations_ += std::uint64_t(st.solver_iterations);
+        if (++steps_since_check_ >= kCheckEvery) {
+            check_monitor(true);
+            if (blowup_) return RunStatus::unstable;
+        }
+    }
+    if (steps_since_check_ > 0) check_monitor(false);  // a NaN never leaves the core
+    return status();
+}
+
+RunStatus Simulation::run_until(double t_end) {
+    // Fixed-step methods: the number of steps is decided up front, so t is n*h exactly as in
+    // `hooke hash --steps N` and nothing depends on how the run is chunked.
+    while (!blowup_ && state_.t < t_end) {
+        const double remaining = (t_end - state_.t) / dt();
+        const std::size_t chunk = remaining > 4096 ? 4096 : std::size_t(std::ceil(remaining - 1e-9));
+        step(chunk > 0 ? chunk : 1);
+    }
+    return status();
+}
+
+Snapshot Simulation::snapshot() const { return {spec_, state_, energy_reference_, revision_}; }
+
+void Simulation::restore(const Snapshot& snap) {
+    install(snap.spec, snap.state, false);
+    energy_reference_ = snap.energy_reference;
+    blowup_.reset();
+}
+
+void Simulation::reset() {
+    State s = initial_state(spec_, model_);
+    install(spec_, std::move(s), false);
+    blowup_.reset();
+    steps_ = force_evals_ = rejected_ = solver_iterations_ = 0;
+}
+
+void Simulation::load(SceneSpec spec) {
+    State s = initial_state(spec, compile(spec, limits_));
+    install(std::move(spec), std::move(s), false);
+    blowup_.reset();
+    steps_ = force_evals_ = rejected_ = solver_iterations_ = 0;
+}
+
+}  // namespace hooke
