@@ -84,6 +84,13 @@ std::vector<std::pair<double, double>> excursion_maxima(const std::vector<double
     return out;
 }
 
+/// True when every plane is horizontal and frictionless (the horizontal centre-of-mass motion is free).
+bool frictionless(const Model& m) {
+    for (const Plane& pl : m.planes)
+        if (pl.friction > 0 || std::fabs(pl.normal[2]) != 1) return false;
+    return !m.planes.empty() && m.gravity[0] == 0 && m.gravity[1] == 0;
+}
+
 /// Energy and angular-momentum bookkeeping common to every lesson.
 struct Invariants {
     double e0 = 0, max_drift = 0, lz0 = 0, max_lz_drift = 0;
@@ -244,7 +251,8 @@ void analyze_drop(Simulation& sim, double duration, LessonReport& r) {
     add(r, "free_fall_error", "centre of mass vs free fall before contact", "m", fall_error, 0.0);
     add(r, "first_contact", "first contact", "s", first_contact);
     add(r, "min_gap", "closest approach / reach (barrier at 0.1)", "-", min_gap);
-    add(r, "lateral_com", "max horizontal travel of the centre of mass", "m", lateral);
+    // Without friction the floor pushes only along its normal (vertical): no horizontal force.
+    add(r, "lateral_com", "max horizontal travel of the centre of mass", "m", lateral, frictionless(m) ? 0.0 : kNaN);
     add(r, "final_kinetic", "kinetic energy at the end", "J", d.kinetic);
     add(r, "energy_drift", "max |E + W - E0|", "J", inv.max_drift, 0.0);
 }
@@ -261,7 +269,7 @@ void analyze_free_top(Simulation& sim, double duration, LessonReport& r) {
         vertex_travel = std::max(vertex_travel, std::hypot(v[0] - v0[0], v[1] - v0[1]));
         tilt = std::acos(std::clamp(u[2] / norm(u), -1.0, 1.0));
     });
-    add(r, "com_travel", "max horizontal travel of the centre of mass", "m", com_travel);
+    add(r, "com_travel", "max horizontal travel of the centre of mass", "m", com_travel, frictionless(sim.model()) ? 0.0 : kNaN);
     add(r, "vertex_travel", "max horizontal travel of the vertex", "m", vertex_travel);
     add(r, "final_tilt", "tilt at the end", "deg", tilt * 180 / kPi);
     add(r, "energy_drift", "max |E + W - E0|", "J", inv.max_drift, 0.0);

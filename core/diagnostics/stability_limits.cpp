@@ -3,6 +3,7 @@
 // the real step in core/integrators/, and the limit on h omega is the first h where the spectral
 // radius of that map exceeds 1. Tests check these limits against measured thresholds of the real code.
 #include <cmath>
+#include <algorithm>
 #include <complex>
 #include <limits>
 #include <string>
@@ -83,8 +84,11 @@ double spectral_radius(const Mat& A) {
 double stability_limit(std::string_view method, double zeta) {
     if (method == "implicit_euler" || method == "implicit_midpoint") return std::numeric_limits<double>::infinity();
     if (amplification(method, 0.1, zeta).size() == 0) return std::numeric_limits<double>::quiet_NaN();
-    const double tol = 1e-9;
-    auto unstable = [&](double z) { return spectral_radius(amplification(method, z, zeta)) > 1 + tol; };
+    // Growth per step beyond round-off: explicit Euler's undamped growth is z^2/2, far above this
+    // threshold at any z, while a boundary crossing (finite slope in z) moves by < 1e-6 relative.
+    auto unstable = [&](double z) {
+        return spectral_radius(amplification(method, z, zeta)) - 1 > std::max(1e-6 * z * z, 1e-13);
+    };
     // Scan a geometric grid for the first unstable z (limits range from 2 zeta to about 6), then bisect.
     double lo = 0, hi = 0;
     for (double z = 1e-6; z < 20; z *= 1.02) {

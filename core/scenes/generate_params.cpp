@@ -63,6 +63,7 @@ std::vector<Param> table(TopParams& p) {
             {"unbalance", "mass factor of ring particle r0", [&](double x) { p.unbalance = x; }, p.unbalance},
             {"pinned", "pin the vertex v (0/1)", [&](double x) { p.pinned = x != 0; }, 1, false, true},
             {"floor", "add a floor under the vertex (0/1)", [&](double x) { p.floor = x != 0; }, 0, false, true},
+            {"friction", "floor friction coefficient (with --floor 1)", [&](double x) { p.friction = x; }, p.friction},
             {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt}};
 }
 

@@ -108,7 +108,7 @@ SceneSpec make_top(const TopParams& p) {
         PlaneSpec floor;
         floor.reach = 0.05;
         floor.strength = 1e-3;
-        floor.friction = 0.3;
+        floor.friction = p.friction;
         floor.damping = 2.0;
         const double d = 1.0 / std::sqrt(p.mass * 9.81 / floor.strength + 1.0 / (floor.reach * floor.reach));
         floor.point = {0, 0, -d};
@@ -163,15 +163,21 @@ SceneSpec make_rope(const RopeParams& p) {
     s.description = "A chain of light particles holding a 70 kg weight, swinging from a fixed anchor (paper 4.1).";
     s.integrator = {"rk4", p.dt, {}};
     const double a = p.angle_deg * kPi / 180;
-    const double seg = p.length / p.links;
+    const double seg = p.length / p.links;  // rest length of each link [m]
+    // Released at rest, the rope is pre-stretched to its static tension there, so it starts as a
+    // swinging pendulum and not as a bouncing spring: link i carries T_i = g cos(a) (mass below it)
+    // and has length seg + T_i / k.
+    const double g = 9.81;
     s.particles.push_back({"anchor", {0, 0, 0}, {0, 0, 0}, p.link_mass, true});
+    double r = 0;
     for (int i = 1; i <= p.links; ++i) {
-        const double r = seg * i;
+        const double below = p.end_mass + p.link_mass * (p.links - i);
+        r += seg + g * std::cos(a) * below / p.k;
         const bool end = i == p.links;
         s.particles.push_back({end ? std::string("weight") : id_of("l", i), {r * std::sin(a), 0, -r * std::cos(a)}, {0, 0, 0},
                                end ? p.end_mass : p.link_mass, false});
     }
-    for (std::size_t i = 0; i < std::size_t(p.links); ++i) add_spring(s, i, i + 1, p.k, p.c);
+    for (std::size_t i = 0; i < std::size_t(p.links); ++i) s.springs.push_back({i, i + 1, p.k, p.c, seg});
     return s;
 }
 

@@ -31,6 +31,7 @@ struct TopParams {
     double unbalance = 1;    ///< mass factor of ring particle 0 (2: the unbalanced top)
     bool pinned = true;      ///< vertex v pinned at the origin
     bool floor = false;      ///< add a floor plane under the vertex
+    double friction = 0.3;   ///< floor mu (with floor)
     double dt = 2.5e-4;      ///< [s]
 };
 
