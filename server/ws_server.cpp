@@ -62,6 +62,8 @@ class Connection : public Client, public std::enable_shared_from_this<Connection
 public:
     Connection(WsServer::Impl& server, tcp::socket socket) : srv_(server), ws_(std::move(socket)) {
         beast::error_code ec;
+        // Frames are small and latency matters more than packet count: no Nagle delay.
+        beast::get_lowest_layer(ws_).socket().set_option(tcp::no_delay(true), ec);
         const auto ep = beast::get_lowest_layer(ws_).socket().remote_endpoint(ec);
         peer = ec ? "?" : ep.address().to_string() + ":" + std::to_string(ep.port());
         id = srv_.next_id++;

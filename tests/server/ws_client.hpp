@@ -33,6 +33,7 @@ public:
     explicit WsClient(int port, const std::string& origin = "", const std::string& target = "/ws") {
         net::ip::tcp::endpoint ep(net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port));
         ws_.next_layer().connect(ep);
+        ws_.next_layer().set_option(net::ip::tcp::no_delay(true));
         if (!origin.empty())
             ws_.set_option(websocket::stream_base::decorator(
                 [origin](websocket::request_type& req) { req.set(beast::http::field::origin, origin); }));

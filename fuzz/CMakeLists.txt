@@ -1,0 +1,14 @@
+# libFuzzer harnesses (configure with CXX=clang++ -DHOOKE_FUZZ=ON; fuzz/run.sh does it).
+# The core is rebuilt with the same sanitizers so the whole path is instrumented.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "HOOKE_FUZZ needs clang (CXX=clang++)")
+endif()
+set(HOOKE_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+target_compile_options(hooke_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                                          -fno-omit-frame-pointer -g)
+foreach(h fuzz_scene fuzz_controller)
+  add_executable(${h} ${CMAKE_CURRENT_SOURCE_DIR}/${h}.cpp)
+  target_link_libraries(${h} PRIVATE hooke_core)
+  target_compile_options(${h} PRIVATE ${HOOKE_FUZZ_FLAGS})
+  target_link_options(${h} PRIVATE ${HOOKE_FUZZ_FLAGS})
+endforeach()

@@ -1,0 +1,56 @@
+// libFuzzer harness: WebSocket message handling. The input is split at newlines into messages
+// sent to one Controller (first a fixed scene load, so edits reach a live model), alternating
+// roles and advancing time; every reply must be JSON and every frame must decode.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "hooke/controller.hpp"
+
+namespace {
+const char* kScene = R"({"name":"fuzz","particles":[{"id":"a","x":[0,0,0],"pinned":true},
+{"id":"b","x":[1,0,0],"m":0.5},{"id":"c","x":[0,1,0],"m":0.5}],
+"springs":[{"a":"a","b":"b","k":1000,"c":1},{"a":"b","b":"c","k":1000},{"a":"a","b":"c","k":1000}],
+"integrator":{"name":"rk4","dt":0.001}})";
+
+void check_reply(const hooke::Reply& r) {
+    for (const auto* list : {&r.reply, &r.broadcast})
+        for (const std::string& e : *list) {
+            auto j = nlohmann::json::parse(e, nullptr, false);
+            if (j.is_discarded() || !j.is_object() || !j.contains("type")) __builtin_trap();
+        }
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    hooke::ControllerLimits limits;
+    limits.scene.max_particles = 64;
+    limits.scene.max_springs = 512;
+    limits.max_step_n = 200;
+    limits.max_steps_per_advance = 200;
+    limits.max_message_bytes = 4096;
+    hooke::Controller c(limits, [](const std::string& id) -> std::optional<hooke::LessonFiles> {
+        if (id == "01-fuzz") return hooke::LessonFiles{id, kScene, "# Fuzz", ""};
+        return std::nullopt;
+    });
+    check_reply(c.handle(std::string(R"({"type":"load","scene":)") + kScene + "}"));
+    const std::string_view all(reinterpret_cast<const char*>(data), size);
+    std::size_t pos = 0;
+    int i = 0;
+    std::vector<std::uint8_t> frame;
+    while (pos <= all.size() && i < 64) {
+        std::size_t end = all.find('\n', pos);
+        if (end == std::string_view::npos) end = all.size();
+        const hooke::Role role = (i % 5 == 4) ? hooke::Role::viewer : hooke::Role::solo;
+        check_reply(c.handle(all.substr(pos, end - pos), role));
+        check_reply(c.advance(0.004 * (i % 3)));
+        c.encode_frame(frame, 0.0, (i & 1) != 0);
+        if (!hooke::decode_frame(frame.data(), frame.size())) __builtin_trap();
+        pos = end + 1;
+        ++i;
+    }
+    return 0;
+}

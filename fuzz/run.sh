@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Build the libFuzzer harnesses with clang (ASan + UBSan) in build-fuzz and run each for a bounded
+# time. Exit non-zero on any crash or sanitizer report. Usage: fuzz/run.sh [seconds per harness]
+set -euo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+secs="${1:-60}"
+build="${HOOKE_FUZZ_BUILD:-$here/build-fuzz}"
+CXX=clang++ cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHOOKE_FUZZ=ON \
+  -DHOOKE_BUILD_TESTS=OFF -DHOOKE_BUILD_BENCH=OFF >/dev/null
+cmake --build "$build" -j2 --target fuzz_scene fuzz_controller
+status=0
+for h in fuzz_scene fuzz_controller; do
+  corpus="$build/corpus/$h"
+  mkdir -p "$corpus"
+  seeds="$here/fuzz/corpus/${h#fuzz_}"
+  echo "== $h: ${secs}s"
+  # -max_len keeps messages near the protocol's sizes; artifacts (crashing inputs) land in $build.
+  if ! "$build/fuzz/$h" -max_total_time="$secs" -max_len=8192 -timeout=10 -rss_limit_mb=2048 \
+        -artifact_prefix="$build/$h-" -print_final_stats=1 "$corpus" "$seeds" 2>"$build/$h.log"; then
+    echo "!! $h failed; see $build/$h.log"
+    tail -40 "$build/$h.log"
+    status=1
+  fi
+  grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "$build/$h.log" || true
+done
+exit $status
