@@ -26,23 +26,26 @@ struct SampledRun {
 /// Energy margin of the monitor [J]: E + W may exceed E0 by ten times the initial scale of the
 /// energies (sum of the magnitudes of each term). A stable integrator stays orders of magnitude
 /// below it; an unstable one passes it within a few e-foldings of its growth.
-inline double energy_margin(const Model& m, const State& s) {
+inline double energy_margin(const Model& m, const State& s, double factor = 10) {
     const Diagnostics d = compute_diagnostics(m, s);
     const double scale = std::fabs(d.kinetic) + std::fabs(d.spring) + std::fabs(d.gravity) + std::fabs(d.contact);
-    return 10 * scale + 1e-6;
+    return factor * scale + 1e-6;
 }
 
-/// `on_sample(k, state)` is called at each sample time (k indexes `samples`).
+/// `on_sample(k, state)` is called at each sample time (k indexes `samples`). `margin_factor`
+/// scales the energy margin (a larger one separates unbounded growth from the bounded, large
+/// energy oscillation of symplectic Euler just below its limit).
 inline SampledRun sampled_run(const Model& m, const State& s0, const std::string& integrator,
                               const IntegratorSpec& spec, double dt, const std::vector<double>& samples,
-                              const std::function<void(std::size_t, const State&)>& on_sample) {
+                              const std::function<void(std::size_t, const State&)>& on_sample,
+                              double margin_factor = 10) {
     SampledRun r;
     auto integ = make_integrator(integrator, spec);
     const bool adaptive = integ->adaptive();
     Workspace ws;
     State s = s0;
     const double e0 = mechanical_energy(m, s) + s.dissipated;
-    const double margin = energy_margin(m, s);
+    const double margin = energy_margin(m, s, margin_factor);
     const auto start = std::chrono::steady_clock::now();
     try {
         for (std::size_t k = 0; k < samples.size(); ++k) {
