@@ -69,7 +69,7 @@ public:
     enum class Kind { automatic, ldlt, cg };
     struct Options {
         Kind kind = Kind::automatic;
-        std::size_t direct_max_dofs = 3000;  ///< automatic: LDLT up to this many unknowns
+        std::size_t direct_max_dofs = 1000;  ///< automatic: LDLT up to this many unknowns (natural ordering fills in beyond)
         double cg_tol = 1e-12;               ///< relative residual |r| / |b|
         int cg_max_iter = 2000;              ///< per solve
     };
