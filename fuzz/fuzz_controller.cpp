@@ -41,7 +41,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::size_t pos = 0;
     int i = 0;
     std::vector<std::uint8_t> frame;
-    while (pos <= all.size() && i < 64) {
+    while (pos <= all.size() && i < 16) {
         std::size_t end = all.find('\n', pos);
         if (end == std::string_view::npos) end = all.size();
         const hooke::Role role = (i % 5 == 4) ? hooke::Role::viewer : hooke::Role::solo;

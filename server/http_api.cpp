@@ -34,6 +34,14 @@ json issues_json(const std::vector<Issue>& issues) {
     for (const Issue& i : issues) out.push_back({{"pointer", i.pointer}, {"message", i.message}});
     return out;
 }
+/// validate_scene, plus a guard: a JSON number too large for a double must be an error, not a crash.
+std::vector<Issue> checked_validate(const std::string& text, const Limits& limits) {
+    try {
+        return validate_scene(text, limits);
+    } catch (const std::exception& e) {
+        return {Issue{"", e.what()}};
+    }
+}
 Limits scene_limits(const Options& o) {
     Limits l;
     l.max_particles = o.max_particles;
@@ -116,12 +124,12 @@ void HttpApi::routes() {
     });
 
     s.Post("/api/scenes/validate", [this](const httplib::Request& req, httplib::Response& res) {
-        const std::vector<Issue> issues = validate_scene(req.body, scene_limits(opt_));
+        const std::vector<Issue> issues = checked_validate(req.body, scene_limits(opt_));
         send_json(res, 200, {{"valid", issues.empty()}, {"errors", issues_json(issues)}});
     });
 
     s.Post("/api/scenes", [this](const httplib::Request& req, httplib::Response& res) {
-        const std::vector<Issue> issues = validate_scene(req.body, scene_limits(opt_));
+        const std::vector<Issue> issues = checked_validate(req.body, scene_limits(opt_));
         if (!issues.empty())
             return send_json(res, 422, {{"error", {{"code", "invalid"}, {"message", issues.front().to_string()},
                                                    {"pointer", issues.front().pointer}}},

@@ -259,6 +259,7 @@ Reply Controller::dispatch(const json& msg, Role role) {
     } else if (type == "advise") {
         check_fields(msg, {"type", "req"});
         need_scene();
+        refresh_advisor();  // at the current geometry
         out.reply.push_back(advisor_event());
     } else if (type == "ping") {
         check_fields(msg, {"type", "req", "t"});

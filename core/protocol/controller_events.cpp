@@ -84,14 +84,16 @@ std::string Controller::status_event() const {
 void Controller::refresh_advisor() {
     omega_max_ = 0;
     h_omega_limit_ = std::numeric_limits<double>::infinity();
+    report_ = StabilityReport{};
     if (!sim_) return;
-    const StabilityReport r = sim_->advisor();
+    report_ = sim_->advisor();
+    const StabilityReport& r = report_;
     omega_max_ = r.omega_max;
     if (const auto* lim = r.find(sim_->spec().integrator.name)) h_omega_limit_ = lim->h_omega;
 }
 
 std::string Controller::advisor_event() const {
-    const StabilityReport r = sim_->advisor();
+    const StabilityReport& r = report_;
     const std::string& name = sim_->spec().integrator.name;
     const double dt = sim_->dt();
     const double h_omega = dt * r.omega_max;

@@ -268,3 +268,20 @@ TEST_CASE("static files: MIME types, wasm, and no path outside the web root") {
         CHECK(res.find("TOP-SECRET") == std::string::npos);
     }
 }
+
+TEST_CASE("a number out of the range of a double is an error, not a crash") {
+    const fs::path tmp = scratch_dir("http_overflow");
+    ServerProcess srv(tmp / "data");
+    httplib::Client cli("127.0.0.1", srv.http_port);
+    std::string scene = cube_scene();
+    scene.replace(scene.find("\"m\": "), 5, "\"m\": 1e99999, \"z\": ");
+    for (const char* path : {"/api/scenes/validate", "/api/scenes"}) {
+        auto r = cli.Post(path, scene, "application/json");
+        REQUIRE(r);
+        CHECK(r->status < 500);
+        CHECK(r->body.find("\"pointer\"") != std::string::npos);
+    }
+    auto h = cli.Get("/healthz");
+    REQUIRE(h);
+    CHECK(h->status == 200);
+}
