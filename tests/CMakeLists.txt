@@ -21,6 +21,7 @@ hooke_add_suite(test_analytic analytic)
 hooke_add_suite(test_physics physics)
 hooke_add_suite(test_golden golden)
 hooke_add_suite(test_cli cli)
+add_dependencies(test_cli hooke)
 
 # Suites owned by other parts of the product register themselves here.
 foreach(sub server web accuracy)

@@ -245,14 +245,16 @@ void analyze_drop(Simulation& sim, double duration, LessonReport& r) {
                 fall_error = std::max(fall_error, std::fabs(d.com[c] - expect));
             }
         }
-        lateral = std::max(lateral, std::hypot(d.com[0] - com_xy0[0], d.com[1] - com_xy0[1]));
+        // horizontal deviation from the initial uniform motion of the centre of mass
+        lateral = std::max(lateral, std::hypot(d.com[0] - com_xy0[0] - v0[0] * d.t, d.com[1] - com_xy0[1] - v0[1] * d.t));
     });
     const Diagnostics d = sim.diagnostics();
     add(r, "free_fall_error", "centre of mass vs free fall before contact", "m", fall_error, 0.0);
     add(r, "first_contact", "first contact", "s", first_contact);
     add(r, "min_gap", "closest approach / reach (barrier at 0.1)", "-", min_gap);
     // Without friction the floor pushes only along its normal (vertical): no horizontal force.
-    add(r, "lateral_com", "max horizontal travel of the centre of mass", "m", lateral, frictionless(m) ? 0.0 : kNaN);
+    add(r, "lateral_com", "max horizontal deviation of the centre of mass from uniform motion", "m", lateral,
+        frictionless(m) ? 0.0 : kNaN);
     add(r, "final_kinetic", "kinetic energy at the end", "J", d.kinetic);
     add(r, "energy_drift", "max |E + W - E0|", "J", inv.max_drift, 0.0);
 }

@@ -142,9 +142,14 @@ SceneSpec make_irregular(const IrregularParams& p) {
         const double phi = i * kPi * (3 - std::sqrt(5.0));
         const double rad = p.size * (0.75 + 0.5 * next());
         const Vec3 d{rad * r * std::cos(phi), rad * r * std::sin(phi) * 0.8, rad * z * 0.7};
-        const Vec3 v = cross(w, d);
-        s.particles.push_back({id_of("u", i), {centre[0] + d[0], centre[1] + d[1], centre[2] + d[2]}, v, m, false});
+        s.particles.push_back({id_of("u", i), {centre[0] + d[0], centre[1] + d[1], centre[2] + d[2]}, {0, 0, 0}, m, false});
     }
+    // Tumble about the centre of mass (not the centre particle), so the body has no net momentum:
+    // its centre of mass falls straight down.
+    Vec3 com{0, 0, 0};
+    for (const auto& q : s.particles)
+        for (int c = 0; c < 3; ++c) com[c] += q.x[c] / (n + 1);
+    for (auto& q : s.particles) q.v = cross(w, {q.x[0] - com[0], q.x[1] - com[1], q.x[2] - com[2]});
     for (std::size_t i = 1; i <= std::size_t(n); ++i) add_spring(s, 0, i, p.k, p.c);
     for (std::size_t i = 1; i <= std::size_t(n); ++i)
         for (std::size_t j = i + 1; j <= std::size_t(n); ++j) add_spring(s, i, j, p.k, p.c);

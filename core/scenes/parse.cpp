@@ -6,6 +6,8 @@
 #include "hooke/scene.hpp"
 #include "scenes/check.hpp"
 #include "scenes/json_reader.hpp"
+#include "scenes/locate_error.hpp"
+#include "scenes/locate_error.hpp"
 
 namespace hooke {
 
@@ -78,7 +80,7 @@ void read_particles(JsonReader& r, const json& doc, const Defaults& d, SceneSpec
         if (!pj.contains("x")) r.fail(ptr + "/x", "missing (position [x, y, z] in m)");
         r.vec3(pj, ptr, "x", p.x);
         r.vec3(pj, ptr, "v", p.v);
-        if (r.number(pj, ptr, "m", p.m)) r.positive(ptr + "/m", p.m);
+        r.number(pj, ptr, "m", p.m);  // values are checked by check_spec()
         r.boolean(pj, ptr, "pinned", p.pinned);
         spec.particles.push_back(p);
     }
@@ -218,8 +220,19 @@ SceneSpec parse_scene_json(const json& doc, const Limits& limits) {
     read_springs(r, doc, d, spec);
     read_planes(r, doc, spec);
     read_integrator(r, doc, spec);
-    if (r.issues.empty()) r.issues = detail::check_spec(spec, limits);
-    if (!r.issues.empty()) throw SceneError(std::move(r.issues));
+    // Semantic checks run on whatever could be read, so one pass reports every problem; an element
+    // the reader already reported (e.g. an unresolved spring end) is not checked again.
+    auto element = [](const std::string& p) {
+        const auto second = p.find('/', 1);
+        return second == std::string::npos ? p : p.substr(0, p.find('/', second + 1));
+    };
+    std::vector<Issue> all = r.issues;
+    for (auto& issue : detail::check_spec(spec, limits)) {
+        bool seen = false;
+        for (const auto& prior : r.issues) seen = seen || element(prior.pointer) == element(issue.pointer);
+        if (!seen) all.push_back(std::move(issue));
+    }
+    if (!all.empty()) throw SceneError(std::move(all));
     return spec;
 }
 
@@ -227,8 +240,15 @@ SceneSpec parse_scene(std::string_view text, const Limits& limits) {
     json doc;
     try {
         doc = json::parse(text.begin(), text.end());
-    } catch (const json::parse_error& e) {
-        throw SceneError("", std::string("not valid JSON: ") + e.what());
+    } catch (const json::exception& e) {
+        // Name the value the parser was reading (e.g. a number that overflows to infinity).
+        std::string pointer, message = e.what();
+        detail::locate_json_error(text, pointer, message);
+        if (auto close = message.find("] "); message.rfind("[json.exception.", 0) == 0 && close != std::string::npos)
+            message = message.substr(close + 2);
+        if (message.find("number overflow") != std::string::npos)
+            throw SceneError(pointer, "must be a finite number (" + message + ")");
+        throw SceneError(pointer, "not valid JSON: " + message);
     }
     return parse_scene_json(doc, limits);
 }

@@ -70,13 +70,17 @@ void Simulation::apply_edit(const json& e) {
         // All-or-nothing: several fields are applied one by one; a later rejection rolls back.
         const Snapshot before = snapshot();
         const auto blown = blowup_;
+        const std::uint64_t revision = revision_;
         try {
             if (m) set_particle_mass(id, *m);
             if (has_pinned) set_particle_pinned(id, pinned);
             if (x) set_particle_position(id, *x);
             if (v) set_particle_velocity(id, *v);
         } catch (...) {
-            restore(before);
+            if (revision_ != revision) {  // an earlier field was applied: take it back
+                restore(before);
+                revision_ = revision;
+            }
             blowup_ = blown;
             throw;
         }

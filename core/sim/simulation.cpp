@@ -57,28 +57,28 @@ void Simulation::install(SceneSpec spec, State state, bool keep_energy_reference
     ++revision_;
 }
 
-void Simulation::check_monitor(bool energy) {
-    if (energy) steps_since_check_ = 0;
-    std::string reason;
-    if (!all_finite(state_)) {
-        reason = "non-finite state";
-    } else if (energy) {
-        double strain = 0;
-        const double* x = state_.x.data();
-        double e = spring_energy(model_, x, &strain) + contact_energy(model_, x) + state_.dissipated;
-        for (std::size_t p = 0; p < model_.n; ++p) {
-            const double* xi = x + 3 * p;
-            const double* vi = &state_.v[3 * p];
-            e += 0.5 * model_.mass[p] * (vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
-            e -= model_.mass[p] * (model_.gravity[0] * xi[0] + model_.gravity[1] * xi[1] + model_.gravity[2] * xi[2]);
-        }
-        const double excess = e - energy_reference_;
-        if (!std::isfinite(e) || excess > kEnergyMargin * energy_scale_) {
-            char buf[160];
-            std::snprintf(buf, sizeof buf, "energy E + W grew by %.3g J (limit %.3g J)", excess, kEnergyMargin * energy_scale_);
-            reason = buf;
-        }
+std::string Simulation::problem(const State& s, bool energy) const {
+    if (!all_finite(s)) return "non-finite state";
+    if (!energy) return {};
+    const double* x = s.x.data();
+    double e = spring_energy(model_, x, nullptr) + contact_energy(model_, x) + s.dissipated;
+    for (std::size_t p = 0; p < model_.n; ++p) {
+        const double* xi = x + 3 * p;
+        const double* vi = &s.v[3 * p];
+        e += 0.5 * model_.mass[p] * (vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
+        e -= model_.mass[p] * (model_.gravity[0] * xi[0] + model_.gravity[1] * xi[1] + model_.gravity[2] * xi[2]);
     }
+    const double excess = e - energy_reference_;
+    if (std::isfinite(e) && excess <= kEnergyMargin * energy_scale_) return {};
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "energy E + W grew by %.3g J (limit %.3g J)", excess, kEnergyMargin * energy_scale_);
+    return buf;
+}
+
+void Simulation::check_monitor(bool energy) {
+    const std::uint64_t since_checkpoint = steps_since_check_;
+    if (energy) steps_since_check_ = 0;
+    const std::string reason = problem(state_, energy);
     if (reason.empty()) {
         if (energy) checkpoint_ = state_;
         return;
@@ -86,8 +86,21 @@ void Simulation::check_monitor(bool energy) {
     BlowUp b;
     b.t_detected = state_.t;
     b.h = dt();
-    state_ = checkpoint_;  // the last good state
+    // Replay from the last checkpoint one step at a time, checking each, to stop at the very last
+    // good state (the run is deterministic, so the replay retraces the same steps).
+    state_ = checkpoint_;
     ws_.cache_valid = false;
+    for (std::uint64_t i = 0; i < since_checkpoint; ++i) {
+        const State before = state_;
+        advance(model_, state_, ws_, *integrator_, b.h);
+        if (!problem(state_, true).empty()) {
+            state_ = before;
+            break;
+        }
+    }
+    ws_.cache_valid = false;
+    checkpoint_ = state_;
+    steps_since_check_ = 0;
     b.t_good = state_.t;
     const StabilityReport report = advise(model_, state_);
     b.omega_max = report.omega_max;

@@ -112,6 +112,8 @@ private:
     void edit_spec(const std::function<void(SceneSpec&)>& change, const char* what);
     /// Checks the state; energy growth only when `energy` (every few steps). Restores the last good state on a blow-up.
     void check_monitor(bool energy);
+    /// Why `s` is not a good state (empty when it is): non-finite, or (with `energy`) E + W too high.
+    std::string problem(const State& s, bool energy) const;
 
     SceneSpec spec_;
     Limits limits_;

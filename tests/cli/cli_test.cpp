@@ -1,0 +1,151 @@
+// The hooke CLI as a user runs it: exit codes, CSV columns, JSON keys, one-line errors.
+#include <doctest/doctest.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "support/scenes.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+    int code;
+    std::string out, err;
+};
+
+std::string cli() {
+    const char* env = std::getenv("HOOKE_CLI");
+    REQUIRE_MESSAGE(env != nullptr, "HOOKE_CLI must point at the hooke binary (ctest sets it)");
+    return env;
+}
+
+fs::path scratch() {
+    static const fs::path dir = [] {
+        fs::path p = fs::temp_directory_path() / ("hooke-cli-test-" + std::to_string(::getpid()));
+        fs::create_directories(p);
+        return p;
+    }();
+    return dir;
+}
+
+Result run(const std::string& args) {
+    const fs::path out = scratch() / "out.txt", err = scratch() / "err.txt";
+    const std::string cmd = cli() + " " + args + " >" + out.string() + " 2>" + err.string();
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, hooke::test::read_text(out.string()), hooke::test::read_text(err.string())};
+}
+
+std::string lesson(const char* id) { return hooke::test::source_dir() + "/lessons/" + id + "/scene.json"; }
+
+fs::path write(const char* name, const std::string& text) {
+    const fs::path p = scratch() / name;
+    std::ofstream(p) << text;
+    return p;
+}
+
+int lines(const std::string& s) { return int(std::count(s.begin(), s.end(), '\n')); }
+
+}  // namespace
+
+TEST_CASE("hooke run: the CSV header, rows every S, tracked particles") {
+    const Result r = run("run " + lesson("02-top") + " --duration 0.1 --every 0.01 --track p --track v");
+    REQUIRE(r.code == 0);
+    const std::string header = r.out.substr(0, r.out.find('\n'));
+    CHECK(header == "t,kinetic,spring,gravity,contact,dissipated,total,px,py,pz,Lx,Ly,Lz,comx,comy,comz,max_strain,"
+                    "x_p,y_p,z_p,x_v,y_v,z_v");
+    CHECK(lines(r.out) == 1 + 11);  // header, t = 0, then 10 samples
+}
+
+TEST_CASE("hooke run on the stability lesson: exit 3, the advisor's message, rows up to the last good state") {
+    const Result r = run("run " + lesson("08-stability") + " --duration 0.05 --every 0.001");
+    CHECK(r.code == 3);
+    CHECK(r.err.find("exceeds RK4's limit 2.83; stable for dt <= 2.99e-04") != std::string::npos);
+    CHECK(r.out.find("nan") == std::string::npos);
+    CHECK(r.out.find("inf") == std::string::npos);
+    CHECK(lines(r.out) > 3);
+    // the same scene with the advised dt runs to the end
+    CHECK(run("run " + lesson("08-stability") + " --duration 0.05 --dt 2.5e-4").code == 0);
+}
+
+TEST_CASE("hooke info --json has the documented keys and the advisor's numbers") {
+    const Result r = run("info " + lesson("01-cube-pendulum") + " --json");
+    REQUIRE(r.code == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j["particles"] == 8);
+    CHECK(j["springs"] == 28);
+    CHECK(j["omega_max"].get<double>() == doctest::Approx(2444).epsilon(1e-3));
+    CHECK(j["stable_dt"]["rk4"].get<double>() == doctest::Approx(1.21e-3).epsilon(0.01));
+    CHECK(j["stable_dt"].contains("verlet"));
+    CHECK(j["force_terms"].size() == 3);  // springs, spring_damping, gravity: no plane code
+    CHECK(run("info " + lesson("02-top")).out.find("omega_max") != std::string::npos);
+}
+
+TEST_CASE("hooke validate: exit 0, or 2 with one error per line") {
+    CHECK(run("validate " + lesson("02-top")).code == 0);
+    const fs::path bad = write("bad.json", R"({"particles": [{"id": "a", "x": [0,0,0], "m": -1}, {"id": "a", "x": [1,0,0]}],
+        "springs": [{"a": 0, "b": 1, "k": -5}]})");
+    const Result r = run("validate " + bad.string());
+    CHECK(r.code == 2);
+    CHECK(r.err.find("/particles/0/m: must be > 0, got -1\n") != std::string::npos);
+    CHECK(r.err.find("/particles/1/id: duplicate id 'a'\n") != std::string::npos);
+    CHECK(r.err.find("/springs/0/k: must be > 0, got -5\n") != std::string::npos);
+    CHECK(lines(r.err) == 3);
+}
+
+TEST_CASE("hooke generate produces valid scenes; hash is deterministic") {
+    for (const char* kind : {"cube", "top", "irregular", "rope"}) {
+        const Result g = run(std::string("generate ") + kind);
+        REQUIRE(g.code == 0);
+        const fs::path p = write("gen.json", g.out);
+        CHECK(run("validate " + p.string()).code == 0);
+    }
+    const Result a = run("hash " + lesson("01-cube-pendulum") + " --steps 500");
+    const Result b = run("hash " + lesson("01-cube-pendulum") + " --steps 500");
+    REQUIRE(a.code == 0);
+    CHECK(a.out == b.out);
+    CHECK(a.out.size() == 17);
+    CHECK(run("generate top --n 2").code == 2);
+    CHECK(run("generate top --k -1").err.find("--k must be > 0") != std::string::npos);
+}
+
+TEST_CASE("bad arguments and unreadable files: one clear line, non-zero exit, no crash") {
+    const std::array<std::pair<const char*, const char*>, 9> cases = {{
+        {"", "usage"},
+        {"fly", "unknown command 'fly'"},
+        {"run /no/such/file.json", "cannot read /no/such/file.json"},
+        {"run SCENE --dt abc", "--dt expects a number > 0, got 'abc'"},
+        {"run SCENE --integrator leapfrog", "unknown integrator 'leapfrog'"},
+        {"run SCENE --track nobody", "no particle with id 'nobody'"},
+        {"run SCENE --bogus 1", "unknown option --bogus"},
+        {"hash SCENE", "--steps N is required"},
+        {"generate blob", "unknown kind 'blob'"},
+    }};
+    const fs::path notjson = write("notjson.json", "{ this is not json");
+    for (const auto& [args, message] : cases) {
+        std::string a = args;
+        if (auto pos = a.find("SCENE"); pos != std::string::npos) a.replace(pos, 5, lesson("01-cube-pendulum"));
+        CAPTURE(a);
+        const Result r = run(a);
+        CHECK(r.code != 0);
+        CHECK(r.code != -1);
+        CHECK(r.err.find(message) != std::string::npos);
+    }
+    const Result r = run("run " + notjson.string());
+    CHECK(r.code == 2);
+    CHECK(r.err.find("not valid JSON") != std::string::npos);
+    CHECK(lines(r.err) == 1);
+}
+
+TEST_CASE("hooke expected checks every lesson against its golden file") {
+    const Result r = run("expected " + hooke::test::source_dir() + "/lessons/01-cube-pendulum");
+    CHECK(r.code == 0);
+    CHECK(r.out.find("matches expected.json") != std::string::npos);
+}
