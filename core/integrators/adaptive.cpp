@@ -18,7 +18,10 @@ AdaptiveModelIntegrator::AdaptiveModelIntegrator(ode::Method method, const Integ
     : name_(std::move(name)), label_(std::move(label)), stepper_(method, 0) {
     ode::Options o;
     o.rtol = o.atol = default_tol;
-    for (const auto& [key, value] : spec.options) {
+    for (const auto& option : spec.options) {
+        // (no structured bindings here: emscripten 3.1.6's clang cannot capture them in a lambda)
+        const std::string& key = option.first;
+        const double value = option.second;
         auto positive = [&](double& field) {
             if (!(value > 0) || !std::isfinite(value))
                 throw std::invalid_argument(name_ + ": option '" + key + "' must be > 0, got " + std::to_string(value));

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "forces/forces.hpp"
 
@@ -40,7 +41,12 @@ Simulation::~Simulation() = default;
 
 void Simulation::install(SceneSpec spec, State state, bool keep_energy_reference) {
     Model model = compile(spec, limits_);  // throws before anything changes
-    auto integrator = make_integrator(spec.integrator.name, spec.integrator);
+    std::unique_ptr<Integrator> integrator;
+    try {
+        integrator = make_integrator(spec.integrator.name, spec.integrator);
+    } catch (const std::invalid_argument& e) {  // a bad method option, e.g. rtol <= 0
+        throw SceneError("/integrator/options", e.what());
+    }
     double drift = 0;
     if (keep_energy_reference && !state_.x.empty()) drift = diagnostics().total - energy_reference_;
     spec_ = std::move(spec);

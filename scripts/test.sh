@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Build and run every test: core, CLI, accuracy, server (real sockets on 127.0.0.1), wasm vs native,
+# and the browser app in Debian's chromium. All through ctest. Usage: scripts/test.sh [ctest args]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bash "$root/scripts/setup.sh"
+build="${HOOKE_BUILD:-$root/build}"
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DHOOKE_CORE_ONLY=OFF >/dev/null
+cmake --build "$build" -j "${HOOKE_JOBS:-2}"
+cd "$build"
+ctest --output-on-failure "$@"
