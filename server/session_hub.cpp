@@ -21,7 +21,8 @@ bool is_error_event(const std::string& e) { return e.find("\"type\":\"error\"") 
 }  // namespace
 
 SessionHub::SessionHub(const Options& options, LessonLibrary& lessons, ClassRegistry& classes, Metrics& metrics)
-    : opt_(options), lessons_(lessons), classes_(classes), metrics_(metrics) {}
+    : opt_(options), lessons_(lessons), classes_(classes), metrics_(metrics),
+      idle_(std::make_unique<Controller>(controller_limits(), LessonResolver{}, "server")) {}
 
 SessionHub::~SessionHub() = default;
 
@@ -98,16 +99,10 @@ bool SessionHub::on_open(Client& c, double now_s) {
     ++metrics_.connections;
     c.tokens = std::max(1.0, opt_.max_messages_per_s);
     c.bucket_time_s = now_s;
-    Controller hello_source(controller_limits(), {}, "server");
-    c.send_text(hello_source.hello(Role::solo));
-    if (sessions_.size() >= opt_.max_sessions) {
-        error(c, "limit", "", "the server runs its limit of " + std::to_string(opt_.max_sessions) +
-                                  " sessions; try again later");
-        if (!opt_.quiet) log_line("ws", c.peer + " #" + std::to_string(c.id) + " refused: session limit");
-        return false;
-    }
-    attach(c, new_session("", now_s), Role::solo, now_s);
-    if (!opt_.quiet) log_line("ws", c.peer + " #" + std::to_string(c.id) + " open (" + std::to_string(sessions_.size()) + " sessions)");
+    c.send_text(idle_->hello(Role::solo));
+    // No session yet: a private one is created by the first message that needs it, so students who
+    // only join a class never count against --max-sessions.
+    if (!opt_.quiet) log_line("ws", c.peer + " #" + std::to_string(c.id) + " open");
     return true;
 }
 
@@ -148,7 +143,31 @@ void SessionHub::on_message(Client& c, std::string_view text, double now_s) {
             if (type == "host" || type == "join" || type == "leave") return handle_class_message(c, type, text, now_s);
         }
     }
-    if (!c.session) return error(c, "not_loaded", "", "this connection has no session");
+    if (!c.session) {
+        // Messages that need no simulation are answered by the idle controller (never loaded).
+        json msg = json::parse(text.begin(), text.end(), nullptr, false);
+        const std::string type = (msg.is_object() && msg.contains("type") && msg["type"].is_string())
+                                     ? msg["type"].get<std::string>()
+                                     : std::string();
+        if (type.empty() || type == "hello" || type == "ping" || type == "subscribe" ||
+            text.size() > opt_.max_message_bytes) {
+            Reply r = idle_->handle(text, Role::solo);
+            for (auto& e : r.reply) {
+                if (is_error_event(e)) ++metrics_.ws_errors;
+                c.send_text(std::move(e));
+            }
+            if (r.subscribe) c.sub = *r.subscribe;
+            return;
+        }
+        if (sessions_.size() >= opt_.max_sessions)
+            return error(c, "limit", "", "the server runs its limit of " + std::to_string(opt_.max_sessions) +
+                                             " sessions; try again later",
+                         msg.contains("req") ? msg["req"].dump() : "");
+        attach(c, new_session("", now_s), Role::solo, now_s);
+        if (!opt_.quiet)
+            log_line("ws", c.peer + " #" + std::to_string(c.id) + " private session (" + std::to_string(sessions_.size()) +
+                               " sessions)");
+    }
     Session& s = *c.session;
     deliver(s, s.controller->handle(text, c.role), &c);
 }
@@ -202,11 +221,9 @@ void SessionHub::handle_class_message(Client& c, const std::string& type, std::s
     const std::size_t freed = (c.session && c.session->class_code.empty()) ? 1 : 0;  // our private session
     if (type == "leave") {
         if (!c.session || c.session->class_code.empty()) return reply_class("", "solo", 0);
-        if (sessions_.size() >= opt_.max_sessions)
-            return error(c, "limit", "", "the server runs its limit of " + std::to_string(opt_.max_sessions) + " sessions", req);
         const std::string code = c.session->class_code;
-        detach(c);
-        attach(c, new_session("", now_s), Role::solo, now_s);
+        detach(c);  // a private session is created by the next message that needs one
+        c.role = Role::solo;
         if (!opt_.quiet) log_line("class", code + " #" + std::to_string(c.id) + " left");
         return reply_class("", "solo", 0);
     }

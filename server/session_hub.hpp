@@ -56,8 +56,9 @@ public:
     SessionHub(const Options& options, LessonLibrary& lessons, ClassRegistry& classes, Metrics& metrics);
     ~SessionHub();
 
-    /// A connection opened (after the handshake). False: the session limit is reached; an error
-    /// event was queued and the transport should close.
+    /// A connection opened (after the handshake): sends hello. It has no session until its first
+    /// message that needs one (then --max-sessions applies) or until it joins a class.
+    /// Returns false when the transport should close it.
     bool on_open(Client& c, double now_s);
     /// One complete text message.
     void on_message(Client& c, std::string_view text, double now_s);
@@ -91,7 +92,7 @@ private:
     Metrics& metrics_;
     std::vector<std::unique_ptr<Session>> sessions_;
     std::map<std::string, Session*> class_sessions_;
-    std::vector<std::uint8_t> scratch_;
+    std::unique_ptr<Controller> idle_;  ///< answers hello/ping/subscribe for clients without a session
     double last_expiry_check_s_ = 0;
 };
 

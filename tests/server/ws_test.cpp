@@ -261,12 +261,20 @@ TEST_CASE("limits: sessions, particles, springs, messages per second") {
     WsClient a(srv.ws_port), b(srv.ws_port);
     a.event("hello");
     b.event("hello");
+    // The first message that needs a simulation opens a private session: two are allowed.
+    a.send({{"type", "pause"}});
+    CHECK(a.event("error")["code"] == "not_loaded");
+    b.send({{"type", "pause"}});
+    CHECK(b.event("error")["code"] == "not_loaded");
     {
         WsClient c(srv.ws_port);
         c.event("hello");
+        c.send({{"type", "load"}, {"scene", json::parse(cube_scene())}, {"req", 3}});
         json e = c.event("error");
         CHECK(e["code"] == "limit");
-        CHECK_FALSE(c.read(5.0).has_value());  // then closed by the server
+        CHECK(e["req"] == 3);
+        c.send({{"type", "ping"}, {"t", 5}});  // the connection stays usable
+        CHECK(c.event("pong")["t"] == 5);
     }
     // 14 particles > 10 and 37 springs > 30 (the top); the cube fits (8, 28).
     a.send({{"type", "load"}, {"scene", json::parse(top_scene())}});

@@ -1,0 +1,74 @@
+// Load benchmark (issue 4): N independent sessions of the top on one server, each playing.
+// Reports sustained steps per second of each session, measured from the "steps" diagnostic in
+// the frames it receives, at real time (rate 1: the top at dt = 2.5e-4 needs 4000 steps/s) and
+// saturated (rate 100: as fast as the server can go, the io thread shared by all sessions).
+// usage: hooke_load_sessions [--sessions 50] [--seconds 10] [--lesson 02-top]
+#include <cstdio>
+
+#include "load_common.hpp"
+#include "server_process.hpp"
+
+using namespace hooke;
+using namespace hooke::bench;
+using nlohmann::json;
+
+namespace {
+void measure(int port, pid_t pid, int sessions, double seconds, double rate, const std::string& lesson) {
+    net::io_context ioc;
+    std::vector<std::shared_ptr<Viewer>> clients;
+    const std::vector<std::string> opening = {json{{"type", "load"}, {"lesson", lesson}}.dump(),
+                                              json{{"type", "set_rate"}, {"rate", rate}}.dump(),
+                                              json{{"type", "subscribe"}, {"rate_hz", 10}}.dump(),
+                                              json{{"type", "play"}}.dump()};
+    for (int i = 0; i < sessions; ++i) {
+        clients.push_back(std::make_shared<Viewer>(ioc, port, opening));
+        clients.back()->start();
+    }
+    run_for(ioc, 2.0);  // connect, load, warm up
+    for (auto& c : clients) c->measuring = true;
+    const double cpu0 = cpu_seconds(pid);
+    const auto t0 = std::chrono::steady_clock::now();
+    run_for(ioc, seconds);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = cpu_seconds(pid) - cpu0;
+    std::vector<double> rates;
+    int failed = 0;
+    for (auto& c : clients) {
+        failed += (c->failed || c->errors > 0) ? 1 : 0;
+        const double dt_s = (c->last_t_ms - c->first_t_ms) * 1e-3;
+        if (c->frames >= 2 && dt_s > 0) rates.push_back(static_cast<double>(c->last_steps - c->first_steps) / dt_s);
+    }
+    double total = 0;
+    for (double r : rates) total += r;
+    std::printf("| %.0f | %d | %zu | %.0f / %.0f / %.0f | %.0f | %.1f | %d |\n", rate, sessions, rates.size(),
+                percentile(rates, 0), percentile(rates, 50), percentile(rates, 100), total, 100.0 * cpu / wall, failed);
+    for (auto& c : clients) (void)c;  // connections close when the io_context goes
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+    int sessions = 50;
+    double seconds = 10;
+    std::string lesson = "02-top";
+    for (int i = 1; i + 1 < argc; i += 2) {
+        const std::string a = argv[i], v = argv[i + 1];
+        if (a == "--sessions") sessions = std::stoi(v);
+        else if (a == "--seconds") seconds = std::stod(v);
+        else if (a == "--lesson") lesson = v;
+        else {
+            std::fprintf(stderr, "unknown option %s\n", a.c_str());
+            return 2;
+        }
+    }
+    std::printf("load_sessions: %d independent sessions of %s, %.0f s each measurement\n", sessions, lesson.c_str(), seconds);
+    std::printf("| rate | sessions | measured | steps/s per session min / median / max | total steps/s | server CPU [%% core] | failed |\n");
+    std::printf("|---|---|---|---|---|---|---|\n");
+    for (double rate : {1.0, 100.0}) {
+        const auto tmp = testing::scratch_dir("load_sessions");
+        testing::ServerProcess srv(tmp / "data", {"--quiet", "--max-sessions", std::to_string(sessions + 4),
+                                                  "--lessons-dir", std::string(HOOKE_SOURCE_DIR) + "/lessons"});
+        measure(srv.ws_port, srv.pid, sessions, seconds, rate, lesson);
+        srv.stop();
+    }
+    return 0;
+}
