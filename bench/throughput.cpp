@@ -149,15 +149,21 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
     }
 
-    std::printf("\n## Unused features cost nothing: the top with and without a distant floor plane\n\n");
+    std::printf("\n## Model only what the scene requires: cost of each force term when present\n\n");
+    std::printf("compile() keeps only the terms a scene has; an absent term runs no code at all.\n\n");
     TopParams tp;
     const SceneSpec plain = make_top(tp);
+    SceneSpec damped = plain;
+    for (auto& sp : damped.springs) sp.c = 1e-9;  // dashpots present (negligible force, full arithmetic)
     SceneSpec with_floor = plain;
     PlaneSpec far;
-    far.point = {0, 0, -100};
+    far.point = {0, 0, -100};  // a floor that is never reached: only its distance test runs
     with_floor.planes.push_back(far);
-    const double r0 = steps_per_second(plain, "rk4", t_min), r1 = steps_per_second(with_floor, "rk4", t_min);
-    std::printf("| scene | rk4 steps/s |\n|---|---|\n| top | %.4g |\n| top + unreached floor plane | %.4g (%.2fx) |\n", r0, r1,
-                r0 / r1);
+    const double r0 = steps_per_second(plain, "rk4", t_min), r1 = steps_per_second(damped, "rk4", t_min),
+                 r2 = steps_per_second(with_floor, "rk4", t_min);
+    std::printf("| top, RK4 | steps/s | time ratio |\n|---|---|---|\n");
+    std::printf("| springs + gravity (the lesson) | %.4g | 1.00 |\n", r0);
+    std::printf("| + dashpots on every spring | %.4g | %.2f |\n", r1, r0 / r1);
+    std::printf("| + a floor plane never reached | %.4g | %.2f |\n", r2, r0 / r2);
     return 0;
 }

@@ -22,7 +22,10 @@ struct ImplicitCore {
     std::vector<double> f, b, dv, delta, xs, vs;  // f, xs, vs: 3n; b, dv, delta: 3 n_free
 
     ImplicitCore(const IntegratorSpec& spec, const std::string& name) {
-        for (const auto& [key, value] : spec.options) {
+        for (const auto& option : spec.options) {
+            // (no structured bindings: emscripten 3.1.6's clang cannot capture them in a lambda)
+            const std::string& key = option.first;
+            const double value = option.second;
             auto bad = [&](const char* why) {
                 return std::invalid_argument(name + ": option '" + key + "' " + why + ", got " + std::to_string(value));
             };
