@@ -264,7 +264,7 @@ void SessionHub::handle_class_message(Client& c, const std::string& type, std::s
     if (role == Role::viewer) notify_viewer_count(*s);
 }
 
-void SessionHub::tick(double now_s) {
+void SessionHub::tick(double now_s, double budget_s) {
     if (now_s - last_expiry_check_s_ > 1.0) {
         last_expiry_check_s_ = now_s;
         std::vector<Session*> expired;
@@ -278,18 +278,25 @@ void SessionHub::tick(double now_s) {
             --metrics_.sessions;
         }
     }
+    std::size_t playing = 0;
+    for (auto& s : sessions_) playing += s->controller->status() == SessionStatus::playing ? 1 : 0;
+    const double share_ns = budget_s * 1e9 / static_cast<double>(std::max<std::size_t>(playing, 1));
     for (std::size_t i = 0; i < sessions_.size(); ++i) {
         Session& s = *sessions_[i];
         const double wall = now_s - s.last_tick_s;
         s.last_tick_s = now_s;
+        const double cap = std::clamp(share_ns / s.ns_per_step, 1.0, static_cast<double>(opt_.max_steps_per_tick));
         const auto t0 = std::chrono::steady_clock::now();
-        Reply r = s.controller->advance(wall);
+        Reply r = s.controller->advance(wall, static_cast<std::size_t>(cap));
         const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
         if (const Simulation* sim = s.controller->simulation()) {
             const std::uint64_t steps = sim->steps_taken();
             if (steps > s.steps_seen) {
-                metrics_.steps += steps - s.steps_seen;
+                const std::uint64_t n = steps - s.steps_seen;
+                metrics_.steps += n;
                 metrics_.step_ns += static_cast<std::uint64_t>(ns);
+                // Moving average of the cost per step, for the next tick's share.
+                s.ns_per_step = 0.8 * s.ns_per_step + 0.2 * std::max(1.0, static_cast<double>(ns) / static_cast<double>(n));
             }
             s.steps_seen = steps;
         }

@@ -49,6 +49,7 @@ struct Session {
     std::string class_code;           ///< empty for a private session
     double last_tick_s = 0;           ///< steady time of the last advance [s]
     std::uint64_t steps_seen = 0;     ///< steps already counted in the metrics
+    double ns_per_step = 1000;        ///< measured cost of one step (moving average) [ns]
 };
 
 class SessionHub {
@@ -66,7 +67,10 @@ public:
     void on_rejected(Client& c, std::size_t bytes, bool binary, double now_s);
     void on_close(Client& c);
     /// Advance every playing session to `now_s` (steady clock) and send the frames that are due.
-    void tick(double now_s);
+    /// Stepping of all sessions together takes at most about `budget_s` of wall time per tick:
+    /// each playing session gets an equal share, converted to steps with its measured step cost,
+    /// so a heavy or saturated session never starves the others or the network.
+    void tick(double now_s, double budget_s = 3e-3);
     /// Close every client (server shutdown).
     void shutdown(std::string_view reason);
 

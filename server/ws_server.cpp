@@ -262,7 +262,7 @@ void WsServer::Impl::arm_tick() {
     timer.expires_at(next_tick);
     timer.async_wait([this](beast::error_code ec) {
         if (ec || stopping) return;
-        hub.tick(steady_seconds());
+        hub.tick(steady_seconds(), 0.7 * tick_seconds);  // leave 30 % of each tick to the network
         arm_tick();
     });
 }

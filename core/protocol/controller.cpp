@@ -1,6 +1,7 @@
 // hooke::Controller: the protocol state machine (docs/protocol.md). Messages are validated field by
 // field (errors name a JSON pointer into the message); the core's SceneError pointers are prefixed
 // with the field that carried the scene or edit ("/scene", "/edit/2").
+#include <algorithm>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
@@ -372,7 +373,7 @@ Reply Controller::do_edit(const json& edits, const std::string& prefix, bool is_
     return out;
 }
 
-Reply Controller::advance(double wall_seconds) {
+Reply Controller::advance(double wall_seconds, std::size_t max_steps) {
     Reply out;
     if (!sim_ || status_ != SessionStatus::playing) return out;
     if (!(wall_seconds > 0) || !std::isfinite(wall_seconds)) return out;
@@ -382,7 +383,8 @@ Reply Controller::advance(double wall_seconds) {
         capped = true;
     }
     debt_ += wall_seconds * rate_;  // simulated time owed [s]
-    const std::size_t budget = limits_.max_steps_per_advance;
+    const std::size_t budget = max_steps > 0 ? std::min(max_steps, limits_.max_steps_per_advance)
+                                             : limits_.max_steps_per_advance;
     if (!sim_->integrator().adaptive()) {
         const double want = std::floor(debt_ / sim_->dt());
         std::size_t n = 0;

@@ -105,7 +105,9 @@ public:
     Reply handle(std::string_view text, Role role = Role::solo);
 
     /// Advance simulated time by rate * wall_seconds while playing (bounded catch-up).
-    Reply advance(double wall_seconds);
+    /// `max_steps` (0: limits().max_steps_per_advance) lets a transport share its time between
+    /// sessions; a capped call drops the remaining debt and sets `behind`.
+    Reply advance(double wall_seconds, std::size_t max_steps = 0);
 
     /// Encode the current state as a binary frame (increments the sequence).
     void encode_frame(std::vector<std::uint8_t>& out, double send_ms, bool strains);
