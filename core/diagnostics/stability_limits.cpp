@@ -33,14 +33,16 @@ Mat amplification(std::string_view method, double z, double zeta) {
         return A;
     }
     if (method == "verlet") {
-        // state (x, v, a_cached): v+ = v + z/2 a; x' = x + z v+; a' = -x' - g v+; v' = v+ + z/2 a'
+        // state (x, v, a_cached): v+ = v + z/2 a; x' = x + z v+; v~ = v+ + z/2 a (predicted end
+        // velocity, core/integrators/verlet.cpp); a' = -x' - g v~; v' = v+ + z/2 a'
         Mat A(3, 3);
         for (int col = 0; col < 3; ++col) {
             double y[3] = {0, 0, 0};
             y[col] = 1;
             const double vp = y[1] + 0.5 * z * y[2];
             const double x1 = y[0] + z * vp;
-            const double a1 = -x1 - g * vp;
+            const double vt = vp + 0.5 * z * y[2];
+            const double a1 = -x1 - g * vt;
             const double v1 = vp + 0.5 * z * a1;
             A(0, col) = x1;
             A(1, col) = v1;

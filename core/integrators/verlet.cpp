@@ -1,7 +1,14 @@
 // Velocity Verlet, one force evaluation per step (the force at the end of a step is reused at the
-// start of the next):  v+ = v + h/2 a,  x' = x + h v+,  a' = a(x', v+),  v' = v+ + h/2 a'.
-// With dampers the end force uses the half-step velocity v+ (the only one known at that point).
-// Second order, symplectic when undamped; stable for h omega < 2.
+// start of the next):
+//   v+ = v + h/2 a,  x' = x + h v+,  a' = a(x', v~),  v' = v+ + h/2 a'.
+// v~ is the velocity the end force is evaluated with. Without velocity-dependent forces it does
+// not matter (v~ = v+ is passed, nothing reads it). With dampers or plane friction/damping we use
+// the predicted end velocity v~ = v+ + h/2 a (a: the start acceleration), which differs from
+// the true v' by h/2 (a' - a) = O(h^2); the damping force and the cached acceleration then carry
+// an O(h^2) error, so the local error is O(h^3) and the method is second order with dampers too
+// (with v~ = v+ the error would be O(h) and the method first order). Still one evaluation per
+// step. Symplectic when undamped; stable for h omega < 2 (core/diagnostics/stability_limits.cpp
+// writes out this exact map for the damped mode).
 #include "forces/forces.hpp"
 #include "integrators/fixed_step.hpp"
 #include "integrators/methods.hpp"
@@ -15,7 +22,8 @@ public:
     std::string_view label() const override { return "velocity Verlet"; }
     int evals_per_step() const override { return 1; }
     StepStats step(const Model& m, State& s, Workspace& ws, double h) override {
-        ws.reserve(m, 1);
+        const bool v_dependent = m.terms.spring_damping || m.terms.plane_friction || m.terms.plane_damping;
+        ws.reserve(m, v_dependent ? 2 : 1);
         double* a = ws[0];
         int evals = 1;
         // The cache is the force at the start of this step; it is stale after an edit, a restore,
@@ -28,12 +36,24 @@ public:
         double* v = s.v.data();
         const double hh = 0.5 * h;
         const std::size_t e = 3 * m.n_free;
-        for (std::size_t i = 0; i < e; ++i) {
-            v[i] += hh * a[i];
-            x[i] += h * v[i];
+        const double* v_end = v;  // velocity the end force sees
+        if (v_dependent) {
+            double* vp = ws[1];
+            for (std::size_t i = 0; i < e; ++i) {
+                v[i] += hh * a[i];
+                x[i] += h * v[i];
+                vp[i] = v[i] + hh * a[i];  // v~ = v+ + h/2 a
+            }
+            for (std::size_t i = e; i < 3 * m.n; ++i) vp[i] = v[i];  // pinned: zero velocity
+            v_end = vp;
+        } else {
+            for (std::size_t i = 0; i < e; ++i) {
+                v[i] += hh * a[i];
+                x[i] += h * v[i];
+            }
         }
         const double p0 = power_;
-        power_ = eval_accel(m, x, v, h, a);
+        power_ = eval_accel(m, x, v_end, h, a);
         for (std::size_t i = 0; i < e; ++i) v[i] += hh * a[i];
         s.dissipated += hh * (p0 + power_);  // trapezoid on the dissipation power
         s.t += h;

@@ -3,6 +3,8 @@
 #include <doctest/doctest.h>
 
 #include "accuracy_helpers.hpp"
+#include "forces/forces.hpp"
+#include "hooke/generators.hpp"
 #include "hooke/integrator.hpp"
 
 using namespace hooke;
@@ -109,4 +111,54 @@ TEST_CASE("pinned particles never move and implicit solvers report iterations") 
         // dissipated work is accumulated (the cube has dampers c = 10)
         CHECK(c.state.dissipated > 0);
     }
+}
+
+namespace {
+// Damped single spring, released at rest from L0 + A: x = L0 + A e^{-gamma t} (cos w_d t + gamma/w_d sin w_d t),
+// gamma = c / (2m), w_d = sqrt(omega^2 - gamma^2).
+double damped_spring_error(const std::string& name, double h, double T, double c) {
+    Spring s = single_spring(100, 1, c);
+    auto integ = make_integrator(name);
+    Workspace ws;
+    const long steps = std::lround(T / h);
+    for (long i = 0; i < steps; ++i) advance(s.model, s.state, ws, *integ, h);
+    const double gamma = c / 2, wd = std::sqrt(s.omega * s.omega - gamma * gamma), t = s.state.t;
+    const double exact = s.L0 + s.A * std::exp(-gamma * t) * (std::cos(wd * t) + gamma / wd * std::sin(wd * t));
+    return std::fabs(s.state.x[3 * s.model.index_of("m")] - exact);
+}
+}  // namespace
+
+TEST_CASE("velocity Verlet is second order with dampers (end force at the predicted end velocity)") {
+    // c = 2 kg/s: zeta = 0.1. With the half-step velocity in the end force the fit was 1.0 here.
+    for (double c : {0.0, 2.0}) {
+        CAPTURE(c);
+        const double e1 = damped_spring_error("verlet", 4e-3, 1.0, c), e2 = damped_spring_error("verlet", 2e-3, 1.0, c);
+        CHECK(std::log2(e1 / e2) == doctest::Approx(2).epsilon(0.1));
+    }
+}
+
+TEST_CASE("velocity Verlet without velocity-dependent forces: bit-identical to the textbook loop, one evaluation per step") {
+    CubeParams p;
+    p.c = 0;
+    auto c = acc::compiled(make_cube(p));
+    auto integ = make_integrator("verlet");
+    Workspace ws;
+    State s = c.state;
+    std::vector<double> x = c.state.x, v = c.state.v, a(x.size());
+    const double h = 5e-4;
+    const std::size_t e = 3 * c.model.n_free;
+    eval_accel(c.model, x.data(), v.data(), h, a.data());
+    int evals = 0;
+    for (int i = 0; i < 200; ++i) {
+        evals += advance(c.model, s, ws, *integ, h).force_evals;
+        for (std::size_t k = 0; k < e; ++k) {
+            v[k] += 0.5 * h * a[k];
+            x[k] += h * v[k];
+        }
+        eval_accel(c.model, x.data(), v.data(), h, a.data());
+        for (std::size_t k = 0; k < e; ++k) v[k] += 0.5 * h * a[k];
+    }
+    CHECK(s.x == x);
+    CHECK(s.v == v);
+    CHECK(evals == 201);  // one per step, plus the first step's start force
 }

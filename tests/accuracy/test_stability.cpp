@@ -37,61 +37,91 @@ SceneSpec top_scene(double k, double m) {
     return make_top(p);
 }
 
-// Stable when a run of `steps` steps at dt stays finite with E + W below E0 + 100 x the initial
-// energy scale: unbounded growth passes that within a few e-foldings, while the bounded energy
-// oscillation of symplectic Euler (amplitude ~ 1 / (1 - (h omega / 2)^2) times the energy of the
-// mode) stays below it up to h omega = 1.99.
-bool stable_at(const Model& model, const State& s0, const std::string& name, double dt, int steps) {
-    IntegratorSpec is;
-    is.name = name;
-    is.dt = dt;
-    std::vector<double> samples;
-    for (int k = 1; k <= steps / 50; ++k) samples.push_back(dt * 50 * k);
-    return study_detail::sampled_run(model, s0, name, is, dt, samples, {}, 1e2).stable;
+// One fixed-step run of `steps` steps at dt, checked every 50 steps. Every step is exactly dt
+// (no step shortened to land on a sample time: a changed h would refresh Verlet's cached force
+// and so change the very map whose stability is measured).
+struct RunCheck {
+    bool stable = true;       // finite, and E + W never above E0 + margin
+    double max_strain = 0;    // max |L - L0| / L0 over the checks [-]
+    double motion_scale = 0;  // max of kinetic + spring + |gravity - gravity0| over the checks [J]
+};
+RunCheck run_check(const Model& model, const State& s0, const std::string& name, double dt, int steps, double margin) {
+    RunCheck r;
+    auto integ = make_integrator(name);
+    Workspace ws;
+    State s = s0;
+    const Diagnostics d0 = compute_diagnostics(model, s);
+    for (int i = 1; i <= steps; ++i) {
+        advance(model, s, ws, *integ, dt);
+        if (i % 50 != 0) continue;
+        bool finite = std::isfinite(s.dissipated);
+        for (std::size_t k = 0; k < s.x.size() && finite; ++k) finite = std::isfinite(s.x[k]) && std::isfinite(s.v[k]);
+        const Diagnostics d = finite ? compute_diagnostics(model, s) : Diagnostics{};
+        if (!finite || !(d.total <= d0.total + margin)) {
+            r.stable = false;
+            return r;
+        }
+        r.max_strain = std::max(r.max_strain, d.max_strain);
+        r.motion_scale = std::max(r.motion_scale, d.kinetic + d.spring + std::fabs(d.gravity - d0.gravity));
+    }
+    return r;
 }
 
 // Largest stable dt by bisection between 0.5 and 1.5 of the prediction (8 halvings: 0.4 %).
-// Each run is 2000 steps (1 s at dt = 5e-4; shorter for the stiff corners of the grid, longer for
-// the soft ones, so that every run sees the same number of periods of the fastest mode): an
-// unstable mode grows by >= 1.07 per step at 1 % above the threshold, from round-off to the
-// monitor's margin well inside 2000 steps.
-double measured_threshold(const Model& model, const State& s0, const std::string& name, double predicted) {
+// Each run is 2000 steps (so that every run sees the same number of periods of the fastest
+// mode): an unstable mode grows by >= 1.07 per step at 1 % above the threshold, from round-off
+// to the margin well inside 2000 steps.
+// Margin: 100 x the energy scale, the larger of the initial one (sum of the magnitudes of the
+// energies) and the one the motion itself reaches in a reference run at half the prediction.
+// The second matters where the state is far from its static equilibrium (the spring with
+// k = 1e2, m = 1e3 sags 98 m: its motion has ~200 times the initial energy scale, and symplectic
+// Euler's bounded energy oscillation, ~ 1 / (1 - (h omega / 2)^2) times that, would otherwise
+// cross a margin tied to t0 from h omega = 1.4 on). Unbounded growth passes either within a few
+// e-foldings.
+struct Threshold {
+    double dt = 0;          // measured threshold [s] (0: unstable at half the prediction)
+    double max_strain = 0;  // of the reference run at half the prediction [-]
+};
+Threshold measured_threshold(const Model& model, const State& s0, const std::string& name, double predicted) {
     const int steps = 2000;
     double lo = 0.5 * predicted, hi = 1.5 * predicted;
-    if (!stable_at(model, s0, name, lo, steps)) return 0;
-    if (stable_at(model, s0, name, hi, steps)) return INFINITY;
+    const RunCheck ref = run_check(model, s0, name, lo, steps, INFINITY);
+    Threshold t;
+    t.max_strain = ref.max_strain;
+    if (!ref.stable) return t;
+    const double margin = 100 * std::max(study_detail::energy_margin(model, s0, 1.0), ref.motion_scale);
+    auto stable = [&](double dt) { return run_check(model, s0, name, dt, steps, margin).stable; };
+    if (stable(hi)) {
+        t.dt = INFINITY;
+        return t;
+    }
     for (int it = 0; it < 8; ++it) {
         const double mid = 0.5 * (lo + hi);
-        (stable_at(model, s0, name, mid, steps) ? lo : hi) = mid;
+        (stable(mid) ? lo : hi) = mid;
     }
-    return 0.5 * (lo + hi);
+    t.dt = 0.5 * (lo + hi);
+    return t;
 }
 }  // namespace
 
 namespace {
 using Maker = SceneSpec (*)(double, double);
-struct GridPoint {
-    const char* scene;
-    Maker make;
-    double k, m;
-    const char* integrator;
-};
-// Points where advisor and measurement disagree by more than 10 % (reported to the core's owner):
-//  - top, k = 1e2, M = 1e3: the springs cannot carry the weight (sag ~ M g / k), the body
-//    collapses and its stiffness matrix changes; the advisor, linearised at t0 without the
-//    geometric (tension) term, is optimistic: measured 0.79 (symplectic Euler, Verlet), 0.92 (RK4).
-//  - cube, k = 1e2, M = 1e-4 (damping ratio 386): Verlet is stable 10.7 % beyond the prediction.
-//  - spring, k = 1e2, m = 1e3: the sag of 98 m gives a slow mode with far more energy than the
-//    initial state; symplectic Euler's bounded energy oscillation crosses the measurement's
-//    margin from h omega = 1.4 on (a limit of the energy criterion, not of the advisor).
-bool known_disagreement(const std::string& scene, double k, double m, const std::string& name) {
-    if (scene == "top" && k == 1e2 && m == 1e3) return true;
-    if (scene == "cube" && k == 1e2 && m == 1e-4 && name == "verlet") return true;
-    if (scene == "spring" && k == 1e2 && m == 1e3 && name == "symplectic_euler") return true;
-    return false;
-}
 
-void check_grid(bool known) {
+// A grid point is no longer a body when its springs stretch by more than 10 % (in the reference
+// run at half the predicted step): the top with k = 1e2, M = 1e3 cannot carry its own weight
+// (sag ~ M g / k ~ 100 m on a 1 m body) and collapses, and so does the cube with the same k, M; the stiffness matrix the advisor
+// linearises at t0 no longer describes it, so the advisor's t0 prediction does not apply. Only
+// multi-spring bodies are judged so: a single spring stays a linear spring along its axis at any
+// stretch (its axial omega = sqrt(k/m) is exact), so it is always compared.
+constexpr double body_strain_limit = 0.10;
+
+struct GridResult {
+    int compared = 0, excluded = 0;
+    std::vector<std::string> excluded_points;
+};
+
+GridResult check_grid() {
+    GridResult res;
     const double ks[] = {1e2, 1e5, 1e9}, ms[] = {1e-4, 1.0, 1e3};
     const std::pair<const char*, Maker> scenes[] = {{"spring", spring_scene}, {"cube", cube_scene}, {"top", top_scene}};
     for (const auto& [scene, make] : scenes) {
@@ -102,35 +132,50 @@ void check_grid(bool known) {
                 auto c = acc::compiled(make(k, m));
                 const StabilityReport adv = advise(c.model, c.state);
                 for (const char* name : {"symplectic_euler", "verlet", "rk4"}) {
-                    if (known_disagreement(scene, k, m, name) != known) continue;
                     const auto* lim = adv.find(name);
                     REQUIRE(lim != nullptr);
-                    const double measured = measured_threshold(c.model, c.state, name, lim->stable_dt);
+                    const Threshold measured = measured_threshold(c.model, c.state, name, lim->stable_dt);
                     const std::string where = std::string(scene) + " " + name;
                     CAPTURE(where);
                     CAPTURE(k);
                     CAPTURE(m);
                     CAPTURE(adv.zeta);
                     CAPTURE(lim->stable_dt);
-                    CAPTURE(measured);
+                    CAPTURE(measured.dt);
+                    CAPTURE(measured.max_strain);
+                    const bool body = c.model.n_springs() > 1;
+                    const bool excluded = body && measured.max_strain > body_strain_limit;
                     if (std::getenv("HOOKE_STABILITY_TABLE"))
-                        std::printf("%-8s %-17s k %-6.0e m %-6.0e zeta %-9.3g predicted %-11.4e measured %-11.4e ratio %.4f\n",
-                                    scene, name, k, m, adv.zeta, lim->stable_dt, measured, measured / lim->stable_dt);
-                    CHECK(std::fabs(measured / lim->stable_dt - 1) < 0.10);
+                        std::printf("%-8s %-17s k %-6.0e m %-6.0e zeta %-9.3g predicted %-11.4e measured %-11.4e ratio %.4f strain %.3g%s\n",
+                                    scene, name, k, m, adv.zeta, lim->stable_dt, measured.dt, measured.dt / lim->stable_dt,
+                                    measured.max_strain, excluded ? "  (excluded: not a body)" : "");
+                    if (excluded) {
+                        ++res.excluded;
+                        res.excluded_points.push_back(where + " k " + std::to_string(int(k)) + " m " + std::to_string(m));
+                        continue;
+                    }
+                    ++res.compared;
+                    CHECK(std::fabs(measured.dt / lim->stable_dt - 1) < 0.10);
                 }
             }
         }
     }
+    return res;
 }
 }  // namespace
 
 TEST_CASE("advisor's stable dt within 10 % of the measured threshold over k = 1e2..1e9, m = 1e-4..1e3") {
-    check_grid(false);
-}
-
-// Reported disagreements: run and shown, not counted as failures (doctest may_fail).
-TEST_CASE("advisor vs measurement at the known disagreements of the grid" * doctest::may_fail()) {
-    check_grid(true);
+    const GridResult r = check_grid();
+    // Excluded for the stated reason only (max strain > 10 % of a multi-spring body), and only
+    // where expected: the cube and the top with k = 1e2, M = 1e3 (static sag M g / k ~ 100 m, a
+    // hundred times their size; measured strains 13 to 72), each with all three integrators.
+    CHECK(r.compared + r.excluded == 45);
+    REQUIRE(r.excluded == 6);
+    for (const auto& p : r.excluded_points) {
+        CAPTURE(p);
+        CHECK((p.starts_with("top ") || p.starts_with("cube ")));
+        CHECK(p.find(" k 100 m 1000.") != std::string::npos);
+    }
 }
 
 TEST_CASE("explicit Euler: reported unstable on undamped springs, and its energy grows at every dt") {
