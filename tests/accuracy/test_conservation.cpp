@@ -1,6 +1,7 @@
 // Spin loss of implicit Euler, L_z conservation of the symplectic methods, and the flexible model
 // converging to the rigid reference as k grows (model error ~ 1/k).
 #include <cmath>
+#include <numbers>
 #include <doctest/doctest.h>
 
 #include "accuracy_helpers.hpp"
@@ -23,19 +24,63 @@ State run(const acc::Compiled& c, const std::string& name, double dt, double t_e
 }
 }  // namespace
 
-// Reported deviation: measured (L0/L)^2 - 1 = 4.97 at h = 2.5e-4 and 29.7 at h = 1e-3 against the
-// law's 2.5 and 10 (the flexible top loses spin about twice as fast as PHYSICS.md 4 states at the
-// smaller step). Run and shown, not counted (doctest may_fail) until the law or the method is settled.
-TEST_CASE("implicit Euler's spin loss: (L0/L)^2 - 1 within 10 % of 2 h omega^2 t" * doctest::may_fail()) {
-    auto c = acc::compiled(make_top({}));  // omega = 100 rad/s
-    const double omega = 100, t = 0.5;
-    const double L0 = norm3(compute_diagnostics(c.model, c.state).angular_momentum);
+// Spin loss of Baraff-Witkin's implicit Euler (derivation: docs/accuracy.md, "Spin loss of implicit
+// Euler"). For a ring of particles spinning at omega about the axis, with the centripetal load
+// carried by springs whose breathing (uniform radial) mode has frequency Omega, one linearised
+// step per time step settles on a radial velocity h omega^2 r / 2 and a tension
+// m omega^2 r (1 + h^2 Omega^2 / 2), and each step divides the spin by 1 + h^2 omega^2 (1 + h^2 Omega^2 / 2):
+//   (L0/L)^2 - 1 = 2 h omega0^2 t (1 + h^2 Omega^2 / 2).
+// PHYSICS.md 4's 2 h omega^2 t is the soft-spring limit h Omega << 1; the lesson top has
+// h Omega = 1.5 at h = 2.5e-4 and 5.9 at h = 1e-3 (measured 5.25 and 194 against 2.5 and 10).
+// Ring breathing mode of the top: per ring particle (mass M / (2n)) the two ring neighbours give
+// 4 k sin^2(pi/n), the spoke to p (horizontal) k, the spoke to v k r^2 / (r^2 + H^2).
+// L is the angular momentum about the pivot along the symmetry axis (v -> p), I3 omega3: the
+// rigid heavy symmetric top keeps it exactly whatever gravity does to the tilt, whereas |L| and
+// L_z also change once the lost spin lets the top fall (at h = 1e-3, |L| gives 29.7).
+TEST_CASE("implicit Euler's spin loss on the top: (L0/L)^2 - 1 within 10 % of 2 h omega^2 t (1 + h^2 Omega^2 / 2)") {
+    const TopParams p;  // omega = 100 rad/s, the lesson top
+    auto c = acc::compiled(make_top(p));
+    const double omega = p.omega, t = 0.5;
+    const double pi_n = std::numbers::pi / p.n, r2 = p.radius * p.radius;
+    const double ring_mass = p.mass / (2 * p.n);
+    const double Omega2 = p.k * (4 * std::sin(pi_n) * std::sin(pi_n) + 1 + r2 / (r2 + p.height * p.height)) / ring_mass;
+    const long ip = c.model.index_of("p"), iv = c.model.index_of("v");
+    REQUIRE(ip >= 0);
+    REQUIRE(iv >= 0);
+    auto axial = [&](const State& s) {
+        const Vec3 L = compute_diagnostics(c.model, s).angular_momentum;
+        Vec3 a{};
+        for (int k = 0; k < 3; ++k) a[k] = s.x[3 * ip + k] - s.x[3 * iv + k];
+        return acc::dot(L, a) / norm3(a);
+    };
+    const double L0 = axial(c.state);
     for (double h : {2.5e-4, 1e-3}) {
         CAPTURE(h);
         const State s = run(c, "implicit_euler", h, t);
-        const double L = norm3(compute_diagnostics(c.model, s).angular_momentum);
-        const double predicted = 2 * h * omega * omega * t;  // PHYSICS.md 4
-        CHECK((L0 / L) * (L0 / L) - 1 == doctest::Approx(predicted).epsilon(0.10));
+        const double L = axial(s);
+        const double derived = 2 * h * omega * omega * t * (1 + h * h * Omega2 / 2);
+        const double physics_md = 2 * h * omega * omega * t;  // PHYSICS.md 4 (soft-spring limit)
+        CAPTURE(physics_md);
+        CHECK((L0 / L) * (L0 / L) - 1 == doctest::Approx(derived).epsilon(0.10));
+    }
+}
+
+// The same law on its simplest case, a single particle on a spring around a pinned anchor (no
+// gravity), started in the exact circular orbit: Omega^2 = k / m.
+TEST_CASE("implicit Euler's spin loss on a single rotor matches 2 h omega^2 t (1 + h^2 Omega^2 / 2) within 1 %") {
+    const double k = 1e6, m = 1.0 / 24, w = 100, L0len = 0.5;
+    const double R = k * L0len / (k - m * w * w);  // k (R - L0) = m w^2 R
+    SceneSpec spec;
+    spec.gravity = {0, 0, 0};
+    spec.particles = {ParticleSpec{"a", {0, 0, 0}, {}, 1, true}, ParticleSpec{"m", {R, 0, 0}, {0, w * R, 0}, m, false}};
+    spec.springs = {SpringSpec{0, 1, k, 0, L0len}};
+    auto c = acc::compiled(spec);
+    const double L0 = compute_diagnostics(c.model, c.state).angular_momentum[2];
+    for (double h : {2.5e-4, 1e-3}) {
+        CAPTURE(h);
+        const State s = run(c, "implicit_euler", h, 0.5);
+        const double L = compute_diagnostics(c.model, s).angular_momentum[2];
+        CHECK((L0 / L) * (L0 / L) - 1 == doctest::Approx(2 * h * w * w * 0.5 * (1 + h * h * k / m / 2)).epsilon(0.01));
     }
 }
 
