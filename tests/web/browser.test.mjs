@@ -68,9 +68,17 @@ test('every lesson loads, runs 2 s, draws, plots, no console errors', async (t) 
       const st = await page.evaluate(() => ({ t: window.hooke.client.frame.t, rows: window.hooke.plotRows(), status: window.hooke.client.status, name: window.hooke.client.model.name }));
       await page.screenshot({ path: join(shots, `lesson-${id}.png`) });
       const px = await litPixels(page);
-      assert.ok(st.t > t0, `${id}: simulated time did not advance (t = ${st.t})`);
       assert.ok(px.lit > px.total * 0.005, `${id}: canvas looks blank (${px.lit} lit of ${px.total} pixels)`);
-      assert.ok(st.rows >= 10, `${id}: only ${st.rows} plot rows after 2 s`);
+      if (/stab|blow/i.test(id)) {
+        // The stability lesson blows up within 0.01 s on purpose: the run stops at the last good state
+        // and the advisor's panel is shown (its rewind is tested in detail below).
+        const shown = await page.evaluate(() => !document.getElementById('blowup').hidden);
+        assert.ok(shown, `${id}: the blow-up panel is not shown`);
+        assert.notEqual(st.status, 'playing', `${id}: still playing after the blow-up`);
+      } else {
+        assert.ok(st.t > t0, `${id}: simulated time did not advance (t = ${st.t})`);
+        assert.ok(st.rows >= 10, `${id}: only ${st.rows} plot rows after 2 s`);
+      }
       assert.deepEqual(page.check(), [], `${id}: console errors`);
       await page.close();
     });
