@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <stdexcept>
 #include <vector>
 
 #include "forces/forces.hpp"
@@ -36,11 +37,15 @@ double steps_per_second(const SceneSpec& spec, const std::string& integrator, do
         std::uint64_t n = 0;
         const auto t0 = Clock::now();
         double el = 0;
-        do {
-            for (int i = 0; i < 256; ++i) advance(model, s, ws, *integ, h);
-            n += 256;
-            el = seconds_since(t0);
-        } while (el < min_time);
+        try {
+            do {
+                for (int i = 0; i < 256; ++i) advance(model, s, ws, *integ, h);
+                n += 256;
+                el = seconds_since(t0);
+            } while (el < min_time);
+        } catch (const std::runtime_error&) {  // e.g. Newton without convergence: report as unstable
+            return std::nan("");
+        }
         if (!std::isfinite(s.x[0])) return std::nan("");
         rates.push_back(double(n) / el);
     }

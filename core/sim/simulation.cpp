@@ -116,11 +116,35 @@ void Simulation::check_monitor(bool energy) {
     blowup_ = std::move(b);
 }
 
+void Simulation::fail_step(const std::string& why) {
+    BlowUp b;
+    b.t_detected = state_.t;
+    b.h = dt();
+    state_ = checkpoint_;
+    ws_.cache_valid = false;
+    steps_since_check_ = 0;
+    b.t_good = state_.t;
+    const StabilityReport report = advise(model_, state_);
+    b.omega_max = report.omega_max;
+    if (const auto* l = report.find(spec_.integrator.name)) b.stable_dt = l->stable_dt;
+    b.reason = why;
+    b.message = "step failed at t = " + std::to_string(b.t_detected) + ": " + why;
+    blowup_ = std::move(b);
+}
+
 RunStatus Simulation::step(std::size_t n) {
     if (blowup_) return RunStatus::unstable;
     const double h = dt();
     for (std::size_t i = 0; i < n; ++i) {
-        const StepStats st = advance(model_, state_, ws_, *integrator_, h);
+        StepStats st;
+        try {
+            st = advance(model_, state_, ws_, *integrator_, h);
+        } catch (const std::runtime_error& e) {
+            // An integrator that cannot take the step (Newton without convergence, step size
+            // underflow) stops the run like a blow-up: back to the last good state, explained.
+            fail_step(e.what());
+            return RunStatus::unstable;
+        }
         ++steps_;
         force_evals_ += std::uint64_t(st.force_evals);
         rejected_ += std::uint64_t(st.rejected);

@@ -114,6 +114,8 @@ private:
     void check_monitor(bool energy);
     /// Why `s` is not a good state (empty when it is): non-finite, or (with `energy`) E + W too high.
     std::string problem(const State& s, bool energy) const;
+    /// The integrator could not take a step: stop at the last good state with its reason.
+    void fail_step(const std::string& why);
 
     SceneSpec spec_;
     Limits limits_;
