@@ -128,7 +128,9 @@ void Simulation::fail_step(const std::string& why) {
     b.omega_max = report.omega_max;
     if (const auto* l = report.find(spec_.integrator.name)) b.stable_dt = l->stable_dt;
     b.reason = why;
-    b.message = "step failed at t = " + std::to_string(b.t_detected) + ": " + why;
+    char t[32];
+    std::snprintf(t, sizeof t, "%.6g", b.t_detected);
+    b.message = std::string("step failed at t = ") + t + ": " + why;
     blowup_ = std::move(b);
 }
 

@@ -89,3 +89,16 @@ TEST_CASE("the stability lesson blows up, is caught at the last good state and e
     sim.run_until(0.2);
     CHECK(sim.status() == RunStatus::ok);
 }
+
+TEST_CASE("an integrator that cannot take a step stops the run with its reason instead of throwing") {
+    CubeParams p;
+    p.k = 1e9;
+    SceneSpec spec = make_cube(p);
+    spec.integrator = {"rk45", 1e-3, {{"rtol", 1e-10}, {"atol", 1e-12}, {"min_step", 1e-4}}};
+    Simulation sim(spec);
+    const std::uint64_t h0 = sim.hash();
+    CHECK(sim.step(10) == RunStatus::unstable);
+    REQUIRE(sim.blowup());
+    CHECK(sim.blowup()->message.find("step failed at t = 0: step size underflow at t = 0") == 0);
+    CHECK(sim.hash() == h0);  // still the last good state
+}
