@@ -1,6 +1,6 @@
 // libFuzzer harness: WebSocket message handling. The input is split at newlines into messages
-// sent to one Controller (first a fixed scene load, so edits reach a live model), alternating
-// roles and advancing time; every reply must be JSON and every frame must decode.
+// sent to one Controller (the lesson "01-fuzz" resolves to a 3-particle scene), alternating roles
+// and advancing time; every reply must be JSON and every frame must decode.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -36,7 +36,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (id == "01-fuzz") return hooke::LessonFiles{id, kScene, "# Fuzz", ""};
         return std::nullopt;
     });
-    check_reply(c.handle(std::string(R"({"type":"load","scene":)") + kScene + "}"));
+    // No preload: loading costs milliseconds (compile + stability advisor), so inputs that never
+    // load run fast and the seeds (which start with {"type":"load","lesson":"01-fuzz"}) cover the rest.
     const std::string_view all(reinterpret_cast<const char*>(data), size);
     std::size_t pos = 0;
     int i = 0;

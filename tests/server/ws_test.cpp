@@ -6,6 +6,8 @@
 #include <httplib.h>
 
 #include <nlohmann/json.hpp>
+#include <cstdio>
+#include <cstdlib>
 #include <thread>
 
 #include "hooke/simulation.hpp"
@@ -93,6 +95,19 @@ TEST_CASE("a session's frames are bit-identical to a run of the same scene and d
     REQUIRE(steps > 4000);
     ref.step(steps - 4000);
     check_frame_equals(*last, ref);
+
+    // And the `hooke` CLI run of the same scene and dt for the same number of steps.
+    const char* cli = std::getenv("HOOKE_CLI");
+    REQUIRE(cli != nullptr);
+    write_file(tmp / "top.json", top_scene());
+    const std::string cmd = std::string(cli) + " hash " + (tmp / "top.json").string() + " --steps " + std::to_string(steps);
+    FILE* p = popen(cmd.c_str(), "r");
+    REQUIRE(p != nullptr);
+    char out[128] = {0};
+    const bool got = std::fgets(out, sizeof out, p) != nullptr;
+    CHECK(pclose(p) == 0);
+    REQUIRE(got);
+    CHECK(std::string(out).substr(0, 16) == hash_hex(last->hash));
     // 15 frames at 30 Hz is about half a second of real time: the top at dt = 2.5e-4 runs 4000 steps/s.
     CHECK(last->t - stepped->t > 0.2);
     CHECK(last->t - stepped->t < 1.5);
