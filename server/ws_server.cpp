@@ -303,6 +303,8 @@ void WsServer::stop() {
         s.acceptor.close(ignored);
         s.timer.cancel();
         s.hub.shutdown("server shutting down");
+        // Connections without a session (not known to the hub) get their close frame too.
+        for (Connection* c : s.connections) c->close_after_send("server shutting down");
         // Give close frames a moment, then stop the loop.
         s.stop_timer.expires_after(std::chrono::milliseconds(300));
         s.stop_timer.async_wait([&s](beast::error_code) { s.ioc.stop(); });
