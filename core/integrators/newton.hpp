@@ -3,12 +3,25 @@
 /// model (rebuilt only when the model's particles or springs change), the linear solver and the
 /// buffers of one step, plus the options of the integrator block:
 ///   solver: 0 automatic (sparse LDLT up to direct_max_dofs unknowns, else CG), 1 LDLT, 2 CG;
-///   direct_max_dofs, cg_tol, cg_max_iter; newton_tol, newton_max_iter (implicit midpoint).
+///   direct_max_dofs, cg_tol, cg_max_iter; newton_tol, newton_max_iter;
+///   energy_tol: the energy guard (below) allows E + W to exceed its reference by this fraction
+///   of the reference's energy scale.
+///
+/// Energy guard (both implicit methods): E + W may never rise above its value at the start of
+/// the integrator's continuous run (E0 plus the work injected so far: none, forces are
+/// conservative or dissipative) by more than energy_tol times the energy scale. A step that
+/// would is retaken from its start as 2, 4, 8, ... equal sub-steps (up to 2^max_substep_depth);
+/// the next step starts one level finer than the last success needed, so a run settles on a
+/// depth. Needed at the extremes only (dt = 0.1 on a rotating body with k = 1e9: one linearised
+/// step stretches the springs by ~ r (h omega)^2 / 2, the midpoint rule's endpoints by
+/// ~ L (h omega)^2 / 8, energies ~ k L^2 (h omega)^4 whatever the solver); at ordinary steps it
+/// never triggers and the methods are exactly Baraff-Witkin and the midpoint rule.
 #include <cmath>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
+#include "forces/forces.hpp"
 #include "forces/jacobian.hpp"
 #include "hooke/integrator.hpp"
 
@@ -19,7 +32,48 @@ struct ImplicitCore {
     JacobianSolver solver;
     double newton_tol = 1e-12;  ///< Newton stops when max|delta v| <= tol * max|v|
     int newton_max_iter = 25;
+    double energy_tol = 1e-7;            ///< energy guard: allowed rise / energy scale [-]
+    static constexpr int max_substep_depth = 16;
     std::vector<double> f, b, dv, delta, xs, vs;  // f, xs, vs: 3n; b, dv, delta: 3 n_free
+    std::vector<double> x0, v0;                   // step start (3n), for retaking it as sub-steps
+
+    // Energy guard state: reference E + W [J] and its scale [J], the sub-step depth in use.
+    double ref_total = 0, ref_scale = 0;
+    int depth = 0;
+
+    /// E = kinetic + spring + gravity + contact [J] at (x, v); `scale` gets the sum of magnitudes.
+    static double energy(const Model& m, const double* x, const double* v, double* scale) {
+        double kin = 0, grav = 0;
+        for (std::size_t p = 0; p < m.n; ++p) {
+            const double* xp = x + 3 * p;
+            const double* vp = v + 3 * p;
+            kin += 0.5 * m.mass[p] * (vp[0] * vp[0] + vp[1] * vp[1] + vp[2] * vp[2]);
+            grav -= m.mass[p] * (m.gravity[0] * xp[0] + m.gravity[1] * xp[1] + m.gravity[2] * xp[2]);
+        }
+        double strain = 0;
+        const double spring = spring_energy(m, x, &strain);
+        const double contact = m.terms.planes ? contact_energy(m, x) : 0.0;
+        if (scale) *scale = std::fabs(kin) + std::fabs(spring) + std::fabs(grav) + std::fabs(contact);
+        return kin + spring + grav + contact;
+    }
+    /// Start a new reference (first step, or the state was changed from outside).
+    void reset_guard(const Model& m, const State& s) {
+        ref_total = energy(m, s.x.data(), s.v.data(), &ref_scale) + s.dissipated;
+        depth = 0;
+    }
+    /// True when E + W at `s` is within the guard.
+    bool energy_ok(const Model& m, const State& s) const {
+        const double e = energy(m, s.x.data(), s.v.data(), nullptr) + s.dissipated;
+        return std::isfinite(e) && e <= ref_total + energy_tol * ref_scale + 1e-300;
+    }
+    void save(const State& s) {
+        std::copy(s.x.begin(), s.x.end(), x0.begin());
+        std::copy(s.v.begin(), s.v.end(), v0.begin());
+    }
+    void restore(State& s) const {
+        std::copy(x0.begin(), x0.end(), s.x.begin());
+        std::copy(v0.begin(), v0.end(), s.v.begin());
+    }
 
     ImplicitCore(const IntegratorSpec& spec, const std::string& name) {
         for (const auto& option : spec.options) {
@@ -48,10 +102,13 @@ struct ImplicitCore {
             } else if (key == "newton_max_iter") {
                 if (!(value >= 1)) throw bad("must be >= 1");
                 newton_max_iter = int(value);
+            } else if (key == "energy_tol") {
+                if (!(value > 0)) throw bad("must be > 0");
+                energy_tol = value;
             } else {
                 throw std::invalid_argument(name + ": unknown option '" + key +
                                             "' (known: solver, direct_max_dofs, cg_tol, cg_max_iter, "
-                                            "newton_tol, newton_max_iter)");
+                                            "newton_tol, newton_max_iter, energy_tol)");
             }
         }
     }
@@ -70,6 +127,8 @@ struct ImplicitCore {
             f.assign(n3, 0.0);
             xs.assign(n3, 0.0);
             vs.assign(n3, 0.0);
+            x0.assign(n3, 0.0);
+            v0.assign(n3, 0.0);
             rebuilt = true;
         }
         if (b.size() != f3) {

@@ -227,11 +227,11 @@ TEST_CASE("implicit Euler and implicit midpoint stay bounded at dt = 0.1 with k 
     check_implicit_bounded("spring", spring_scene);
 }
 
-// Known failures (reported): at dt = 0.1 a rotating body turns by ~0.3 rad per step; the
-// single linearisation of Baraff-Witkin then stretches the k = 1e9 springs by O(theta^2) and
-// injects energy (cube: +3e4 J, top: +2.5e11 J), and implicit midpoint's Newton iteration either
-// lands on a spurious root (cube: +6e5 J) or does not converge (top). Shown, not counted.
-TEST_CASE("implicit Euler and implicit midpoint at dt = 0.1, k = 1e9: rotating cube and top" * doctest::may_fail()) {
+// Rotating bodies at dt = 0.1: the cube turns by ~0.3 rad per step, the top by 10 rad. Without
+// the energy guard of the implicit methods (integrators/newton.hpp) Baraff-Witkin's single
+// linearisation stretched the k = 1e9 springs by O((h omega)^2) (cube +3e4 J, top +2.5e11 J)
+// and the midpoint rule landed on an energy-raising root (cube +6e5 J) or did not converge (top).
+TEST_CASE("implicit Euler and implicit midpoint stay bounded at dt = 0.1 with k = 1e9: rotating cube and top") {
     check_implicit_bounded("cube", cube_scene);
     check_implicit_bounded("top", top_scene);
 }
