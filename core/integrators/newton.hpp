@@ -16,6 +16,9 @@
 /// step stretches the springs by ~ r (h omega)^2 / 2, the midpoint rule's endpoints by
 /// ~ L (h omega)^2 / 8, energies ~ k L^2 (h omega)^4 whatever the solver); at ordinary steps it
 /// never triggers and the methods are exactly Baraff-Witkin and the midpoint rule.
+/// Not applied to models with planes: the contact force is clamped below d_min = reach 1e-3 while
+/// the accounted contact potential is not, and the barrier acts outside the integrator, so E + W
+/// is not a bound the exact solution keeps there (the barrier bounds those models).
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -63,6 +66,7 @@ struct ImplicitCore {
     }
     /// True when E + W at `s` is within the guard.
     bool energy_ok(const Model& m, const State& s) const {
+        if (m.terms.planes) return true;
         const double e = energy(m, s.x.data(), s.v.data(), nullptr) + s.dissipated;
         return std::isfinite(e) && e <= ref_total + energy_tol * ref_scale + 1e-300;
     }
