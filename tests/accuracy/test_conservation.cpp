@@ -31,7 +31,7 @@ State run(const acc::Compiled& c, const std::string& name, double dt, double t_e
 // m omega^2 r (1 + h^2 Omega^2 / 2), and each step divides the spin by 1 + h^2 omega^2 (1 + h^2 Omega^2 / 2):
 //   (L0/L)^2 - 1 = 2 h omega0^2 t (1 + h^2 Omega^2 / 2).
 // PHYSICS.md 4's 2 h omega^2 t is the soft-spring limit h Omega << 1; the lesson top has
-// h Omega = 1.5 at h = 2.5e-4 and 5.9 at h = 1e-3 (measured 5.25 and 194 against 2.5 and 10).
+// h Omega = 1.5 at h = 2.5e-4 and 5.9 at h = 1e-3 (measured 5.25 and 193 against 2.5 and 10).
 // Ring breathing mode of the top: per ring particle (mass M / (2n)) the two ring neighbours give
 // 4 k sin^2(pi/n), the spoke to p (horizontal) k, the spoke to v k r^2 / (r^2 + H^2).
 // L is the angular momentum about the pivot along the symmetry axis (v -> p), I3 omega3: the

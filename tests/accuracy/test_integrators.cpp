@@ -59,6 +59,10 @@ TEST_CASE("the new integrators are registered by name") {
     unknown.options["tolerance"] = 1e-3;
     CHECK_THROWS_WITH_AS(make_integrator("implicit_euler", unknown), doctest::Contains("unknown option 'tolerance'"),
                          std::invalid_argument);
+    IntegratorSpec bad_guard;
+    bad_guard.options["energy_tol"] = 0;
+    CHECK_THROWS_WITH_AS(make_integrator("implicit_midpoint", bad_guard), doctest::Contains("option 'energy_tol' must be > 0"),
+                         std::invalid_argument);
 }
 
 TEST_CASE("observed order on the single spring: implicit Euler 1, implicit midpoint 2") {
