@@ -115,6 +115,14 @@ for kind in ("top", "cube"):
                                           r["theory"], r["error"], r["stable_dt"], r["cost_per_second"],
                                           r["spring_evals_per_second"]]) + " |")
 lines.append("")
-open(os.path.join(root, "docs", "accuracy.md"), "w").write("\n".join(lines) + "\n")
+# Keep the hand-written notes section (everything from its heading on) across regenerations.
+target = os.path.join(root, "docs", "accuracy.md")
+notes = ""
+if os.path.exists(target):
+    old = open(target).read()
+    i = old.find("## Notes from the accuracy tests")
+    if i >= 0:
+        notes = "\n" + old[i:]
+open(target, "w").write("\n".join(lines) + "\n" + notes)
 print("wrote docs/accuracy.md")
 PY
