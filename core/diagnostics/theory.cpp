@@ -7,7 +7,7 @@
 namespace hooke::theory {
 
 double elliptic_k(double m) {
-    if (!(m >= 0 && m < 1)) throw std::domain_error("elliptic_k: m must be in [0, 1)");
+    if (!(m >= 0 && m < 1)) throw std::invalid_argument("elliptic_k: parameter m must be in [0, 1)");
     // K(m) = pi / (2 AGM(1, sqrt(1 - m)))
     double a = 1, b = std::sqrt(1 - m);
     for (int i = 0; i < 64 && std::fabs(a - b) > 1e-16 * a; ++i) {

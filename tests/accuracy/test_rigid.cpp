@@ -4,31 +4,12 @@
 #include <numbers>
 
 #include "accuracy_helpers.hpp"
+#include "hooke/theory.hpp"
 
 using namespace hooke;
 using acc::compiled;
 
-TEST_CASE("closed forms reproduce PHYSICS.md's tables") {
-    // Cube: I_p = I_c + M d^2 = M b^2 / 2 + 3/4 M b^2 = 5/4 M b^2, d = b sqrt(3)/2.
-    const double d = std::sqrt(3.0) / 2, ip = 1.25;
-    const double deg = std::numbers::pi / 180;
-    CHECK(std::fabs(pendulum_period(ip, 1, 9.81, d, 1e-9) - 2.410100) < 5e-7);
-    CHECK(std::fabs(pendulum_period(ip, 1, 9.81, d, 5 * deg) - 2.411248) < 5e-7);
-    CHECK(std::fabs(pendulum_period(ip, 1, 9.81, d, 20 * deg) - 2.428583) < 5e-7);
-    CHECK(std::fabs(pendulum_period(ip, 1, 9.81, d, std::acos(1 / std::sqrt(3.0))) - 2.555220) < 5e-7);
-    // Top: I1 = M r^2/4 + 3 M h^2/4 = 0.8125, I3 = M r^2/2 = 0.125, M g l = 3/4 M g h = 7.3575.
-    struct Row { double omega, theta_max, t_nut, prec; };
-    for (const Row& r : {Row{100, 32.433, 0.437860, 0.608948}, Row{50, 44.148, 1.113939, 1.348011},
-                         Row{20, 121.549, 1.886203, 1.971700}}) {
-        CAPTURE(r.omega);
-        const TopTheory th = symmetric_top(0.8125, 0.125, 0.75 * 9.81, r.omega, 30 * deg);
-        CHECK(std::fabs(th.theta_max_deg - r.theta_max) < 5e-4);
-        CHECK(std::fabs(th.nutation_period - r.t_nut) < 5e-7);
-        CHECK(std::fabs(th.mean_precession - r.prec) < 5e-7);
-    }
-    CHECK(elliptic_k(0) == doctest::Approx(std::numbers::pi / 2).epsilon(1e-15));
-    CHECK_THROWS_AS(elliptic_k(1.0), std::invalid_argument);
-}
+// The closed forms themselves are checked against PHYSICS.md's tables in tests/physics.
 
 TEST_CASE("rigid cube pendulum: period 2.555220 s within 1e-7 relative, E held to 1e-10") {
     auto c = compiled(make_cube({}));
@@ -51,10 +32,10 @@ TEST_CASE("rigid cube pendulum: period 2.555220 s within 1e-7 relative, E held t
     auto swing_rate = [&](const RigidBody& b) { return acc::dot(b.omega_world(), axis); };
     const auto t = acc::crossings(body, swing_rate, 2, 0.01, 0.05);
     const double theta0 = std::acos(-(com[2] - piv[2]) / std::sqrt(3.0 / 4));
-    const double theory = pendulum_period(1.25, 1, 9.81, std::sqrt(3.0) / 2, theta0);
-    CHECK(std::fabs(t[1] / theory - 1) < 1e-7);
+    const double T_theory = theory::pendulum_period(1.25, 9.81 * std::sqrt(3.0) / 2, theta0);
+    CHECK(std::fabs(t[1] / T_theory - 1) < 1e-7);
     CHECK(std::fabs(t[1] / 2.555220 - 1) < 1e-6);   // the table's 7 digits
-    CHECK(std::fabs(2 * t[0] / theory - 1) < 1e-7);  // half period: the other turning point
+    CHECK(std::fabs(2 * t[0] / T_theory - 1) < 1e-7);  // half period: the other turning point
     const double e0 = body.energy();
     body.advance_to(10.0);
     CHECK(std::fabs(body.energy() - e0) < 1e-10 * std::fabs(e0));
@@ -83,7 +64,7 @@ TEST_CASE("rigid top: nutation period and mean precession within 1e-6 of theory,
         // u = cos(theta) = axis_z; its rate (w x axis)_z vanishes at the nutation's turning points.
         auto u_rate = [&](const RigidBody& b) { return acc::cross(b.omega_world(), axis_of(b))[2]; };
         const auto t = acc::crossings(body, u_rate, 2, 0.01, 0.01);
-        const TopTheory th = symmetric_top(0.8125, 0.125, 0.75 * 9.81, omega, 30 * deg);
+        const theory::TopMotion th = theory::symmetric_top(0.8125, 0.125, 0.75 * 9.81, 30 * deg, omega, 0);
         CHECK(std::fabs(t[1] / th.nutation_period - 1) < 1e-6);
         // Precession over exactly one nutation period.
         RigidBody b = body;
@@ -95,7 +76,7 @@ TEST_CASE("rigid top: nutation period and mean precession within 1e-6 of theory,
         // Largest tilt at the half period.
         RigidBody h = body;
         h.advance_to(t[0]);
-        CHECK(std::acos(axis_of(h)[2]) / deg == doctest::Approx(th.theta_max_deg).epsilon(1e-7));
+        CHECK(std::acos(axis_of(h)[2]) / deg == doctest::Approx(th.theta_max / deg).epsilon(1e-7));
         // Invariants over 10 s.
         const double e0 = body.energy();
         const double lz0 = body.angular_momentum()[2];

@@ -76,21 +76,6 @@ double orientation_difference_deg(const Model& model, const double* xa, const do
 /// Mass-weighted centre of mass of 3n positions [m].
 Vec3 centre_of_mass(const Model& model, const double* x);
 
-// ---- closed forms (PHYSICS.md section 6) ----
-
-/// Complete elliptic integral of the first kind K(m), parameter m = k^2 in [0, 1) (AGM).
-double elliptic_k(double m);
-/// Rigid pendulum released from rest at theta0 [rad]: T = 4 sqrt(I_p / (M g d)) K(sin^2(theta0/2)) [s].
-double pendulum_period(double inertia_pivot, double mass, double g, double d, double theta0);
-
-/// Heavy symmetric top about a fixed tip, released at theta0 spinning at omega without precession.
-struct TopTheory {
-    double u0 = 0, u1 = 0, u2 = 0;   ///< cos(theta0), the turning point, the root above 1
-    double theta_max_deg = 0;        ///< largest tilt [deg]
-    double nutation_period = 0;      ///< T_nut = 2 K(m) / lambda [s]
-    double mean_precession = 0;      ///< average phi' over a nutation period [rad/s]
-};
-/// I1 about the tip [kg m^2], I3 [kg m^2], M g l [J], omega [rad/s], theta0 [rad].
-TopTheory symmetric_top(double i1, double i3, double mgl, double omega, double theta0);
+// The closed forms (pendulum period, symmetric top) are in hooke/theory.hpp.
 
 }  // namespace hooke
