@@ -32,6 +32,7 @@ public:
     StepStats step(const Model& m, State& s, Workspace& ws, double h) override {
         auto& c = core_;
         const bool rebuilt = c.prepare(m, s);
+        c.arm_guard(m, h);
         const bool continued = !rebuilt && ws.cache_valid && s.t == t_end_ && &m == model_;
         if (!continued) {
             c.reset_guard(m, s);

@@ -15,7 +15,8 @@
 /// depth. Needed at the extremes only (dt = 0.1 on a rotating body with k = 1e9: one linearised
 /// step stretches the springs by ~ r (h omega)^2 / 2, the midpoint rule's endpoints by
 /// ~ L (h omega)^2 / 8, energies ~ k L^2 (h omega)^4 whatever the solver); at ordinary steps it
-/// never triggers and the methods are exactly Baraff-Witkin and the midpoint rule.
+/// never triggers and the methods are exactly Baraff-Witkin and the midpoint rule; it is armed only
+/// when h * omega_bound > 50 (omega_bound: Gershgorin bound on omega_max).
 /// Not applied to models with planes: the contact force is clamped below d_min = reach 1e-3 while
 /// the accounted contact potential is not, and the barrier acts outside the integrator, so E + W
 /// is not a bound the exact solution keeps there (the barrier bounds those models).
@@ -43,6 +44,27 @@ struct ImplicitCore {
     // Energy guard state: reference E + W [J] and its scale [J], the sub-step depth in use.
     double ref_total = 0, ref_scale = 0;
     int depth = 0;
+    /// The guard acts only at extreme steps, h * omega_bound > kGuardHOmega. At ordinary steps the
+    /// methods are exactly Baraff-Witkin and the midpoint rule, and a long run's legitimate
+    /// O(h^2) energy error can never trip a run-long reference.
+    static constexpr double kGuardHOmega = 50;
+    bool guard_on = false;
+    std::vector<double> stiffness_sum;  // sum of k over the springs at each particle [N/m] (n)
+
+    /// Gershgorin bound on omega_max of M^-1 K: each spring block k n n^T has absolute row sums
+    /// <= sqrt(3) k, so omega^2 <= max_i 2 sqrt(3) (sum of k at i) / m_i [rad/s].
+    double omega_bound(const Model& m) {
+        stiffness_sum.assign(m.n, 0.0);
+        for (std::size_t k = 0; k < m.n_springs(); ++k) {
+            stiffness_sum[m.spring_a[k]] += m.spring_k[k];
+            stiffness_sum[m.spring_b[k]] += m.spring_k[k];
+        }
+        double w2 = 0;
+        for (std::size_t p = 0; p < m.n_free; ++p) w2 = std::max(w2, 2 * std::sqrt(3.0) * stiffness_sum[p] / m.mass[p]);
+        return std::sqrt(w2);
+    }
+    /// Decide, once per step, whether the energy guard applies at step h.
+    void arm_guard(const Model& m, double h) { guard_on = h * omega_bound(m) > kGuardHOmega; }
 
     /// E = kinetic + spring + gravity + contact [J] at (x, v); `scale` gets the sum of magnitudes.
     static double energy(const Model& m, const double* x, const double* v, double* scale) {
@@ -66,7 +88,7 @@ struct ImplicitCore {
     }
     /// True when E + W at `s` is within the guard.
     bool energy_ok(const Model& m, const State& s) const {
-        if (m.terms.planes) return true;
+        if (m.terms.planes || !guard_on) return true;
         const double e = energy(m, s.x.data(), s.v.data(), nullptr) + s.dissipated;
         return std::isfinite(e) && e <= ref_total + energy_tol * ref_scale + 1e-300;
     }
