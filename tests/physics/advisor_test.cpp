@@ -47,7 +47,8 @@ TEST_CASE("omega_max of the presets matches PHYSICS.md section 3") {
     CHECK(Simulation(make_top(TopParams{})).advisor().omega_max == doctest::Approx(9464).epsilon(1e-3));
     CubeParams stiff;
     stiff.k = 1e6;
-    const auto* rk4 = Simulation(make_cube(stiff)).advisor().find("rk4");
+    const StabilityReport stiff_report = Simulation(make_cube(stiff)).advisor();
+    const auto* rk4 = stiff_report.find("rk4");
     CHECK(rk4->stable_dt < 3.9e-4);  // PHYSICS.md: at k = 1e6 RK4 needs h < 3.75e-4
     CHECK(rk4->stable_dt > 3.6e-4);
 }
