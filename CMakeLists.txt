@@ -52,8 +52,7 @@ endif()
 file(GLOB HOOKE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(hooke ${HOOKE_CLI_SOURCES})
 target_link_libraries(hooke PRIVATE hooke_core)
-# the CLI shares the run CSV writer with the server (core/protocol/run_csv.hpp)
-target_include_directories(hooke PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/core)
+
 target_compile_options(hooke PRIVATE ${HOOKE_WARNINGS})
 
 # ---- server ----

@@ -9,7 +9,7 @@
 #include "commands.hpp"
 #include "hooke/simulation.hpp"
 #include "hooke/theory.hpp"
-#include "protocol/run_csv.hpp"
+#include "hooke/run_csv.hpp"
 
 namespace hooke::cli {
 

@@ -13,7 +13,7 @@
 
 #include "hooke/simulation.hpp"
 #include "log.hpp"
-#include "run_csv.hpp"
+#include "hooke/run_csv.hpp"
 #include "static_files.hpp"
 
 namespace hooke::server {

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <complex>
 #include <limits>
+#include <map>
+#include <utility>
 #include <string>
 
 #include <Eigen/Dense>
@@ -83,7 +85,24 @@ double spectral_radius(const Mat& A) {
 
 }  // namespace
 
+namespace {
+double compute_limit(std::string_view method, double zeta);
+}  // namespace
+
 double stability_limit(std::string_view method, double zeta) {
+    // Each limit is a bisection over eigenvalues (about 0.3 ms); the advisor asks for every method
+    // after every edit, usually with the same damping ratio. Results depend only on the arguments.
+    thread_local std::map<std::pair<std::string, double>, double> cache;
+    auto key = std::make_pair(std::string(method), zeta);
+    if (auto it = cache.find(key); it != cache.end()) return it->second;
+    const double limit = compute_limit(method, zeta);
+    if (cache.size() > 4096) cache.clear();
+    cache.emplace(std::move(key), limit);
+    return limit;
+}
+
+namespace {
+double compute_limit(std::string_view method, double zeta) {
     if (method == "implicit_euler" || method == "implicit_midpoint") return std::numeric_limits<double>::infinity();
     if (amplification(method, 0.1, zeta).size() == 0) return std::numeric_limits<double>::quiet_NaN();
     // Growth per step beyond round-off: explicit Euler's undamped growth is z^2/2, far above this
@@ -108,5 +127,7 @@ double stability_limit(std::string_view method, double zeta) {
     }
     return lo;
 }
+
+}  // namespace
 
 }  // namespace hooke

@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "scenes/json_reader.hpp"
+
 namespace hooke::protocol {
 
 /// A rejected message: error code (docs/protocol.md), pointer into the message and the reason.
@@ -19,16 +21,8 @@ struct MessageError : std::runtime_error {
     nlohmann::json issues = nlohmann::json::array();  ///< every {pointer, message} the core found
 };
 
-/// Escape one key for a JSON pointer (RFC 6901: ~ -> ~0, / -> ~1).
-inline std::string pointer_key(std::string_view key) {
-    std::string out;
-    for (char ch : key) {
-        if (ch == '~') out += "~0";
-        else if (ch == '/') out += "~1";
-        else out += ch;
-    }
-    return out;
-}
+/// Escape one key for a JSON pointer (RFC 6901), as the scene parser does.
+inline std::string pointer_key(std::string_view key) { return detail::pointer_escape(std::string(key)); }
 
 /// A value as JSON text, cut to 60 characters so an error never echoes a huge message.
 inline std::string short_dump(const nlohmann::json& v) {

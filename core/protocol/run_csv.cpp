@@ -1,6 +1,6 @@
 // `hooke run` CSV writer (see run_csv.hpp). Rows are sampled on the step grid: a row is written
 // after the first step whose time reaches the next sample time t0 + k * every.
-#include "protocol/run_csv.hpp"
+#include "hooke/run_csv.hpp"
 
 #include <cmath>
 #include <cstdio>

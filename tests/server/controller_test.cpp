@@ -10,7 +10,7 @@
 
 #include "hooke/controller.hpp"
 #include "hooke/generators.hpp"
-#include "run_csv.hpp"
+#include "hooke/run_csv.hpp"
 
 using namespace hooke;
 using nlohmann::json;
