@@ -136,28 +136,34 @@ void Simulation::fail_step(const std::string& why) {
 
 RunStatus Simulation::step(std::size_t n) {
     if (blowup_) return RunStatus::unstable;
+    // One try around the whole loop, not one per step: with Emscripten's exceptions every call
+    // inside a try block goes through a JavaScript trampoline.
+    try {
+        step_unguarded(n);
+    } catch (const std::runtime_error& e) {
+        // An integrator that cannot take the step (Newton without convergence, step size
+        // underflow) stops the run like a blow-up: back to the last good state, explained.
+        fail_step(e.what());
+        return RunStatus::unstable;
+    }
+    if (blowup_) return RunStatus::unstable;
+    if (steps_since_check_ > 0) check_monitor(false);  // a NaN never leaves the core
+    return status();
+}
+
+void Simulation::step_unguarded(std::size_t n) {
     const double h = dt();
     for (std::size_t i = 0; i < n; ++i) {
-        StepStats st;
-        try {
-            st = advance(model_, state_, ws_, *integrator_, h);
-        } catch (const std::runtime_error& e) {
-            // An integrator that cannot take the step (Newton without convergence, step size
-            // underflow) stops the run like a blow-up: back to the last good state, explained.
-            fail_step(e.what());
-            return RunStatus::unstable;
-        }
+        const StepStats st = advance(model_, state_, ws_, *integrator_, h);
         ++steps_;
         force_evals_ += std::uint64_t(st.force_evals);
         rejected_ += std::uint64_t(st.rejected);
         solver_iterations_ += std::uint64_t(st.solver_iterations);
         if (++steps_since_check_ >= kCheckEvery) {
             check_monitor(true);
-            if (blowup_) return RunStatus::unstable;
+            if (blowup_) return;
         }
     }
-    if (steps_since_check_ > 0) check_monitor(false);  // a NaN never leaves the core
-    return status();
 }
 
 RunStatus Simulation::run_until(double t_end) {

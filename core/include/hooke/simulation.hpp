@@ -116,6 +116,8 @@ private:
     std::string problem(const State& s, bool energy) const;
     /// The integrator could not take a step: stop at the last good state with its reason.
     void fail_step(const std::string& why);
+    /// The stepping loop of step() (may throw from the integrator).
+    void step_unguarded(std::size_t n);
 
     SceneSpec spec_;
     Limits limits_;
