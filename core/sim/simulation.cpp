@@ -104,16 +104,21 @@ void Simulation::check_monitor(bool energy) {
             break;
         }
     }
+    const StabilityReport report = stop(b, reason);
+    b.message = instability_message(b.t_detected, b.h, report, spec_.integrator.name) + " (" + reason + ")";
+    blowup_ = std::move(b);
+}
+
+StabilityReport Simulation::stop(BlowUp& b, const std::string& reason) {
     ws_.cache_valid = false;
     checkpoint_ = state_;
     steps_since_check_ = 0;
     b.t_good = state_.t;
-    const StabilityReport report = advise(model_, state_);
+    StabilityReport report = advise(model_, state_);
     b.omega_max = report.omega_max;
     if (const auto* l = report.find(spec_.integrator.name)) b.stable_dt = l->stable_dt;
     b.reason = reason;
-    b.message = instability_message(b.t_detected, b.h, report, spec_.integrator.name) + " (" + reason + ")";
-    blowup_ = std::move(b);
+    return report;
 }
 
 void Simulation::fail_step(const std::string& why) {
@@ -121,13 +126,7 @@ void Simulation::fail_step(const std::string& why) {
     b.t_detected = state_.t;
     b.h = dt();
     state_ = checkpoint_;
-    ws_.cache_valid = false;
-    steps_since_check_ = 0;
-    b.t_good = state_.t;
-    const StabilityReport report = advise(model_, state_);
-    b.omega_max = report.omega_max;
-    if (const auto* l = report.find(spec_.integrator.name)) b.stable_dt = l->stable_dt;
-    b.reason = why;
+    stop(b, why);
     char t[32];
     std::snprintf(t, sizeof t, "%.6g", b.t_detected);
     b.message = std::string("step failed at t = ") + t + ": " + why;

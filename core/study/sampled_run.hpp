@@ -1,4 +1,7 @@
 #pragma once
+#include <cmath>
+#include <cstdio>
+#include <string>
 /// One integrator run that lands exactly on given sample times (internal to core/study).
 /// Fixed-step methods step dt, shortening only the step that would pass a sample time; adaptive
 /// methods take steps of at most the time left to the next sample. A blow-up (non-finite state,
@@ -14,6 +17,17 @@
 #include "hooke/model.hpp"
 
 namespace hooke::study_detail {
+
+/// Append a number to a CSV line as %.6g ("nan" for NaN).
+inline void put_number(std::string& out, double x) {
+    if (std::isnan(x)) {
+        out += "nan";
+        return;
+    }
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.6g", x);
+    out += buf;
+}
 
 struct SampledRun {
     bool stable = true;

@@ -32,15 +32,6 @@ double max_particle_error(const std::vector<double>& a, const std::vector<double
 
 double norm3(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
-void put(std::string& out, double x) {
-    char buf[40];
-    if (std::isnan(x)) {
-        out += "nan";
-        return;
-    }
-    std::snprintf(buf, sizeof buf, "%.6g", x);
-    out += buf;
-}
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -177,17 +168,17 @@ std::string study_csv(const StudyResult& r) {
         "rejected,solver_iterations,wall_s\n";
     for (const auto& row : r.rows) {
         out += row.integrator + ",";
-        put(out, row.dt);
+        study_detail::put_number(out, row.dt);
         out += ",";
-        put(out, row.tol);
+        study_detail::put_number(out, row.tol);
         out += row.stable ? ",1," : ",0,";
         for (double x : {row.t_end, row.max_error, row.rms_error, row.rigid_error, row.energy_drift, row.lz_drift}) {
-            put(out, x);
+            study_detail::put_number(out, x);
             out += ",";
         }
         out += std::to_string(row.force_evals) + "," + std::to_string(row.steps) + "," + std::to_string(row.rejected) +
                "," + std::to_string(row.solver_iterations) + ",";
-        put(out, row.wall_s);
+        study_detail::put_number(out, row.wall_s);
         out += "\n";
     }
     return out;
@@ -199,11 +190,11 @@ std::string spin_csv(const StudyResult& r) {
         if (!row.stable) continue;
         for (std::size_t k = 0; k < row.spin.size() && k < r.sample_times.size(); ++k) {
             out += row.integrator + ",";
-            put(out, row.dt);
+            study_detail::put_number(out, row.dt);
             out += ",";
-            put(out, row.tol);
+            study_detail::put_number(out, row.tol);
             out += ",";
-            put(out, r.sample_times[k]);
+            study_detail::put_number(out, r.sample_times[k]);
             out += ",";
             char buf[40];
             std::snprintf(buf, sizeof buf, "%.12g", row.spin[k]);

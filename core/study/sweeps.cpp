@@ -16,15 +16,6 @@
 namespace hooke {
 
 namespace {
-void put(std::string& out, double x) {
-    char buf[40];
-    if (std::isnan(x)) {
-        out += "nan";
-        return;
-    }
-    std::snprintf(buf, sizeof buf, "%.6g", x);
-    out += buf;
-}
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
@@ -92,19 +83,19 @@ std::vector<RigidityRow> rigidity_sweep(const SceneSpec& spec_in, const std::vec
 std::string rigidity_csv(const std::vector<RigidityRow>& rows) {
     std::string out = "k,integrator,dt,stable,rigid_error,orientation_deg,force_evals,wall_s\n";
     for (const auto& r : rows) {
-        put(out, r.k);
+        study_detail::put_number(out, r.k);
         out += ',';
         out += r.integrator;
         out += ',';
-        put(out, r.dt);
+        study_detail::put_number(out, r.dt);
         out += r.stable ? ",1," : ",0,";
-        put(out, r.rigid_error);
+        study_detail::put_number(out, r.rigid_error);
         out += ",";
-        put(out, r.orientation_deg);
+        study_detail::put_number(out, r.orientation_deg);
         out += ',';
         out += std::to_string(r.force_evals);
         out += ',';
-        put(out, r.wall_s);
+        study_detail::put_number(out, r.wall_s);
         out += "\n";
     }
     return out;
@@ -181,11 +172,11 @@ std::string resolution_csv(const std::vector<ResolutionRow>& rows) {
         std::snprintf(buf, sizeof buf, "%.9g", r.theory);
         out += buf;
         out += ",";
-        put(out, r.error);
+        study_detail::put_number(out, r.error);
         out += ",";
-        put(out, r.stable_dt);
+        study_detail::put_number(out, r.stable_dt);
         out += ",";
-        put(out, r.cost_per_second);
+        study_detail::put_number(out, r.cost_per_second);
         out += ',';
         out += std::to_string(r.spring_evals_per_second);
         out += '\n';

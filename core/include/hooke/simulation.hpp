@@ -116,6 +116,8 @@ private:
     std::string problem(const State& s, bool energy) const;
     /// The integrator could not take a step: stop at the last good state with its reason.
     void fail_step(const std::string& why);
+    /// Common end of a stop: the current state becomes the checkpoint; fills `b` from the advisor.
+    StabilityReport stop(BlowUp& b, const std::string& reason);
     /// The stepping loop of step() (may throw from the integrator).
     void step_unguarded(std::size_t n);
 
