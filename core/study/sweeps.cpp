@@ -1,5 +1,6 @@
 // Stiffness and resolution sweeps of the study (hooke/study.hpp).
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -133,7 +134,9 @@ std::vector<ResolutionRow> resolution_sweep(const std::string& kind, double dura
         // Run every model safely inside RK4's limit (finer models have lighter particles).
         spec.integrator.name = "rk4";
         spec.integrator.dt = std::min(spec.integrator.dt, 0.5 * stable);
-        const LessonReport rep = analyze_lesson(spec, analysis, duration);
+        // A period needs two upward crossings: the cube pendulum (T ~ 2.4 s) runs at least 6 s.
+        const double run_for = analysis == "pendulum" ? std::max(duration, 6.0) : duration;
+        const LessonReport rep = analyze_lesson(spec, analysis, run_for);
         // Cost of one simulated second with RK4 at 0.8 of the stable dt.
         IntegratorSpec is;
         is.name = "rk4";
