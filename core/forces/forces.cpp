@@ -163,10 +163,9 @@ double contact_energy(const Model& m, const double* x) {
     return e;
 }
 
-namespace {
-double mechanical(const Model& m, const double* x, const double* v) {
+double mechanical_energy(const Model& m, const double* x, const double* v) {
     double e = spring_energy(m, x, nullptr) + contact_energy(m, x);
-    for (std::size_t p = 0; p < m.n_free; ++p) {
+    for (std::size_t p = 0; p < m.n; ++p) {
         const double* xi = x + 3 * p;
         const double* vi = v + 3 * p;
         e += 0.5 * m.mass[p] * (vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
@@ -174,7 +173,6 @@ double mechanical(const Model& m, const double* x, const double* v) {
     }
     return e;
 }
-}  // namespace
 
 double apply_barrier(const Model& m, double* x, double* v) {
     if (!m.terms.planes) return 0;
@@ -183,7 +181,7 @@ double apply_barrier(const Model& m, double* x, double* v) {
         for (std::size_t p = 0; p < m.n_free && !any; ++p) any = distance(pl, x + 3 * p) < pl.reach / 10;
     if (!any) return 0;
     // Rare event: account exactly for the energy the barrier removes, so E + W stays meaningful.
-    const double before = mechanical(m, x, v);
+    const double before = mechanical_energy(m, x, v);
     for (const Plane& pl : m.planes) {
         for (std::size_t p = 0; p < m.n_free; ++p) {
             double* xi = x + 3 * p;
@@ -197,7 +195,7 @@ double apply_barrier(const Model& m, double* x, double* v) {
                 for (int c = 0; c < 3; ++c) vi[c] -= vn * pl.normal[c];
         }
     }
-    return before - mechanical(m, x, v);
+    return before - mechanical_energy(m, x, v);
 }
 
 }  // namespace hooke

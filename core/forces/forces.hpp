@@ -19,6 +19,9 @@ double spring_energy(const Model& model, const double* x, double* max_strain);
 /// Contact potential sum K (1/d + d/Delta^2 - 2/Delta) over particles within reach [J].
 double contact_energy(const Model& model, const double* x);
 
+/// E = kinetic + spring + gravity + contact over all particles [J], from raw arrays (no Diagnostics).
+double mechanical_energy(const Model& model, const double* x, const double* v);
+
 /// Barrier (after each accepted step): any particle with d < Delta/10 is moved back to Delta/10 and
 /// loses its inward normal velocity. Returns the mechanical energy this removed [J] (added to W).
 double apply_barrier(const Model& model, double* x, double* v);

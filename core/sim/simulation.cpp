@@ -66,14 +66,7 @@ void Simulation::install(SceneSpec spec, State state, bool keep_energy_reference
 std::string Simulation::problem(const State& s, bool energy) const {
     if (!all_finite(s)) return "non-finite state";
     if (!energy) return {};
-    const double* x = s.x.data();
-    double e = spring_energy(model_, x, nullptr) + contact_energy(model_, x) + s.dissipated;
-    for (std::size_t p = 0; p < model_.n; ++p) {
-        const double* xi = x + 3 * p;
-        const double* vi = &s.v[3 * p];
-        e += 0.5 * model_.mass[p] * (vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
-        e -= model_.mass[p] * (model_.gravity[0] * xi[0] + model_.gravity[1] * xi[1] + model_.gravity[2] * xi[2]);
-    }
+    const double e = mechanical_energy(model_, s.x.data(), s.v.data()) + s.dissipated;
     const double excess = e - energy_reference_;
     if (std::isfinite(e) && excess <= kEnergyMargin * energy_scale_) return {};
     char buf[160];
