@@ -20,8 +20,16 @@ using nlohmann::json;
 
 namespace {
 
+/// ./lessons, else the install prefix's share/hooke/lessons (a package puts hooke in /usr/bin),
+/// else the source tree this binary was built from.
 fs::path default_lessons_dir() {
     if (fs::exists("lessons")) return "lessons";
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+        const fs::path installed = (exe.parent_path().parent_path() / "share" / "hooke" / "lessons").lexically_normal();
+        if (fs::is_directory(installed, ec)) return installed;
+    }
     return fs::path(HOOKE_SOURCE_DIR) / "lessons";
 }
 

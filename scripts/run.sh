@@ -4,7 +4,7 @@
 # Options are passed to hooke-server, e.g.  scripts/run.sh --host 0.0.0.0
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-bash "$root/scripts/setup.sh"
+bash "$root/scripts/setup.sh" --run
 bash "$root/scripts/build.sh"
 build="${HOOKE_BUILD:-$root/build}"
 echo

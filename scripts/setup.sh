@@ -1,11 +1,31 @@
 #!/usr/bin/env bash
 # Install what is missing on a Debian 12 machine: Debian packages (skipped when present) and the
 # web app's npm packages (skipped when web/node_modules exists). Nothing else is downloaded.
+# Usage: scripts/setup.sh [--run | --test]
+#   --run   what building from source, running and packaging need (scripts/run.sh,
+#           scripts/package.sh): the C++ toolchain, the libraries, emscripten, node, dpkg-dev
+#   --test  (the default) that plus what the tests, sanitizers, fuzzers, plots and the package test
+#           need (scripts/test.sh, .ci/run)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-packages=(cmake ninja-build g++ clang pkg-config libeigen3-dev nlohmann-json3-dev libcpp-httplib-dev doctest-dev
-          libboost-dev libsqlite3-dev emscripten node-acorn nodejs npm chromium python3-websockets
-          python3-matplotlib libclang-rt-14-dev)
+# Building from source and running (the build compiles the doctest suites too: doctest-dev), and
+# packaging (dpkg-dev: dpkg-shlibdeps computes the package's Depends).
+run_packages=(cmake ninja-build g++ pkg-config libeigen3-dev nlohmann-json3-dev libcpp-httplib-dev doctest-dev
+              libboost-dev libsqlite3-dev emscripten node-acorn nodejs npm dpkg-dev)
+# Testing on top: browser tests (chromium), fuzzers and sanitizers (clang, libclang-rt-14-dev),
+# accuracy plots (python3-matplotlib), python3-websockets (WebSocket scripting; no suite imports it
+# today), the package and docs tests (python3; systemd for systemd-analyze verify).
+test_packages=(chromium clang libclang-rt-14-dev python3 python3-matplotlib python3-websockets systemd)
+
+mode=test
+case "${1:-}" in
+  --run) mode=run ;;
+  --test|"") mode=test ;;
+  *) echo "setup: unknown argument \"$1\" (expected --run or --test)" >&2; exit 2 ;;
+esac
+packages=("${run_packages[@]}")
+[ "$mode" = test ] && packages+=("${test_packages[@]}")
+
 missing=()
 for p in "${packages[@]}"; do
   # node and npm may come from elsewhere than Debian; any working one will do
@@ -14,7 +34,7 @@ for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ "${#missing[@]}" -gt 0 ]; then
-  echo "setup: installing ${missing[*]}"
+  echo "setup ($mode): installing ${missing[*]}"
   sudo=""
   [ "$(id -u)" -eq 0 ] || sudo="sudo"
   $sudo apt-get update -qq

@@ -3,7 +3,7 @@
 # and the browser app in Debian's chromium. All through ctest. Usage: scripts/test.sh [ctest args]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-bash "$root/scripts/setup.sh"
+bash "$root/scripts/setup.sh" --test
 build="${HOOKE_BUILD:-$root/build}"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DHOOKE_CORE_ONLY=OFF >/dev/null
 cmake --build "$build" -j "${HOOKE_JOBS:-2}"

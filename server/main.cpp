@@ -10,6 +10,7 @@
 
 #include "classes.hpp"
 #include "http_api.hpp"
+#include "install_paths.hpp"
 #include "lessons.hpp"
 #include "log.hpp"
 #include "metrics.hpp"
@@ -33,8 +34,37 @@ int main(int argc, char** argv) {
         std::cerr << "hooke-server: " << e.what() << "\n";
         return 2;
     }
-    if (opt.lessons_dir.empty()) opt.lessons_dir = std::string(HOOKE_SOURCE_DIR) + "/lessons";
     set_log_enabled(true);
+
+    // Site and lessons not given: the install prefix's share/hooke, else the build tree's source.
+    const bool web_root_given = !opt.web_root.empty();
+    if (!web_root_given || opt.lessons_dir.empty()) {
+        const DefaultPaths found = find_default_paths(self_exe(argv[0]));
+        auto tried = [](const std::vector<std::string>& list) {
+            std::string s;
+            for (const auto& p : list) s += (s.empty() ? "" : ", ") + p;
+            return s;
+        };
+        if (opt.lessons_dir.empty()) {
+            if (found.lessons_dir.empty()) {
+                std::cerr << "hooke-server: no lessons folder found (looked in " << tried(found.lessons_tried)
+                          << "): set --lessons-dir DIR\n";
+                return 2;
+            }
+            opt.lessons_dir = found.lessons_dir;
+        }
+        if (!web_root_given) {
+            opt.web_root = found.web_root;
+            if (opt.web_root.empty())
+                log_line("server", "no web site found (looked in " + tried(found.web_tried) +
+                                       "): the API is served, pages are not; build it with scripts/build-web.sh "
+                                       "or set --web-root DIR");
+        }
+    }
+    if (!std::filesystem::is_directory(opt.lessons_dir)) {
+        std::cerr << "hooke-server: --lessons-dir: not a folder: " << opt.lessons_dir << "\n";
+        return 2;
+    }
 
     // Block the signals in every thread; the main thread waits for them with sigwait.
     sigset_t signals;
@@ -62,7 +92,8 @@ int main(int argc, char** argv) {
         std::thread http_thread([&] { http.serve(); });
         const std::string shown_host = opt.host == "0.0.0.0" ? "localhost" : opt.host;
         log_line("server", "listening http=" + opt.host + ":" + std::to_string(http_port) + " ws=" + opt.host + ":" +
-                               std::to_string(ws_port) + " lessons=" + opt.lessons_dir + " db=" + store.path());
+                               std::to_string(ws_port) + " lessons=" + opt.lessons_dir +
+                               " web=" + (opt.web_root.empty() ? std::string("none") : opt.web_root) + " db=" + store.path());
         std::printf("hooke-server: http://%s:%d/ (WebSocket ws://%s:%d/ws)\n", shown_host.c_str(), http_port,
                     shown_host.c_str(), ws_port);
         std::fflush(stdout);

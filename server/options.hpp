@@ -11,8 +11,8 @@ struct Options {
     int port = 8080;                  ///< HTTP port (0: any free port, printed at start)
     int ws_port = 8081;               ///< WebSocket port (0: any free port)
     std::string data_dir = "data";    ///< SQLite database folder (scenes.db)
-    std::string web_root;             ///< static files (the web build); empty: no static files
-    std::string lessons_dir;          ///< lessons/NN-name folders; empty: <source>/lessons
+    std::string web_root;             ///< static files (the web build); empty: found next to the binary, else none
+    std::string lessons_dir;          ///< lessons/NN-name folders; empty: found next to the binary
     std::string public_ws_url;        ///< given to pages in /api/config (e.g. "/ws" behind nginx)
     std::vector<std::string> allow_origins;  ///< extra allowed Origins ("*": any)
     bool quiet = false;               ///< no per-request log lines (load benchmark)

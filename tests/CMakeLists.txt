@@ -24,7 +24,7 @@ hooke_add_suite(test_cli cli)
 add_dependencies(test_cli hooke)
 
 # Suites owned by other parts of the product register themselves here.
-foreach(sub server web accuracy)
+foreach(sub server web accuracy package)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt AND NOT HOOKE_CORE_ONLY)
     add_subdirectory(${sub})
   endif()
