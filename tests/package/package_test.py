@@ -188,7 +188,7 @@ def main():
 
         # 3. install
         open(MARKER, "w").write(deb + "\n")
-        run(["apt-get", "install", "-y", "--no-download", "-o", "DPkg::Lock::Timeout=120", deb], timeout=300, env=APT_ENV)
+        run(["apt-get", "install", "-y", "-o", "DPkg::Lock::Timeout=120", deb], timeout=300, env=APT_ENV)
         check(installed(), f"hooke installed (dpkg status {dpkg_status('hooke')!r})")
         user = pwd.getpwnam("hooke")
         check(user.pw_uid < 1000, f"hooke is a system user (uid {user.pw_uid})")
@@ -199,7 +199,9 @@ def main():
         check(os.path.islink("/etc/systemd/system/multi-user.target.wants/hooke-server.service"),
               "the unit is enabled (multi-user.target.wants link)")
         if shutil.which("systemd-analyze"):
-            p = subprocess.run(["systemd-analyze", "verify", "/lib/systemd/system/hooke-server.service"],
+            # It also opens the unit's Documentation= man page, where man is installed.
+            man = [] if shutil.which("man") else ["--man=no"]
+            p = subprocess.run(["systemd-analyze", "verify"] + man + ["/lib/systemd/system/hooke-server.service"],
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
             # Without systemd as PID 1 it may only complain about the missing system manager.
             problems = [l for l in p.stdout.splitlines() if "hooke-server" in l]

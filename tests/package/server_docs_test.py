@@ -69,10 +69,13 @@ def main():
               f"options in --help but not in docs/server.md: {sorted(set(helped) - set(documented))}; "
               f"in docs/server.md but not in --help: {sorted(set(documented) - set(helped))}")
         for opt, default in helped.items():
-            doc = documented[opt].strip("`")
+            doc = documented[opt].replace("`", "").split()
+            doc_first = doc[0].rstrip(",") if doc else ""
             if default:
-                check(default.split()[0].strip("`") in doc.replace("`", "") or doc.startswith(default),
+                check(doc_first == default.split()[0],
                       f"{opt}: docs/server.md says default {documented[opt]!r}, --help says {default!r}")
+            else:
+                check(doc_first in ("none", "off"), f"{opt}: no default in --help, docs/server.md says {documented[opt]!r}")
         print(f"{len(helped)} options, the same in --help and docs/server.md, defaults agree")
 
         # 2. every documented command line, from a folder laid out like the repository root
