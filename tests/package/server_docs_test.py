@@ -119,7 +119,9 @@ def main():
             check(rc == 0, f"`{line}`: exit status {rc} after SIGTERM")
             log = srv.stderr
             m = re.search(r" lessons=(\S+) web=(\S+) ", log)
-            check(m and os.path.realpath(m.group(1)) == lessons and os.path.realpath(m.group(2)) == web_root,
+            # the log shows the paths as given (relative ones to the server's folder, root)
+            logged = [os.path.realpath(os.path.join(root, p)) for p in m.groups()] if m else []
+            check(logged == [lessons, web_root],
                   f"`{line}`: start-up log names lessons {lessons} and web {web_root}:\n{log}")
             print(f"ok: {line}")
 
