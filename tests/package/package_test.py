@@ -36,7 +36,6 @@ from common import Failure, Server, check, get  # noqa: E402
 
 SKIP = 77
 MARKER = "/var/tmp/hooke-package-test.installed"
-LOCK = "/var/tmp/hooke-package-test.lock"
 APT_ENV = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
 
 
@@ -112,7 +111,8 @@ def main():
             print(f"SKIP: {tool} is missing")
             return SKIP
 
-    lock = open(LOCK, "w")
+    # One run at a time on a machine: lock this script itself (nothing new is left behind).
+    lock = open(os.path.abspath(__file__), "rb")
     fcntl.flock(lock, fcntl.LOCK_EX)
     if known_to_dpkg():
         if not os.path.exists(MARKER):
