@@ -1,6 +1,7 @@
 #include "install_paths.hpp"
 
 #include <fstream>
+#include <stdexcept>
 #include <system_error>
 
 namespace hooke::server {
@@ -60,6 +61,34 @@ DefaultPaths find_default_paths(const fs::path& exe) {
             break;
         }
     return d;
+}
+
+std::string apply_default_paths(Options& opt, const char* argv0) {
+    auto joined = [](const std::vector<std::string>& list) {
+        std::string s;
+        for (const auto& p : list) s += (s.empty() ? "" : ", ") + p;
+        return s;
+    };
+    std::string note;
+    if (opt.lessons_dir.empty() || opt.web_root.empty()) {
+        const DefaultPaths found = find_default_paths(self_exe(argv0));
+        if (opt.lessons_dir.empty()) {
+            if (found.lessons_dir.empty())
+                throw std::invalid_argument("no lessons folder found (looked in " + joined(found.lessons_tried) +
+                                            "): set --lessons-dir DIR");
+            opt.lessons_dir = found.lessons_dir;
+        }
+        if (opt.web_root.empty()) {
+            opt.web_root = found.web_root;
+            if (opt.web_root.empty())
+                note = "no web site found (looked in " + joined(found.web_tried) +
+                       "): the API is served, pages are not; build it with scripts/build-web.sh or set --web-root DIR";
+        }
+    }
+    std::error_code ec;
+    if (!fs::is_directory(opt.lessons_dir, ec))
+        throw std::invalid_argument("--lessons-dir: not a folder: " + opt.lessons_dir);
+    return note;
 }
 
 }  // namespace hooke::server

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "options.hpp"
+
 namespace hooke::server {
 
 struct DefaultPaths {
@@ -25,5 +27,11 @@ std::filesystem::path self_exe(const char* argv0);
 ///      tree (CMAKE_HOME_DIRECTORY): <source>/build-wasm/site and <source>/lessons.
 /// A lessons candidate counts when it is a folder; a site candidate when it has an index.html.
 DefaultPaths find_default_paths(const std::filesystem::path& exe);
+
+/// Fill an empty opt.lessons_dir and opt.web_root from find_default_paths(self_exe(argv0)).
+/// Throws std::invalid_argument naming --lessons-dir when no lessons folder is found or the given
+/// one is not a folder. No site found is not an error (the API still works): the returned line
+/// says so and names --web-root; otherwise it is empty.
+std::string apply_default_paths(Options& opt, const char* argv0);
 
 }  // namespace hooke::server

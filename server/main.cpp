@@ -23,6 +23,7 @@ using namespace hooke::server;
 
 int main(int argc, char** argv) {
     Options opt;
+    std::string paths_note;
     try {
         bool help = false;
         opt = parse_options(argc, argv, help);
@@ -30,41 +31,13 @@ int main(int argc, char** argv) {
             std::cout << usage();
             return 0;
         }
+        paths_note = apply_default_paths(opt, argv[0]);
     } catch (const std::exception& e) {
         std::cerr << "hooke-server: " << e.what() << "\n";
         return 2;
     }
     set_log_enabled(true);
-
-    // Site and lessons not given: the install prefix's share/hooke, else the build tree's source.
-    const bool web_root_given = !opt.web_root.empty();
-    if (!web_root_given || opt.lessons_dir.empty()) {
-        const DefaultPaths found = find_default_paths(self_exe(argv[0]));
-        auto tried = [](const std::vector<std::string>& list) {
-            std::string s;
-            for (const auto& p : list) s += (s.empty() ? "" : ", ") + p;
-            return s;
-        };
-        if (opt.lessons_dir.empty()) {
-            if (found.lessons_dir.empty()) {
-                std::cerr << "hooke-server: no lessons folder found (looked in " << tried(found.lessons_tried)
-                          << "): set --lessons-dir DIR\n";
-                return 2;
-            }
-            opt.lessons_dir = found.lessons_dir;
-        }
-        if (!web_root_given) {
-            opt.web_root = found.web_root;
-            if (opt.web_root.empty())
-                log_line("server", "no web site found (looked in " + tried(found.web_tried) +
-                                       "): the API is served, pages are not; build it with scripts/build-web.sh "
-                                       "or set --web-root DIR");
-        }
-    }
-    if (!std::filesystem::is_directory(opt.lessons_dir)) {
-        std::cerr << "hooke-server: --lessons-dir: not a folder: " << opt.lessons_dir << "\n";
-        return 2;
-    }
+    if (!paths_note.empty()) log_line("server", paths_note);
 
     // Block the signals in every thread; the main thread waits for them with sigwait.
     sigset_t signals;
