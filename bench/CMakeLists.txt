@@ -9,3 +9,8 @@ foreach(src ${HOOKE_BENCH_SOURCES})
   target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/core)
   target_compile_options(bench_${name} PRIVATE ${HOOKE_WARNINGS})
 endforeach()
+
+# The plain C++ peer measured beside hooke (a student's code: -O2, nothing tuned).
+target_sources(bench_kernels PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/peers/plain_top.cpp)
+target_include_directories(bench_kernels PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/peers/plain_top.cpp PROPERTIES COMPILE_OPTIONS -O2)

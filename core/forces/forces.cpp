@@ -1,18 +1,102 @@
-// f(t, x, v) of PHYSICS.md section 1. Hot path: plain loops in a fixed order (bit-identical native
-// and wasm), no allocation, no transcendental functions, one sqrt and one division per spring.
+// f(t, x, v) of PHYSICS.md section 1. Hot path: fixed summation order (bit-identical native and
+// wasm, on every kernel path and thread count), no allocation after warm-up, no transcendental
+// functions, one sqrt and one division per spring.
+//
+// Spring forces, three ways that give the same bits:
+//  - scalar: the reference loop, each spring computed and scattered in turn;
+//  - SIMD (SSE2, AVX2, wasm SIMD128): blocks of springs computed in lanes (forces/kernels.hpp),
+//    then scattered in spring order, so every particle's sum has the reference's order;
+//  - threads (models >= parallel_threshold() springs): each thread computes a range of springs
+//    into per-spring arrays, then each thread sums its range of particles through the spring
+//    incidence (Model::incidence), again in spring order; the dashpot power is summed in spring
+//    order by one thread. Nothing depends on the thread count.
 #include "forces/forces.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+#include <thread>
+
+#include "forces/kernels.hpp"
+#include "forces/parallel.hpp"
+#include "hooke/compute.hpp"
+
+#if defined(__EMSCRIPTEN__) && !defined(__EMSCRIPTEN_PTHREADS__)
+#define HOOKE_NO_THREADS 1
+#endif
 
 namespace hooke {
 
 namespace {
 
-/// Spring-dashpot forces accumulated into f (3n). u = x_j - x_i, L = |u|, n = u / L,
-/// F_i = [k (L - L0) + c (v_j - v_i).n] n, F_j = -F_i. Returns the dashpot power sum c (dv.n)^2.
+enum Path : int { kScalar = 0, kSse2 = 1, kAvx2 = 2, kSimd128 = 3 };
+constexpr const char* kPathNames[] = {"scalar", "sse2", "avx2", "simd128"};
+
+bool path_available(int p) {
+    switch (p) {
+        case kScalar: return true;
+        case kSse2: return detail::sse2_kernel(false) != nullptr;
+        case kAvx2: return detail::avx2_kernel(false) != nullptr && detail::cpu_has_avx2();
+        case kSimd128: return detail::simd128_kernel(false) != nullptr;
+        default: return false;
+    }
+}
+
+int best_path() {
+    for (int p : {kAvx2, kSse2, kSimd128})
+        if (path_available(p)) return p;
+    return kScalar;
+}
+
+int parse_path(std::string_view name) {
+    if (name == "auto") return best_path();
+    for (int p = 0; p < 4; ++p)
+        if (name == kPathNames[p]) return path_available(p) ? p : -1;
+    return -1;
+}
+
+std::atomic<int>& path_setting() {
+    static std::atomic<int> path{[] {
+        const char* env = std::getenv("HOOKE_FORCE_PATH");
+        const int p = env ? parse_path(env) : -1;
+        return p >= 0 ? p : best_path();
+    }()};
+    return path;
+}
+
+std::atomic<unsigned>& threads_setting_ref() {
+    static std::atomic<unsigned> n{[] {
+        const char* env = std::getenv("HOOKE_THREADS");
+        if (!env || !std::strcmp(env, "auto")) return 0u;
+        const long v = std::strtol(env, nullptr, 10);
+        return v >= 0 && v <= 256 ? unsigned(v) : 0u;
+    }()};
+    return n;
+}
+
+std::atomic<std::size_t> g_threshold{20000};
+
+detail::SpringArrays spring_arrays(const Model& m) {
+    return {m.spring_a.data(), m.spring_b.data(), m.spring_k.data(), m.spring_c.data(), m.spring_rest.data()};
+}
+
+detail::SpringKernel kernel_of(int path, bool damping) {
+    switch (path) {
+        case kSse2: return detail::sse2_kernel(damping);
+        case kAvx2: return detail::avx2_kernel(damping);
+        case kSimd128: return detail::simd128_kernel(damping);
+        default: return damping ? &detail::springs_scalar<true> : &detail::springs_scalar<false>;
+    }
+}
+
+/// The scalar reference. Spring-dashpot forces accumulated into f (3n, zeroed). u = x_j - x_i,
+/// L = |u|, n = u / L, F_i = [k (L - L0) + c (v_j - v_i).n] n, F_j = -F_i. Returns the dashpot
+/// power sum c (dv.n)^2.
 template <bool Damping>
-double spring_forces(const Model& m, const double* x, const double* v, double* f) {
+double spring_forces_scalar(const Model& m, const double* x, const double* v, double* f) {
     const std::size_t ns = m.n_springs();
     const std::uint32_t* sa = m.spring_a.data();
     const std::uint32_t* sb = m.spring_b.data();
@@ -44,6 +128,176 @@ double spring_forces(const Model& m, const double* x, const double* v, double* f
     (void)v;
     (void)sc;
     return power;
+}
+
+/// SIMD kernels: blocks of springs computed in lanes, then scattered in spring order into f (zeroed).
+template <bool Damping>
+double spring_forces_blocked(const Model& m, detail::SpringKernel kernel, const double* x, const double* v, double* f) {
+    constexpr std::size_t B = 128;  // 4 KiB of per-spring results: stays in L1
+    alignas(64) double fx[B], fy[B], fz[B], pw[B];
+    const detail::SpringArrays S = spring_arrays(m);
+    const detail::SpringOut out{fx, fy, fz, pw};
+    const std::size_t ns = m.n_springs();
+    double power = 0;
+    for (std::size_t s0 = 0; s0 < ns; s0 += B) {
+        const std::size_t cnt = std::min(B, ns - s0);
+        kernel(S, x, v, s0, s0 + cnt, out);
+        const std::uint32_t* sa = S.a + s0;
+        const std::uint32_t* sb = S.b + s0;
+        // Scatter in spring order. Consecutive springs usually share end a (a compiled lattice
+        // lists a particle's springs together): that particle's sum is kept in registers for
+        // the run, so its additions do not wait on a store and a reload. Every particle still
+        // receives the same additions in the same order as the reference loop.
+        std::size_t cur = std::size_t(-1);
+        double ax = 0, ay = 0, az = 0;
+        for (std::size_t k = 0; k < cnt; ++k) {
+            const std::size_t i = 3 * std::size_t(sa[k]), j = 3 * std::size_t(sb[k]);
+            if (i != cur) {
+                if (cur != std::size_t(-1)) {
+                    f[cur] = ax;
+                    f[cur + 1] = ay;
+                    f[cur + 2] = az;
+                }
+                cur = i;
+                ax = f[i];
+                ay = f[i + 1];
+                az = f[i + 2];
+            }
+            ax += fx[k];
+            ay += fy[k];
+            az += fz[k];
+            if (j == cur) {
+                ax -= fx[k];
+                ay -= fy[k];
+                az -= fz[k];
+            } else {
+                f[j] -= fx[k];
+                f[j + 1] -= fy[k];
+                f[j + 2] -= fz[k];
+            }
+            if constexpr (Damping) power += pw[k];
+        }
+        if (cur != std::size_t(-1)) {
+            f[cur] = ax;
+            f[cur + 1] = ay;
+            f[cur + 2] = az;
+        }
+    }
+    return power;
+}
+
+/// Process-wide state of the threaded evaluation: the pool and the per-spring arrays. One
+/// evaluation uses it at a time; another one arriving meanwhile runs single-threaded (same bits).
+struct Parallel {
+    std::mutex busy;
+    detail::WorkerPool pool;
+    std::vector<double> fx, fy, fz, pw;
+};
+
+Parallel& parallel() {
+    static Parallel p;
+    return p;
+}
+
+struct ParallelJob {
+    const Model* m;
+    detail::SpringKernel kernel;
+    detail::SpringArrays S;
+    const double* x;
+    const double* v;
+    double* f;
+    double* fx;
+    double* fy;
+    double* fz;
+    double* pw;
+    bool damping;
+    double power;
+};
+
+void parallel_springs(void* ctx, unsigned t, unsigned T) {
+    auto& J = *static_cast<ParallelJob*>(ctx);
+    const std::size_t ns = J.m->n_springs();
+    const std::size_t s0 = ns * t / T, s1 = ns * (t + 1) / T;
+    J.kernel(J.S, J.x, J.v, s0, s1, {J.fx + s0, J.fy + s0, J.fz + s0, J.pw + s0});
+}
+
+void parallel_particles(void* ctx, unsigned t, unsigned T) {
+    auto& J = *static_cast<ParallelJob*>(ctx);
+    const Model& m = *J.m;
+    const SpringIncidence& inc = *m.incidence;
+    // Balance by incidence entries (the work), cut at particle boundaries.
+    const std::size_t total = inc.entries.size();
+    const auto cut = [&](unsigned k) {
+        if (k == T) return m.n;
+        const std::uint32_t target = std::uint32_t(total * k / T);
+        return std::size_t(std::lower_bound(inc.offsets.begin(), inc.offsets.end() - 1, target) - inc.offsets.begin());
+    };
+    const std::size_t p0 = cut(t), p1 = cut(t + 1);
+    const std::uint32_t* off = inc.offsets.data();
+    const std::uint32_t* ent = inc.entries.data();
+    for (std::size_t p = p0; p < p1; ++p) {
+        // The same sums as the serial scatter: start at +0, add the force of end a, subtract
+        // it at end b, in spring order.
+        double ax = 0, ay = 0, az = 0;
+        for (std::uint32_t e = off[p]; e < off[p + 1]; ++e) {
+            const std::uint32_t s = ent[e] >> 1;
+            if (ent[e] & 1u) {
+                ax -= J.fx[s];
+                ay -= J.fy[s];
+                az -= J.fz[s];
+            } else {
+                ax += J.fx[s];
+                ay += J.fy[s];
+                az += J.fz[s];
+            }
+        }
+        J.f[3 * p] = ax;
+        J.f[3 * p + 1] = ay;
+        J.f[3 * p + 2] = az;
+    }
+    if (J.damping && t + 1 == T) {  // the last thread has the fewest particles at the tail; it also sums the power
+        double power = 0;
+        for (std::size_t s = 0; s < m.n_springs(); ++s) power += J.pw[s];
+        J.power = power;
+    }
+}
+
+/// Threaded spring forces into f (every entry written). False if the pool is busy.
+bool spring_forces_parallel(const Model& m, unsigned threads, int path, const double* x, const double* v, double* f,
+                            double& power) {
+#ifdef HOOKE_NO_THREADS
+    (void)m, (void)threads, (void)path, (void)x, (void)v, (void)f, (void)power;
+    return false;
+#else
+    Parallel& P = parallel();
+    std::unique_lock<std::mutex> lock(P.busy, std::try_to_lock);
+    if (!lock.owns_lock()) return false;
+    const std::size_t ns = m.n_springs();
+    const bool damping = m.terms.spring_damping;
+    if (P.fx.size() < ns) {  // grown once per model size, kept for the next evaluations
+        P.fx.resize(ns);
+        P.fy.resize(ns);
+        P.fz.resize(ns);
+    }
+    if (damping && P.pw.size() < ns) P.pw.resize(ns);
+    ParallelJob J{&m, kernel_of(path, damping), spring_arrays(m), x, v, f, P.fx.data(), P.fy.data(), P.fz.data(),
+                  damping ? P.pw.data() : nullptr, damping, 0.0};
+    P.pool.run(threads, &parallel_springs, &J);
+    P.pool.run(threads, &parallel_particles, &J);
+    power = J.power;
+    return true;
+#endif
+}
+
+template <bool Damping>
+double spring_forces(const Model& m, const double* x, const double* v, double* f) {
+    const int path = path_setting().load(std::memory_order_relaxed);
+    const unsigned threads = threads_for(m);
+    double power = 0;
+    if (threads > 1 && spring_forces_parallel(m, threads, path, x, v, f, power)) return power;
+    std::fill(f, f + 3 * m.n, 0.0);
+    if (path == kScalar) return spring_forces_scalar<Damping>(m, x, v, f);
+    return spring_forces_blocked<Damping>(m, kernel_of(path, Damping), x, v, f);
 }
 
 /// Plane forces on the free particles: repulsion K (1/d^2 - 1/Delta^2), normal damping -c_n (v.nu) nu,
@@ -90,13 +344,47 @@ double plane_forces(const Model& m, const double* x, const double* v, double h, 
 
 template <bool Damping>
 double forces_impl(const Model& m, const double* x, const double* v, double h, double* f) {
-    std::fill(f, f + 3 * m.n, 0.0);
-    double power = spring_forces<Damping>(m, x, v, f);
+    double power = spring_forces<Damping>(m, x, v, f);  // writes every entry of f
     if (m.terms.planes) power += plane_forces(m, x, v, h, f);
     return power;
 }
 
 }  // namespace
+
+std::vector<std::string> force_paths() {
+    std::vector<std::string> out;
+    for (int p = 0; p < 4; ++p)
+        if (path_available(p)) out.emplace_back(kPathNames[p]);
+    return out;
+}
+std::string best_force_path() { return kPathNames[best_path()]; }
+bool set_force_path(std::string_view name) {
+    const int p = parse_path(name);
+    if (p < 0) return false;
+    path_setting().store(p);
+    return true;
+}
+std::string force_path() { return kPathNames[path_setting().load()]; }
+
+void set_threads(unsigned n) { threads_setting_ref().store(n); }
+unsigned threads_setting() { return threads_setting_ref().load(); }
+void set_parallel_threshold(std::size_t springs) { g_threshold.store(springs); }
+std::size_t parallel_threshold() { return g_threshold.load(); }
+bool threads_available() {
+#ifdef HOOKE_NO_THREADS
+    return false;
+#else
+    return true;
+#endif
+}
+unsigned threads_for(const Model& m) {
+    if (!threads_available() || !m.incidence || m.incidence->offsets.size() != m.n + 1 ||
+        m.incidence->entries.size() != 2 * m.n_springs() || m.n_springs() < g_threshold.load(std::memory_order_relaxed))
+        return 1;
+    unsigned n = threads_setting_ref().load(std::memory_order_relaxed);
+    if (n == 0) n = std::clamp(std::thread::hardware_concurrency(), 1u, 8u);
+    return n;
+}
 
 double eval_force(const Model& m, const double* x, const double* v, double h, double* f) {
     double power = m.terms.spring_damping ? forces_impl<true>(m, x, v, h, f) : forces_impl<false>(m, x, v, h, f);

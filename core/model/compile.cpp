@@ -25,6 +25,25 @@ std::vector<std::string> Model::active_terms() const {
     return t;
 }
 
+SpringIncidence spring_incidence(const Model& m) {
+    // Counting sort by particle, stable in spring order (end a before end b of one spring).
+    SpringIncidence inc;
+    inc.offsets.assign(m.n + 1, 0);
+    const std::size_t ns = m.n_springs();
+    for (std::size_t s = 0; s < ns; ++s) {
+        ++inc.offsets[m.spring_a[s] + 1];
+        ++inc.offsets[m.spring_b[s] + 1];
+    }
+    for (std::size_t p = 0; p < m.n; ++p) inc.offsets[p + 1] += inc.offsets[p];
+    inc.entries.resize(2 * ns);
+    std::vector<std::uint32_t> next(inc.offsets.begin(), inc.offsets.end() - 1);
+    for (std::size_t s = 0; s < ns; ++s) {
+        inc.entries[next[m.spring_a[s]]++] = std::uint32_t(2 * s);
+        inc.entries[next[m.spring_b[s]]++] = std::uint32_t(2 * s + 1);
+    }
+    return inc;
+}
+
 Model compile(const SceneSpec& spec, const Limits& limits) {
     if (auto issues = detail::check_spec(spec, limits); !issues.empty()) throw SceneError(std::move(issues));
 
@@ -86,6 +105,7 @@ Model compile(const SceneSpec& spec, const Limits& limits) {
     m.gravity = spec.gravity;
     m.terms.gravity = spec.gravity[0] != 0 || spec.gravity[1] != 0 || spec.gravity[2] != 0;
     m.integrator = spec.integrator;
+    m.incidence = std::make_shared<const SpringIncidence>(spring_incidence(m));
     return m;
 }
 

@@ -3,6 +3,7 @@
 /// Particles are stored in *model order*: free particles first (scene order), then pinned ones,
 /// so the integrators' unknowns are the contiguous first 3 * n_free entries of x and v.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,15 @@ struct ForceTerms {
     bool plane_damping = false;   ///< some plane has c_n > 0
 };
 
+/// For each particle (model order), the springs that touch it, in spring order: entry 2 s for end
+/// a of spring s, 2 s + 1 for end b; particle p's entries are [offsets[p], offsets[p + 1]).
+/// compile() builds it; the multi-threaded force evaluation sums each particle's spring forces
+/// through it in exactly the order of the single-threaded loop.
+struct SpringIncidence {
+    std::vector<std::uint32_t> offsets;  ///< n + 1
+    std::vector<std::uint32_t> entries;  ///< 2 n_springs
+};
+
 struct Model {
     std::size_t n = 0;        ///< particles
     std::size_t n_free = 0;   ///< free particles (the first n_free in model order)
@@ -44,6 +54,10 @@ struct Model {
     std::vector<double> spring_k;     ///< stiffness [N/m]
     std::vector<double> spring_c;     ///< dashpot [kg/s]
     std::vector<double> spring_rest;  ///< rest length L0 [m]
+
+    /// Springs per particle (built by compile(); absent in hand-made models, which then always
+    /// evaluate on one thread). Shared between copies: the spring ends never change after compile().
+    std::shared_ptr<const SpringIncidence> incidence;
 
     std::vector<Plane> planes;
     Vec3 gravity{0, 0, 0};            ///< [m/s^2]
@@ -62,6 +76,9 @@ struct Model {
 
 /// Validate once and build the Model. Throws SceneError (JSON pointers into the scene).
 Model compile(const SceneSpec& spec, const Limits& limits = {});
+
+/// The spring incidence of a model (what compile() stores in Model::incidence).
+SpringIncidence spring_incidence(const Model& model);
 
 /// Simulation state in model order: time, positions, velocities, dissipated work.
 struct State {

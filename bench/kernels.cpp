@@ -1,0 +1,166 @@
+// Force-kernel benchmark: ns per spring evaluation by kernel path (scalar, SSE2, AVX2 / wasm
+// SIMD128) and thread count, and steps/s of the top and the cube with RK4 and Verlet against the
+// plain C++ peer (bench/peers/plain_top.cpp). Every variant is measured in the same run, the
+// variants interleaved round after round, and the best round kept (the machine may be shared).
+// Prints markdown tables; timings never decide a test.
+//   bench_kernels [--quick] [--max-springs N] [--rounds R]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "forces/forces.hpp"
+#include "hooke/compute.hpp"
+#include "hooke/generators.hpp"
+#include "hooke/simulation.hpp"
+#include "peers/plain_top.hpp"
+
+using namespace hooke;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double now_s() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
+
+/// Seconds per call of fn: the fastest batch of calls (each batch about 50 us) seen during `slice`
+/// seconds. On a loaded machine most batches are interrupted by other processes; the fastest one
+/// ran undisturbed, so the minimum is the machine's own speed.
+double time_per_call(const std::function<void()>& fn, double slice) {
+    fn();
+    double t0 = now_s();
+    fn();
+    const double one = std::max(1e-9, now_s() - t0);
+    const std::size_t batch = std::max<std::size_t>(1, std::size_t(50e-6 / one));
+    double best = 1e30;
+    const double start = now_s();
+    do {
+        t0 = now_s();
+        for (std::size_t i = 0; i < batch; ++i) fn();
+        best = std::min(best, (now_s() - t0) / double(batch));
+    } while (now_s() - start < slice);
+    return best;
+}
+
+struct Variant {
+    std::string name;
+    std::string path;
+    unsigned threads;
+};
+
+SceneSpec lattice_of(int L) {
+    CubeParams cp;
+    cp.lattice = L;
+    return make_cube(cp);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    bool quick = false;
+    std::size_t max_springs = 1100000;
+    int rounds = 7;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--quick")) quick = true;
+        else if (!std::strcmp(argv[i], "--max-springs") && i + 1 < argc) max_springs = std::stoul(argv[++i]);
+        else if (!std::strcmp(argv[i], "--rounds") && i + 1 < argc) rounds = std::stoi(argv[++i]);
+    }
+    if (quick) rounds = 3;
+    const double slice = quick ? 0.02 : 0.06;
+    const std::string saved_path = force_path();
+
+    std::vector<Variant> variants;
+    for (const auto& p : force_paths()) variants.push_back({p, p, 1});
+    if (threads_available()) variants.push_back({best_force_path() + ", 2 threads", best_force_path(), 2});
+
+    std::printf("## ns per spring evaluation (eval_accel on a damped lattice cube; best of %d interleaved rounds)\n\n",
+                rounds);
+    std::printf("| cells/edge | springs |");
+    for (const auto& v : variants) std::printf(" %s |", v.name.c_str());
+    std::printf(" scalar / %s |", best_force_path().c_str());
+    if (threads_available()) std::printf(" 1 / 2 threads |");
+    std::printf("\n|---|---|");
+    for (std::size_t i = 0; i < variants.size() + 1 + (threads_available() ? 1 : 0); ++i) std::printf("---|");
+    std::printf("\n");
+    for (int L : {2, 4, 9, 19, 42}) {
+        const SceneSpec spec = lattice_of(L);
+        if (spec.springs.size() > max_springs) break;
+        const Model m = compile(spec);
+        State s = initial_state(spec, m);
+        for (std::size_t i = 0; i < 3 * m.n_free; ++i) s.v[i] = 1e-3 * std::sin(double(i));
+        std::vector<double> a(3 * m.n);
+        std::vector<double> best(variants.size(), 1e30);
+        for (int r = 0; r < rounds; ++r)
+            for (std::size_t k = 0; k < variants.size(); ++k) {
+                set_force_path(variants[k].path);
+                set_threads(variants[k].threads);
+                set_parallel_threshold(variants[k].threads > 1 ? 0 : std::size_t(-1));
+                const double t = time_per_call([&] { eval_accel(m, s.x.data(), s.v.data(), 1e-4, a.data()); }, slice);
+                best[k] = std::min(best[k], t / double(m.n_springs()) * 1e9);
+            }
+        std::printf("| %d | %zu |", L, m.n_springs());
+        for (double b : best) std::printf(" %.3f |", b);
+        std::size_t ib = 0;
+        for (std::size_t k = 0; k < variants.size(); ++k)
+            if (variants[k].threads == 1 && variants[k].path == best_force_path()) ib = k;
+        std::printf(" %.2fx |", best[0] / best[ib]);
+        if (threads_available()) std::printf(" %.2fx |", best[ib] / best.back());
+        std::printf("\n");
+        std::fflush(stdout);
+    }
+    set_threads(0);
+    set_parallel_threshold(20000);
+    set_force_path(saved_path);
+
+    std::printf("\n## Steps per second, one core: hooke (scalar reference and %s) vs the plain C++ peer\n\n",
+                best_force_path().c_str());
+    std::printf("The peer (bench/peers/plain_top.cpp) is the same top written as a student would: AoS particles,\n"
+                "one function per step, `-O2`. Same scene, same dt, same steps; best of %d interleaved rounds.\n\n",
+                rounds);
+    std::printf("| model | springs | integrator | peer | hooke scalar | hooke %s | %s / peer |\n|---|---|---|---|---|---|---|\n",
+                best_force_path().c_str(), best_force_path().c_str());
+    TopParams tp;
+    const SceneSpec top = make_top(tp);
+    CubeParams cp;
+    const SceneSpec cube = make_cube(cp);
+    struct Case {
+        const char* name;
+        const SceneSpec* spec;
+        const char* integrator;
+        bool peer;
+    };
+    for (const Case c : {Case{"top", &top, "rk4", true}, Case{"top", &top, "verlet", true}, Case{"cube", &cube, "rk4", true},
+                         Case{"cube", &cube, "verlet", true}}) {
+        SceneSpec spec = *c.spec;
+        spec.integrator.name = c.integrator;
+        const Model model = compile(spec);
+        const double h = spec.integrator.dt;
+        constexpr int kSteps = 200;
+        double b_peer = 1e30, b_scalar = 1e30, b_best = 1e30;
+        peer::PlainModel pm = peer::from_scene(spec);
+        const bool rk4 = std::string(c.integrator) == "rk4";
+        for (int r = 0; r < rounds; ++r) {
+            b_peer = std::min(b_peer, time_per_call([&] {
+                                 for (int i = 0; i < kSteps; ++i) rk4 ? peer::step_rk4(pm, h) : peer::step_verlet(pm, h);
+                             }, slice));
+            for (int which = 0; which < 2; ++which) {
+                set_force_path(which == 0 ? "scalar" : best_force_path());
+                State s = initial_state(spec, model);
+                Workspace ws;
+                auto integ = make_integrator(c.integrator, spec.integrator);
+                const double t = time_per_call([&] {
+                    for (int i = 0; i < kSteps; ++i) advance(model, s, ws, *integ, h);
+                }, slice);
+                (which == 0 ? b_scalar : b_best) = std::min(which == 0 ? b_scalar : b_best, t);
+            }
+        }
+        std::printf("| %s | %zu | %s | %.4g | %.4g | %.4g | %.2fx |\n", c.name, model.n_springs(), c.integrator,
+                    kSteps / b_peer, kSteps / b_scalar, kSteps / b_best, b_peer / b_best);
+        std::fflush(stdout);
+    }
+    set_force_path(saved_path);
+    return 0;
+}

@@ -1,0 +1,67 @@
+#pragma once
+// Per-spring force kernels: the arithmetic of one spring, in SIMD lanes or scalar, written into
+// per-spring output arrays; the caller scatters (or gathers) them into the particle forces in a
+// fixed order. Every path performs exactly the operations of the scalar reference, in the same
+// order, on IEEE-754 doubles (sqrt and division are exactly rounded in every lane, no FMA, no
+// reciprocal estimates), so every path gives the same bits.
+//   u = x_b - x_a,  L = sqrt((ux ux + uy uy) + uz uz),  inv = 1 / L,
+//   mag = k (L - L0)                                  (undamped)
+//   rv = (((w_x ux + w_y uy) + w_z uz)) inv, w = v_b - v_a;  mag = mag + c rv;  pw = (c rv) rv
+//   F_a = (mag inv) u  (the force on end a; end b gets -F_a)
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+namespace hooke::detail {
+
+struct SpringArrays {
+    const std::uint32_t* a;
+    const std::uint32_t* b;
+    const double* k;
+    const double* c;
+    const double* rest;
+};
+
+/// Outputs for springs [s0, s1): element s - s0 of each array.
+struct SpringOut {
+    double* fx;
+    double* fy;
+    double* fz;
+    double* pw;  ///< dashpot power (c rv) rv; written only by the damped kernels
+};
+
+using SpringKernel = void (*)(const SpringArrays&, const double* x, const double* v, std::size_t s0, std::size_t s1,
+                              const SpringOut& out);
+
+/// The scalar reference (also the tail of the SIMD kernels).
+template <bool Damping>
+inline void springs_scalar(const SpringArrays& S, const double* x, const double* v, std::size_t s0, std::size_t s1,
+                           const SpringOut& o) {
+    for (std::size_t s = s0; s < s1; ++s) {
+        const std::size_t i = 3 * std::size_t(S.a[s]), j = 3 * std::size_t(S.b[s]);
+        const double ux = x[j] - x[i], uy = x[j + 1] - x[i + 1], uz = x[j + 2] - x[i + 2];
+        const double len = std::sqrt(ux * ux + uy * uy + uz * uz);
+        const double inv = 1.0 / len;
+        double mag = S.k[s] * (len - S.rest[s]);
+        if constexpr (Damping) {
+            const double rv = ((v[j] - v[i]) * ux + (v[j + 1] - v[i + 1]) * uy + (v[j + 2] - v[i + 2]) * uz) * inv;
+            const double cr = S.c[s] * rv;
+            mag += cr;
+            o.pw[s - s0] = cr * rv;
+        }
+        const double s_inv = mag * inv;
+        o.fx[s - s0] = s_inv * ux;
+        o.fy[s - s0] = s_inv * uy;
+        o.fz[s - s0] = s_inv * uz;
+    }
+    (void)v;
+}
+
+/// Kernels of the SIMD paths (nullptr where the path is not compiled in).
+SpringKernel sse2_kernel(bool damping);
+SpringKernel avx2_kernel(bool damping);
+SpringKernel simd128_kernel(bool damping);
+/// Whether this CPU executes AVX2 (checked once).
+bool cpu_has_avx2();
+
+}  // namespace hooke::detail

@@ -1,0 +1,135 @@
+// x86-64 spring kernels: SSE2 (the x86-64 baseline, 2 lanes) and AVX2 (4 lanes, compiled with a
+// target attribute and chosen at run time, so the binary still runs on any x86-64). Lane arithmetic
+// is the scalar reference's, operation for operation (see kernels.hpp).
+#include "forces/kernels.hpp"
+
+#if defined(__x86_64__) || defined(_M_X64)
+#include <immintrin.h>
+
+namespace hooke::detail {
+
+namespace {
+
+template <bool Damping>
+void springs_sse2(const SpringArrays& S, const double* x, const double* v, std::size_t s0, std::size_t s1,
+                  const SpringOut& o) {
+    std::size_t s = s0;
+    const __m128d one = _mm_set1_pd(1.0);
+    for (; s + 2 <= s1; s += 2) {
+        const std::size_t i0 = 3 * std::size_t(S.a[s]), i1 = 3 * std::size_t(S.a[s + 1]);
+        const std::size_t j0 = 3 * std::size_t(S.b[s]), j1 = 3 * std::size_t(S.b[s + 1]);
+        // (x, y) of u per spring in one register, then transposed: the same subtractions
+        const __m128d d0 = _mm_sub_pd(_mm_loadu_pd(x + j0), _mm_loadu_pd(x + i0));
+        const __m128d d1 = _mm_sub_pd(_mm_loadu_pd(x + j1), _mm_loadu_pd(x + i1));
+        const __m128d ux = _mm_unpacklo_pd(d0, d1), uy = _mm_unpackhi_pd(d0, d1);
+        const __m128d uz = _mm_sub_pd(_mm_set_pd(x[j1 + 2], x[j0 + 2]), _mm_set_pd(x[i1 + 2], x[i0 + 2]));
+        const __m128d len =
+            _mm_sqrt_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(ux, ux), _mm_mul_pd(uy, uy)), _mm_mul_pd(uz, uz)));
+        const __m128d inv = _mm_div_pd(one, len);
+        __m128d mag = _mm_mul_pd(_mm_loadu_pd(S.k + s), _mm_sub_pd(len, _mm_loadu_pd(S.rest + s)));
+        if constexpr (Damping) {
+            const __m128d e0 = _mm_sub_pd(_mm_loadu_pd(v + j0), _mm_loadu_pd(v + i0));
+            const __m128d e1 = _mm_sub_pd(_mm_loadu_pd(v + j1), _mm_loadu_pd(v + i1));
+            const __m128d wx = _mm_unpacklo_pd(e0, e1), wy = _mm_unpackhi_pd(e0, e1);
+            const __m128d wz = _mm_sub_pd(_mm_set_pd(v[j1 + 2], v[j0 + 2]), _mm_set_pd(v[i1 + 2], v[i0 + 2]));
+            const __m128d rv = _mm_mul_pd(
+                _mm_add_pd(_mm_add_pd(_mm_mul_pd(wx, ux), _mm_mul_pd(wy, uy)), _mm_mul_pd(wz, uz)), inv);
+            const __m128d cr = _mm_mul_pd(_mm_loadu_pd(S.c + s), rv);
+            mag = _mm_add_pd(mag, cr);
+            _mm_storeu_pd(o.pw + (s - s0), _mm_mul_pd(cr, rv));
+        }
+        const __m128d si = _mm_mul_pd(mag, inv);
+        _mm_storeu_pd(o.fx + (s - s0), _mm_mul_pd(si, ux));
+        _mm_storeu_pd(o.fy + (s - s0), _mm_mul_pd(si, uy));
+        _mm_storeu_pd(o.fz + (s - s0), _mm_mul_pd(si, uz));
+    }
+    if (s < s1) {
+        const SpringOut tail{o.fx + (s - s0), o.fy + (s - s0), o.fz + (s - s0), o.pw ? o.pw + (s - s0) : nullptr};
+        springs_scalar<Damping>(S, x, v, s, s1, tail);
+    }
+}
+
+/// p[j_l] - p[i_l] for the 3 components of 4 springs l: the (x, y) pair of each spring in one
+/// 128-bit subtraction, z in one 256-bit one, then transposed into component vectors. The same
+/// IEEE subtractions as the scalar loop; AVX2 gathers are slower than these loads on the CPUs measured.
+__attribute__((target("avx2"))) inline void diff4(const double* p, std::size_t i0, std::size_t i1, std::size_t i2,
+                                                  std::size_t i3, std::size_t j0, std::size_t j1, std::size_t j2,
+                                                  std::size_t j3, __m256d& dx, __m256d& dy, __m256d& dz) {
+    const __m128d d0 = _mm_sub_pd(_mm_loadu_pd(p + j0), _mm_loadu_pd(p + i0));
+    const __m128d d1 = _mm_sub_pd(_mm_loadu_pd(p + j1), _mm_loadu_pd(p + i1));
+    const __m128d d2 = _mm_sub_pd(_mm_loadu_pd(p + j2), _mm_loadu_pd(p + i2));
+    const __m128d d3 = _mm_sub_pd(_mm_loadu_pd(p + j3), _mm_loadu_pd(p + i3));
+    const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(d0), d2, 1);  // d0 | d2
+    const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(d1), d3, 1);  // d1 | d3
+    dx = _mm256_unpacklo_pd(a, b);  // x0 x1 x2 x3
+    dy = _mm256_unpackhi_pd(a, b);
+    dz = _mm256_sub_pd(_mm256_set_pd(p[j3 + 2], p[j2 + 2], p[j1 + 2], p[j0 + 2]),
+                       _mm256_set_pd(p[i3 + 2], p[i2 + 2], p[i1 + 2], p[i0 + 2]));
+}
+
+template <bool Damping>
+__attribute__((target("avx2"))) void springs_avx2(const SpringArrays& S, const double* x, const double* v,
+                                                  std::size_t s0, std::size_t s1, const SpringOut& o) {
+    std::size_t s = s0;
+    const __m256d one = _mm256_set1_pd(1.0);
+    for (; s + 4 <= s1; s += 4) {
+        const std::size_t i0 = 3 * std::size_t(S.a[s]), i1 = 3 * std::size_t(S.a[s + 1]);
+        const std::size_t i2 = 3 * std::size_t(S.a[s + 2]), i3 = 3 * std::size_t(S.a[s + 3]);
+        const std::size_t j0 = 3 * std::size_t(S.b[s]), j1 = 3 * std::size_t(S.b[s + 1]);
+        const std::size_t j2 = 3 * std::size_t(S.b[s + 2]), j3 = 3 * std::size_t(S.b[s + 3]);
+        __m256d ux, uy, uz;
+        diff4(x, i0, i1, i2, i3, j0, j1, j2, j3, ux, uy, uz);
+        const __m256d len = _mm256_sqrt_pd(
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ux, ux), _mm256_mul_pd(uy, uy)), _mm256_mul_pd(uz, uz)));
+        const __m256d inv = _mm256_div_pd(one, len);
+        __m256d mag = _mm256_mul_pd(_mm256_loadu_pd(S.k + s), _mm256_sub_pd(len, _mm256_loadu_pd(S.rest + s)));
+        if constexpr (Damping) {
+            __m256d wx, wy, wz;
+            diff4(v, i0, i1, i2, i3, j0, j1, j2, j3, wx, wy, wz);
+            const __m256d rv = _mm256_mul_pd(
+                _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, ux), _mm256_mul_pd(wy, uy)), _mm256_mul_pd(wz, uz)),
+                inv);
+            const __m256d cr = _mm256_mul_pd(_mm256_loadu_pd(S.c + s), rv);
+            mag = _mm256_add_pd(mag, cr);
+            _mm256_storeu_pd(o.pw + (s - s0), _mm256_mul_pd(cr, rv));
+        }
+        const __m256d si = _mm256_mul_pd(mag, inv);
+        _mm256_storeu_pd(o.fx + (s - s0), _mm256_mul_pd(si, ux));
+        _mm256_storeu_pd(o.fy + (s - s0), _mm256_mul_pd(si, uy));
+        _mm256_storeu_pd(o.fz + (s - s0), _mm256_mul_pd(si, uz));
+    }
+    for (; s < s1; ++s) {  // tail: the scalar reference, inlined here
+        const std::size_t i = 3 * std::size_t(S.a[s]), j = 3 * std::size_t(S.b[s]);
+        const double ux = x[j] - x[i], uy = x[j + 1] - x[i + 1], uz = x[j + 2] - x[i + 2];
+        const double len = std::sqrt(ux * ux + uy * uy + uz * uz);
+        const double inv = 1.0 / len;
+        double mag = S.k[s] * (len - S.rest[s]);
+        if constexpr (Damping) {
+            const double rv = ((v[j] - v[i]) * ux + (v[j + 1] - v[i + 1]) * uy + (v[j + 2] - v[i + 2]) * uz) * inv;
+            const double cr = S.c[s] * rv;
+            mag += cr;
+            o.pw[s - s0] = cr * rv;
+        }
+        const double s_inv = mag * inv;
+        o.fx[s - s0] = s_inv * ux;
+        o.fy[s - s0] = s_inv * uy;
+        o.fz[s - s0] = s_inv * uz;
+    }
+}
+
+}  // namespace
+
+SpringKernel sse2_kernel(bool damping) { return damping ? &springs_sse2<true> : &springs_sse2<false>; }
+SpringKernel avx2_kernel(bool damping) { return damping ? &springs_avx2<true> : &springs_avx2<false>; }
+SpringKernel simd128_kernel(bool) { return nullptr; }
+bool cpu_has_avx2() {
+    static const bool has = [] {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx2") != 0;
+    }();
+    return has;
+}
+
+}  // namespace hooke::detail
+
+#endif

@@ -1,0 +1,182 @@
+// Every force path (scalar reference, SSE2, AVX2 where the CPU has it, wasm SIMD128 in the wasm
+// build) and every thread count gives the same bits: each lesson's golden state hash, and forces
+// equal bit for bit on scenes whose spring counts leave SIMD tails.
+#include <doctest/doctest.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "forces/forces.hpp"
+#include "hooke/compute.hpp"
+#include "support/scenes.hpp"
+
+using namespace hooke;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Restores the process-wide compute settings at the end of a test.
+struct ComputeGuard {
+    std::string path = force_path();
+    unsigned threads = threads_setting();
+    std::size_t threshold = parallel_threshold();
+    ~ComputeGuard() {
+        set_force_path(path);
+        set_threads(threads);
+        set_parallel_threshold(threshold);
+    }
+};
+
+struct Lesson {
+    std::string id;
+    SceneSpec spec;
+    std::size_t steps;
+    std::string hash;
+};
+
+std::vector<Lesson> lessons() {
+    std::vector<Lesson> out;
+    std::vector<fs::path> dirs;
+    for (const auto& e : fs::directory_iterator(fs::path(test::source_dir()) / "lessons"))
+        if (fs::exists(e.path() / "scene.json")) dirs.push_back(e.path());
+    std::sort(dirs.begin(), dirs.end());
+    for (const auto& d : dirs) {
+        const auto golden = nlohmann::json::parse(test::read_text((d / "expected.json").string()));
+        out.push_back({d.filename().string(), parse_scene(test::read_text((d / "scene.json").string())),
+                       golden.at("hash_steps").get<std::size_t>(), golden.at("hash").get<std::string>()});
+    }
+    return out;
+}
+
+std::string run_hash(const SceneSpec& spec, std::size_t steps) {
+    Simulation sim(spec);
+    sim.step(steps);
+    return hash_hex(sim.hash());
+}
+
+bool cpu_avx2() {
+#if defined(__x86_64__)
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+#else
+    return false;
+#endif
+}
+
+}  // namespace
+
+TEST_CASE("the force paths this build offers: scalar first, SSE2 on x86-64, AVX2 exactly when the CPU has it") {
+    ComputeGuard guard;
+    const auto paths = force_paths();
+    REQUIRE(!paths.empty());
+    CHECK(paths.front() == "scalar");
+    const auto has = [&](const char* p) { return std::find(paths.begin(), paths.end(), p) != paths.end(); };
+#if defined(__x86_64__)
+    CHECK(has("sse2"));
+    CHECK(has("avx2") == cpu_avx2());
+    CHECK(best_force_path() == (cpu_avx2() ? "avx2" : "sse2"));
+#endif
+#if defined(__wasm_simd128__)
+    CHECK(has("simd128"));
+#endif
+    CHECK(set_force_path("scalar"));
+    CHECK(force_path() == "scalar");
+    CHECK_FALSE(set_force_path("avx512"));  // unknown: rejected, the setting stays
+    CHECK(force_path() == "scalar");
+    if (!has("avx2")) {
+        CHECK_FALSE(set_force_path("avx2"));
+        CHECK(force_path() == "scalar");
+    }
+    CHECK(set_force_path("auto"));
+    CHECK(force_path() == best_force_path());
+}
+
+TEST_CASE("forces and dashpot power are bit-identical on every path, for every SIMD tail length") {
+    ComputeGuard guard;
+    // An irregular body (damped springs, random-looking geometry) given a velocity field, cut to
+    // 1 .. 9 springs and in full, so every remainder modulo 2 and 4 is exercised.
+    const SceneSpec full = make_irregular(IrregularParams{});
+    for (std::size_t keep : {1, 2, 3, 4, 5, 6, 7, 9, 0}) {
+        SceneSpec spec = full;
+        if (keep) spec.springs.resize(std::min(keep, spec.springs.size()));
+        const Model m = compile(spec);
+        State s = initial_state(spec, m);
+        for (std::size_t i = 0; i < 3 * m.n_free; ++i) s.v[i] = std::sin(1.7 * double(i) + 0.3);
+        std::vector<double> ref(3 * m.n), out(3 * m.n);
+        REQUIRE(set_force_path("scalar"));
+        const double p_ref = eval_accel(m, s.x.data(), s.v.data(), 1e-4, ref.data());
+        CHECK(p_ref > 0);  // the dashpots dissipate with this velocity field
+        for (const auto& path : force_paths()) {
+            CAPTURE(path);
+            CAPTURE(m.n_springs());
+            REQUIRE(set_force_path(path));
+            for (unsigned threads : {1u, 2u, 3u}) {
+                set_threads(threads);
+                set_parallel_threshold(threads == 1 ? 1000000000 : 0);
+                const double p = eval_accel(m, s.x.data(), s.v.data(), 1e-4, out.data());
+                CHECK(std::memcmp(&p, &p_ref, sizeof p) == 0);
+                CHECK(std::memcmp(out.data(), ref.data(), out.size() * sizeof(double)) == 0);
+            }
+        }
+    }
+}
+
+TEST_CASE("every lesson gives its golden state hash on every force path") {
+    ComputeGuard guard;
+    set_threads(1);
+    for (const auto& path : force_paths()) {
+        REQUIRE(set_force_path(path));
+        for (const auto& l : lessons()) {
+            CAPTURE(path);
+            CAPTURE(l.id);
+            CHECK(run_hash(l.spec, l.steps) == l.hash);
+        }
+    }
+}
+
+TEST_CASE("every lesson gives its golden state hash when its forces are split over 2 or 3 threads") {
+    ComputeGuard guard;
+    set_parallel_threshold(0);  // thread even the small lessons
+    for (const auto& path : force_paths()) {
+        REQUIRE(set_force_path(path));
+        for (unsigned threads : {2u, 3u}) {
+            set_threads(threads);
+            for (const auto& l : lessons()) {
+                CAPTURE(path);
+                CAPTURE(threads);
+                CAPTURE(l.id);
+                CHECK(run_hash(l.spec, l.steps) == l.hash);
+            }
+        }
+    }
+}
+
+TEST_CASE("a lattice above the thread threshold: the state hash does not depend on the path or thread count") {
+    ComputeGuard guard;
+    CubeParams cp;
+    cp.lattice = 12;  // 2,197 particles, 25,428 springs (above the default threshold), damped
+    cp.dt = 1e-4;
+    for (const char* integrator : {"rk4", "verlet"}) {
+        SceneSpec spec = make_cube(cp);
+        spec.integrator.name = integrator;
+        const Model m = compile(spec);
+        REQUIRE(m.n_springs() >= parallel_threshold());
+        REQUIRE(set_force_path("scalar"));
+        set_threads(1);
+        CHECK(threads_for(m) == 1);
+        const std::string ref = run_hash(spec, 30);
+        for (const auto& path : force_paths()) {
+            REQUIRE(set_force_path(path));
+            for (unsigned threads : {1u, 2u, 4u}) {
+                set_threads(threads);
+                CHECK(threads_for(m) == (threads_available() ? threads : 1u));
+                CAPTURE(integrator);
+                CAPTURE(path);
+                CAPTURE(threads);
+                CHECK(run_hash(spec, 30) == ref);
+            }
+        }
+    }
+}
