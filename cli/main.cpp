@@ -1,5 +1,6 @@
 // hooke: the command-line front end of the core (issue 2 "CLI").
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -7,6 +8,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "accuracy_commands.hpp"
+#include "hooke/compute.hpp"
 #include "hooke/scene.hpp"
 
 namespace {
@@ -35,6 +37,47 @@ const Command kCommands[] = {
 void usage(std::FILE* out) {
     std::fprintf(out, "hooke %s: mass-spring rigid bodies\nusage:\n", HOOKE_VERSION);
     for (const auto& c : kCommands) std::fprintf(out, "  hooke %s\n", c.usage);
+    std::fprintf(out,
+                 "options of every command (speed only: results are bit-identical whatever they are):\n"
+                 "  --threads N|auto     threads for models of at least %zu springs (default auto: the cores;\n"
+                 "                       smaller models always use 1)\n"
+                 "  --force-path NAME    spring kernel: auto (default) or one of",
+                 hooke::parallel_threshold());
+    for (const auto& p : hooke::force_paths()) std::fprintf(out, " %s", p.c_str());
+    std::fprintf(out, "\n");
+}
+
+/// Takes the global --threads and --force-path options out of argv (any position after the
+/// command). Returns an error message, or "" when they were fine.
+std::string take_compute_options(int& argc, char** argv) {
+    int out = 1;
+    for (int i = 1; i < argc; ++i) {
+        const bool threads = !std::strcmp(argv[i], "--threads"), path = !std::strcmp(argv[i], "--force-path");
+        if (!threads && !path) {
+            argv[out++] = argv[i];
+            continue;
+        }
+        if (i + 1 >= argc) return std::string(argv[i]) + ": missing value";
+        const std::string v = argv[++i];
+        if (threads) {
+            if (v == "auto") {
+                hooke::set_threads(0);
+                continue;
+            }
+            char* end = nullptr;
+            const long n = std::strtol(v.c_str(), &end, 10);
+            if (v.empty() || *end != '\0' || n < 1 || n > 256)
+                return "--threads: expected a thread count from 1 to 256 or 'auto', got '" + v + "'";
+            hooke::set_threads(unsigned(n));
+        } else if (!hooke::set_force_path(v)) {
+            std::string known = "auto";
+            for (const auto& p : hooke::force_paths()) known += ", " + p;
+            return "--force-path: '" + v + "' is not available here (available: " + known + ")";
+        }
+    }
+    argc = out;
+    argv[argc] = nullptr;
+    return "";
 }
 
 }  // namespace
@@ -47,6 +90,10 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[1], "--version")) {
         std::printf("hooke %s\n", HOOKE_VERSION);
         return 0;
+    }
+    if (const std::string err = take_compute_options(argc, argv); !err.empty()) {
+        std::fprintf(stderr, "hooke: %s\n", err.c_str());
+        return hooke::cli::kExitBadInput;
     }
     for (const auto& c : kCommands) {
         if (std::strcmp(argv[1], c.name) != 0) continue;

@@ -20,6 +20,8 @@ hooke_add_suite(test_unit unit)
 hooke_add_suite(test_analytic analytic)
 hooke_add_suite(test_physics physics)
 hooke_add_suite(test_golden golden)
+# force_paths_test.cpp calls the force function itself (core/forces)
+target_include_directories(test_golden PRIVATE ${PROJECT_SOURCE_DIR}/core)
 hooke_add_suite(test_cli cli)
 add_dependencies(test_cli hooke)
 

@@ -1,6 +1,17 @@
 #include "forces/parallel.hpp"
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#define HOOKE_PAUSE() _mm_pause()
+#else
+#define HOOKE_PAUSE() ((void)0)
+#endif
+
 namespace hooke::detail {
+
+namespace {
+constexpr int kSpin = 4000;  // ~10-40 us of pause instructions before sleeping
+}
 
 WorkerPool::~WorkerPool() {
     {
@@ -15,7 +26,12 @@ void WorkerPool::loop(unsigned id) {
     std::uint64_t seen = 0;
     std::unique_lock<std::mutex> l(m_);
     for (;;) {
-        wake_.wait(l, [&] { return stop_ || generation_ != seen; });
+        if (!stop_ && generation_.load() == seen) {
+            l.unlock();
+            for (int k = 0; k < kSpin && generation_.load(std::memory_order_acquire) == seen; ++k) HOOKE_PAUSE();
+            l.lock();
+        }
+        wake_.wait(l, [&] { return stop_ || generation_.load() != seen; });
         if (stop_) return;
         seen = generation_;
         if (id >= threads_) continue;  // this job uses fewer threads
@@ -47,8 +63,9 @@ void WorkerPool::run(unsigned threads, Job job, void* ctx) {
     l.unlock();
     wake_.notify_all();
     job(ctx, 0, threads);
+    for (int k = 0; k < kSpin && pending_.load(std::memory_order_acquire) != 0; ++k) HOOKE_PAUSE();
     l.lock();
-    done_.wait(l, [&] { return pending_ == 0; });
+    done_.wait(l, [&] { return pending_.load() == 0; });
 }
 
 }  // namespace hooke::detail

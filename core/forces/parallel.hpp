@@ -1,7 +1,9 @@
 #pragma once
 // A small persistent thread pool for the force evaluation: run(job) executes job(ctx, t, T) for
 // t = 0 .. T-1, thread 0 being the caller, and returns when all are done. Workers sleep on a
-// condition variable between jobs (the machine may be shared; no spinning).
+// condition variable between jobs, after a short spin (a few microseconds: the force evaluation
+// dispatches two jobs back to back, several times per step).
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
@@ -27,8 +29,8 @@ private:
     Job job_ = nullptr;
     void* ctx_ = nullptr;
     unsigned threads_ = 0;
-    unsigned pending_ = 0;
-    std::uint64_t generation_ = 0;
+    std::atomic<unsigned> pending_{0};
+    std::atomic<std::uint64_t> generation_{0};
     bool stop_ = false;
 };
 

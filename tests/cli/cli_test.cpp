@@ -149,3 +149,28 @@ TEST_CASE("hooke expected checks every lesson against its golden file") {
     CHECK(r.code == 0);
     CHECK(r.out.find("matches expected.json") != std::string::npos);
 }
+
+TEST_CASE("--threads and --force-path change nothing but speed: same hash on a lattice above the thread threshold") {
+    const Result g = run("generate cube --lattice 12 --k 100 --c 0.01 --dt 1e-4");
+    REQUIRE(g.code == 0);
+    const fs::path p = write("lattice12.json", g.out);  // 25,428 springs: threaded unless --threads 1
+    const Result ref = run("hash " + p.string() + " --steps 20 --threads 1 --force-path scalar");
+    REQUIRE(ref.code == 0);
+    CHECK(ref.out.size() == 17);
+    for (const char* opts : {"--threads 2", "--threads 3 --force-path sse2", "--threads auto", "--force-path auto"}) {
+        CAPTURE(opts);
+        const Result r = run("hash " + p.string() + " --steps 20 " + opts);
+        CHECK(r.code == 0);
+        CHECK(r.out == ref.out);
+    }
+    const Result lesson_hash = run("--threads 2 hash " + lesson("01-cube-pendulum") + " --steps 500");
+    CHECK(lesson_hash.code == 0);
+    CHECK(lesson_hash.out == run("hash " + lesson("01-cube-pendulum") + " --steps 500").out);
+    const Result bad = run("hash " + p.string() + " --steps 5 --threads 0");
+    CHECK(bad.code == 2);
+    CHECK(bad.err.find("--threads: expected a thread count from 1 to 256 or 'auto', got '0'") != std::string::npos);
+    const Result bad_path = run("hash " + p.string() + " --steps 5 --force-path neon");
+    CHECK(bad_path.code == 2);
+    CHECK(bad_path.err.find("--force-path: 'neon' is not available here") != std::string::npos);
+    CHECK(run("hash " + p.string() + " --steps 5 --threads").err.find("--threads: missing value") != std::string::npos);
+}

@@ -136,18 +136,25 @@ TEST_CASE("every lesson gives its golden state hash on every force path") {
     }
 }
 
-TEST_CASE("every lesson gives its golden state hash when its forces are split over 2 or 3 threads") {
+TEST_CASE("every lesson gives the single-threaded state hash when its forces are split over 2 or 3 threads") {
     ComputeGuard guard;
+    // Single-threaded runs match the goldens (above); threaded ones must match those bit for bit.
+    // 100 steps (the stability lesson blows up and is rewound within them); every thread
+    // dispatch of these tiny models costs a wake-up, so only two combinations are run here.
+    set_threads(1);
+    std::vector<std::string> ref;
+    for (const auto& l : lessons()) ref.push_back(run_hash(l.spec, 100));
     set_parallel_threshold(0);  // thread even the small lessons
-    for (const auto& path : force_paths()) {
+    for (const auto& [path, threads] : {std::pair<std::string, unsigned>{"scalar", 2u}, {best_force_path(), 3u}}) {
         REQUIRE(set_force_path(path));
-        for (unsigned threads : {2u, 3u}) {
+        {
             set_threads(threads);
-            for (const auto& l : lessons()) {
+            const auto all = lessons();
+            for (std::size_t i = 0; i < all.size(); ++i) {
                 CAPTURE(path);
                 CAPTURE(threads);
-                CAPTURE(l.id);
-                CHECK(run_hash(l.spec, l.steps) == l.hash);
+                CAPTURE(all[i].id);
+                CHECK(run_hash(all[i].spec, 100) == ref[i]);
             }
         }
     }
@@ -157,6 +164,8 @@ TEST_CASE("a lattice above the thread threshold: the state hash does not depend 
     ComputeGuard guard;
     CubeParams cp;
     cp.lattice = 12;  // 2,197 particles, 25,428 springs (above the default threshold), damped
+    cp.k = 100;  // stable at this dt (h omega_max well inside RK4 and Verlet limits)
+    cp.c = 0.01;
     cp.dt = 1e-4;
     for (const char* integrator : {"rk4", "verlet"}) {
         SceneSpec spec = make_cube(cp);
