@@ -37,6 +37,7 @@ double time_per_call(const std::function<void()>& fn, double slice) {
     const std::size_t batch = std::max<std::size_t>(1, std::size_t(50e-6 / one));
     double best = 1e30;
     const double start = now_s();
+    slice = std::max(slice, 40 * one);  // large models: enough calls for one to run undisturbed
     do {
         t0 = now_s();
         for (std::size_t i = 0; i < batch; ++i) fn();
@@ -161,6 +162,56 @@ int main(int argc, char** argv) {
                     kSteps / b_peer, kSteps / b_scalar, kSteps / b_best, b_peer / b_best);
         std::fflush(stdout);
     }
+    set_force_path(saved_path);
+
+    // Real-time capacity: the largest lattice whose steps keep up with the wall clock at
+    // dt = 5e-4 s (2,000 steps/s), the same block as bench/wasm_bench.cjs (spacing 0.1 m, 0.1 kg
+    // per particle, k = 1e4 N/m, c = 0.1 kg/s, top face not pinned: the cube's corner is).
+    std::printf("\n## Largest lattice in real time at dt = 5e-4 s (2,000 steps/s), native\n\n");
+    std::printf("| kernel | threads | integrator | cells/edge | springs | steps/s |\n|---|---|---|---|---|---|\n");
+    struct Config {
+        std::string path;
+        unsigned threads;
+    };
+    std::vector<Config> configs{{"scalar", 1}, {best_force_path(), 1}};
+    if (threads_available()) configs.push_back({best_force_path(), 2});
+    for (const char* integrator : {"rk4", "verlet"}) {
+        for (const Config& cfg : configs) {
+            set_force_path(cfg.path);
+            set_threads(cfg.threads);
+            set_parallel_threshold(cfg.threads > 1 ? 20000 : std::size_t(-1));  // the default rule
+            int best_L = 0;
+            std::size_t best_springs = 0;
+            double best_rate = 0;
+            for (int L = 4; L <= (quick ? 16 : 40); L += (L < 16 ? 2 : 4)) {
+                CubeParams lp;
+                lp.lattice = L;
+                lp.size = 0.1 * L;
+                lp.mass = 0.1 * std::pow(L + 1, 3);
+                lp.k = 1e4;
+                lp.c = 0.1;
+                lp.dt = 5e-4;
+                SceneSpec spec = make_cube(lp);
+                spec.integrator.name = integrator;
+                const Model model = compile(spec);
+                State st = initial_state(spec, model);
+                Workspace ws;
+                auto integ = make_integrator(integrator, spec.integrator);
+                double t = 1e30;
+                for (int r = 0; r < 3; ++r)
+                    t = std::min(t, time_per_call([&] { advance(model, st, ws, *integ, 5e-4); }, slice));
+                if (1.0 / t < 2000) break;
+                best_L = L;
+                best_springs = model.n_springs();
+                best_rate = 1.0 / t;
+            }
+            std::printf("| %s | %u | %s | %d | %zu | %.0f |\n", cfg.path.c_str(), cfg.threads, integrator, best_L, best_springs,
+                        best_rate);
+            std::fflush(stdout);
+        }
+    }
+    set_threads(0);
+    set_parallel_threshold(20000);
     set_force_path(saved_path);
     return 0;
 }

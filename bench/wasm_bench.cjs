@@ -1,6 +1,7 @@
 // Benchmark (not a test): wasm vs native steps/s, and the largest lattice the wasm core keeps in
 // real time at dt = 5e-4 s (2,000 steps per wall second) with RK4 and with Verlet.
-// Prints tables. Node runs the same V8 engine as Chromium's workers, so the wasm figures stand for a
+// Also ns per spring evaluation on the scalar reference kernel vs the SIMD128 kernel (the module's
+// setForcePath; both give bit-identical states). Prints tables. Node runs the same V8 engine as Chromium's workers, so the wasm figures stand for a
 // browser worker (the page's worker also spends a little time encoding frames at 30 Hz).
 //
 //   node --no-experimental-fetch bench/wasm_bench.cjs [--cli build/hooke] [--wasm build-wasm/wasm/hooke_node.cjs]
@@ -45,6 +46,24 @@ function top(integrator, dt, mod) {
   return scene;
 }
 
+/// Fastest time per step (ms) over batches of about 2 ms during `sliceMs` (the machine may be shared:
+/// the fastest batch ran undisturbed).
+function bestStepMs(sim, sliceMs) {
+  sim.step(5);
+  let t0 = process.hrtime.bigint();
+  sim.step(5);
+  const one = Math.max(1e-6, Number(process.hrtime.bigint() - t0) / 1e6 / 5);
+  const batch = Math.max(1, Math.round(2 / one));
+  let best = Infinity;
+  const start = process.hrtime.bigint();
+  while (Number(process.hrtime.bigint() - start) / 1e6 < sliceMs) {
+    t0 = process.hrtime.bigint();
+    if (sim.step(batch) !== 0) throw new Error('blew up during the benchmark');
+    best = Math.min(best, Number(process.hrtime.bigint() - t0) / 1e6 / batch);
+  }
+  return best;
+}
+
 function wasmStepsPerSecond(mod, scene, minMs = 1500) {
   const sim = new mod.Sim();
   const err = sim.load(JSON.stringify(scene));
@@ -84,6 +103,33 @@ function nativeStepsPerSecond(scene, steps) {
   console.log(`native CLI:  ${cli ?? '(none found: wasm-only figures)'}`);
   console.log(`machine: ${os.cpus()[0]?.model ?? '?'}, node ${process.version}\n`);
 
+  const paths = mod.forcePaths ? JSON.parse(mod.forcePaths()) : ['scalar'];
+  const simd = paths.includes('simd128') ? 'simd128' : null;
+  const maxSprings = Number(arg('--max-springs', '120000'));
+  console.log(`force paths in this module: ${paths.join(', ')}\n`);
+  console.log('## ns per spring evaluation in wasm: scalar reference vs SIMD128 (Verlet steps, 1 force evaluation each, lattice with dashpots; fastest of interleaved rounds)');
+  console.log(`| n | particles | springs | scalar ns/spring | ${simd ?? 'simd128'} ns/spring | scalar / simd128 |`);
+  console.log('|---|---|---|---|---|---|');
+  for (const n of [2, 4, 9, 19, 42]) {
+    const scene = lattice(n, 'verlet', 1e-4);
+    if (scene.springs.length > maxSprings) break;
+    const sim = new mod.Sim();
+    const err = sim.load(JSON.stringify(scene));
+    if (err) throw new Error(err);
+    const best = { scalar: Infinity, simd: Infinity };
+    for (let r = 0; r < 5; r++) {
+      for (const p of simd ? ['scalar', simd] : ['scalar']) {
+        mod.setForcePath(p);
+        best[p === 'scalar' ? 'scalar' : 'simd'] = Math.min(best[p === 'scalar' ? 'scalar' : 'simd'], bestStepMs(sim, 150));
+      }
+    }
+    const ns = (ms) => (ms * 1e6) / scene.springs.length;
+    console.log(`| ${n} | ${scene.particles.length} | ${scene.springs.length} | ${ns(best.scalar).toFixed(3)} | ${simd ? ns(best.simd).toFixed(3) : '-'} | ${simd ? (best.scalar / best.simd).toFixed(2) + 'x' : '-'} |`);
+    sim.delete();
+  }
+  if (mod.setForcePath) mod.setForcePath('auto');
+  console.log('');
+
   console.log('## wasm vs native (same scene, integrator, steps; one run)');
   console.log('| model | particles | springs | integrator | wasm steps/s | native steps/s | native/wasm speed ratio |');
   console.log('|---|---|---|---|---|---|---|');
@@ -93,18 +139,22 @@ function nativeStepsPerSecond(scene, steps) {
     console.log(`| ${name} | ${w.n} | ${w.springs} | ${scene.integrator.name} | ${w.sps.toFixed(0)} | ${cli ? nat.toFixed(0) : '-'} | ${cli ? (nat / w.sps).toFixed(2) + 'x' : '-'} |`);
   }
 
-  console.log('\n## largest lattice in real time at dt = 5e-4 s (needs 2,000 steps/s), wasm');
-  console.log('| integrator | n | particles | springs | steps/s | real-time factor |');
-  console.log('|---|---|---|---|---|---|');
-  for (const integ of ['rk4', 'verlet']) {
-    let best = null;
-    for (let n = 4; n <= 24; n++) {
-      const w = wasmStepsPerSecond(mod, lattice(n, integ, 5e-4), 600);
-      const factor = (w.sps * 5e-4);
-      console.log(`| ${integ} | ${n} | ${w.n} | ${w.springs} | ${w.sps.toFixed(0)} | ${factor.toFixed(2)} |`);
-      if (factor >= 1) best = { n, particles: w.n, springs: w.springs, sps: w.sps }; else break;
+  console.log('\n## largest lattice in real time at dt = 5e-4 s (needs 2,000 steps/s), wasm: scalar kernel (before) and SIMD128 (after)');
+  console.log('| kernel | integrator | n | particles | springs | steps/s | real-time factor |');
+  console.log('|---|---|---|---|---|---|---|');
+  for (const p of simd ? ['scalar', simd] : ['scalar']) {
+    if (mod.setForcePath) mod.setForcePath(p);
+    for (const integ of ['rk4', 'verlet']) {
+      let best = null;
+      for (let n = 4; n <= 24; n++) {
+        const w = wasmStepsPerSecond(mod, lattice(n, integ, 5e-4), 600);
+        const factor = (w.sps * 5e-4);
+        console.log(`| ${p} | ${integ} | ${n} | ${w.n} | ${w.springs} | ${w.sps.toFixed(0)} | ${factor.toFixed(2)} |`);
+        if (factor >= 1) best = { n, particles: w.n, springs: w.springs, sps: w.sps }; else break;
+      }
+      console.log(best ? `| **${p}** | **${integ}: largest in real time** | ${best.n} | ${best.particles} | **${best.springs}** | ${best.sps.toFixed(0)} | |` : `| ${p} | **${integ}**: none of the sizes tried keeps real time | | | | | |`);
     }
-    console.log(best ? `| **${integ}: largest in real time** | ${best.n} | ${best.particles} | **${best.springs}** | ${best.sps.toFixed(0)} | |` : `| **${integ}**: none of the sizes tried keeps real time | | | | | |`);
   }
+  if (mod.setForcePath) mod.setForcePath('auto');
   fs.rmSync(tmp, { recursive: true, force: true });
 })();

@@ -186,6 +186,7 @@ double spring_forces_blocked(const Model& m, detail::SpringKernel kernel, const 
     return power;
 }
 
+#ifndef HOOKE_NO_THREADS
 /// Process-wide state of the threaded evaluation: the pool and the per-spring arrays. One
 /// evaluation uses it at a time; another one arriving meanwhile runs single-threaded (same bits).
 struct Parallel {
@@ -261,6 +262,8 @@ void parallel_particles(void* ctx, unsigned t, unsigned T) {
         J.power = power;
     }
 }
+
+#endif  // HOOKE_NO_THREADS
 
 /// Threaded spring forces into f (every entry written). False if the pool is busy.
 bool spring_forces_parallel(const Model& m, unsigned threads, int path, const double* x, const double* v, double* f,

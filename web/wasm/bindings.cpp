@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hooke/compute.hpp"
 #include "hooke/diagnostics.hpp"
 #include "hooke/generators.hpp"
 #include "hooke/integrator.hpp"
@@ -105,5 +106,10 @@ EMSCRIPTEN_BINDINGS(hooke_module) {
     emscripten::function("generateScene", &generate_scene);
     emscripten::function("stabilityLimit", &limit_of);
     emscripten::function("diagSlots", &diag_slots);
+    // Spring-kernel path ("scalar" reference or "simd128"; results are bit-identical, only speed
+    // differs): forcePaths() is a JSON array, setForcePath(name) returns false for an unknown one.
+    emscripten::function("forcePaths", +[]() { return nlohmann::json(hooke::force_paths()).dump(); });
+    emscripten::function("forcePath", &hooke::force_path);
+    emscripten::function("setForcePath", +[](std::string name) { return hooke::set_force_path(name); });
     hooke::web::register_protocol_bindings();
 }
