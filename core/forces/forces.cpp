@@ -22,6 +22,12 @@
 
 #include "forces/kernels.hpp"
 #include "forces/parallel.hpp"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#elif defined(__wasm_simd128__)
+#include <wasm_simd128.h>
+#endif
 #include "hooke/compute.hpp"
 
 #if defined(__EMSCRIPTEN__) && !defined(__EMSCRIPTEN_PTHREADS__)
@@ -130,13 +136,40 @@ double spring_forces_scalar(const Model& m, const double* x, const double* v, do
     return power;
 }
 
+/// Two doubles as one 2-lane value: the (x, y) pair of a particle's force in the scatter.
+/// Lane-wise IEEE additions, so the same bits as two scalar ones.
+#if defined(__SSE2__)
+using Pair = __m128d;
+inline Pair zero2() { return _mm_setzero_pd(); }
+inline Pair load2(const double* p) { return _mm_loadu_pd(p); }
+inline void store2(double* p, Pair v) { _mm_storeu_pd(p, v); }
+inline Pair add2(Pair a, Pair b) { return _mm_add_pd(a, b); }
+inline Pair sub2(Pair a, Pair b) { return _mm_sub_pd(a, b); }
+#elif defined(__wasm_simd128__)
+using Pair = v128_t;
+inline Pair zero2() { return wasm_f64x2_splat(0.0); }
+inline Pair load2(const double* p) { return wasm_v128_load(p); }
+inline void store2(double* p, Pair v) { wasm_v128_store(p, v); }
+inline Pair add2(Pair a, Pair b) { return wasm_f64x2_add(a, b); }
+inline Pair sub2(Pair a, Pair b) { return wasm_f64x2_sub(a, b); }
+#else
+struct Pair {
+    double x, y;
+};
+inline Pair zero2() { return {0.0, 0.0}; }
+inline Pair load2(const double* p) { return {p[0], p[1]}; }
+inline void store2(double* p, Pair v) { p[0] = v.x, p[1] = v.y; }
+inline Pair add2(Pair a, Pair b) { return {a.x + b.x, a.y + b.y}; }
+inline Pair sub2(Pair a, Pair b) { return {a.x - b.x, a.y - b.y}; }
+#endif
+
 /// SIMD kernels: blocks of springs computed in lanes, then scattered in spring order into f (zeroed).
 template <bool Damping>
 double spring_forces_blocked(const Model& m, detail::SpringKernel kernel, const double* x, const double* v, double* f) {
     constexpr std::size_t B = 128;  // 4 KiB of per-spring results: stays in L1
-    alignas(64) double fx[B], fy[B], fz[B], pw[B];
+    alignas(64) double fxy[2 * B], fz[B], pw[B];
     const detail::SpringArrays S = spring_arrays(m);
-    const detail::SpringOut out{fx, fy, fz, pw};
+    const detail::SpringOut out{nullptr, nullptr, fz, pw, fxy};
     const std::size_t ns = m.n_springs();
     double power = 0;
     for (std::size_t s0 = 0; s0 < ns; s0 += B) {
@@ -147,39 +180,36 @@ double spring_forces_blocked(const Model& m, detail::SpringKernel kernel, const 
         // Scatter in spring order. Consecutive springs usually share end a (a compiled lattice
         // lists a particle's springs together): that particle's sum is kept in registers for
         // the run, so its additions do not wait on a store and a reload. Every particle still
-        // receives the same additions in the same order as the reference loop.
+        // receives the same additions in the same order as the reference loop; x and y travel
+        // together in 2 lanes.
         std::size_t cur = std::size_t(-1);
-        double ax = 0, ay = 0, az = 0;
+        Pair axy = zero2();
+        double az = 0;
         for (std::size_t k = 0; k < cnt; ++k) {
             const std::size_t i = 3 * std::size_t(sa[k]), j = 3 * std::size_t(sb[k]);
             if (i != cur) {
                 if (cur != std::size_t(-1)) {
-                    f[cur] = ax;
-                    f[cur + 1] = ay;
+                    store2(f + cur, axy);
                     f[cur + 2] = az;
                 }
                 cur = i;
-                ax = f[i];
-                ay = f[i + 1];
+                axy = load2(f + i);
                 az = f[i + 2];
             }
-            ax += fx[k];
-            ay += fy[k];
+            const Pair fk = load2(fxy + 2 * k);
+            axy = add2(axy, fk);
             az += fz[k];
             if (j == cur) {
-                ax -= fx[k];
-                ay -= fy[k];
+                axy = sub2(axy, fk);
                 az -= fz[k];
             } else {
-                f[j] -= fx[k];
-                f[j + 1] -= fy[k];
+                store2(f + j, sub2(load2(f + j), fk));
                 f[j + 2] -= fz[k];
             }
             if constexpr (Damping) power += pw[k];
         }
         if (cur != std::size_t(-1)) {
-            f[cur] = ax;
-            f[cur + 1] = ay;
+            store2(f + cur, axy);
             f[cur + 2] = az;
         }
     }
@@ -385,7 +415,8 @@ unsigned threads_for(const Model& m) {
         m.incidence->entries.size() != 2 * m.n_springs() || m.n_springs() < g_threshold.load(std::memory_order_relaxed))
         return 1;
     unsigned n = threads_setting_ref().load(std::memory_order_relaxed);
-    if (n == 0) n = std::clamp(std::thread::hardware_concurrency(), 1u, 8u);
+    static const unsigned cores = std::clamp(std::thread::hardware_concurrency(), 1u, 8u);  // read once
+    if (n == 0) n = cores;
     return n;
 }
 

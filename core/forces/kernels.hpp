@@ -22,12 +22,15 @@ struct SpringArrays {
     const double* rest;
 };
 
-/// Outputs for springs [s0, s1): element s - s0 of each array.
+/// Outputs for springs [s0, s1): element s - s0 of each array. With fxy set (the blocked
+/// single-thread evaluation), x and y go interleaved to fxy[2 (s - s0)], fxy[2 (s - s0) + 1] and fx,
+/// fy are unused: the scatter then adds both with one 2-lane operation.
 struct SpringOut {
     double* fx;
     double* fy;
     double* fz;
     double* pw;  ///< dashpot power (c rv) rv; written only by the damped kernels
+    double* fxy = nullptr;
 };
 
 using SpringKernel = void (*)(const SpringArrays&, const double* x, const double* v, std::size_t s0, std::size_t s1,
@@ -50,8 +53,13 @@ inline void springs_scalar(const SpringArrays& S, const double* x, const double*
             o.pw[s - s0] = cr * rv;
         }
         const double s_inv = mag * inv;
-        o.fx[s - s0] = s_inv * ux;
-        o.fy[s - s0] = s_inv * uy;
+        if (o.fxy) {
+            o.fxy[2 * (s - s0)] = s_inv * ux;
+            o.fxy[2 * (s - s0) + 1] = s_inv * uy;
+        } else {
+            o.fx[s - s0] = s_inv * ux;
+            o.fy[s - s0] = s_inv * uy;
+        }
         o.fz[s - s0] = s_inv * uz;
     }
     (void)v;

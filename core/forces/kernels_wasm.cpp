@@ -39,12 +39,19 @@ void springs_simd128(const SpringArrays& S, const double* x, const double* v, st
             wasm_v128_store(o.pw + (s - s0), wasm_f64x2_mul(cr, rv));
         }
         const v128_t si = wasm_f64x2_mul(mag, inv);
-        wasm_v128_store(o.fx + (s - s0), wasm_f64x2_mul(si, ux));
-        wasm_v128_store(o.fy + (s - s0), wasm_f64x2_mul(si, uy));
+        const v128_t fx = wasm_f64x2_mul(si, ux), fy = wasm_f64x2_mul(si, uy);
+        if (o.fxy) {
+            wasm_v128_store(o.fxy + 2 * (s - s0), wasm_i64x2_shuffle(fx, fy, 0, 2));
+            wasm_v128_store(o.fxy + 2 * (s - s0) + 2, wasm_i64x2_shuffle(fx, fy, 1, 3));
+        } else {
+            wasm_v128_store(o.fx + (s - s0), fx);
+            wasm_v128_store(o.fy + (s - s0), fy);
+        }
         wasm_v128_store(o.fz + (s - s0), wasm_f64x2_mul(si, uz));
     }
     if (s < s1) {
-        const SpringOut tail{o.fx + (s - s0), o.fy + (s - s0), o.fz + (s - s0), o.pw ? o.pw + (s - s0) : nullptr};
+        const SpringOut tail{o.fx ? o.fx + (s - s0) : nullptr, o.fy ? o.fy + (s - s0) : nullptr, o.fz + (s - s0),
+                             o.pw ? o.pw + (s - s0) : nullptr, o.fxy ? o.fxy + 2 * (s - s0) : nullptr};
         springs_scalar<Damping>(S, x, v, s, s1, tail);
     }
 }

@@ -39,12 +39,19 @@ void springs_sse2(const SpringArrays& S, const double* x, const double* v, std::
             _mm_storeu_pd(o.pw + (s - s0), _mm_mul_pd(cr, rv));
         }
         const __m128d si = _mm_mul_pd(mag, inv);
-        _mm_storeu_pd(o.fx + (s - s0), _mm_mul_pd(si, ux));
-        _mm_storeu_pd(o.fy + (s - s0), _mm_mul_pd(si, uy));
+        const __m128d fx = _mm_mul_pd(si, ux), fy = _mm_mul_pd(si, uy);
+        if (o.fxy) {
+            _mm_storeu_pd(o.fxy + 2 * (s - s0), _mm_unpacklo_pd(fx, fy));
+            _mm_storeu_pd(o.fxy + 2 * (s - s0) + 2, _mm_unpackhi_pd(fx, fy));
+        } else {
+            _mm_storeu_pd(o.fx + (s - s0), fx);
+            _mm_storeu_pd(o.fy + (s - s0), fy);
+        }
         _mm_storeu_pd(o.fz + (s - s0), _mm_mul_pd(si, uz));
     }
     if (s < s1) {
-        const SpringOut tail{o.fx + (s - s0), o.fy + (s - s0), o.fz + (s - s0), o.pw ? o.pw + (s - s0) : nullptr};
+        const SpringOut tail{o.fx ? o.fx + (s - s0) : nullptr, o.fy ? o.fy + (s - s0) : nullptr, o.fz + (s - s0),
+                             o.pw ? o.pw + (s - s0) : nullptr, o.fxy ? o.fxy + 2 * (s - s0) : nullptr};
         springs_scalar<Damping>(S, x, v, s, s1, tail);
     }
 }
@@ -94,8 +101,15 @@ __attribute__((target("avx2"))) void springs_avx2(const SpringArrays& S, const d
             _mm256_storeu_pd(o.pw + (s - s0), _mm256_mul_pd(cr, rv));
         }
         const __m256d si = _mm256_mul_pd(mag, inv);
-        _mm256_storeu_pd(o.fx + (s - s0), _mm256_mul_pd(si, ux));
-        _mm256_storeu_pd(o.fy + (s - s0), _mm256_mul_pd(si, uy));
+        const __m256d fx = _mm256_mul_pd(si, ux), fy = _mm256_mul_pd(si, uy);
+        if (o.fxy) {
+            const __m256d lo = _mm256_unpacklo_pd(fx, fy), hi = _mm256_unpackhi_pd(fx, fy);  // x0 y0 x2 y2 | x1 y1 x3 y3
+            _mm256_storeu_pd(o.fxy + 2 * (s - s0), _mm256_permute2f128_pd(lo, hi, 0x20));
+            _mm256_storeu_pd(o.fxy + 2 * (s - s0) + 4, _mm256_permute2f128_pd(lo, hi, 0x31));
+        } else {
+            _mm256_storeu_pd(o.fx + (s - s0), fx);
+            _mm256_storeu_pd(o.fy + (s - s0), fy);
+        }
         _mm256_storeu_pd(o.fz + (s - s0), _mm256_mul_pd(si, uz));
     }
     for (; s < s1; ++s) {  // tail: the scalar reference, inlined here
@@ -111,8 +125,13 @@ __attribute__((target("avx2"))) void springs_avx2(const SpringArrays& S, const d
             o.pw[s - s0] = cr * rv;
         }
         const double s_inv = mag * inv;
-        o.fx[s - s0] = s_inv * ux;
-        o.fy[s - s0] = s_inv * uy;
+        if (o.fxy) {
+            o.fxy[2 * (s - s0)] = s_inv * ux;
+            o.fxy[2 * (s - s0) + 1] = s_inv * uy;
+        } else {
+            o.fx[s - s0] = s_inv * ux;
+            o.fy[s - s0] = s_inv * uy;
+        }
         o.fz[s - s0] = s_inv * uz;
     }
 }

@@ -67,3 +67,20 @@ test('wasm state hash equals native after 20,000 steps', async (t) => {
   }
   fs.rmSync(tmp, { recursive: true, force: true });
 });
+
+test('every wasm force path (scalar reference, SIMD128) gives the native state hash of every lesson', async () => {
+  const mod = await require(wasmPath)();
+  const paths = JSON.parse(mod.forcePaths());
+  assert.deepEqual(paths, ['scalar', 'simd128'], 'the browser build compiles the SIMD128 kernel (-msimd128)');
+  assert.equal(mod.forcePath(), 'simd128', 'the best path is the default');
+  assert.equal(mod.setForcePath('avx2'), false, 'an x86 path is not available in wasm');
+  for (const id of lessons) {
+    const file = path.join(lessonsDir, id, 'scene.json');
+    const native = nativeHash(file);
+    for (const p of paths) {
+      assert.equal(mod.setForcePath(p), true);
+      assert.equal(wasmHash(mod, fs.readFileSync(file, 'utf8')), native, `lesson ${id}, wasm path ${p}`);
+    }
+  }
+  mod.setForcePath('auto');
+});
