@@ -9,6 +9,34 @@
 namespace hooke {
 
 namespace {
+// The stage updates, element-wise over the 3 n_free unknowns. The buffers are distinct (restrict),
+// so the compiler runs these loops in SIMD lanes: exact IEEE operations, the scalar loops' bits.
+void first_stage(std::size_t e, const double* __restrict x, const double* __restrict v, const double* __restrict a,
+                 double hh, double* __restrict sx, double* __restrict sv, double* __restrict xs, double* __restrict vs) {
+    for (std::size_t i = 0; i < e; ++i) {
+        sx[i] = v[i];
+        sv[i] = a[i];
+        xs[i] = x[i] + hh * v[i];
+        vs[i] = v[i] + hh * a[i];
+    }
+}
+void next_stage(std::size_t e, const double* __restrict x, const double* __restrict v, const double* __restrict a,
+                double c, double* __restrict sx, double* __restrict sv, double* __restrict xs, double* __restrict vs) {
+    for (std::size_t i = 0; i < e; ++i) {
+        sx[i] += 2 * vs[i];
+        sv[i] += 2 * a[i];
+        xs[i] = x[i] + c * vs[i];
+        vs[i] = v[i] + c * a[i];
+    }
+}
+void final_update(std::size_t e, double h6, const double* __restrict sx, const double* __restrict sv,
+                  const double* __restrict vs, const double* __restrict a, double* __restrict xo, double* __restrict vo) {
+    for (std::size_t i = 0; i < e; ++i) {
+        xo[i] += h6 * (sx[i] + vs[i]);
+        vo[i] += h6 * (sv[i] + a[i]);
+    }
+}
+
 class RK4 final : public Integrator {
 public:
     std::string_view name() const override { return "rk4"; }
@@ -29,37 +57,17 @@ public:
 
         double p = eval_accel(m, x, v, h, a);
         double psum = p;
-        for (std::size_t i = 0; i < e; ++i) {
-            sx[i] = v[i];
-            sv[i] = a[i];
-            xs[i] = x[i] + hh * v[i];
-            vs[i] = v[i] + hh * a[i];
-        }
+        first_stage(e, x, v, a, hh, sx, sv, xs, vs);
         p = eval_accel(m, xs, vs, h, a);
         psum += 2 * p;
-        for (std::size_t i = 0; i < e; ++i) {
-            sx[i] += 2 * vs[i];
-            sv[i] += 2 * a[i];
-            xs[i] = x[i] + hh * vs[i];
-            vs[i] = v[i] + hh * a[i];
-        }
+        next_stage(e, x, v, a, hh, sx, sv, xs, vs);
         p = eval_accel(m, xs, vs, h, a);
         psum += 2 * p;
-        for (std::size_t i = 0; i < e; ++i) {
-            sx[i] += 2 * vs[i];
-            sv[i] += 2 * a[i];
-            xs[i] = x[i] + h * vs[i];
-            vs[i] = v[i] + h * a[i];
-        }
+        next_stage(e, x, v, a, h, sx, sv, xs, vs);
         p = eval_accel(m, xs, vs, h, a);
         psum += p;
         const double h6 = h / 6;
-        double* xo = s.x.data();
-        double* vo = s.v.data();
-        for (std::size_t i = 0; i < e; ++i) {
-            xo[i] += h6 * (sx[i] + vs[i]);
-            vo[i] += h6 * (sv[i] + a[i]);
-        }
+        final_update(e, h6, sx, sv, vs, a, s.x.data(), s.v.data());
         s.dissipated += h6 * psum;
         s.t += h;
         return {4, 1, 0, 0, h, 0};
