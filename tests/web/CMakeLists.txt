@@ -1,7 +1,8 @@
 # Browser-app tests (issue 5), registered with the native build's ctest:
 #   web_build       fixture: scripts/build-web.sh (wasm core with emcmake + Vite site), idempotent
 #   web_wasm_hash   node: wasm state hash == native `hooke hash` after 20,000 steps, every lesson
-#   web_browser     Debian chromium via npm playwright-core: every lesson, edits, advisor/rewind,
+#   web_browser     Debian chromium via npm playwright-core (labels web, slow): what a user sees
+#                   per lesson (plot pixels, numbers, body in view), edits, advisor/rewind,
 #                   share link, remote mode and class mode against a test hooke-server
 set(HOOKE_WEB_BUILD ${PROJECT_SOURCE_DIR}/build-wasm)
 set(HOOKE_WEB_TMP ${HOOKE_WEB_BUILD}/tmp)
@@ -22,5 +23,5 @@ if(TARGET hooke-server)
   set(HOOKE_WEB_SERVER "$<TARGET_FILE:hooke-server>")
 endif()
 add_test(NAME web_browser COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/browser.test.mjs)
-set_tests_properties(web_browser PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 900 RUN_SERIAL ON ENVIRONMENT
+set_tests_properties(web_browser PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 900 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
   "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")

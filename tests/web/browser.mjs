@@ -44,3 +44,44 @@ export async function litPixels(page) {
     return { lit, total: c.width * c.height };
   });
 }
+
+/// What each plot draws: for every series its colour, whether it is drawn, and in how many pixel
+/// columns of the plot area its colour appears (a pixel counts when its colour is within 36 of the
+/// series' colour, summed over R, G, B, at alpha >= 96: line centres are drawn opaque in that colour).
+/// `spanFraction` is the part of the time axis the series has data for.
+export async function plotLines(page) {
+  return page.evaluate(() => window.hooke.plots.all().map((p) => {
+    const a = p.area;
+    const w = Math.floor(a.width), h = Math.floor(a.height);
+    const d = p.canvas.getContext('2d').getImageData(Math.round(a.left), Math.round(a.top), w, h).data;
+    const views = p.views();
+    const rgb = views.map((v) => [1, 3, 5].map((o) => parseInt(v.color.slice(o, o + 2), 16)));
+    const cols = views.map(() => new Uint8Array(w));
+    for (let y = 0; y < h; y++) {
+      for (let x = 0; x < w; x++) {
+        const i = 4 * (y * w + x);
+        if (d[i + 3] < 96) continue;
+        rgb.forEach((c, k) => { if (Math.abs(d[i] - c[0]) + Math.abs(d[i + 1] - c[1]) + Math.abs(d[i + 2] - c[2]) <= 36) cols[k][x] = 1; });
+      }
+    }
+    const t = p.spec.table.cols[0];
+    const tSpan = t.length > 1 ? t[t.length - 1] - t[0] : 0;
+    return {
+      title: p.spec.title, width: w, readout: p.readoutText,
+      series: views.map((v, k) => {
+        const c = p.spec.table.cols[k + 1];
+        let first = -1, last = -1;
+        c.forEach((x, r) => { if (Number.isFinite(x)) { if (first < 0) first = r; last = r; } });
+        const spanFraction = first < 0 || tSpan <= 0 ? 0 : (t[last] - t[first]) / tSpan;
+        return { ...v, columns: cols[k].reduce((s, x) => s + x, 0), spanFraction };
+      }),
+    };
+  }));
+}
+
+/// The visible text of the readout under the plot titled `title` ('' when not shown).
+export async function readout(page, title) {
+  const loc = page.locator(`.plot[data-plot="${title}"] .readout`);
+  if (!(await loc.count()) || !(await loc.isVisible())) return '';
+  return loc.innerText();
+}

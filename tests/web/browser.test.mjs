@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
 import { existsSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import { join } from 'node:path';
-import { launch, litPixels, openPage } from './browser.mjs';
+import { launch, litPixels, openPage, plotLines, readout } from './browser.mjs';
 import { serveStatic } from './static_server.mjs';
 
 const src = process.env.HOOKE_SOURCE_DIR;
@@ -57,33 +57,6 @@ async function open(url, { staticHost = true } = {}) {
 
 const diag = (page) => page.evaluate(() => Array.from(window.hooke.client.frame.diag));
 const DIAG = { kinetic: 1, spring: 2, total: 6, steps: 22 };
-
-test('every lesson loads, runs 2 s, draws, plots, no console errors', async (t) => {
-  assert.ok(lessons.length > 0, `no lessons in ${lessonsDir}`);
-  for (const id of lessons) {
-    await t.test(id, async () => {
-      const page = await open(`${web.url}?lesson=${encodeURIComponent(id)}&play=1`);
-      const t0 = await page.evaluate(() => window.hooke.client.frame?.t ?? 0);
-      await page.waitForTimeout(2000);
-      const st = await page.evaluate(() => ({ t: window.hooke.client.frame.t, rows: window.hooke.plotRows(), status: window.hooke.client.status, name: window.hooke.client.model.name }));
-      await page.screenshot({ path: join(shots, `lesson-${id}.png`) });
-      const px = await litPixels(page);
-      assert.ok(px.lit > px.total * 0.005, `${id}: canvas looks blank (${px.lit} lit of ${px.total} pixels)`);
-      if (/stab|blow/i.test(id)) {
-        // The stability lesson blows up within 0.01 s on purpose: the run stops at the last good state
-        // and the advisor's panel is shown (its rewind is tested in detail below).
-        const shown = await page.evaluate(() => !document.getElementById('blowup').hidden);
-        assert.ok(shown, `${id}: the blow-up panel is not shown`);
-        assert.notEqual(st.status, 'playing', `${id}: still playing after the blow-up`);
-      } else {
-        assert.ok(st.t > t0, `${id}: simulated time did not advance (t = ${st.t})`);
-        assert.ok(st.rows >= 10, `${id}: only ${st.rows} plot rows after 2 s`);
-      }
-      assert.deepEqual(page.check(), [], `${id}: console errors`);
-      await page.close();
-    });
-  }
-});
 
 test("editing a spring's k in the inspector changes the diagnostics", async () => {
   const page = await open(`${web.url}?lesson=${encodeURIComponent(lessons[0])}`);
@@ -216,4 +189,181 @@ test("class mode: the viewer receives the teacher's edit and cannot edit", { ski
     await teacher.close();
     await student.close();
   } finally { await srv.stop(); }
+});
+
+// ---- what a user sees: every lesson, local and server, comparison off and on ----
+
+const PLAY_S = 2.5;    // simulated seconds played before the plots are checked
+const LATER_S = 30;    // the body must still be in view after this much simulated time
+const readJson = (f) => JSON.parse(readFileSync(f, 'utf8'));
+const lessonText = (id) => readFileSync(join(lessonsDir, id, 'lesson.md'), 'utf8');
+
+/// Numbers the lesson text tells the student to watch, where the page shows them. `quote` must
+/// appear in lesson.md (so this table follows the text); each value is read back from what is
+/// visible on the page and must agree to half a unit in the last digit the text states.
+const WATCH = {
+  '02-top': [{ quote: 'between 30 and 32.4 degrees', plot: 'Tilt of the axis', series: 'tilt [deg]', min: '30', max: '32.4' }],
+  '03-elongated-top': [{ quote: 'between 20 and 51 degrees', plot: 'Tilt of the axis', series: 'tilt [deg]', min: '20', max: '51' }],
+  '06-free-top': [{ quote: 'The tilt stays near 20 degrees', plot: 'Tilt of the axis', series: 'tilt [deg]', last: '20' }],
+  '08-stability': [
+    { quote: 'stops by itself at t = 0.008 s', el: '#blowup-msg', text: '0.008' },
+    { quote: 'good state (t = 0.0015 s)', el: '#rewind-msg', text: '0.0015' },
+    { quote: 'h*omega_max = 4.73', el: '#blowup-msg', text: '4.73' },
+    { quote: "exceeds RK4's limit 2.83", el: '#blowup-msg', text: '2.83' },
+    { quote: 'stable for dt <= 2.99e-04', el: '#blowup-msg', text: '2.99e-04' },
+  ],
+};
+const halfUnit = (s) => { const d = s.includes('.') ? s.split('.')[1].length : 0; return 0.5 * 10 ** -d; };
+
+/// The rigid-theory lines a lesson has: those of its expected.json observables with a theory value.
+function theoryLines(id) {
+  const obs = readJson(join(lessonsDir, id, 'expected.json')).observables ?? {};
+  const has = (re) => Object.entries(obs).some(([k, v]) => re.test(k) && typeof v.theory === 'number');
+  return { 'rigid tilt max': has(/max_tilt/), 'rigid tilt min': has(/min_tilt/), 'rigid mean precession': has(/mean_precession/) };
+}
+const isTop = (id) => { const ids = readJson(join(lessonsDir, id, 'scene.json')).particles.map((q) => q.id); return ids.includes('v') && ids.includes('p'); };
+
+/// Every plot shows every series that has data: the series' colour is found in at least 40 % of
+/// the pixel columns its data spans (a dashed line is drawn on 60 % of its length); a series with
+/// no data is not drawn, one that is exactly zero is hidden and its readout says "= 0".
+async function checkPlots(page, id, comparing, where) {
+  const plots = await plotLines(page);
+  const titles = plots.map((p) => p.title);
+  const want = ['Energy', 'Energy drift E + W - E0', 'Angular momentum L_z', ...(isTop(id) ? ['Tilt of the axis', 'Precession angle'] : [])];
+  assert.deepEqual(titles, want, `${where}: plots on the page`);
+  const theory = theoryLines(id);
+  for (const p of plots) {
+    const colours = p.series.map((s) => s.color);
+    assert.equal(new Set(colours).size, colours.length, `${where} ${p.title}: every series needs its own colour`);
+    for (const s of p.series) {
+      const name = `${where} "${p.title}" / "${s.label}"`;
+      let expectData = true;
+      if (/compare/.test(s.label)) expectData = comparing;
+      if (s.label in theory) expectData = theory[s.label];
+      assert.equal(s.finite > 0, expectData, `${name}: ${expectData ? 'has no data' : 'has data but should be absent'}`);
+      if (!expectData) { assert.equal(s.drawn, false, `${name}: absent but drawn`); continue; }
+      if (s.zero && p.title === 'Energy') { assert.match(p.readout, new RegExp(`${s.label.replace(/[+]/g, '\\+')}: = 0`), `${name}: zero series not marked`); continue; }
+      assert.ok(s.drawn, `${name}: has data but is not drawn`);
+      const need = Math.max(5, Math.floor(0.4 * s.spanFraction * p.width));
+      assert.ok(s.columns >= need, `${name}: its colour ${s.color} is in ${s.columns} of ${p.width} pixel columns, want >= ${need}`);
+    }
+  }
+  return plots;
+}
+
+async function checkNumbers(page, id, where) {
+  const text = lessonText(id);
+  for (const w of WATCH[id] ?? []) {
+    assert.ok(text.includes(w.quote), `${id}: lesson.md no longer says "${w.quote}" (update WATCH)`);
+    if (w.el) {
+      const shown = (await page.locator(w.el).isVisible()) ? await page.locator(w.el).innerText() : '';
+      assert.ok(shown.includes(w.text), `${where}: "${w.text}" (lesson: "${w.quote}") not visible in ${w.el}: "${shown}"`);
+      continue;
+    }
+    const ro = await readout(page, w.plot);
+    const esc = w.series.replace(/[[\]]/g, '\\$&');
+    const m = new RegExp(`${esc}: (-?[\\d.e+-]+)(?: \\(min (-?[\\d.e+-]+), max (-?[\\d.e+-]+)\\))?`).exec(ro);
+    assert.ok(m, `${where}: no readout of "${w.series}" visible under "${w.plot}": "${ro}"`);
+    const got = { last: Number(m[1]), min: Number(m[2] ?? m[1]), max: Number(m[3] ?? m[1]) };
+    for (const k of ['min', 'max', 'last']) {
+      if (w[k] === undefined) continue;
+      const tol = halfUnit(w[k]);
+      assert.ok(Math.abs(got[k] - Number(w[k])) <= tol, `${where}: ${w.series} ${k} shows ${got[k]}, the lesson says ${w[k]} (+-${tol}): "${ro}"`);
+    }
+  }
+}
+
+/// The body's projected 3D bounding box lies inside the view's canvas (waits up to `ms` for the
+/// view to glide there).
+async function checkInView(page, where, ms = 5000) {
+  try {
+    await page.waitForFunction(() => {
+      const b = window.hooke.view.projectedBox();
+      return b && !b.behind && b.left >= b.canvas.left && b.right <= b.canvas.right && b.top >= b.canvas.top && b.bottom <= b.canvas.bottom;
+    }, null, { timeout: ms, polling: 100 });
+  } catch {
+    const b = await page.evaluate(() => window.hooke.view.projectedBox());
+    assert.fail(`${where}: the body is not inside the view: box ${JSON.stringify(b)}`);
+  }
+}
+
+/// Advance the main session to simulated time `t` with `step` messages (each at most max_step_n).
+async function stepTo(page, t) {
+  for (let k = 0; k < 20; k++) {
+    const st = await page.evaluate(() => ({ t: window.hooke.client.frame.t, dt: window.hooke.client.model.dt, steps: window.hooke.client.frame.diag[22] }));
+    if (st.t >= t - 0.5 * st.dt) return;
+    const n = Math.min(50000, Math.ceil((t - st.t) / st.dt));
+    await page.evaluate((n) => window.hooke.client.send({ type: 'step', n }), n);
+    await until(page, (s) => window.hooke.client.frame.diag[22] > s, st.steps, `${n} steps`, 30000);
+  }
+  throw new Error(`could not step to t = ${t}`);
+}
+
+async function seenByUser(base, mode, t) {
+  for (const id of lessons) {
+    await t.test(`${mode}: ${id}`, async () => {
+      const where = `${mode} ${id}`;
+      const page = await open(`${base}?lesson=${encodeURIComponent(id)}&play=1${mode === 'server' ? '&run=server' : ''}`, { staticHost: mode === 'local' });
+      assert.equal(await page.evaluate(() => window.hooke.client.where), mode === 'server' ? 'server' : 'worker');
+      await until(page, () => window.hooke.client.frame, null, 'the first frame');
+      await checkInView(page, `${where} at the start`);
+      if (/stab|blow/i.test(id)) {
+        // blows up at once on purpose; the numbers of the advisor's message are what to watch
+        await until(page, () => /rewound/.test(document.getElementById('rewind-msg').textContent), null, 'the rewind', 20000);
+        await checkNumbers(page, id, where);
+        await page.click('#use-stable');
+        await until(page, () => document.getElementById('blowup').hidden, null, 'the stable dt');
+        await page.keyboard.press('Space');
+      }
+      await until(page, (s) => window.hooke.client.frame.t >= s, PLAY_S, `t >= ${PLAY_S} s`, 40000);
+      await page.waitForTimeout(300); // one plot redraw (every 100 ms)
+      const px = await litPixels(page);
+      assert.ok(px.lit > px.total * 0.005, `${where}: the 3D view looks blank (${px.lit} lit of ${px.total} pixels)`);
+      await checkPlots(page, id, false, `${where}, no comparison`);
+      if (!/stab|blow/i.test(id)) await checkNumbers(page, id, where);
+      await page.screenshot({ path: join(shots, `seen-${mode}-${id}.png`) });
+      // comparison on: the compared integrator's drift and L_z join their plots
+      await page.check('#compare-on');
+      await until(page, () => window.hooke.plots.drift.cols[2].filter(Number.isFinite).length >= 15, null, 'compared rows', 20000);
+      await page.waitForTimeout(300);
+      await checkPlots(page, id, true, `${where}, comparison on`);
+      await page.screenshot({ path: join(shots, `seen-${mode}-${id}-compare.png`) });
+      await page.uncheck('#compare-on');
+      await stepTo(page, LATER_S);
+      await checkInView(page, `${where} after ${LATER_S} s`);
+      await page.screenshot({ path: join(shots, `seen-${mode}-${id}-${LATER_S}s.png`) });
+      assert.deepEqual(page.check(), [], `${where}: console errors`);
+      await page.close();
+    });
+  }
+}
+
+test('what a user sees, local mode: plots draw every series, the numbers to watch, the body in view', async (t) => {
+  assert.ok(lessons.length > 0, `no lessons in ${lessonsDir}`);
+  await seenByUser(web.url, 'local', t);
+});
+
+test('what a user sees, server mode', { skip: !haveServer && 'no hooke-server built' }, async (t) => {
+  const srv = await startServer();
+  try { await seenByUser(srv.url, 'server', t); } finally { await srv.stop(); }
+});
+
+test('screenshots of the top and the cube after 10 s at three window sizes', async () => {
+  for (const [w, h] of [[1400, 850], [1024, 700], [1920, 1080]]) {
+    for (const id of lessons.filter((l) => /cube|^02-top/.test(l))) {
+      const page = await open(`${web.url}?lesson=${encodeURIComponent(id)}`);
+      await page.setViewportSize({ width: w, height: h });
+      await page.fill('#rate', '4');
+      await page.locator('#rate').dispatchEvent('change');
+      await page.click('#play');
+      await until(page, () => window.hooke.client.frame.t >= 10, null, 't >= 10 s', 40000);
+      await page.click('#play');
+      await page.waitForTimeout(300);
+      await checkPlots(page, id, false, `${id} ${w}x${h}`);
+      await checkInView(page, `${id} ${w}x${h} after 10 s`);
+      await page.screenshot({ path: join(shots, `${id}-10s-${w}x${h}.png`) });
+      assert.deepEqual(page.check(), []);
+      await page.close();
+    }
+  }
 });

@@ -258,6 +258,8 @@ function wireControls(): void {
     if (dt > 0) { sendEdit([{ op: 'set_dt', dt }], client.model ? [{ op: 'set_dt', dt: client.model.dt }] : null); $('blowup').hidden = true; }
   };
   $('compare-on').onchange = () => void restartCompare();
+  $('fit').onclick = () => view.fitNow();
+  $<HTMLInputElement>('follow').onchange = () => { view.followOn = $<HTMLInputElement>('follow').checked; };
   $('compare-integrator').onchange = () => void restartCompare();
   window.addEventListener('keydown', (e) => {
     const t = e.target as HTMLElement;
@@ -265,6 +267,7 @@ function wireControls(): void {
     if (e.key === ' ') { e.preventDefault(); playPause(); }
     else if (e.key === 's') both({ type: 'step', n: 1 });
     else if (e.key === 'r') both({ type: 'reset' });
+    else if (e.key === 'f') view.fitNow();
     else if ((e.ctrlKey || e.metaKey) && e.key === 'z') $('undo').click();
     else if ((e.ctrlKey || e.metaKey) && e.key === 'y') $('redo').click();
   });

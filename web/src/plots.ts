@@ -18,30 +18,140 @@ export class SeriesTable {
   get length(): number { return this.cols[0].length; }
 }
 
-interface PlotSpec { title: string; table: SeriesTable; units: string; colors: string[]; dash?: (number[] | undefined)[] }
+interface PlotSpec {
+  title: string; table: SeriesTable; units: string; colors: string[]; dash?: (number[] | undefined)[];
+  /// Series that are exactly zero so far are not drawn (a contact energy without contact would
+  /// hide under the dissipated energy); the readout says "= 0".
+  hideZero?: boolean;
+}
 
+/// Every series' colour differs from the others in its plot: the browser tests find each line by it.
 const PALETTE = ['#e6e6e6', '#4fa3ff', '#ff7a45', '#a8e05f', '#c78bff', '#ffd23f', '#45d6c6', '#ff4f7a'];
+
+/// Smallest y span shown, relative to the values' magnitude and absolute: a quantity constant to
+/// rounding (L_z of a planar swing, 1e-15) draws as a flat line mid-plot instead of magnified noise.
+const MIN_SPAN_REL = 1e-6;
+const MIN_SPAN_ABS = 1e-12;
+
+/// The y range for data between dmin and dmax: a 6 % margin each side, never narrower than the
+/// minimum span, [-1, 1] while there is no data.
+export function yRange(dmin: number | null, dmax: number | null): [number, number] {
+  if (dmin == null || dmax == null || !Number.isFinite(dmin) || !Number.isFinite(dmax)) return [-1, 1];
+  const mid = (dmin + dmax) / 2;
+  const span = Math.max(dmax - dmin, MIN_SPAN_REL * Math.max(Math.abs(dmin), Math.abs(dmax)), MIN_SPAN_ABS);
+  return [mid - 0.56 * span, mid + 0.56 * span];
+}
+
+/// A number for axis ticks and readouts: 5 significant digits, exponent form for tiny or huge values.
+export function fmtNum(v: number): string {
+  if (!Number.isFinite(v)) return '–';
+  if (v === 0) return '0';
+  const a = Math.abs(v);
+  if (a < 1e-3 || a >= 1e6) return v.toExponential(3);
+  return String(Number(v.toPrecision(5)));
+}
+
+/// Tick labels: the splits share one step, so print them with just the digits that step needs.
+function tickLabels(splits: number[]): string[] {
+  const fin = splits.filter((v) => v != null && Number.isFinite(v));
+  if (fin.length < 2) return splits.map(fmtNum);
+  const step = Math.abs(fin[1] - fin[0]) || 1;
+  const mag = Math.max(...fin.map(Math.abs));
+  if (mag < 1e-3 || mag >= 1e6) {
+    // exponent form with enough mantissa digits to tell neighbouring ticks apart
+    const digits = Math.min(12, Math.max(1, Math.ceil(Math.log10(mag / step)) + 1));
+    return splits.map((v) => (v === 0 ? '0' : v.toExponential(digits)));
+  }
+  const dec = Math.min(15, Math.max(0, -Math.floor(Math.log10(step) + 1e-9)));
+  return splits.map((v) => v.toFixed(dec));
+}
+
+/// uPlot treats only null as a gap: NaN (no comparison, no theory value) must not reach it.
+const gapped = (c: number[]): (number | null)[] => c.map((v) => (Number.isFinite(v) ? v : null));
+
+interface SeriesView { label: string; color: string; dashed: boolean; drawn: boolean; finite: number; zero: boolean }
 
 class Plot {
   private u: uPlot;
+  private readout: HTMLDivElement;
+  private shown: boolean[];
   constructor(host: HTMLElement, readonly spec: PlotSpec) {
     const box = document.createElement('div');
     box.className = 'plot';
     box.dataset.plot = spec.title;
     host.appendChild(box);
     const series: uPlot.Series[] = [{ label: 't [s]' }];
-    spec.table.names.slice(1).forEach((n, i) => series.push({
-      label: n, stroke: spec.colors[i % spec.colors.length], width: 1.4, dash: spec.dash?.[i], points: { show: false },
+    // Earlier series are drawn wider, so a line that coincides with a later one (two energies near
+    // zero) still shows as a border around it. uPlot marks the points itself while they are sparse.
+    const n = spec.table.names.length - 1;
+    spec.table.names.slice(1).forEach((name, i) => series.push({
+      label: name, stroke: this.color(i + 1), width: 1.4 + 0.4 * (n - 1 - i), dash: spec.dash?.[i], show: false,
     }));
+    this.shown = series.map((_, i) => i === 0);
     const axis = { stroke: '#aab', grid: { stroke: '#2a3140', width: 1 }, ticks: { stroke: '#2a3140' } };
+    const charW = 6.6; // px per tick-label character at the axis font
     this.u = new uPlot({
       title: spec.title, width: Math.max(200, host.clientWidth - 8), height: 170, series,
-      scales: { x: { time: false } }, legend: { live: false },
-      axes: [{ ...axis }, { ...axis, label: spec.units, size: 60 }],
+      scales: { x: { time: false }, y: { range: (_u, dmin, dmax) => yRange(dmin, dmax) } }, legend: { live: false },
+      axes: [{ ...axis }, {
+        ...axis, label: spec.units, values: (_u, splits) => tickLabels(splits),
+        // wide enough for the longest tick label (long when values differ in the 6th digit)
+        size: (_u, values) => 28 + charW * Math.max(4, ...(values ?? []).map((v) => String(v).length)),
+      }],
     }, [[]] as unknown as uPlot.AlignedData, box);
+    this.readout = document.createElement('div');
+    this.readout.className = 'readout';
+    box.appendChild(this.readout);
     new ResizeObserver(() => this.u.setSize({ width: Math.max(200, host.clientWidth - 8), height: 170 })).observe(host);
   }
-  redraw(): void { this.u.setData(this.spec.table.cols as unknown as uPlot.AlignedData); }
+
+  private color(i: number): string { return this.spec.colors[(i - 1) % this.spec.colors.length]; }
+
+  /// What each series looks like now (tests read the colours and plot area to find the lines).
+  views(): SeriesView[] {
+    return this.spec.table.names.slice(1).map((label, k) => {
+      const c = this.spec.table.cols[k + 1];
+      let finite = 0, zero = true;
+      for (const v of c) if (Number.isFinite(v)) { finite++; if (v !== 0) zero = false; }
+      return { label, color: this.color(k + 1), dashed: !!this.spec.dash?.[k], drawn: this.shown[k + 1], finite, zero: finite > 0 && zero };
+    });
+  }
+
+  /// The plot area in canvas pixels and the canvas itself.
+  get canvas(): HTMLCanvasElement { return this.u.ctx.canvas; }
+  get area(): { left: number; top: number; width: number; height: number } { return this.u.bbox; }
+
+  redraw(): void {
+    const views = this.views();
+    views.forEach((v, k) => {
+      const show = v.finite > 0 && !(this.spec.hideZero && v.zero);
+      if (show !== this.shown[k + 1]) { this.shown[k + 1] = show; this.u.setSeries(k + 1, { show }, false); }
+    });
+    this.u.setData(this.spec.table.cols.map(gapped) as unknown as uPlot.AlignedData);
+    this.renderReadout(views);
+  }
+
+  /// Under the plot: each series' newest value and its range so far, in the series' colour.
+  private renderReadout(views: SeriesView[]): void {
+    const parts: string[] = [];
+    views.forEach((v, k) => {
+      const c = this.spec.table.cols[k + 1];
+      let text: string;
+      if (v.finite === 0) text = 'none';
+      else if (v.zero) text = '= 0';
+      else {
+        let lo = Infinity, hi = -Infinity, last = NaN;
+        for (const x of c) if (Number.isFinite(x)) { lo = Math.min(lo, x); hi = Math.max(hi, x); last = x; }
+        text = lo === hi ? fmtNum(last) : `${fmtNum(last)} (min ${fmtNum(lo)}, max ${fmtNum(hi)})`;
+      }
+      parts.push(`<span class="ro${v.finite ? '' : ' off'}"><i style="background:${v.color}"></i>${v.label}: ${text}</span>`);
+    });
+    const html = parts.join(' ');
+    if (this.readout.innerHTML !== html) this.readout.innerHTML = html;
+  }
+
+  get readoutText(): string { return this.readout.textContent ?? ''; }
+
   destroy(): void { this.u.root.parentElement?.remove(); this.u.destroy(); }
 }
 
@@ -61,7 +171,7 @@ export class Plots {
   private t0 = NaN;
 
   constructor(private host: HTMLElement) {
-    this.plots.push(new Plot(host, { title: 'Energy', table: this.energy, units: 'J', colors: PALETTE.slice(1).concat(PALETTE[0]) }));
+    this.plots.push(new Plot(host, { title: 'Energy', table: this.energy, units: 'J', colors: PALETTE.slice(1).concat(PALETTE[0]), hideZero: true }));
     this.plots.push(new Plot(host, { title: 'Energy drift E + W - E0', table: this.drift, units: 'J', colors: ['#4fa3ff', '#ff7a45'], dash: [undefined, [6, 4]] }));
     this.plots.push(new Plot(host, { title: 'Angular momentum L_z', table: this.lz, units: 'kg m²/s', colors: ['#a8e05f', '#ff7a45'], dash: [undefined, [6, 4]] }));
   }
@@ -72,8 +182,8 @@ export class Plots {
     for (const p of this.topPlots) p.destroy();
     this.topPlots = [];
     if (!isTop) return;
-    this.topPlots.push(new Plot(this.host, { title: 'Tilt of the axis', table: this.top, units: 'deg', colors: ['#ffd23f', '#888', '#888'], dash: [undefined, [4, 4], [4, 4]] }));
-    this.topPlots.push(new Plot(this.host, { title: 'Precession angle', table: this.precession, units: 'rad', colors: ['#45d6c6', '#888'], dash: [undefined, [4, 4]] }));
+    this.topPlots.push(new Plot(this.host, { title: 'Tilt of the axis', table: this.top, units: 'deg', colors: ['#ffd23f', '#ff4fd8', '#e6e6e6'], dash: [undefined, [4, 4], [4, 4]] }));
+    this.topPlots.push(new Plot(this.host, { title: 'Precession angle', table: this.precession, units: 'rad', colors: ['#45d6c6', '#e6e6e6'], dash: [undefined, [4, 4]] }));
   }
 
   clear(): void {
@@ -97,7 +207,10 @@ export class Plots {
     }
   }
 
-  redraw(): void { for (const p of [...this.plots, ...this.topPlots]) p.redraw(); }
+  redraw(): void { for (const p of this.all()) p.redraw(); }
+
+  /// The plots on the page, in page order (tests read their canvases and series colours).
+  all(): Plot[] { return [...this.plots, ...this.topPlots]; }
 
   /// Rows with data in the energy table (tests read it).
   count(): number { return this.energy.length; }

@@ -7,6 +7,11 @@ import type { Loaded } from './protocol';
 
 const TRAIL = 900;          // points in the trail ring buffer
 const STRAIN_FULL = 2e-3;   // |strain| drawn at full colour [-]
+const DEFAULT_DIR = new THREE.Vector3(0.8, -1, 0.45).normalize(); // from the target to the camera on load
+const FIT_MARGIN = 1.1;     // fitted sphere radius over the body's half diagonal
+const FOLLOW_EDGE = 0.97;   // refit when a box corner projects past this (NDC) in x or y
+const FOLLOW_GROW = 3;      // the framed region stops growing at this many body diagonals
+const GLIDE = 0.2;          // fraction of the way to a new fitted view covered per rendered frame
 
 export type Pick = { kind: 'particle'; index: number } | { kind: 'spring'; index: number } | null;
 
@@ -42,6 +47,10 @@ export class View3D {
   private raycaster = new THREE.Raycaster();
   private lScale = 1;
   private needFit = false;   // fit the camera on the first frame with real positions
+  private goal: { target: THREE.Vector3; position: THREE.Vector3 } | null = null; // fitted view being glided to
+  private framed: THREE.Box3 | null = null; // region the current fit covers
+  private dragging = false;
+  followOn = true;           // keep the body in view (the page's "follow" box)
   trackIndex = -1;          // particle whose trail is drawn (-1: none)
 
   constructor(private host: HTMLElement) {
@@ -53,6 +62,9 @@ export class View3D {
     this.camera.up.set(0, 0, 1); // z is up
     this.camera.position.set(3, -4, 2);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    // the user's orbit, pan or zoom wins over a glide in progress and pauses following
+    this.controls.addEventListener('start', () => { this.dragging = true; this.goal = null; });
+    this.controls.addEventListener('end', () => { this.dragging = false; });
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x334455, 2.2));
     const sun = new THREE.DirectionalLight(0xffffff, 1.5);
     sun.position.set(2, -3, 5);
@@ -73,6 +85,7 @@ export class View3D {
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
+    if (this.lastPositions && this.model && this.lastPositions.length >= 3 * this.model.ids.length) this.follow(this.lastPositions);
   }
 
   private makeBody(m: Loaded, opacity: number): Body {
@@ -143,7 +156,19 @@ export class View3D {
     this.sceneSize = Math.max(size.x, size.y, size.z, this.rest, 0.1);
     this.floors.clear();
     this.addFloors(m, box);
-    if (refit) this.fit(box);
+    if (refit) {
+      this.framed = this.bodyBox(pos);
+      this.fit(this.framed);
+      this.jumpToGoal();
+    }
+  }
+
+  private jumpToGoal(): void {
+    if (!this.goal) return;
+    this.controls.target.copy(this.goal.target);
+    this.camera.position.copy(this.goal.position);
+    this.goal = null;
+    this.controls.update();
   }
   private rest = 0.2;
 
@@ -169,15 +194,64 @@ export class View3D {
     }
   }
 
-  private fit(box: THREE.Box3): void {
+  /// Aim the camera at the box's bounding sphere from `dir` (unit, target to camera), at the
+  /// distance where the sphere fits inside both the vertical and the horizontal field of view.
+  private fit(box: THREE.Box3, dir = DEFAULT_DIR): void {
     const c = box.getCenter(new THREE.Vector3());
-    const d = this.sceneSize * 2.6 + 0.5;
-    this.controls.target.copy(c);
-    this.camera.position.set(c.x + d * 0.8, c.y - d, c.z + d * 0.45);
+    const r = Math.max(box.getSize(new THREE.Vector3()).length() / 2, this.rest * 0.5, 0.05) * FIT_MARGIN;
+    const vfov = THREE.MathUtils.degToRad(this.camera.fov);
+    const hfov = 2 * Math.atan(Math.tan(vfov / 2) * this.camera.aspect);
+    const d = r / Math.sin(Math.min(vfov, hfov) / 2);
+    this.goal = { target: c, position: c.clone().addScaledVector(dir, d) };
     this.camera.near = d / 200;
     this.camera.far = d * 100;
     this.camera.updateProjectionMatrix();
-    this.controls.update();
+  }
+
+  /// The body's box: its particles' positions grown by the largest drawn radius.
+  private bodyBox(pos: Float32Array): THREE.Box3 {
+    const m = this.model!;
+    const box = new THREE.Box3();
+    const v = new THREE.Vector3();
+    for (let i = 0; i < m.ids.length; i++) box.expandByPoint(v.set(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]));
+    return box.expandByScalar(Math.max(0, ...this.radius));
+  }
+
+  /// Fit the view to the body where it is now, keeping the direction the user looks from.
+  fitNow(): void {
+    if (!this.lastPositions || !this.model) return;
+    this.framed = this.bodyBox(this.lastPositions);
+    this.fit(this.framed, this.viewDir());
+  }
+
+  private viewDir(): THREE.Vector3 {
+    const d = (this.goal ? this.goal.position.clone().sub(this.goal.target) : this.camera.position.clone().sub(this.controls.target));
+    return d.lengthSq() > 0 ? d.normalize() : DEFAULT_DIR.clone();
+  }
+
+  /// Whether every corner of the box projects inside the inner part of the view.
+  private inView(box: THREE.Box3): boolean {
+    const cam = this.goal ? null : this.camera;
+    if (!cam) return true; // still moving to a fitted view
+    const v = new THREE.Vector3();
+    for (let k = 0; k < 8; k++) {
+      v.set(k & 1 ? box.max.x : box.min.x, k & 2 ? box.max.y : box.min.y, k & 4 ? box.max.z : box.min.z).project(cam);
+      if (v.z >= 1 || v.z <= -1 || Math.abs(v.x) > FOLLOW_EDGE || Math.abs(v.y) > FOLLOW_EDGE) return false;
+    }
+    return true;
+  }
+
+  /// Follow: when the body reaches the edge of the view, refit to the region it has moved through
+  /// since the last fit (a swinging body is then framed over its whole swing and the camera settles);
+  /// a body that travels far is followed by its own box.
+  private follow(pos: Float32Array): void {
+    if (!this.followOn || this.dragging) return;
+    const box = this.bodyBox(pos);
+    if (this.inView(box)) return;
+    const grown = (this.framed ?? box.clone()).union(box);
+    const s = box.getSize(new THREE.Vector3()).length();
+    this.framed = grown.getSize(new THREE.Vector3()).length() > FOLLOW_GROW * s ? box : grown;
+    this.fit(this.framed, this.viewDir());
   }
 
   /// The second integrator's body, drawn translucent over the first; null removes it.
@@ -224,6 +298,7 @@ export class View3D {
       ring.position.set(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
     }
     if (this.trackIndex >= 0) this.pushTrail(pos, this.trackIndex);
+    this.follow(pos);
     if (this.axisArrow.visible && m.tracked.v !== undefined && m.tracked.p !== undefined) {
       const v = new THREE.Vector3().fromArray(pos, 3 * m.tracked.v);
       const p = new THREE.Vector3().fromArray(pos, 3 * m.tracked.p);
@@ -311,7 +386,31 @@ export class View3D {
     return { x: rect.left + ((v.x + 1) / 2) * rect.width, y: rect.top + ((1 - v.y) / 2) * rect.height };
   }
 
+  /// The body's 3D bounding box (particles grown by their drawn radius) projected to client
+  /// coordinates, with the canvas rectangle; `behind` if a corner is behind the camera.
+  projectedBox(): { left: number; right: number; top: number; bottom: number; behind: boolean; canvas: { left: number; top: number; right: number; bottom: number } } | null {
+    if (!this.lastPositions || !this.model) return null;
+    const box = this.bodyBox(this.lastPositions);
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    const out = { left: Infinity, right: -Infinity, top: Infinity, bottom: -Infinity, behind: false,
+      canvas: { left: rect.left, top: rect.top, right: rect.right, bottom: rect.bottom } };
+    const v = new THREE.Vector3();
+    for (let k = 0; k < 8; k++) {
+      v.set(k & 1 ? box.max.x : box.min.x, k & 2 ? box.max.y : box.min.y, k & 4 ? box.max.z : box.min.z).project(this.camera);
+      if (v.z >= 1) out.behind = true;
+      const x = rect.left + ((v.x + 1) / 2) * rect.width, y = rect.top + ((1 - v.y) / 2) * rect.height;
+      out.left = Math.min(out.left, x); out.right = Math.max(out.right, x);
+      out.top = Math.min(out.top, y); out.bottom = Math.max(out.bottom, y);
+    }
+    return out;
+  }
+
   render(): void {
+    if (this.goal) {
+      this.controls.target.lerp(this.goal.target, GLIDE);
+      this.camera.position.lerp(this.goal.position, GLIDE);
+      if (this.camera.position.distanceTo(this.goal.position) < 1e-4 * this.camera.position.distanceTo(this.goal.target)) this.jumpToGoal();
+    }
     this.controls.update();
     this.renderer.render(this.scene, this.camera);
   }
