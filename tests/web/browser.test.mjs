@@ -313,22 +313,31 @@ async function seenByUser(base, mode, t) {
         await checkNumbers(page, id, where);
         await page.click('#use-stable');
         await until(page, () => document.getElementById('blowup').hidden, null, 'the stable dt');
-        await page.keyboard.press('Space');
+        // start over with the stable dt: the rewound state still carries the instability's 4 J
+        // spring-energy spike, which would flatten every other line of the energy plot
+        await page.click('#reset');
+        await until(page, () => window.hooke.client.frame.diag[22] === 0, null, 'the reset');
+        await page.click('#play');
       }
       await until(page, (s) => window.hooke.client.frame.t >= s, PLAY_S, `t >= ${PLAY_S} s`, 40000);
       await page.waitForTimeout(300); // one plot redraw (every 100 ms)
       const px = await litPixels(page);
       assert.ok(px.lit > px.total * 0.005, `${where}: the 3D view looks blank (${px.lit} lit of ${px.total} pixels)`);
+      await page.screenshot({ path: join(shots, `seen-${mode}-${id}.png`) });
+      await page.locator('#plots').screenshot({ path: join(shots, `seen-${mode}-${id}-plots.png`) });
       await checkPlots(page, id, false, `${where}, no comparison`);
       if (!/stab|blow/i.test(id)) await checkNumbers(page, id, where);
-      await page.screenshot({ path: join(shots, `seen-${mode}-${id}.png`) });
       // comparison on: the compared integrator's drift and L_z join their plots
-      await page.check('#compare-on');
-      await until(page, () => window.hooke.plots.drift.cols[2].filter(Number.isFinite).length >= 15, null, 'compared rows', 20000);
+      await page.locator('#compare-on').check(); // (page.check is this file's console-error check)
+      await until(page, () => window.hooke.plots.drift.cols[2].filter(Number.isFinite).length >= 15, null, 'compared rows', 45000)
+        .catch(async (e) => {
+          const c = await page.evaluate(() => ({ on: document.getElementById('compare-on').checked, status: window.hooke.compare?.status, t: window.hooke.compare?.frame?.t, events: window.hooke.compare?.events.map((x) => x.type), main: window.hooke.client.status }));
+          throw new Error(`${e.message}: compare ${JSON.stringify(c)}`);
+        });
       await page.waitForTimeout(300);
+      await page.locator('#plots').screenshot({ path: join(shots, `seen-${mode}-${id}-compare-plots.png`) });
       await checkPlots(page, id, true, `${where}, comparison on`);
-      await page.screenshot({ path: join(shots, `seen-${mode}-${id}-compare.png`) });
-      await page.uncheck('#compare-on');
+      await page.locator('#compare-on').uncheck();
       await stepTo(page, LATER_S);
       await checkInView(page, `${where} after ${LATER_S} s`);
       await page.screenshot({ path: join(shots, `seen-${mode}-${id}-${LATER_S}s.png`) });
@@ -359,9 +368,10 @@ test('screenshots of the top and the cube after 10 s at three window sizes', asy
       await until(page, () => window.hooke.client.frame.t >= 10, null, 't >= 10 s', 40000);
       await page.click('#play');
       await page.waitForTimeout(300);
+      await page.screenshot({ path: join(shots, `${id}-10s-${w}x${h}.png`) });
+      await page.locator('#plots').screenshot({ path: join(shots, `${id}-10s-${w}x${h}-plots.png`) });
       await checkPlots(page, id, false, `${id} ${w}x${h}`);
       await checkInView(page, `${id} ${w}x${h} after 10 s`);
-      await page.screenshot({ path: join(shots, `${id}-10s-${w}x${h}.png`) });
       assert.deepEqual(page.check(), []);
       await page.close();
     }

@@ -26,6 +26,7 @@ let compare: SimClient | null = null;
 let serverConfig: ServerConfig | null = null;
 let lessonId = '';
 let lastDrawnSeq = -1, lastCompareSeq = -1, lastPlotDraw = 0;
+let staleSeq = -1; // the frame from before the plots were last cleared (not plotted again)
 let classCode = '';
 const ro = () => client?.readOnly ?? false;
 
@@ -92,6 +93,7 @@ function onLoaded(m: Loaded): void {
   lastDrawnSeq = -1;
   if (m.reason === 'load' || m.reason === 'reset' || m.reason === 'restore') {
     plots.clear();
+    staleSeq = client.frame?.seq ?? -1;
     $('blowup').hidden = m.reason === 'restore' ? $('blowup').hidden : true;
   }
   if (m.reason === 'load') {
@@ -170,7 +172,7 @@ function frameLoop(now: number): void {
       top = { tilt: top.tilt, precession: top.precession + phiTurns };
     }
     const lastT = plots.energy.cols[0][plots.energy.length - 1];
-    if (lastT === undefined || f.t > lastT) {
+    if (lastT === undefined ? f.seq !== staleSeq : f.t > lastT) {
       plots.add(f.t, [d[DIAG.kinetic], d[DIAG.spring], d[DIAG.gravity], d[DIAG.contact], d[DIAG.dissipated], d[DIAG.total]],
         d[DIAG.drift], d[DIAG.lz], cf ? [cf.diag[DIAG.drift], cf.diag[DIAG.lz]] : [NaN, NaN], top);
     }

@@ -23,6 +23,10 @@ interface PlotSpec {
   /// Series that are exactly zero so far are not drawn (a contact energy without contact would
   /// hide under the dissipated energy); the readout says "= 0".
   hideZero?: boolean;
+  /// Series drawn against a second y axis on the right (its label `units2`): the small energies,
+  /// which would otherwise be a flat line under the large ones.
+  right?: boolean[];
+  units2?: string;
 }
 
 /// Every series' colour differs from the others in its plot: the browser tests find each line by it.
@@ -74,30 +78,38 @@ interface SeriesView { label: string; color: string; dashed: boolean; drawn: boo
 class Plot {
   private u: uPlot;
   private readout: HTMLDivElement;
-  private shown: boolean[];
+  private shown: boolean[];  // by uPlot series index
+  private order: number[];   // table column of each uPlot series (after the time column)
   constructor(host: HTMLElement, readonly spec: PlotSpec) {
     const box = document.createElement('div');
     box.className = 'plot';
     box.dataset.plot = spec.title;
     host.appendChild(box);
     const series: uPlot.Series[] = [{ label: 't [s]' }];
-    // Earlier series are drawn wider, so a line that coincides with a later one (two energies near
-    // zero) still shows as a border around it. uPlot marks the points itself while they are sparse.
+    // Drawing order: the left axis' series first, then the right axis' (small values that would
+    // otherwise sit under a large one near its axis' zero). Earlier series are drawn wider, so a line
+    // that coincides with a later one still shows as a border around it. uPlot marks the points
+    // itself while they are sparse.
     const n = spec.table.names.length - 1;
-    spec.table.names.slice(1).forEach((name, i) => series.push({
-      label: name, stroke: this.color(i + 1), width: 1.4 + 0.4 * (n - 1 - i), dash: spec.dash?.[i], show: false,
+    this.order = [...Array(n).keys()].map((i) => i + 1).sort((a, b) => Number(!!spec.right?.[a - 1]) - Number(!!spec.right?.[b - 1]));
+    this.order.forEach((col, k) => series.push({
+      label: spec.table.names[col], stroke: this.color(col), width: 1.4 + 0.4 * (n - 1 - k), dash: spec.dash?.[col - 1], show: false,
+      scale: spec.right?.[col - 1] ? 'y2' : 'y',
     }));
     this.shown = series.map((_, i) => i === 0);
     const axis = { stroke: '#aab', grid: { stroke: '#2a3140', width: 1 }, ticks: { stroke: '#2a3140' } };
     const charW = 6.6; // px per tick-label character at the axis font
+    const yAxis = (scale: string, label: string, side: number): uPlot.Axis => ({
+      ...axis, scale, label, side, values: (_u, splits) => tickLabels(splits),
+      // wide enough for the longest tick label (long when values differ in the 6th digit)
+      size: (_u, values) => 28 + charW * Math.max(4, ...(values ?? []).map((v) => String(v).length)),
+    });
+    const range = (_u: uPlot, dmin: number, dmax: number) => yRange(dmin, dmax);
+    const two = !!spec.right?.some(Boolean);
     this.u = new uPlot({
       title: spec.title, width: Math.max(200, host.clientWidth - 8), height: 170, series,
-      scales: { x: { time: false }, y: { range: (_u, dmin, dmax) => yRange(dmin, dmax) } }, legend: { live: false },
-      axes: [{ ...axis }, {
-        ...axis, label: spec.units, values: (_u, splits) => tickLabels(splits),
-        // wide enough for the longest tick label (long when values differ in the 6th digit)
-        size: (_u, values) => 28 + charW * Math.max(4, ...(values ?? []).map((v) => String(v).length)),
-      }],
+      scales: { x: { time: false }, y: { range }, ...(two ? { y2: { range } } : {}) }, legend: { show: false }, // the readout below names and colours every series
+      axes: [{ ...axis }, yAxis('y', spec.units, 3), ...(two ? [yAxis('y2', spec.units2 ?? spec.units, 1)] : [])],
     }, [[]] as unknown as uPlot.AlignedData, box);
     this.readout = document.createElement('div');
     this.readout.className = 'readout';
@@ -113,7 +125,7 @@ class Plot {
       const c = this.spec.table.cols[k + 1];
       let finite = 0, zero = true;
       for (const v of c) if (Number.isFinite(v)) { finite++; if (v !== 0) zero = false; }
-      return { label, color: this.color(k + 1), dashed: !!this.spec.dash?.[k], drawn: this.shown[k + 1], finite, zero: finite > 0 && zero };
+      return { label, color: this.color(k + 1), dashed: !!this.spec.dash?.[k], drawn: this.shown[1 + this.order.indexOf(k + 1)], finite, zero: finite > 0 && zero };
     });
   }
 
@@ -123,11 +135,13 @@ class Plot {
 
   redraw(): void {
     const views = this.views();
-    views.forEach((v, k) => {
+    this.order.forEach((col, k) => {
+      const v = views[col - 1];
       const show = v.finite > 0 && !(this.spec.hideZero && v.zero);
       if (show !== this.shown[k + 1]) { this.shown[k + 1] = show; this.u.setSeries(k + 1, { show }, false); }
     });
-    this.u.setData(this.spec.table.cols.map(gapped) as unknown as uPlot.AlignedData);
+    const cols = this.spec.table.cols;
+    this.u.setData([cols[0], ...this.order.map((col) => gapped(cols[col]))] as unknown as uPlot.AlignedData);
     this.renderReadout(views);
   }
 
@@ -171,7 +185,8 @@ export class Plots {
   private t0 = NaN;
 
   constructor(private host: HTMLElement) {
-    this.plots.push(new Plot(host, { title: 'Energy', table: this.energy, units: 'J', colors: PALETTE.slice(1).concat(PALETTE[0]), hideZero: true }));
+    this.plots.push(new Plot(host, { title: 'Energy', table: this.energy, units: 'J', colors: PALETTE.slice(1).concat(PALETTE[0]), hideZero: true,
+      right: [false, true, false, true, true, false], units2: 'J: spring, contact, W' }));
     this.plots.push(new Plot(host, { title: 'Energy drift E + W - E0', table: this.drift, units: 'J', colors: ['#4fa3ff', '#ff7a45'], dash: [undefined, [6, 4]] }));
     this.plots.push(new Plot(host, { title: 'Angular momentum L_z', table: this.lz, units: 'kg m²/s', colors: ['#a8e05f', '#ff7a45'], dash: [undefined, [6, 4]] }));
   }
