@@ -38,12 +38,17 @@ const MIN_SPAN_REL = 1e-6;
 const MIN_SPAN_ABS = 1e-12;
 
 /// The y range for data between dmin and dmax: a 6 % margin each side, never narrower than the
-/// minimum span, [-1, 1] while there is no data.
-export function yRange(dmin: number | null, dmax: number | null): [number, number] {
+/// minimum span, [-1, 1] while there is no data. In a plot with two y axes the left axis' data
+/// take the upper band and the right axis' the lower band (each 45 % of the height), so lines of
+/// the two axes never cover each other.
+export function yRange(dmin: number | null, dmax: number | null, band: 'full' | 'upper' | 'lower' = 'full'): [number, number] {
   if (dmin == null || dmax == null || !Number.isFinite(dmin) || !Number.isFinite(dmax)) return [-1, 1];
   const mid = (dmin + dmax) / 2;
   const span = Math.max(dmax - dmin, MIN_SPAN_REL * Math.max(Math.abs(dmin), Math.abs(dmax)), MIN_SPAN_ABS);
-  return [mid - 0.56 * span, mid + 0.56 * span];
+  const lo = mid - span / 2, hi = mid + span / 2;
+  if (band === 'upper') return [lo - 1.28 * span, hi + 0.06 * span];
+  if (band === 'lower') return [lo - 0.06 * span, hi + 1.28 * span];
+  return [lo - 0.06 * span, hi + 0.06 * span];
 }
 
 /// A number for axis ticks and readouts: 5 significant digits, exponent form for tiny or huge values.
@@ -101,20 +106,21 @@ class Plot {
     const charW = 6.6; // px per tick-label character at the axis font
     const yAxis = (scale: string, label: string, side: number): uPlot.Axis => ({
       ...axis, scale, label, side, values: (_u, splits) => tickLabels(splits),
+      ...(side === 1 ? { grid: { show: false } } : {}),
       // wide enough for the longest tick label (long when values differ in the 6th digit)
       size: (_u, values) => 28 + charW * Math.max(4, ...(values ?? []).map((v) => String(v).length)),
     });
-    const range = (_u: uPlot, dmin: number, dmax: number) => yRange(dmin, dmax);
     const two = !!spec.right?.some(Boolean);
+    const range = (band: 'full' | 'upper' | 'lower') => (_u: uPlot, dmin: number, dmax: number) => yRange(dmin, dmax, band);
     this.u = new uPlot({
-      title: spec.title, width: Math.max(200, host.clientWidth - 8), height: 170, series,
-      scales: { x: { time: false }, y: { range }, ...(two ? { y2: { range } } : {}) }, legend: { show: false }, // the readout below names and colours every series
+      title: spec.title, width: Math.max(200, host.clientWidth - 8), height: two ? 200 : 170, series,
+      scales: { x: { time: false }, y: { range: range(two ? 'upper' : 'full') }, ...(two ? { y2: { range: range('lower') } } : {}) }, legend: { show: false }, // the readout below names and colours every series
       axes: [{ ...axis }, yAxis('y', spec.units, 3), ...(two ? [yAxis('y2', spec.units2 ?? spec.units, 1)] : [])],
     }, [[]] as unknown as uPlot.AlignedData, box);
     this.readout = document.createElement('div');
     this.readout.className = 'readout';
     box.appendChild(this.readout);
-    new ResizeObserver(() => this.u.setSize({ width: Math.max(200, host.clientWidth - 8), height: 170 })).observe(host);
+    new ResizeObserver(() => this.u.setSize({ width: Math.max(200, host.clientWidth - 8), height: two ? 200 : 170 })).observe(host);
   }
 
   private color(i: number): string { return this.spec.colors[(i - 1) % this.spec.colors.length]; }

@@ -9,7 +9,8 @@ type Json = unknown;
 function walk(o: Json, path: string[], out: Map<string, number>): void {
   if (o && typeof o === 'object') {
     for (const [k, v] of Object.entries(o as Record<string, Json>)) walk(v, [...path, k.toLowerCase()], out);
-  } else if (typeof o === 'number' && Number.isFinite(o)) {
+  } else if (typeof o === 'number' && Number.isFinite(o) && path[path.length - 1] !== 'value') {
+    // (an observable's "value" is what the flexible model measured, not theory)
     out.set(path.join('.'), o);
   }
 }
