@@ -71,7 +71,8 @@ export async function plotLines(page) {
       series: views.map((v, k) => {
         const c = p.spec.table.cols[k + 1];
         let first = -1, last = -1;
-        c.forEach((x, r) => { if (Number.isFinite(x)) { if (first < 0) first = r; last = r; } });
+        // the part of the time axis with drawable samples (a log axis draws positive ones only)
+        c.forEach((x, r) => { if (Number.isFinite(x) && (!v.log || x > 0)) { if (first < 0) first = r; last = r; } });
         const spanFraction = first < 0 || tSpan <= 0 ? 0 : (t[last] - t[first]) / tSpan;
         return { ...v, columns: cols[k].reduce((s, x) => s + x, 0), spanFraction };
       }),

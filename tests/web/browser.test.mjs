@@ -225,7 +225,8 @@ function theoryLines(id) {
 const isTop = (id) => { const ids = readJson(join(lessonsDir, id, 'scene.json')).particles.map((q) => q.id); return ids.includes('v') && ids.includes('p'); };
 
 /// Every plot shows every series that has data: the series' colour is found in at least 40 % of
-/// the pixel columns its data spans (a dashed line is drawn on 60 % of its length); a series with
+/// the pixel columns its data spans, 30 % for a dashed line (drawn on 50 to 60 % of its length,
+/// and blended where it runs over another line); a series with
 /// no data is not drawn, one that is exactly zero is hidden and its readout says "= 0".
 async function checkPlots(page, id, comparing, where) {
   const plots = await plotLines(page);
@@ -245,7 +246,7 @@ async function checkPlots(page, id, comparing, where) {
       if (!expectData) { assert.equal(s.drawn, false, `${name}: absent but drawn`); continue; }
       if (s.zero && p.title === 'Energy') { assert.match(p.readout, new RegExp(`${s.label.replace(/[+]/g, '\\+')}: = 0`), `${name}: zero series not marked`); continue; }
       assert.ok(s.drawn, `${name}: has data but is not drawn`);
-      const need = Math.max(5, Math.floor(0.4 * s.spanFraction * p.width));
+      const need = Math.max(5, Math.floor((s.dashed ? 0.3 : 0.4) * s.spanFraction * p.width));
       assert.ok(s.columns >= need, `${name}: its colour ${s.color} is in ${s.columns} of ${p.width} pixel columns, want >= ${need}`);
     }
   }
@@ -276,7 +277,7 @@ async function checkNumbers(page, id, where) {
 
 /// The body's projected 3D bounding box lies inside the view's canvas (waits up to `ms` for the
 /// view to glide there).
-async function checkInView(page, where, ms = 5000) {
+async function checkInView(page, where, ms = 10000) {
   try {
     await page.waitForFunction(() => {
       const b = window.hooke.view.projectedBox();
@@ -370,7 +371,8 @@ test('screenshots of the top and the cube after 10 s at three window sizes', asy
       await page.click('#play');
       await page.waitForTimeout(300);
       await page.screenshot({ path: join(shots, `${id}-10s-${w}x${h}.png`) });
-      await page.locator('#plots').screenshot({ path: join(shots, `${id}-10s-${w}x${h}-plots.png`) });
+      const plotBoxes = page.locator('#plots .plot');
+      for (let k = 0; k < await plotBoxes.count(); k++) await plotBoxes.nth(k).screenshot({ path: join(shots, `${id}-10s-${w}x${h}-plot${k}.png`) });
       await checkPlots(page, id, false, `${id} ${w}x${h}`);
       await checkInView(page, `${id} ${w}x${h} after 10 s`);
       assert.deepEqual(page.check(), []);

@@ -61,7 +61,7 @@ function listener(main: boolean): AppListener {
     status: (s) => { if (main) onStatus(s); },
     advisor: (a) => { if (main) onAdvisor(a); },
     blowup: (b, rewound) => {
-      if (!main) return;
+      if (!main) { toast(`the compared integrator stopped: ${b.message}`, 8000); return; }
       $('blowup').hidden = false;
       $('blowup-msg').textContent = b.message;
       $('rewind-msg').textContent = 'rewinding…';

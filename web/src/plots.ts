@@ -23,8 +23,9 @@ interface PlotSpec {
   /// Series that are exactly zero so far are not drawn (a contact energy without contact would
   /// hide under the dissipated energy); the readout says "= 0".
   hideZero?: boolean;
-  /// Series drawn against a second y axis on the right (its label `units2`): the small energies,
-  /// which would otherwise be a flat line under the large ones.
+  /// Series drawn against a second, logarithmic y axis on the right (its label `units2`): the
+  /// small energies (never negative), which would otherwise be flat lines under the large ones
+  /// and under each other. Non-positive samples are gaps there.
   right?: boolean[];
   units2?: string;
 }
@@ -51,19 +52,36 @@ export function yRange(dmin: number | null, dmax: number | null, band: 'full' | 
   return [lo - 0.06 * span, hi + 0.06 * span];
 }
 
-/// A number for axis ticks and readouts: 5 significant digits, exponent form for tiny or huge values.
-export function fmtNum(v: number): string {
+/// A number for readouts: `digits` significant digits, exponent form for tiny or huge values.
+export function fmtNum(v: number, digits = 5): string {
   if (!Number.isFinite(v)) return '–';
   if (v === 0) return '0';
   const a = Math.abs(v);
-  if (a < 1e-3 || a >= 1e6) return v.toExponential(3);
-  return String(Number(v.toPrecision(5)));
+  if (a < 1e-3 || a >= 1e6) return v.toExponential(digits - 1);
+  return String(Number(v.toPrecision(digits)));
+}
+
+/// The range of a log axis in its band (the lower one): in decades, at least one decade tall.
+export function logRange(dmin: number | null, dmax: number | null): [number, number] {
+  if (dmin == null || dmax == null || !(dmin > 0) || !(dmax > 0)) return [1e-6, 1];
+  const lo = Math.log10(dmin), hi = Math.log10(dmax), span = Math.max(hi - lo, 1);
+  const mid = (lo + hi) / 2;
+  return [10 ** (mid - span / 2 - 0.06 * span), 10 ** (mid + span / 2 + 1.28 * span)];
+}
+
+/// Ticks of a log axis: the powers of ten in range (at most 4 labelled).
+function logSplits(min: number, max: number): number[] {
+  const a = Math.ceil(Math.log10(min)), b = Math.floor(Math.log10(max));
+  const step = Math.max(1, Math.ceil((b - a + 1) / 4));
+  const out: number[] = [];
+  for (let k = a; k <= b; k += step) out.push(10 ** k);
+  return out;
 }
 
 /// Tick labels: the splits share one step, so print them with just the digits that step needs.
 function tickLabels(splits: number[]): string[] {
   const fin = splits.filter((v) => v != null && Number.isFinite(v));
-  if (fin.length < 2) return splits.map(fmtNum);
+  if (fin.length < 2) return splits.map((v) => fmtNum(v));
   const step = Math.abs(fin[1] - fin[0]) || 1;
   const mag = Math.max(...fin.map(Math.abs));
   if (mag < 1e-3 || mag >= 1e6) {
@@ -78,7 +96,7 @@ function tickLabels(splits: number[]): string[] {
 /// uPlot treats only null as a gap: NaN (no comparison, no theory value) must not reach it.
 const gapped = (c: number[]): (number | null)[] => c.map((v) => (Number.isFinite(v) ? v : null));
 
-interface SeriesView { label: string; color: string; dashed: boolean; drawn: boolean; finite: number; zero: boolean }
+interface SeriesView { label: string; color: string; dashed: boolean; drawn: boolean; finite: number; zero: boolean; log: boolean }
 
 class Plot {
   private u: uPlot;
@@ -106,7 +124,11 @@ class Plot {
     const charW = 6.6; // px per tick-label character at the axis font
     const yAxis = (scale: string, label: string, side: number): uPlot.Axis => ({
       ...axis, scale, label, side, values: (_u, splits) => tickLabels(splits),
-      ...(side === 1 ? { grid: { show: false } } : {}),
+      ...(side === 1 ? {
+        grid: { show: false },
+        splits: (u: uPlot) => logSplits(u.scales[scale].min ?? 1e-6, u.scales[scale].max ?? 1),
+        values: (_u: uPlot, splits: number[]) => splits.map((v) => (v == null ? "" : v.toExponential(0))),
+      } : {}),
       // wide enough for the longest tick label (long when values differ in the 6th digit)
       size: (_u, values) => 28 + charW * Math.max(4, ...(values ?? []).map((v) => String(v).length)),
     });
@@ -114,7 +136,10 @@ class Plot {
     const range = (band: 'full' | 'upper' | 'lower') => (_u: uPlot, dmin: number, dmax: number) => yRange(dmin, dmax, band);
     this.u = new uPlot({
       title: spec.title, width: Math.max(200, host.clientWidth - 8), height: two ? 200 : 170, series,
-      scales: { x: { time: false }, y: { range: range(two ? 'upper' : 'full') }, ...(two ? { y2: { range: range('lower') } } : {}) }, legend: { show: false }, // the readout below names and colours every series
+      scales: {
+        x: { time: false }, y: { range: range(two ? 'upper' : 'full') },
+        ...(two ? { y2: { distr: 3, log: 10, range: (_u: uPlot, dmin: number, dmax: number) => logRange(dmin, dmax) } } : {}),
+      }, legend: { show: false }, // the readout below names and colours every series
       axes: [{ ...axis }, yAxis('y', spec.units, 3), ...(two ? [yAxis('y2', spec.units2 ?? spec.units, 1)] : [])],
     }, [[]] as unknown as uPlot.AlignedData, box);
     this.readout = document.createElement('div');
@@ -131,7 +156,7 @@ class Plot {
       const c = this.spec.table.cols[k + 1];
       let finite = 0, zero = true;
       for (const v of c) if (Number.isFinite(v)) { finite++; if (v !== 0) zero = false; }
-      return { label, color: this.color(k + 1), dashed: !!this.spec.dash?.[k], drawn: this.shown[1 + this.order.indexOf(k + 1)], finite, zero: finite > 0 && zero };
+      return { label, color: this.color(k + 1), dashed: !!this.spec.dash?.[k], drawn: this.shown[1 + this.order.indexOf(k + 1)], finite, zero: finite > 0 && zero, log: !!this.spec.right?.[k] };
     });
   }
 
@@ -162,7 +187,10 @@ class Plot {
       else {
         let lo = Infinity, hi = -Infinity, last = NaN;
         for (const x of c) if (Number.isFinite(x)) { lo = Math.min(lo, x); hi = Math.max(hi, x); last = x; }
-        text = lo === hi ? fmtNum(last) : `${fmtNum(last)} (min ${fmtNum(lo)}, max ${fmtNum(hi)})`;
+        // as many digits as it takes to tell min from max (a quantity conserved to 1e-6)
+        let p = 5;
+        while (p < 12 && lo !== hi && fmtNum(lo, p) === fmtNum(hi, p)) p++;
+        text = lo === hi ? fmtNum(last, p) : `${fmtNum(last, p)} (min ${fmtNum(lo, p)}, max ${fmtNum(hi, p)})`;
       }
       parts.push(`<span class="ro${v.finite ? '' : ' off'}"><i style="background:${v.color}"></i>${v.label}: ${text}</span>`);
     });
@@ -192,7 +220,7 @@ export class Plots {
 
   constructor(private host: HTMLElement) {
     this.plots.push(new Plot(host, { title: 'Energy', table: this.energy, units: 'J', colors: PALETTE.slice(1).concat(PALETTE[0]), hideZero: true,
-      right: [false, true, false, true, true, false], units2: 'J: spring, contact, W' }));
+      right: [false, true, false, true, true, false], units2: 'J (log): spring, contact, W' }));
     this.plots.push(new Plot(host, { title: 'Energy drift E + W - E0', table: this.drift, units: 'J', colors: ['#4fa3ff', '#ff7a45'], dash: [undefined, [6, 4]] }));
     this.plots.push(new Plot(host, { title: 'Angular momentum L_z', table: this.lz, units: 'kg m²/s', colors: ['#a8e05f', '#ff7a45'], dash: [undefined, [6, 4]] }));
   }

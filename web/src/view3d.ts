@@ -11,7 +11,7 @@ const DEFAULT_DIR = new THREE.Vector3(0.8, -1, 0.45).normalize(); // from the ta
 const FIT_MARGIN = 1.1;     // fitted sphere radius over the body's half diagonal
 const FOLLOW_EDGE = 0.97;   // refit when a box corner projects past this (NDC) in x or y
 const FOLLOW_GROW = 3;      // the framed region stops growing at this many body diagonals
-const GLIDE = 0.2;          // fraction of the way to a new fitted view covered per rendered frame
+const GLIDE_MS = 350;       // time the camera takes to glide to a new fitted view
 
 export type Pick = { kind: 'particle'; index: number } | { kind: 'spring'; index: number } | null;
 
@@ -47,7 +47,8 @@ export class View3D {
   private raycaster = new THREE.Raycaster();
   private lScale = 1;
   private needFit = false;   // fit the camera on the first frame with real positions
-  private goal: { target: THREE.Vector3; position: THREE.Vector3 } | null = null; // fitted view being glided to
+  // fitted view being glided to, from where the glide started at time t0 [ms]
+  private goal: { target: THREE.Vector3; position: THREE.Vector3; fromTarget: THREE.Vector3; fromPosition: THREE.Vector3; t0: number } | null = null;
   private framed: THREE.Box3 | null = null; // region the current fit covers
   private dragging = false;
   followOn = true;           // keep the body in view (the page's "follow" box)
@@ -202,7 +203,7 @@ export class View3D {
     const vfov = THREE.MathUtils.degToRad(this.camera.fov);
     const hfov = 2 * Math.atan(Math.tan(vfov / 2) * this.camera.aspect);
     const d = r / Math.sin(Math.min(vfov, hfov) / 2);
-    this.goal = { target: c, position: c.clone().addScaledVector(dir, d) };
+    this.goal = { target: c, position: c.clone().addScaledVector(dir, d), fromTarget: this.controls.target.clone(), fromPosition: this.camera.position.clone(), t0: performance.now() };
     this.camera.near = d / 200;
     this.camera.far = d * 100;
     this.camera.updateProjectionMatrix();
@@ -407,9 +408,12 @@ export class View3D {
 
   render(): void {
     if (this.goal) {
-      this.controls.target.lerp(this.goal.target, GLIDE);
-      this.camera.position.lerp(this.goal.position, GLIDE);
-      if (this.camera.position.distanceTo(this.goal.position) < 1e-4 * this.camera.position.distanceTo(this.goal.target)) this.jumpToGoal();
+      const g = this.goal, a = Math.min(1, (performance.now() - g.t0) / GLIDE_MS), e = a * a * (3 - 2 * a);
+      if (a >= 1) this.jumpToGoal();
+      else {
+        this.controls.target.lerpVectors(g.fromTarget, g.target, e);
+        this.camera.position.lerpVectors(g.fromPosition, g.position, e);
+      }
     }
     this.controls.update();
     this.renderer.render(this.scene, this.camera);
