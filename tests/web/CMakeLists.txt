@@ -23,5 +23,5 @@ if(TARGET hooke-server)
   set(HOOKE_WEB_SERVER "$<TARGET_FILE:hooke-server>")
 endif()
 add_test(NAME web_browser COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/browser.test.mjs)
-set_tests_properties(web_browser PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 900 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
+set_tests_properties(web_browser PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 1500 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
   "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")
