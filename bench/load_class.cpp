@@ -34,9 +34,12 @@ int main(int argc, char** argv) {
     }
     const auto tmp = testing::scratch_dir("load_class");
     testing::ServerProcess srv(tmp / "data", {"--quiet", "--max-viewers", std::to_string(students + 10),
+                                              "--max-connections-per-address", std::to_string(students + 20),
                                               "--lessons-dir", std::string(HOOKE_SOURCE_DIR) + "/lessons"});
+    const std::string key = json{{"teacher_key", testing::test_teacher_key}}.dump();
     const std::string res = testing::raw_http(srv.http_port, "POST /api/classes HTTP/1.1\r\nHost: 127.0.0.1\r\n"
-                                                             "Content-Length: 0\r\nConnection: close\r\n\r\n");
+                                                             "Content-Type: application/json\r\nContent-Length: " +
+                                                                 std::to_string(key.size()) + "\r\nConnection: close\r\n\r\n" + key);
     const json cls = json::parse(res.substr(res.find("\r\n\r\n") + 4));
     const std::string code = cls["code"], token = cls["token"];
 

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
     for (double rate : {1.0, 100.0}) {
         const auto tmp = testing::scratch_dir("load_sessions");
         testing::ServerProcess srv(tmp / "data", {"--quiet", "--max-sessions", std::to_string(sessions + 4),
+                                                    "--max-connections-per-address", std::to_string(sessions + 20),
                                                   "--lessons-dir", std::string(HOOKE_SOURCE_DIR) + "/lessons"});
         measure(srv.ws_port, srv.pid, sessions, seconds, rate, lesson);
         srv.stop();

@@ -32,6 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     limits.max_step_n = 200;
     limits.max_steps_per_advance = 200;
     limits.max_message_bytes = 4096;
+    limits.defer_steps = size % 2 == 1;  // the server's deferred steps, and the wasm worker's immediate ones
     hooke::Controller c(limits, [](const std::string& id) -> std::optional<hooke::LessonFiles> {
         if (id == "01-fuzz") return hooke::LessonFiles{id, kScene, "# Fuzz", ""};
         return std::nullopt;

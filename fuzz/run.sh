@@ -7,15 +7,17 @@ secs="${1:-60}"
 build="${HOOKE_FUZZ_BUILD:-$here/build-fuzz}"
 CXX=clang++ cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHOOKE_FUZZ=ON \
   -DHOOKE_BUILD_TESTS=OFF -DHOOKE_BUILD_BENCH=OFF >/dev/null
-cmake --build "$build" -j2 --target fuzz_scene fuzz_controller
+cmake --build "$build" -j2 --target fuzz_scene fuzz_controller fuzz_entry
 status=0
-for h in fuzz_scene fuzz_controller; do
+for h in fuzz_scene fuzz_controller fuzz_entry; do
   corpus="$build/corpus/$h"
   mkdir -p "$corpus"
   seeds="$here/fuzz/corpus/${h#fuzz_}"
+  # fuzz_entry seeds include a 70 kB deep-nesting message
+  maxlen=8192; [ "$h" = fuzz_entry ] && maxlen=131072
   echo "== $h: ${secs}s"
   # -max_len keeps messages near the protocol's sizes; artifacts (crashing inputs) land in $build.
-  if ! "$build/fuzz/$h" -max_total_time="$secs" -max_len=8192 -timeout=10 -rss_limit_mb=2048 \
+  if ! "$build/fuzz/$h" -max_total_time="$secs" -max_len=$maxlen -timeout=10 -rss_limit_mb=2048 \
         -artifact_prefix="$build/$h-" -print_final_stats=1 "$corpus" "$seeds" 2>"$build/$h.log"; then
     echo "!! $h failed; see $build/$h.log"
     tail -40 "$build/$h.log"

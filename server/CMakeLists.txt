@@ -22,7 +22,7 @@ target_link_libraries(hooke-server PRIVATE hooke_server_lib)
 target_compile_options(hooke-server PRIVATE ${HOOKE_WARNINGS})
 
 # Load benchmark clients (bench/load_*.cpp; not tests): built with the server they drive.
-foreach(bench load_class load_sessions)
+foreach(bench load_class load_sessions load_attack)
   if(EXISTS ${PROJECT_SOURCE_DIR}/bench/${bench}.cpp)
     add_executable(hooke_${bench} ${PROJECT_SOURCE_DIR}/bench/${bench}.cpp)
     target_link_libraries(hooke_${bench} PRIVATE hooke_core Boost::headers Threads::Threads)

@@ -13,17 +13,24 @@ struct ClassRecord {
     std::string code;    ///< 6 characters, e.g. "K7QF2M" (no 0/O/1/I)
     std::string token;   ///< 64 hex digits from getrandom; never logged
     std::chrono::steady_clock::time_point expires;
+    std::chrono::steady_clock::time_point last_active;  ///< last time a client was connected
 };
 
 class ClassRegistry {
 public:
-    ClassRegistry(std::size_t max_classes, double lifetime_hours);
+    /// A class ends `lifetime_hours` after creation, or `idle_minutes` after its last client left
+    /// (a class nobody ever joined counts from its creation).
+    ClassRegistry(std::size_t max_classes, double lifetime_hours, double idle_minutes = 30);
     /// A new class, or nullopt when `max_classes` are alive.
     std::optional<ClassRecord> create();
     enum class Check { ok, unknown, forbidden };
     /// Is this the teacher token of that class? (constant-time comparison)
     Check check_teacher(const std::string& code, const std::string& token);
     bool exists(const std::string& code);
+    /// A client is connected to the class now (resets its idle clock).
+    void touch(const std::string& code);
+    /// End a class with its teacher token (constant-time); Check::ok when it was ended.
+    Check end(const std::string& code, const std::string& token);
     std::size_t size();
     /// Join codes are case-insensitive: "k7qf2m" -> "K7QF2M".
     static std::string normalise(const std::string& code);
@@ -34,6 +41,7 @@ private:
     std::map<std::string, ClassRecord> classes_;
     std::size_t max_;
     std::chrono::steady_clock::duration lifetime_;
+    std::chrono::steady_clock::duration idle_;
 };
 
 }  // namespace hooke::server

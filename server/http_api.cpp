@@ -1,19 +1,27 @@
-// HTTP routes (issue 4 "hooke-server"): /api/config, /healthz, /metrics, lessons, scene validation
-// and storage, headless runs, classes, and the static web root.
+// HTTP routes: /api/config, /healthz, /metrics, lessons, scene validation and storage, headless
+// runs, classes, and the static web root. Requests arrive complete from the HttpFront (which owns
+// the public port, timeouts and framing checks); here: Origin/Host checks on POST, JSON bodies
+// through parse_json_guarded, runs behind a bounded gate, JSON errors for every failure.
 #include "http_api.hpp"
 
 #include <httplib.h>
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "hooke/json_guard.hpp"
 #include "hooke/simulation.hpp"
+#include "http_front.hpp"
 #include "log.hpp"
 #include "hooke/run_csv.hpp"
+#include "origin.hpp"
+#include "secure_random.hpp"
 #include "static_files.hpp"
 
 namespace hooke::server {
@@ -23,7 +31,8 @@ using nlohmann::json;
 namespace {
 void send_json(httplib::Response& res, int status, const json& body) {
     res.status = status;
-    res.set_content(body.dump(), "application/json");
+    // Client text echoed in a message may be invalid UTF-8: replaced, never an exception.
+    res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
 }
 void send_error(httplib::Response& res, int status, const std::string& code, const std::string& message,
                 const std::string& pointer = "") {
@@ -42,6 +51,56 @@ std::vector<Issue> checked_validate(const std::string& text, const Limits& limit
         return {Issue{"", e.what()}};
     }
 }
+/// The client's address: the front passes it in X-Hooke-Peer (httplib only sees the loopback).
+std::string peer_of(const httplib::Request& req) {
+    const std::string p = req.get_header_value(peer_header);
+    return p.empty() ? req.remote_addr : p;
+}
+bool valid_utf8(const std::string& s) {
+    for (std::size_t i = 0; i < s.size();) {
+        const unsigned char c = static_cast<unsigned char>(s[i]);
+        std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+        if (n == 0 || i + n > s.size()) return false;
+        std::uint32_t cp = n == 1 ? c : n == 2 ? (c & 0x1Fu) : n == 3 ? (c & 0x0Fu) : (c & 0x07u);
+        for (std::size_t k = 1; k < n; ++k) {
+            const unsigned char d = static_cast<unsigned char>(s[i + k]);
+            if ((d >> 6) != 0x2) return false;
+            cp = (cp << 6) | (d & 0x3Fu);
+        }
+        if ((n == 2 && cp < 0x80) || (n == 3 && cp < 0x800) || (n == 4 && (cp < 0x10000 || cp > 0x10FFFF)) ||
+            (cp >= 0xD800 && cp <= 0xDFFF))
+            return false;
+        i += n;
+    }
+    return true;
+}
+const char* status_code_name(int status) {
+    switch (status) {
+        case 400: return "bad_request";
+        case 401: return "unauthorized";
+        case 403: return "forbidden";
+        case 404: return "not_found";
+        case 405: return "method_not_allowed";
+        case 408: return "timeout";
+        case 413: return "too_large";
+        case 414: return "too_large";
+        case 415: return "unsupported";
+        case 416: return "range";
+        case 429: return "limit";
+        default: return status >= 500 ? "internal" : "error";
+    }
+}
+/// A body too deep or too large gets its own code (400/413), before any scene reading.
+bool refuse_over_limits(const std::string& body, httplib::Response& res) {
+    try {
+        parse_json_guarded(body, json_no_size_limit);
+    } catch (const JsonInputError& e) {
+        if (e.code == "bad_json") return false;  // reported by the scene reader with its pointer
+        send_error(res, 400, e.code, e.what());
+        return true;
+    }
+    return false;
+}
 Limits scene_limits(const Options& o) {
     Limits l;
     l.max_particles = o.max_particles;
@@ -50,20 +109,104 @@ Limits scene_limits(const Options& o) {
 }
 }  // namespace
 
+/// At most `active` runs computed at once and `waiting` more queued; the rest are refused (429).
+class RunGate {
+public:
+    RunGate(std::size_t active, std::size_t waiting) : max_active_(active), max_waiting_(waiting) {}
+    bool enter() {
+        std::unique_lock<std::mutex> lock(mutex_);
+        if (active_ < max_active_) {
+            ++active_;
+            return true;
+        }
+        if (waiting_ >= max_waiting_) return false;
+        ++waiting_;
+        cv_.wait(lock, [this] { return active_ < max_active_; });
+        --waiting_;
+        ++active_;
+        return true;
+    }
+    void leave() {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            --active_;
+        }
+        cv_.notify_one();
+    }
+
+private:
+    std::mutex mutex_;
+    std::condition_variable cv_;
+    std::size_t active_ = 0, waiting_ = 0;
+    const std::size_t max_active_, max_waiting_;
+};
+
 HttpApi::HttpApi(const Options& options, LessonLibrary& lessons, SceneStore& store, ClassRegistry& classes,
                  Metrics& metrics)
     : opt_(options), lessons_(lessons), store_(store), classes_(classes), metrics_(metrics),
-      http_(std::make_unique<httplib::Server>()) {
+      http_(std::make_unique<httplib::Server>()),
+      runs_(std::make_unique<RunGate>(opt_.max_concurrent_runs, opt_.max_queued_runs)) {
     const int threads = opt_.http_threads;
     http_->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<size_t>(threads)); };
     http_->set_payload_max_length(opt_.max_message_bytes);
     http_->set_read_timeout(10, 0);
     http_->set_write_timeout(10, 0);
+    http_->set_keep_alive_max_count(1);  // the front opens one upstream connection per request
     http_->set_logger([this](const httplib::Request& req, const httplib::Response& res) {
         ++metrics_.http_requests;
         if (!opt_.quiet)
-            log_line("http", req.remote_addr + " " + req.method + " " + req.path + " " + std::to_string(res.status) +
+            log_line("http", peer_of(req) + " " + req.method + " " + req.path + " " + std::to_string(res.status) +
                                  " " + std::to_string(res.body.size()) + "B");
+    });
+    // Every error has a JSON body, and no exception text leaves the server.
+    http_->set_error_handler(httplib::Server::HandlerWithResponse([](const httplib::Request&, httplib::Response& res) {
+        if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+        send_json(res, res.status,
+                  {{"error", {{"code", status_code_name(res.status)},
+                              {"message", "the request was refused with HTTP status " + std::to_string(res.status)}}}});
+        return httplib::Server::HandlerResponse::Handled;
+    }));
+    http_->set_exception_handler([this](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
+        std::string what = "unknown exception";
+        try {
+            if (ep) std::rethrow_exception(ep);
+        } catch (const std::exception& e) {
+            what = e.what();
+        } catch (...) {
+        }
+        log_line("http", peer_of(req) + " " + req.method + " " + req.path + " internal error: " + what.substr(0, 200));
+        res.headers.clear();
+        send_json(res, 500, {{"error", {{"code", "internal"}, {"message", "internal error"}}}});
+    });
+    http_->set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+        if (!valid_utf8(req.path)) {
+            send_error(res, 400, "bad_request", "the path is not valid UTF-8");
+            return httplib::Server::HandlerResponse::Handled;
+        }
+        if (req.method == "GET" || req.method == "HEAD" || req.method == "OPTIONS")
+            return httplib::Server::HandlerResponse::Unhandled;
+        // State-changing requests: the Host must be ours (DNS rebinding), a browser's Origin must
+        // match it, and the body must be declared JSON (a form or text/plain post is refused
+        // before any work, and a cross-site page cannot send application/json without a preflight
+        // that this server never grants).
+        const std::string host = req.get_header_value("Host");
+        if (!host_allowed(host, opt_.server_names, opt_.allow_origins)) {
+            ++metrics_.refused;
+            send_error(res, 403, "forbidden", "host \"" + host.substr(0, 80) + "\" is not served here (see --server-name)");
+            return httplib::Server::HandlerResponse::Handled;
+        }
+        if (!origin_allowed(req.get_header_value("Origin"), host, opt_.allow_origins)) {
+            ++metrics_.refused;
+            send_error(res, 403, "forbidden", "origin not allowed");
+            return httplib::Server::HandlerResponse::Handled;
+        }
+        const std::string type = req.get_header_value("Content-Type");
+        if (type.rfind("application/json", 0) != 0) {
+            ++metrics_.refused;
+            send_error(res, 415, "unsupported", "POST bodies must be Content-Type: application/json");
+            return httplib::Server::HandlerResponse::Handled;
+        }
+        return httplib::Server::HandlerResponse::Unhandled;
     });
     routes();
 }
@@ -71,8 +214,9 @@ HttpApi::HttpApi(const Options& options, LessonLibrary& lessons, SceneStore& sto
 HttpApi::~HttpApi() = default;
 
 int HttpApi::bind() {
-    const int port = opt_.port == 0 ? http_->bind_to_any_port(opt_.host) : (http_->bind_to_port(opt_.host, opt_.port) ? opt_.port : -1);
-    if (port <= 0) throw std::runtime_error("cannot listen for HTTP on " + opt_.host + ":" + std::to_string(opt_.port));
+    // Loopback only: the public port is the HttpFront, which forwards here.
+    const int port = http_->bind_to_any_port("127.0.0.1");
+    if (port <= 0) throw std::runtime_error("cannot listen for the internal HTTP API on 127.0.0.1");
     return port;
 }
 
@@ -124,11 +268,15 @@ void HttpApi::routes() {
     });
 
     s.Post("/api/scenes/validate", [this](const httplib::Request& req, httplib::Response& res) {
+        if (!valid_utf8(req.body)) return send_error(res, 400, "bad_utf8", "the body is not valid UTF-8");
+        if (refuse_over_limits(req.body, res)) return;
         const std::vector<Issue> issues = checked_validate(req.body, scene_limits(opt_));
         send_json(res, 200, {{"valid", issues.empty()}, {"errors", issues_json(issues)}});
     });
 
     s.Post("/api/scenes", [this](const httplib::Request& req, httplib::Response& res) {
+        if (!valid_utf8(req.body)) return send_error(res, 400, "bad_utf8", "the body is not valid UTF-8");
+        if (refuse_over_limits(req.body, res)) return;
         const std::vector<Issue> issues = checked_validate(req.body, scene_limits(opt_));
         if (!issues.empty())
             return send_json(res, 422, {{"error", {{"code", "invalid"}, {"message", issues.front().to_string()},
@@ -153,9 +301,15 @@ void HttpApi::routes() {
     });
 
     s.Post("/api/runs", [this](const httplib::Request& req, httplib::Response& res) {
-        json body = json::parse(req.body, nullptr, false);
-        if (body.is_discarded() || !body.is_object())
-            return send_error(res, 400, "bad_json", "the body must be a JSON object");
+        if (!valid_utf8(req.body)) return send_error(res, 400, "bad_utf8", "the body is not valid UTF-8");
+        json body;
+        try {
+            body = parse_json_guarded(req.body, opt_.max_message_bytes);
+        } catch (const JsonInputError& e) {
+            if (e.code == "bad_json") return send_error(res, 400, "bad_json", "the body must be a JSON object");
+            return send_error(res, e.code == "too_large" ? 413 : 400, e.code, e.what());
+        }
+        if (!body.is_object()) return send_error(res, 400, "bad_json", "the body must be a JSON object");
         static const char* allowed[] = {"scene", "lesson", "scene_id", "duration", "every", "track",
                                         "integrator", "dt", "format"};
         for (auto it = body.begin(); it != body.end(); ++it) {
@@ -217,6 +371,18 @@ void HttpApi::routes() {
         }
         const std::string format = body.value("format", std::string("csv"));
         if (format != "csv" && format != "json") return send_error(res, 400, "invalid", "/format: \"csv\" or \"json\"", "/format");
+        // Parsing the scene and running it are the expensive part: behind the gate.
+        if (!runs_->enter()) {
+            ++metrics_.refused;
+            res.set_header("Retry-After", "1");
+            return send_error(res, 429, "busy",
+                              std::to_string(opt_.max_concurrent_runs) + " runs are being computed and " +
+                                  std::to_string(opt_.max_queued_runs) + " are waiting; try again shortly");
+        }
+        struct Leave {
+            RunGate& g;
+            ~Leave() { g.leave(); }
+        } leave{*runs_};
         try {
             Simulation sim = Simulation::from_json_text(scene_text, scene_limits(opt_));
             if (body.contains("integrator")) {
@@ -232,6 +398,18 @@ void HttpApi::routes() {
                                   "the run would write " + std::to_string(static_cast<long long>(rows)) + " rows, more than " +
                                       std::to_string(opt_.max_run_rows) + ": raise \"every\" or shorten \"duration\"",
                                   "/every");
+            // Work budget: steps times model size (a step costs about that), so a big scene gets
+            // fewer steps rather than holding a run slot for hours.
+            const double steps = std::min(static_cast<double>(opt_.max_run_steps), std::ceil(duration / sim.dt()) + 1);
+            const double work = steps * static_cast<double>(sim.model().n + sim.model().n_springs());
+            if (work > opt_.max_run_work)
+                return send_error(res, 400, "limit",
+                                  "the run would take about " + std::to_string(static_cast<long long>(steps)) +
+                                      " steps of " + std::to_string(sim.model().n + sim.model().n_springs()) +
+                                      " particles and springs, more than the budget of " +
+                                      std::to_string(static_cast<long long>(opt_.max_run_work)) +
+                                      ": shorten \"duration\" or raise \"dt\"",
+                                  "/duration");
             const auto t0 = std::chrono::steady_clock::now();
             RunCsvResult r = run_csv(sim, ro);
             const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -276,17 +454,54 @@ void HttpApi::routes() {
                                             {"pointer", errs.empty() ? where : errs[0]["pointer"].get<std::string>()}}},
                                  {"errors", errs}});
         } catch (const std::exception& e) {
-            send_error(res, 400, "invalid", e.what());
+            send_error(res, 400, "invalid", e.what());  // the core's messages name the field, never internals
         }
     });
 
     s.Post("/api/classes", [this](const httplib::Request& req, httplib::Response& res) {
+        json body;
+        try {
+            body = parse_json_guarded(req.body, 4096);
+        } catch (const JsonInputError&) {
+            body = nullptr;
+        }
+        const bool keyed = body.is_object() && body.contains("teacher_key") && body["teacher_key"].is_string() &&
+                           constant_time_equal(body["teacher_key"].get<std::string>(), opt_.teacher_key);
+        if (!keyed || opt_.teacher_key.empty()) {
+            ++metrics_.refused;
+            if (!opt_.quiet) log_line("class", "refused class creation for " + peer_of(req) + ": no or wrong teacher key");
+            return send_error(res, 401, "unauthorized",
+                              "creating a class needs the server's teacher key: {\"teacher_key\": KEY} "
+                              "(printed at the server's first start, kept in DATA_DIR/teacher-key)",
+                              "/teacher_key");
+        }
         auto rec = classes_.create();
         if (!rec)
             return send_error(res, 429, "limit", "at most " + std::to_string(opt_.max_classes) + " classes at once");
         // The token goes to the teacher only, in this response; it is never logged.
-        log_line("class", "created class " + rec->code + " for " + req.remote_addr);
+        log_line("class", "created class " + rec->code + " for " + peer_of(req));
         send_json(res, 201, {{"code", rec->code}, {"token", rec->token}, {"ws_port", ws_port_}, {"ws_path", "/ws"}});
+    });
+
+    s.Post(R"(/api/classes/([A-Za-z0-9]{1,16})/end)", [this](const httplib::Request& req, httplib::Response& res) {
+        json body;
+        try {
+            body = parse_json_guarded(req.body, 4096);
+        } catch (const JsonInputError& e) {
+            return send_error(res, 400, e.code, e.what());
+        }
+        if (!body.is_object() || !body.contains("token") || !body["token"].is_string())
+            return send_error(res, 400, "invalid", "/token: required, the teacher token of the class", "/token");
+        const std::string code = ClassRegistry::normalise(req.matches[1]);
+        switch (classes_.end(code, body["token"].get<std::string>())) {
+            case ClassRegistry::Check::unknown: return send_error(res, 404, "not_found", "no class " + code);
+            case ClassRegistry::Check::forbidden:
+                ++metrics_.refused;
+                return send_error(res, 403, "forbidden", "/token: not the teacher token of class " + code, "/token");
+            case ClassRegistry::Check::ok: break;
+        }
+        log_line("class", "class " + code + " ended by its teacher from " + peer_of(req));
+        send_json(res, 200, {{"ended", code}});
     });
 
     // Static web root for every other GET.

@@ -15,12 +15,15 @@ class Server;
 
 namespace hooke::server {
 
+class RunGate;
+
 class HttpApi {
 public:
     HttpApi(const Options& options, LessonLibrary& lessons, SceneStore& store, ClassRegistry& classes,
             Metrics& metrics);
     ~HttpApi();
-    /// Bind the listener; returns the port (the free one chosen when options.port is 0). Throws on failure.
+    /// Bind the internal listener on a free loopback port (the HttpFront forwards to it); returns
+    /// the port. Throws on failure.
     int bind();
     /// Serve until stop() (blocking; run it on its own thread).
     void serve();
@@ -36,6 +39,7 @@ private:
     ClassRegistry& classes_;
     Metrics& metrics_;
     std::unique_ptr<httplib::Server> http_;
+    std::unique_ptr<RunGate> runs_;
     int ws_port_ = 0;
 };
 

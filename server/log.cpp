@@ -12,6 +12,12 @@ namespace hooke::server {
 namespace {
 std::mutex g_mutex;
 std::atomic<bool> g_enabled{true};
+// At most this many lines per second; the rest are counted and reported once the second is over,
+// so a client flooding requests cannot flood the disk.
+constexpr int max_lines_per_s = 100;
+long long g_second = 0;
+int g_lines = 0;
+long long g_suppressed = 0;
 }  // namespace
 
 void set_log_enabled(bool enabled) { g_enabled = enabled; }
@@ -40,6 +46,21 @@ void log_line(std::string_view kind, std::string_view text) {
     }
     line += '\n';
     std::lock_guard<std::mutex> lock(g_mutex);
+    const long long second = static_cast<long long>(secs);
+    if (second != g_second) {
+        if (g_suppressed > 0) {
+            const std::string note = std::string(stamp) + " log " + std::to_string(g_suppressed) +
+                                     " lines suppressed (more than " + std::to_string(max_lines_per_s) + " per second)\n";
+            std::fwrite(note.data(), 1, note.size(), stderr);
+        }
+        g_second = second;
+        g_lines = 0;
+        g_suppressed = 0;
+    }
+    if (++g_lines > max_lines_per_s) {
+        ++g_suppressed;
+        return;
+    }
     std::fwrite(line.data(), 1, line.size(), stderr);
     std::fflush(stderr);
 }

@@ -5,7 +5,7 @@
 
 namespace hooke::server {
 
-/// Write one log line (thread-safe). `kind` is a short tag: http, ws, class, store, server.
+/// Write one log line (thread-safe; at most 100 lines per second, the excess counted and reported). `kind` is a short tag: http, ws, class, store, server.
 void log_line(std::string_view kind, std::string_view text);
 /// Silence logging (benchmarks with hundreds of clients).
 void set_log_enabled(bool enabled);

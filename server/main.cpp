@@ -1,16 +1,22 @@
 // hooke-server: HTTP (cpp-httplib) and WebSocket (Beast) listeners in one process.
 // SIGINT/SIGTERM: sessions closed (going away), HTTP stopped, the database checkpointed and closed.
+#include <fcntl.h>
 #include <pthread.h>
 #include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <thread>
 
 #include "classes.hpp"
 #include "http_api.hpp"
+#include "http_front.hpp"
 #include "install_paths.hpp"
+#include "secure_random.hpp"
 #include "lessons.hpp"
 #include "log.hpp"
 #include "metrics.hpp"
@@ -20,6 +26,35 @@
 #include "ws_server.hpp"
 
 using namespace hooke::server;
+
+namespace {
+/// The teacher key: --teacher-key, else DATA_DIR/teacher-key, else a new random one written there
+/// (mode 0600, created exclusively) and printed once. Sets `generated` when it was just created.
+std::string resolve_teacher_key(const Options& opt, bool& generated) {
+    generated = false;
+    if (!opt.teacher_key.empty()) return opt.teacher_key;
+    const std::filesystem::path path = std::filesystem::path(opt.data_dir) / "teacher-key";
+    std::filesystem::create_directories(opt.data_dir);
+    if (std::filesystem::exists(path)) {
+        std::ifstream in(path);
+        std::string key;
+        std::getline(in, key);
+        while (!key.empty() && (key.back() == '\r' || key.back() == ' ')) key.pop_back();
+        if (key.size() < 8) throw std::runtime_error(path.string() + ": teacher key shorter than 8 characters");
+        return key;
+    }
+    const std::string key = random_hex(16);
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+    if (fd < 0) throw std::runtime_error("cannot create " + path.string());
+    const std::string line = key + "\n";
+    const bool ok = ::write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size());
+    ::fchmod(fd, 0600);
+    ::close(fd);
+    if (!ok) throw std::runtime_error("cannot write " + path.string());
+    generated = true;
+    return key;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
     Options opt;
@@ -52,30 +87,40 @@ int main(int argc, char** argv) {
             throw std::runtime_error("--web-root: not a folder: " + opt.web_root);
         SceneStore store(opt.data_dir);
         LessonLibrary lessons(opt.lessons_dir);
-        ClassRegistry classes(opt.max_classes, opt.class_hours);
+        bool key_generated = false;
+        opt.teacher_key = resolve_teacher_key(opt, key_generated);
+        ClassRegistry classes(opt.max_classes, opt.class_hours, opt.class_idle_minutes);
         Metrics metrics;
         SessionHub hub(opt, lessons, classes, metrics);
         WsServer ws(opt, hub, metrics);
         HttpApi http(opt, lessons, store, classes, metrics);
+        HttpFront front(opt, metrics);
         const int ws_port = ws.bind();
         http.set_ws_port(ws_port);
-        const int http_port = http.bind();
+        const int api_port = http.bind();
+        const int http_port = front.bind();
 
         std::thread ws_thread([&] { ws.serve(); });
         std::thread http_thread([&] { http.serve(); });
+        std::thread front_thread([&] { front.serve(api_port); });
         const std::string shown_host = opt.host == "0.0.0.0" ? "localhost" : opt.host;
         log_line("server", "listening http=" + opt.host + ":" + std::to_string(http_port) + " ws=" + opt.host + ":" +
                                std::to_string(ws_port) + " lessons=" + opt.lessons_dir +
                                " web=" + (opt.web_root.empty() ? std::string("none") : opt.web_root) + " db=" + store.path());
         std::printf("hooke-server: http://%s:%d/ (WebSocket ws://%s:%d/ws)\n", shown_host.c_str(), http_port,
                     shown_host.c_str(), ws_port);
+        if (key_generated)
+            std::printf("hooke-server: teacher key %s (needed for \"Host class\"; kept in %s/teacher-key)\n",
+                        opt.teacher_key.c_str(), opt.data_dir.c_str());
         std::fflush(stdout);
 
         int sig = 0;
         sigwait(&signals, &sig);
         log_line("server", std::string("signal ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") + ": shutting down");
+        front.stop();
         ws.stop();
         http.stop();
+        front_thread.join();
         ws_thread.join();
         http_thread.join();
         store.close();

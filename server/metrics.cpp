@@ -28,6 +28,10 @@ std::string Metrics::render(std::size_t classes) const {
     metric(out, "hooke_step_seconds_total", "counter", "Wall time spent stepping sessions.", static_cast<double>(step_ns.load()) * 1e-9);
     metric(out, "hooke_scenes_saved_total", "counter", "Scenes saved.", static_cast<double>(scenes_saved.load()));
     metric(out, "hooke_runs_total", "counter", "Headless runs served by POST /api/runs.", static_cast<double>(runs.load()));
+    metric(out, "hooke_work_seconds_total", "counter", "Wall time of WebSocket messages run on worker threads.",
+           static_cast<double>(work_ns.load()) * 1e-9);
+    metric(out, "hooke_refused_total", "counter", "Requests and connections refused by a limit.",
+           static_cast<double>(refused.load()));
     return out;
 }
 

@@ -19,6 +19,8 @@ struct Metrics {
     std::atomic<std::uint64_t> step_ns{0};          ///< wall time spent stepping [ns]
     std::atomic<std::uint64_t> scenes_saved{0};
     std::atomic<std::uint64_t> runs{0};             ///< POST /api/runs served
+    std::atomic<std::uint64_t> work_ns{0};          ///< wall time of WebSocket messages on workers [ns]
+    std::atomic<std::uint64_t> refused{0};          ///< requests and connections refused by a limit
 
     /// The Prometheus text; `classes` is read from the registry by the caller.
     std::string render(std::size_t classes) const;

@@ -46,7 +46,14 @@ std::string usage() {
            "  --max-particles N (20000)  --max-springs N (200000)  --max-message-bytes N (1048576)\n"
            "  --max-messages-per-s R (100)  --max-run-duration S (60)  --max-run-steps N (2000000)\n"
            "  --max-run-rows N (100000)  --max-frame-hz F (120)  --max-steps-per-tick N (200000)\n"
-           "  --http-threads N (4)\n";
+           "  --http-threads N (8)\n"
+           "security (docs/server.md \"Security\"):\n"
+           "  --teacher-key KEY        key needed to create a class (default: generated into DATA_DIR/teacher-key)\n"
+           "  --server-name NAME       extra host name clients may use (Host header), repeatable\n"
+           "  --class-idle-minutes M (30)  --max-join-attempts-per-min N (30)  --work-threads N (2)\n"
+           "  --max-inbox-bytes N (4194304)  --max-outbox-bytes N (16777216)\n"
+           "  --max-connections-per-address N (64)  --max-concurrent-runs N (2)  --max-queued-runs N (4)  --max-run-work W (4e9)\n"
+           "  --header-timeout S (10)  --request-timeout S (30)\n";
 }
 
 Options parse_options(int argc, char** argv, bool& help) {
@@ -87,10 +94,29 @@ Options parse_options(int argc, char** argv, bool& help) {
         else if (opt == "--max-frame-hz") o.max_frame_hz = to_number(opt, v, 1, 1000);
         else if (opt == "--max-steps-per-tick") o.max_steps_per_tick = to_count(opt, v, 1e9);
         else if (opt == "--http-threads") o.http_threads = static_cast<int>(to_count(opt, v, 256));
+        else if (opt == "--teacher-key") o.teacher_key = v;
+        else if (opt == "--server-name") o.server_names.push_back(v);
+        else if (opt == "--class-idle-minutes") o.class_idle_minutes = to_number(opt, v, 0.001, 1e6);
+        else if (opt == "--max-join-attempts-per-min") o.max_join_attempts_per_min = to_number(opt, v, 1, 1e6);
+        else if (opt == "--work-threads") o.work_threads = to_count(opt, v, 64);
+        else if (opt == "--max-inbox-bytes") o.max_inbox_bytes = to_count(opt, v, 1 << 30);
+        else if (opt == "--max-outbox-bytes") o.max_outbox_bytes = to_count(opt, v, 1 << 30);
+        else if (opt == "--max-connections-per-address") o.max_connections_per_address = to_count(opt, v, 1e6);
+        else if (opt == "--max-concurrent-runs") o.max_concurrent_runs = to_count(opt, v, 256);
+        else if (opt == "--max-queued-runs") o.max_queued_runs = to_count(opt, v, 1e4);
+        else if (opt == "--max-run-work") o.max_run_work = to_number(opt, v, 1, 1e15);
+        else if (opt == "--header-timeout") o.header_timeout_s = to_number(opt, v, 0.1, 3600);
+        else if (opt == "--request-timeout") o.request_timeout_s = to_number(opt, v, 0.1, 3600);
         else throw std::invalid_argument("unknown option \"" + opt + "\" (see --help)");
     }
     if (o.max_sessions == 0) throw std::invalid_argument("--max-sessions: must be at least 1");
     if (o.http_threads == 0) throw std::invalid_argument("--http-threads: must be at least 1");
+    if (o.work_threads == 0) throw std::invalid_argument("--work-threads: must be at least 1");
+    if (o.max_concurrent_runs == 0) throw std::invalid_argument("--max-concurrent-runs: must be at least 1");
+    if (o.max_connections_per_address == 0)
+        throw std::invalid_argument("--max-connections-per-address: must be at least 1");
+    if (!o.teacher_key.empty() && o.teacher_key.size() < 8)
+        throw std::invalid_argument("--teacher-key: must be at least 8 characters");
     return o;
 }
 

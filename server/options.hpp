@@ -31,7 +31,22 @@ struct Options {
     std::size_t max_run_rows = 100000;        ///< CSV rows of one POST /api/runs
     double max_frame_hz = 120;                ///< subscription rate cap [1/s]
     std::size_t max_steps_per_tick = 200000;  ///< catch-up cap per session per tick [steps]
-    int http_threads = 4;                     ///< cpp-httplib worker threads
+    int http_threads = 8;                     ///< cpp-httplib worker threads
+
+    // hardening (docs/server.md "Security")
+    std::string teacher_key;                  ///< needed to create a class; empty: DATA_DIR/teacher-key
+    std::vector<std::string> server_names;    ///< extra host names the server answers to (Host header)
+    double class_idle_minutes = 30;           ///< a class nobody is connected to expires after this [min]
+    double max_join_attempts_per_min = 30;    ///< class join/host attempts per address [1/min]
+    std::size_t work_threads = 2;             ///< worker threads for WebSocket load/edit/advise/...
+    std::size_t max_inbox_bytes = 4 << 20;    ///< queued message bytes per session [bytes]
+    std::size_t max_outbox_bytes = 16 << 20;  ///< queued event bytes per WebSocket connection [bytes]
+    std::size_t max_connections_per_address = 64;  ///< open connections per client address, each port
+    std::size_t max_concurrent_runs = 2;      ///< POST /api/runs computed at once
+    std::size_t max_queued_runs = 4;          ///< POST /api/runs waiting; beyond: 429
+    double max_run_work = 4e9;                ///< steps x (particles + springs) of one run
+    double header_timeout_s = 10;             ///< HTTP request head (and WS handshake) deadline [s]
+    double request_timeout_s = 30;            ///< whole HTTP request (head and body) deadline [s]
 };
 
 /// Parse argv. Throws std::invalid_argument with a one-line message naming the bad option.

@@ -36,3 +36,39 @@ bool origin_allowed(std::string_view origin, std::string_view host_header, const
 }
 
 }  // namespace hooke::server
+
+namespace hooke::server {
+
+namespace {
+bool is_ipv4_literal(const std::string& s) {
+    int parts = 0;
+    std::size_t digits = 0;
+    for (char ch : s) {
+        if (ch == '.') {
+            if (digits == 0) return false;
+            ++parts;
+            digits = 0;
+        } else if (std::isdigit(static_cast<unsigned char>(ch)) && digits < 3) {
+            ++digits;
+        } else {
+            return false;
+        }
+    }
+    return parts == 3 && digits > 0;
+}
+}  // namespace
+
+bool host_allowed(std::string_view host_header, const std::vector<std::string>& server_names,
+                  const std::vector<std::string>& allow_origins) {
+    const std::string name = host_name_of(host_header);
+    if (name.empty()) return false;
+    // An address literal cannot be re-pointed by DNS, and localhost never leaves the machine.
+    if (name == "localhost" || is_ipv4_literal(name) || (name.front() == '[' && name.back() == ']')) return true;
+    for (const std::string& n : server_names)
+        if (host_name_of(n) == name) return true;
+    for (const std::string& o : allow_origins)
+        if (o != "*" && host_name_of(o) == name) return true;
+    return false;
+}
+
+}  // namespace hooke::server

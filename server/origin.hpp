@@ -12,5 +12,10 @@ namespace hooke::server {
 std::string host_name_of(std::string_view origin_or_host);
 bool origin_allowed(std::string_view origin, std::string_view host_header,
                     const std::vector<std::string>& allow_list);
+/// DNS-rebinding guard: the Host header must name this server: an IP address literal, localhost,
+/// a --server-name, or the host of an --allow-origin entry. A page served from an attacker's
+/// name that was re-pointed at this machine carries that name in Host and is refused.
+bool host_allowed(std::string_view host_header, const std::vector<std::string>& server_names,
+                  const std::vector<std::string>& allow_origins);
 
 }  // namespace hooke::server

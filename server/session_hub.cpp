@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hooke/json_guard.hpp"
 #include "log.hpp"
 
 namespace hooke::server {
@@ -22,9 +23,55 @@ bool is_error_event(const std::string& e) { return e.find("\"type\":\"error\"") 
 
 SessionHub::SessionHub(const Options& options, LessonLibrary& lessons, ClassRegistry& classes, Metrics& metrics)
     : opt_(options), lessons_(lessons), classes_(classes), metrics_(metrics),
-      idle_(std::make_unique<Controller>(controller_limits(), LessonResolver{}, "server")) {}
+      idle_(std::make_unique<Controller>(controller_limits(), LessonResolver{}, "server")),
+      pool_(std::make_unique<WorkPool>(options.work_threads)) {}
 
-SessionHub::~SessionHub() = default;
+SessionHub::~SessionHub() { stop_workers(); }
+
+void SessionHub::stop_workers() {
+    if (pool_) pool_->stop();
+}
+
+WorkPool::WorkPool(std::size_t threads) {
+    for (std::size_t i = 0; i < threads; ++i)
+        threads_.emplace_back([this] {
+            for (;;) {
+                std::function<void()> job;
+                {
+                    std::unique_lock<std::mutex> lock(mutex_);
+                    cv_.wait(lock, [this] { return stopping_ || !jobs_.empty(); });
+                    if (stopping_) return;
+                    job = std::move(jobs_.front());
+                    jobs_.pop_front();
+                }
+                job();
+            }
+        });
+}
+
+WorkPool::~WorkPool() { stop(); }
+
+void WorkPool::submit(std::function<void()> job) {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (stopping_) return;
+        jobs_.push_back(std::move(job));
+    }
+    cv_.notify_one();
+}
+
+void WorkPool::stop() {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (stopping_ && threads_.empty()) return;
+        stopping_ = true;
+        jobs_.clear();
+    }
+    cv_.notify_all();
+    for (auto& t : threads_)
+        if (t.joinable()) t.join();
+    threads_.clear();
+}
 
 ControllerLimits SessionHub::controller_limits() const {
     ControllerLimits l;
@@ -34,6 +81,7 @@ ControllerLimits SessionHub::controller_limits() const {
     l.max_messages_per_s = opt_.max_messages_per_s;
     l.max_frame_hz = opt_.max_frame_hz;
     l.max_steps_per_advance = opt_.max_steps_per_tick;
+    l.defer_steps = true;  // "step" n is taken by tick() within its budget, never inside a message
     return l;
 }
 
@@ -66,13 +114,20 @@ void SessionHub::detach(Client& c) {
     c.session = nullptr;
     const bool drop = s->class_code.empty() || (s->clients.empty() && !classes_.exists(s->class_code));
     if (!s->class_code.empty() && !drop) notify_viewer_count(*s);
-    if (drop) {
-        if (!s->class_code.empty()) class_sessions_.erase(s->class_code);
-        sessions_.erase(std::remove_if(sessions_.begin(), sessions_.end(),
-                                       [s](const std::unique_ptr<Session>& p) { return p.get() == s; }),
-                        sessions_.end());
-        --metrics_.sessions;
+    if (drop) drop_session(s);
+}
+
+void SessionHub::drop_session(Session* s) {
+    if (!s->class_code.empty()) {
+        auto it = class_sessions_.find(s->class_code);
+        if (it != class_sessions_.end() && it->second == s) class_sessions_.erase(it);
     }
+    auto it = std::find_if(sessions_.begin(), sessions_.end(), [s](const std::unique_ptr<Session>& p) { return p.get() == s; });
+    if (it == sessions_.end()) return;
+    // A worker may still run this session's controller: keep it alive until its job reports back.
+    if (s->busy) zombies_.push_back(std::move(*it));
+    sessions_.erase(it);
+    --metrics_.sessions;
 }
 
 std::size_t SessionHub::viewers_of(const Session& s) const {
@@ -97,6 +152,7 @@ void SessionHub::error(Client& c, const std::string& code, const std::string& po
 
 bool SessionHub::on_open(Client& c, double now_s) {
     ++metrics_.connections;
+    clients_[c.id] = &c;
     c.tokens = std::max(1.0, opt_.max_messages_per_s);
     c.bucket_time_s = now_s;
     c.send_text(idle_->hello(Role::solo));
@@ -107,6 +163,7 @@ bool SessionHub::on_open(Client& c, double now_s) {
 }
 
 void SessionHub::on_close(Client& c) {
+    clients_.erase(c.id);
     detach(c);
     --metrics_.connections;
     if (!opt_.quiet) log_line("ws", c.peer + " #" + std::to_string(c.id) + " closed");
@@ -135,23 +192,22 @@ void SessionHub::on_message(Client& c, std::string_view text, double now_s) {
         return;
     }
     c.tokens -= 1.0;
-    if (text.find("\"host\"") != std::string_view::npos || text.find("\"join\"") != std::string_view::npos ||
-        text.find("\"leave\"") != std::string_view::npos) {
-        json msg = json::parse(text.begin(), text.end(), nullptr, false);
-        if (msg.is_object() && msg.contains("type") && msg["type"].is_string()) {
-            const std::string type = msg["type"].get<std::string>();
-            if (type == "host" || type == "join" || type == "leave") return handle_class_message(c, type, text, now_s);
-        }
+    // The one JSON entry point of the WebSocket: size and nesting depth checked before any use.
+    json msg;
+    try {
+        msg = parse_json_guarded(text, opt_.max_message_bytes);
+    } catch (const JsonInputError& e) {
+        if (e.code == "bad_json") return error(c, "bad_json", "", "message is not valid JSON");
+        return error(c, e.code, "", e.what());
     }
+    const std::string type = (msg.is_object() && msg.contains("type") && msg["type"].is_string())
+                                 ? msg["type"].get<std::string>()
+                                 : std::string();
+    if (type == "host" || type == "join" || type == "leave") return handle_class_message(c, type, msg, now_s);
     if (!c.session) {
         // Messages that need no simulation are answered by the idle controller (never loaded).
-        json msg = json::parse(text.begin(), text.end(), nullptr, false);
-        const std::string type = (msg.is_object() && msg.contains("type") && msg["type"].is_string())
-                                     ? msg["type"].get<std::string>()
-                                     : std::string();
-        if (type.empty() || type == "hello" || type == "ping" || type == "subscribe" ||
-            text.size() > opt_.max_message_bytes) {
-            Reply r = idle_->handle(text, Role::solo);
+        if (type.empty() || type == "hello" || type == "ping" || type == "subscribe") {
+            Reply r = idle_->handle_parsed(std::move(msg), Role::solo);
             for (auto& e : r.reply) {
                 if (is_error_event(e)) ++metrics_.ws_errors;
                 c.send_text(std::move(e));
@@ -169,7 +225,80 @@ void SessionHub::on_message(Client& c, std::string_view text, double now_s) {
                                " sessions)");
     }
     Session& s = *c.session;
-    deliver(s, s.controller->handle(text, c.role), &c);
+    // Cheap messages are answered at once when nothing of this session is in flight (order kept).
+    const bool cheap = type == "hello" || type == "ping" || type == "subscribe" || type == "play" || type == "pause" ||
+                       type == "set_rate" || type == "step";
+    if (cheap && !s.busy && s.inbox.empty()) return deliver(s, s.controller->handle_parsed(std::move(msg), c.role), &c);
+    if (s.inbox_bytes + text.size() > opt_.max_inbox_bytes)
+        return error(c, "busy", "", "the session is still working on " + std::to_string(s.inbox.size()) +
+                                        " earlier messages; wait for their replies",
+                     msg.is_object() && msg.contains("req") ? msg["req"].dump() : "");
+    Pending p;
+    p.client = c.id;
+    p.msg = std::move(msg);
+    p.role = c.role;
+    p.bytes = text.size();
+    s.inbox_bytes += p.bytes;
+    s.inbox.push_back(std::move(p));
+    pump(s);
+}
+
+void SessionHub::pump(Session& s) {
+    while (!s.busy && !s.inbox.empty()) {
+        Pending p = std::move(s.inbox.front());
+        s.inbox.pop_front();
+        s.inbox_bytes -= p.bytes;
+        auto it = clients_.find(p.client);
+        Client* c = (it != clients_.end() && it->second->session == &s) ? it->second : nullptr;
+        if (p.kind == Pending::Kind::describe) {
+            if (c) send_describe(s, *c);
+            continue;
+        }
+        if (!post_io_) {  // no transport thread to report back to: run here
+            deliver(s, s.controller->handle_parsed(std::move(p.msg), p.role), c);
+            continue;
+        }
+        s.busy = true;
+        Session* sp = &s;
+        pool_->submit([this, sp, p = std::move(p)]() mutable {
+            const auto t0 = std::chrono::steady_clock::now();
+            Reply r = sp->controller->handle_parsed(std::move(p.msg), p.role);
+            const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+            post_io_([this, sp, id = p.client, r = std::move(r), ns]() mutable { finish(sp, id, std::move(r), ns); });
+        });
+    }
+}
+
+void SessionHub::finish(Session* s, std::uint64_t client, Reply&& r, double ns) {
+    s->busy = false;
+    metrics_.work_ns += static_cast<std::uint64_t>(ns);
+    auto z = std::find_if(zombies_.begin(), zombies_.end(), [s](const std::unique_ptr<Session>& p) { return p.get() == s; });
+    if (z != zombies_.end()) {
+        zombies_.erase(z);
+        return;
+    }
+    auto it = clients_.find(client);
+    Client* c = (it != clients_.end() && it->second->session == s) ? it->second : nullptr;
+    deliver(*s, std::move(r), c);
+    pump(*s);
+}
+
+void SessionHub::send_describe(Session& s, Client& c) {
+    for (auto& e : s.controller->describe()) c.send_text(std::move(e));
+    if (s.controller->loaded()) send_frame_now(s, &c);
+}
+
+bool SessionHub::join_allowed(Client& c, double now_s) {
+    // Token bucket per client address (not per connection: reconnecting does not refill it).
+    const std::string addr = c.peer.substr(0, c.peer.rfind(':'));
+    const double rate = opt_.max_join_attempts_per_min / 60.0, cap = std::max(1.0, opt_.max_join_attempts_per_min / 3.0);
+    auto [it, fresh] = join_buckets_.try_emplace(addr, Bucket{cap, now_s});
+    Bucket& b = it->second;
+    b.tokens = std::min(cap, b.tokens + (now_s - b.time_s) * rate);
+    b.time_s = now_s;
+    if (b.tokens < 1.0) return false;
+    b.tokens -= 1.0;
+    return true;
 }
 
 void SessionHub::deliver(Session& s, Reply&& r, Client* sender) {
@@ -202,8 +331,7 @@ void SessionHub::send_frame_now(Session& s, Client* only) {
         if ((!only || c == only) && c->sub.rate_hz > 0) c->send_frame(frame);
 }
 
-void SessionHub::handle_class_message(Client& c, const std::string& type, std::string_view text, double now_s) {
-    json msg = json::parse(text.begin(), text.end());
+void SessionHub::handle_class_message(Client& c, const std::string& type, const json& msg, double now_s) {
     std::string req = msg.contains("req") ? msg["req"].dump() : "";
     if (req.size() > 64) return error(c, "invalid", "/req", "/req: must be at most 64 characters of JSON");
     std::vector<std::string> allowed = {"type", "req"};
@@ -215,7 +343,7 @@ void SessionHub::handle_class_message(Client& c, const std::string& type, std::s
     auto reply_class = [&](const std::string& code, const char* role, std::size_t viewers) {
         json e = {{"type", "class"}, {"code", code.empty() ? json(nullptr) : json(code)}, {"role", role},
                   {"viewers", viewers}};
-        if (!req.empty()) e["req"] = json::parse(req);
+        if (!req.empty()) e["req"] = msg["req"];
         c.send_text(e.dump());
     };
     const std::size_t freed = (c.session && c.session->class_code.empty()) ? 1 : 0;  // our private session
@@ -229,6 +357,13 @@ void SessionHub::handle_class_message(Client& c, const std::string& type, std::s
     }
     if (!msg.contains("class") || !msg["class"].is_string() || msg["class"].get<std::string>().size() > 16)
         return error(c, "invalid", "/class", "/class: required, the class join code", req);
+    if (!join_allowed(c, now_s)) {
+        if (!opt_.quiet) log_line("class", c.peer + " #" + std::to_string(c.id) + " join attempts rate-limited");
+        return error(c, "rate_limited", "/class",
+                     "more than " + std::to_string(static_cast<int>(opt_.max_join_attempts_per_min)) +
+                         " class join attempts per minute from this address; wait and try again",
+                     req);
+    }
     const std::string code = ClassRegistry::normalise(msg["class"].get<std::string>());
     Role role = Role::viewer;
     if (type == "host") {
@@ -259,32 +394,45 @@ void SessionHub::handle_class_message(Client& c, const std::string& type, std::s
         log_line("class", code + " #" + std::to_string(c.id) + " " + (role == Role::teacher ? "teacher" : "viewer") +
                               " joined (" + std::to_string(viewers_of(*s)) + " viewers)");
     reply_class(code, role == Role::teacher ? "teacher" : "viewer", viewers_of(*s));
-    for (auto& e : s->controller->describe()) c.send_text(std::move(e));
-    if (s->controller->loaded()) send_frame_now(*s, &c);
+    if (s->busy || !s->inbox.empty()) {
+        Pending p;
+        p.kind = Pending::Kind::describe;
+        p.client = c.id;
+        s->inbox.push_back(std::move(p));
+    } else {
+        send_describe(*s, c);
+    }
     if (role == Role::viewer) notify_viewer_count(*s);
 }
 
 void SessionHub::tick(double now_s, double budget_s) {
     if (now_s - last_expiry_check_s_ > 1.0) {
         last_expiry_check_s_ = now_s;
-        std::vector<Session*> expired;
-        for (auto& s : sessions_)
-            if (!s->class_code.empty() && s->clients.empty() && !classes_.exists(s->class_code)) expired.push_back(s.get());
-        for (Session* s : expired) {
-            class_sessions_.erase(s->class_code);
-            sessions_.erase(std::remove_if(sessions_.begin(), sessions_.end(),
-                                           [s](const std::unique_ptr<Session>& p) { return p.get() == s; }),
-                            sessions_.end());
-            --metrics_.sessions;
-        }
+        end_gone_classes();
+        // Full buckets carry no information: forget them, so the map stays as small as the crowd.
+        const double rate = opt_.max_join_attempts_per_min / 60.0, cap = std::max(1.0, opt_.max_join_attempts_per_min / 3.0);
+        for (auto it = join_buckets_.begin(); it != join_buckets_.end();)
+            it = it->second.tokens + (now_s - it->second.time_s) * rate >= cap ? join_buckets_.erase(it) : std::next(it);
     }
     std::size_t playing = 0;
-    for (auto& s : sessions_) playing += s->controller->status() == SessionStatus::playing ? 1 : 0;
+    for (auto& s : sessions_)
+        playing += !s->busy && (s->controller->status() == SessionStatus::playing || s->controller->pending_steps() > 0);
     const double share_ns = budget_s * 1e9 / static_cast<double>(std::max<std::size_t>(playing, 1));
     for (std::size_t i = 0; i < sessions_.size(); ++i) {
         Session& s = *sessions_[i];
+        if (s.busy) continue;  // its worker owns the controller; it catches up (bounded) next tick
         const double wall = now_s - s.last_tick_s;
         s.last_tick_s = now_s;
+        if (const Simulation* sim = s.controller->simulation()) {
+            // A new or resized model: start from a pessimistic guess of its step cost, so the first
+            // tick after loading a large scene cannot take hundreds of its steps at once.
+            const std::size_t elements = sim->model().n + sim->model().n_springs();
+            if (sim != s.cost_sim || elements != s.cost_elements) {
+                s.cost_sim = sim;
+                s.cost_elements = elements;
+                s.ns_per_step = std::max(1000.0, 100.0 * static_cast<double>(elements));
+            }
+        }
         const double cap = std::clamp(share_ns / s.ns_per_step, 1.0, static_cast<double>(opt_.max_steps_per_tick));
         const auto t0 = std::chrono::steady_clock::now();
         Reply r = s.controller->advance(wall, static_cast<std::size_t>(cap));
@@ -296,7 +444,9 @@ void SessionHub::tick(double now_s, double budget_s) {
                 metrics_.steps += n;
                 metrics_.step_ns += static_cast<std::uint64_t>(ns);
                 // Moving average of the cost per step, for the next tick's share.
-                s.ns_per_step = 0.8 * s.ns_per_step + 0.2 * std::max(1.0, static_cast<double>(ns) / static_cast<double>(n));
+                // Rises at once when steps get dearer, decays slowly when they get cheaper.
+                const double measured = std::max(1.0, static_cast<double>(ns) / static_cast<double>(n));
+                s.ns_per_step = measured > s.ns_per_step ? measured : 0.8 * s.ns_per_step + 0.2 * measured;
             }
             s.steps_seen = steps;
         }
@@ -322,6 +472,34 @@ void SessionHub::tick(double now_s, double budget_s) {
 void SessionHub::shutdown(std::string_view reason) {
     for (auto& s : sessions_)
         for (Client* c : s->clients) c->close_after_send(reason);
+}
+
+}  // namespace hooke::server
+
+namespace hooke::server {
+
+void SessionHub::end_gone_classes() {
+    std::vector<Session*> gone;
+    for (auto& s : sessions_) {
+        if (s->class_code.empty()) continue;
+        if (!s->clients.empty()) classes_.touch(s->class_code);  // someone is connected: not idle
+        if (!classes_.exists(s->class_code)) gone.push_back(s.get());
+    }
+    // Ended by the teacher (or expired): every client is told and goes back to having no session.
+    for (Session* s : gone) {
+        const std::string code = s->class_code;
+        const std::string e = json{{"type", "class"}, {"code", nullptr}, {"role", "solo"}, {"viewers", 0},
+                                   {"ended", code}}.dump();
+        const std::vector<Client*> clients = s->clients;
+        for (Client* c : clients) {
+            c->send_text(e);
+            detach(*c);
+            c->role = Role::solo;
+        }
+        if (std::find_if(sessions_.begin(), sessions_.end(), [s](const auto& p) { return p.get() == s; }) != sessions_.end())
+            drop_session(s);
+        if (!opt_.quiet) log_line("class", code + " ended; " + std::to_string(clients.size()) + " clients released");
+    }
 }
 
 }  // namespace hooke::server

@@ -1,14 +1,23 @@
 #pragma once
 /// Simulation sessions behind the WebSocket listener, independent of Beast: private sessions (one
 /// per connection), class sessions (a teacher drives, students watch), frame scheduling at each
-/// client's subscribed rate (newest frame only), per-connection rate limits. Single-threaded:
-/// every call comes from the WebSocket io thread.
+/// client's subscribed rate (newest frame only), per-connection rate limits. Every call comes from
+/// the WebSocket io thread; messages that cost real work (load, edit, advise, get_scene, ...) run on
+/// a small pool of worker threads, one job per session at a time, and their replies come back to
+/// the io thread through the transport's post function, so the io thread only ever does bounded work.
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
+#include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "classes.hpp"
 #include "hooke/controller.hpp"
@@ -43,6 +52,32 @@ public:
     double last_limit_error_s = -1e9; ///< last "rate_limited" error sent [s]
 };
 
+/// A message waiting for its session's worker job to finish (kept in order per session).
+struct Pending {
+    enum class Kind { message, describe } kind = Kind::message;  ///< describe: a late joiner's catch-up
+    std::uint64_t client = 0;   ///< sender's connection id (it may have closed meanwhile)
+    nlohmann::json msg;
+    Role role = Role::solo;
+    std::size_t bytes = 0;      ///< text size, for the per-session inbox cap
+};
+
+/// Runs jobs on a fixed number of threads, first come first served.
+class WorkPool {
+public:
+    explicit WorkPool(std::size_t threads);
+    ~WorkPool();
+    void submit(std::function<void()> job);
+    /// Finish the running jobs, drop the queued ones, join the threads.
+    void stop();
+
+private:
+    std::mutex mutex_;
+    std::condition_variable cv_;
+    std::deque<std::function<void()>> jobs_;
+    std::vector<std::thread> threads_;
+    bool stopping_ = false;
+};
+
 struct Session {
     std::unique_ptr<Controller> controller;
     std::vector<Client*> clients;
@@ -50,6 +85,11 @@ struct Session {
     double last_tick_s = 0;           ///< steady time of the last advance [s]
     std::uint64_t steps_seen = 0;     ///< steps already counted in the metrics
     double ns_per_step = 1000;        ///< measured cost of one step (moving average) [ns]
+    const Simulation* cost_sim = nullptr;  ///< the model ns_per_step was measured on
+    std::size_t cost_elements = 0;    ///< its particles + springs
+    bool busy = false;                ///< a worker owns the controller: the io thread must not touch it
+    std::deque<Pending> inbox;        ///< messages behind the running job
+    std::size_t inbox_bytes = 0;
 };
 
 class SessionHub {
@@ -74,6 +114,11 @@ public:
     /// Close every client (server shutdown).
     void shutdown(std::string_view reason);
 
+    /// How the hub hands a worker's result back to the io thread (the transport's post).
+    void set_io_post(std::function<void(std::function<void()>)> post) { post_io_ = std::move(post); }
+    /// Stop the worker threads (after the io loop stopped; their late results are dropped).
+    void stop_workers();
+
     std::size_t session_count() const { return sessions_.size(); }
     ControllerLimits controller_limits() const;
 
@@ -84,7 +129,13 @@ private:
     void deliver(Session& s, Reply&& r, Client* sender);
     void send_frame_now(Session& s, Client* only = nullptr);
     std::shared_ptr<const std::vector<std::uint8_t>> encode(Session& s, bool strains);
-    void handle_class_message(Client& c, const std::string& type, std::string_view text, double now_s);
+    void handle_class_message(Client& c, const std::string& type, const nlohmann::json& msg, double now_s);
+    void pump(Session& s);
+    void finish(Session* s, std::uint64_t client, Reply&& r, double ns);
+    void drop_session(Session* s);
+    void send_describe(Session& s, Client& c);
+    bool join_allowed(Client& c, double now_s);
+    void end_gone_classes();
     void error(Client& c, const std::string& code, const std::string& pointer, const std::string& message,
                const std::string& req_json = "");
     std::size_t viewers_of(const Session& s) const;
@@ -98,6 +149,12 @@ private:
     std::map<std::string, Session*> class_sessions_;
     std::unique_ptr<Controller> idle_;  ///< answers hello/ping/subscribe for clients without a session
     double last_expiry_check_s_ = 0;
+    std::map<std::uint64_t, Client*> clients_;          ///< open connections by id
+    std::vector<std::unique_ptr<Session>> zombies_;     ///< dropped while a worker still held them
+    struct Bucket { double tokens = 0, time_s = 0; };
+    std::map<std::string, Bucket> join_buckets_;        ///< class join/host attempts per address
+    std::function<void(std::function<void()>)> post_io_;
+    std::unique_ptr<WorkPool> pool_;
 };
 
 }  // namespace hooke::server

@@ -1,7 +1,9 @@
 // WebSocket transport with Boost.Beast 1.74 (header-only): handshake with Origin check, chunked
 // reads so an oversized message is discarded and answered with an error instead of closing the
-// connection, an ordered text queue plus one newest-frame slot per connection, and the session
-// clock as an asio timer. Everything runs on one io thread, so the hub needs no locks.
+// connection, an ordered text queue (bounded in bytes) plus one newest-frame slot per connection,
+// a per-address connection cap, and the session clock as an asio timer. The network and the hub
+// run on one io thread (no locks); the hub sends expensive messages to its worker threads, whose
+// results come back to this thread through net::post.
 #include "ws_server.hpp"
 
 #include <utility>  // Boost 1.74 asio uses std::exchange without including it (C++20)
@@ -14,6 +16,7 @@
 #include <atomic>
 #include <chrono>
 #include <deque>
+#include <map>
 #include <set>
 
 #include "log.hpp"
@@ -34,12 +37,16 @@ double steady_seconds() {
 constexpr std::size_t read_chunk = 64 * 1024;         // bytes per read_some
 constexpr std::size_t max_queued_events = 4096;       // a client this far behind on events is closed
 constexpr double tick_seconds = 1.0 / 240.0;          // session clock period [s]
+constexpr auto slow_close_grace = std::chrono::seconds(5);  // a non-reading client's close deadline
 }  // namespace
 
 class Connection;
 
 struct WsServer::Impl {
-    Impl(const Options& o, SessionHub& h, Metrics& m) : opt(o), hub(h), metrics(m), acceptor(ioc), timer(ioc), stop_timer(ioc) {}
+    Impl(const Options& o, SessionHub& h, Metrics& m)
+        : opt(o), hub(h), metrics(m), acceptor(ioc), timer(ioc), stop_timer(ioc), accept_timer(ioc) {
+        hub.set_io_post([this](std::function<void()> f) { net::post(ioc, std::move(f)); });
+    }
     void accept();
     void arm_tick();
 
@@ -49,13 +56,17 @@ struct WsServer::Impl {
     // Declared before the io_context: its destructor destroys pending handlers, and with them
     // connections, whose destructors still use these.
     std::set<Connection*> connections;
+    std::map<std::string, std::size_t> per_address;  ///< open connections per client address
     std::uint64_t next_id = 1;
+    double accept_backoff_s = 0;   ///< grows while accept fails (fd limit), reset on success
+    double last_accept_log_s = -1e9;
     bool stopping = false;
     std::chrono::steady_clock::time_point next_tick;
     net::io_context ioc{1};
     tcp::acceptor acceptor;
     net::steady_timer timer;
     net::steady_timer stop_timer;
+    net::steady_timer accept_timer;
 };
 
 class Connection : public Client, public std::enable_shared_from_this<Connection> {
@@ -65,29 +76,49 @@ public:
         // Frames are small and latency matters more than packet count: no Nagle delay.
         beast::get_lowest_layer(ws_).socket().set_option(tcp::no_delay(true), ec);
         const auto ep = beast::get_lowest_layer(ws_).socket().remote_endpoint(ec);
-        peer = ec ? "?" : ep.address().to_string() + ":" + std::to_string(ep.port());
+        address_ = ec ? "?" : ep.address().to_string();
+        peer = ec ? "?" : address_ + ":" + std::to_string(ep.port());
         id = srv_.next_id++;
         srv_.connections.insert(this);
+        ++srv_.per_address[address_];
     }
     ~Connection() override {
         srv_.connections.erase(this);
+        if (auto it = srv_.per_address.find(address_); it != srv_.per_address.end() && --it->second == 0)
+            srv_.per_address.erase(it);
         if (opened_) srv_.hub.on_close(*this);
     }
 
+    /// Open connections from this connection's address, itself included.
+    std::size_t from_same_address() const { return srv_.per_address[address_]; }
+
     void start() {
-        beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(10));
+        beast::get_lowest_layer(ws_).expires_after(
+            std::chrono::milliseconds(static_cast<long long>(srv_.opt.header_timeout_s * 1000)));
         http::async_read(beast::get_lowest_layer(ws_), hs_buffer_, request_,
                          [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_request(ec); });
     }
 
     void send_text(std::string text) override {
         if (closing_ || failed_) return;
-        if (texts_.size() >= max_queued_events) {
-            log_line("ws", peer + " #" + std::to_string(id) + " too slow reading events; closing");
+        if (texts_.size() >= max_queued_events ||
+            (!texts_.empty() && queued_bytes_ + text.size() > srv_.opt.max_outbox_bytes)) {
+            if (!srv_.opt.quiet) log_line("ws", peer + " #" + std::to_string(id) + " too slow reading events; closing");
+            ++srv_.metrics.refused;
             texts_.clear();
+            queued_bytes_ = 0;
+            pending_frame_.reset();
             close_after_send("client too slow");
+            // It may not read the close frame either: the socket goes after a grace period.
+            close_timer_.expires_after(slow_close_grace);
+            close_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+                if (ec) return;
+                beast::error_code ignored;
+                beast::get_lowest_layer(self->ws_).socket().close(ignored);
+            });
             return;
         }
+        queued_bytes_ += text.size();
         texts_.push_back(std::move(text));
         pump();
     }
@@ -115,6 +146,11 @@ private:
         const std::string host(request_[http::field::host]);
         if (!websocket::is_upgrade(request_) || !path_ok)
             return refuse(http::status::not_found, "WebSocket sessions are served at /ws");
+        if (!host_allowed(host, srv_.opt.server_names, srv_.opt.allow_origins)) {
+            if (!srv_.opt.quiet) log_line("ws", peer + " refused host " + host.substr(0, 80));
+            ++srv_.metrics.refused;
+            return refuse(http::status::forbidden, "host not served here (add it with --server-name)");
+        }
         if (!origin_allowed(origin, host, srv_.opt.allow_origins)) {
             log_line("ws", peer + " refused origin " + origin);
             return refuse(http::status::forbidden, "origin not allowed");
@@ -131,6 +167,23 @@ private:
         ws_.async_accept(request_, [self = shared_from_this()](beast::error_code e) { self->on_accept(e); });
     }
 
+public:
+    /// Over the per-address cap: one short JSON 429 without reading the request, then close.
+    void refuse_busy() {
+        static const std::string body = "{\"error\":{\"code\":\"limit\",\"message\":\"too many connections from this address\"}}";
+        auto text = std::make_shared<std::string>("HTTP/1.1 429 Too Many Requests\r\nContent-Type: application/json\r\n"
+                                                  "Connection: close\r\nContent-Length: " + std::to_string(body.size()) +
+                                                  "\r\n\r\n" + body);
+        beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(2));
+        net::async_write(beast::get_lowest_layer(ws_), net::buffer(*text),
+                         [self = shared_from_this(), text](beast::error_code, std::size_t) {
+                             beast::error_code ignored;
+                             beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ignored);
+                             beast::get_lowest_layer(self->ws_).socket().close(ignored);
+                         });
+    }
+
+private:
     void refuse(http::status status, const std::string& why) {
         auto res = std::make_shared<http::response<http::string_body>>(status, request_.version());
         res->set(http::field::content_type, "application/json");
@@ -188,6 +241,7 @@ private:
         if (!texts_.empty()) {
             current_text_ = std::move(texts_.front());
             texts_.pop_front();
+            queued_bytes_ -= current_text_.size();
             writing_ = true;
             ws_.text(true);
             ws_.async_write(net::buffer(current_text_),
@@ -237,7 +291,10 @@ private:
     std::size_t message_bytes_ = 0;
     bool oversized_ = false;
     std::deque<std::string> texts_;
+    std::size_t queued_bytes_ = 0;  ///< bytes in texts_
     std::string current_text_;
+    std::string address_;
+    net::steady_timer close_timer_{ws_.get_executor()};
     std::shared_ptr<const std::vector<std::uint8_t>> pending_frame_, current_frame_;
     bool writing_ = false, closing_ = false, close_sent_ = false, failed_ = false, opened_ = false;
     std::string close_reason_;
@@ -245,13 +302,31 @@ private:
 
 void WsServer::Impl::accept() {
     acceptor.async_accept(ioc, [this](beast::error_code ec, tcp::socket socket) {
+        if (stopping) return;
         if (ec) {
-            if (stopping) return;
-            log_line("ws", "accept error: " + ec.message());
-        } else {
-            std::make_shared<Connection>(*this, std::move(socket))->start();
+            // Out of file descriptors (or similar): wait before trying again, doubling up to 1 s,
+            // and log at most once per 10 s so the log cannot flood.
+            accept_backoff_s = std::clamp(accept_backoff_s * 2, 0.01, 1.0);
+            const double now = steady_seconds();
+            if (!opt.quiet && now - last_accept_log_s >= 10) {
+                last_accept_log_s = now;
+                log_line("ws", "accept error: " + ec.message() + " (backing off)");
+            }
+            accept_timer.expires_after(std::chrono::milliseconds(static_cast<long long>(accept_backoff_s * 1000)));
+            accept_timer.async_wait([this](beast::error_code e) {
+                if (!e && !stopping) accept();
+            });
+            return;
         }
-        if (!stopping) accept();
+        accept_backoff_s = 0;
+        auto c = std::make_shared<Connection>(*this, std::move(socket));
+        if (c->from_same_address() > opt.max_connections_per_address) {
+            ++metrics.refused;
+            c->refuse_busy();
+        } else {
+            c->start();
+        }
+        accept();
     });
 }
 
@@ -292,6 +367,7 @@ void WsServer::serve() {
     s.next_tick = std::chrono::steady_clock::now();
     s.arm_tick();
     s.ioc.run();
+    s.hub.stop_workers();
 }
 
 void WsServer::stop() {
@@ -302,6 +378,7 @@ void WsServer::stop() {
         beast::error_code ignored;
         s.acceptor.close(ignored);
         s.timer.cancel();
+        s.accept_timer.cancel();
         s.hub.shutdown("server shutting down");
         // Connections without a session (not known to the hub) get their close frame too.
         for (Connection* c : s.connections) c->close_after_send("server shutting down");

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hooke/controller.hpp"
+#include "hooke/json_guard.hpp"
 #include "protocol/fields.hpp"
 
 namespace hooke {
@@ -88,11 +89,19 @@ Reply Controller::handle(std::string_view text, Role role) {
                                             std::to_string(limits_.max_message_bytes) + " bytes"));
         return out;
     }
-    json msg = json::parse(text.begin(), text.end(), nullptr, false);
-    if (msg.is_discarded()) {
-        out.reply.push_back(error_event("bad_json", "", "message is not valid JSON"));
+    json msg;
+    try {
+        msg = parse_json_guarded(text, limits_.max_message_bytes);
+    } catch (const JsonInputError& e) {
+        out.reply.push_back(e.code == "bad_json" ? error_event("bad_json", "", "message is not valid JSON")
+                                                 : error_event(e.code, "", e.what()));
         return out;
     }
+    return handle_parsed(std::move(msg), role);
+}
+
+Reply Controller::handle_parsed(json msg, Role role) {
+    Reply out;
     if (!msg.is_object()) {
         out.reply.push_back(error_event("bad_json", "", "message must be a JSON object"));
         return out;
@@ -166,6 +175,7 @@ Reply Controller::dispatch(const json& msg, Role role) {
     } else if (type == "pause") {
         check_fields(msg, {"type", "req"});
         need_scene();
+        pending_steps_ = 0;
         if (status_ == SessionStatus::playing) set_status(SessionStatus::paused, out);
     } else if (type == "step") {
         check_fields(msg, {"type", "req", "n"});
@@ -173,12 +183,17 @@ Reply Controller::dispatch(const json& msg, Role role) {
         need_scene();
         need_stable();
         set_status(SessionStatus::paused, out);
-        sim_->step(static_cast<std::size_t>(n));
-        if (sim_->status() == RunStatus::unstable) {
-            out.broadcast.push_back(blowup_event(*sim_->blowup()));
-            set_status(SessionStatus::unstable, out);
+        if (limits_.defer_steps) {
+            // Taken by advance() within the transport's per-tick budget; the frame follows the last.
+            pending_steps_ = std::min<std::size_t>(pending_steps_ + static_cast<std::size_t>(n), limits_.max_step_n);
+        } else {
+            sim_->step(static_cast<std::size_t>(n));
+            if (sim_->status() == RunStatus::unstable) {
+                out.broadcast.push_back(blowup_event(*sim_->blowup()));
+                set_status(SessionStatus::unstable, out);
+            }
+            out.frame = true;
         }
-        out.frame = true;
     } else if (type == "reset") {
         check_fields(msg, {"type", "req"});
         need_scene();
@@ -186,6 +201,7 @@ Reply Controller::dispatch(const json& msg, Role role) {
         sim_->clear_blowup();
         status_ = SessionStatus::paused;
         debt_ = 0;
+        pending_steps_ = 0;
         refresh_advisor();
         out.broadcast.push_back(loaded_event("reset"));
         out.broadcast.push_back(status_event());
@@ -241,6 +257,7 @@ Reply Controller::dispatch(const json& msg, Role role) {
         sim_->clear_blowup();
         status_ = SessionStatus::paused;
         debt_ = 0;
+        pending_steps_ = 0;
         refresh_advisor();
         out.broadcast.push_back(loaded_event("restore"));
         out.broadcast.push_back(status_event());
@@ -286,8 +303,12 @@ Reply Controller::do_load(const json& msg) {
         std::optional<LessonFiles> files;
         if (lessons_) files = lessons_(lesson_id);
         if (!files) throw MessageError("not_found", "/lesson", "no lesson \"" + lesson_id + "\"");
-        json doc = json::parse(files->scene_json, nullptr, false);
-        if (doc.is_discarded()) throw MessageError("invalid", "/lesson", "lesson scene.json is not valid JSON");
+        json doc;
+        try {
+            doc = parse_json_guarded(files->scene_json, json_no_size_limit);
+        } catch (const JsonInputError& e) {
+            throw MessageError("invalid", "/lesson", std::string("lesson scene.json: ") + e.what());
+        }
         check_scene_size(doc, "/lesson", limits_.scene);
         try {
             spec = parse_scene_json(doc, limits_.scene);
@@ -300,8 +321,12 @@ Reply Controller::do_load(const json& msg) {
         json parsed;
         const json* doc = &s;
         if (s.is_string()) {
-            parsed = json::parse(s.get<std::string>(), nullptr, false);
-            if (parsed.is_discarded()) throw MessageError("invalid", "/scene", "scene text is not valid JSON");
+            try {
+                parsed = parse_json_guarded(s.get<std::string>(), limits_.max_message_bytes);
+            } catch (const JsonInputError& e) {
+                if (e.code == "bad_json") throw MessageError("invalid", "/scene", "scene text is not valid JSON");
+                throw MessageError(e.code, "/scene", std::string("scene text: ") + e.what());
+            }
             doc = &parsed;
         }
         if (!doc->is_object()) throw MessageError("invalid", "/scene", "must be a scene object");
@@ -324,6 +349,7 @@ Reply Controller::do_load(const json& msg) {
     snapshots_.clear();
     snapshot_order_.clear();
     debt_ = 0;
+    pending_steps_ = 0;
     behind_ = false;
     status_ = play ? SessionStatus::playing : SessionStatus::paused;
     refresh_advisor();
@@ -375,6 +401,24 @@ Reply Controller::do_edit(const json& edits, const std::string& prefix, bool is_
 
 Reply Controller::advance(double wall_seconds, std::size_t max_steps) {
     Reply out;
+    if (sim_ && pending_steps_ > 0) {
+        if (status_ != SessionStatus::paused) {
+            pending_steps_ = 0;
+        } else {
+            const std::size_t cap = max_steps > 0 ? std::min(max_steps, limits_.max_steps_per_advance)
+                                                  : limits_.max_steps_per_advance;
+            const std::size_t n = std::min(pending_steps_, std::max<std::size_t>(cap, 1));
+            sim_->step(n);
+            pending_steps_ -= n;
+            if (sim_->status() == RunStatus::unstable) {
+                pending_steps_ = 0;
+                out.broadcast.push_back(blowup_event(*sim_->blowup()));
+                set_status(SessionStatus::unstable, out);
+            }
+            if (pending_steps_ == 0) out.frame = true;
+            return out;
+        }
+    }
     if (!sim_ || status_ != SessionStatus::playing) return out;
     if (!(wall_seconds > 0) || !std::isfinite(wall_seconds)) return out;
     bool capped = false;

@@ -4,9 +4,9 @@
 #include <nlohmann/json.hpp>
 
 #include "hooke/scene.hpp"
+#include "hooke/json_guard.hpp"
 #include "scenes/check.hpp"
 #include "scenes/json_reader.hpp"
-#include "scenes/locate_error.hpp"
 #include "scenes/locate_error.hpp"
 
 namespace hooke {
@@ -239,16 +239,21 @@ SceneSpec parse_scene_json(const json& doc, const Limits& limits) {
 SceneSpec parse_scene(std::string_view text, const Limits& limits) {
     json doc;
     try {
-        doc = json::parse(text.begin(), text.end());
-    } catch (const json::exception& e) {
-        // Name the value the parser was reading (e.g. a number that overflows to infinity).
-        std::string pointer, message = e.what();
-        detail::locate_json_error(text, pointer, message);
-        if (auto close = message.find("] "); message.rfind("[json.exception.", 0) == 0 && close != std::string::npos)
-            message = message.substr(close + 2);
-        if (message.find("number overflow") != std::string::npos)
-            throw SceneError(pointer, "must be a finite number (" + message + ")");
-        throw SceneError(pointer, "not valid JSON: " + message);
+        doc = parse_json_guarded(text, json_no_size_limit);
+    } catch (const JsonInputError& guard) {
+        if (guard.code != "bad_json") throw SceneError("", guard.code + ": " + guard.what());
+        try {
+            doc = json::parse(text.begin(), text.end());  // fails the same way; for its exception
+        } catch (const json::exception& e) {
+            // Name the value the parser was reading (e.g. a number that overflows to infinity).
+            std::string pointer, message = e.what();
+            detail::locate_json_error(text, pointer, message);
+            if (auto close = message.find("] "); message.rfind("[json.exception.", 0) == 0 && close != std::string::npos)
+                message = message.substr(close + 2);
+            if (message.find("number overflow") != std::string::npos)
+                throw SceneError(pointer, "must be a finite number (" + message + ")");
+            throw SceneError(pointer, "not valid JSON: " + message);
+        }
     }
     return parse_scene_json(doc, limits);
 }

@@ -19,3 +19,14 @@ add_dependencies(test_server hooke-server hooke)
 add_test(NAME test_server COMMAND test_server --force-colors=false)
 set_tests_properties(test_server PROPERTIES TIMEOUT 600 ENVIRONMENT
   "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_CLI=$<TARGET_FILE:hooke>")
+
+# Attacks (docs/server.md "Security"): real sockets on 127.0.0.1, bounded loops, exact answers.
+add_executable(test_attacks ${PROJECT_SOURCE_DIR}/tests/doctest_main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/attack_test.cpp)
+target_include_directories(test_attacks PRIVATE ${DOCTEST_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_attacks PRIVATE hooke_server_lib)
+target_compile_definitions(test_attacks PRIVATE HOOKE_SERVER_BIN="$<TARGET_FILE:hooke-server>"
+                                                HOOKE_TEST_TMP="${HOOKE_SERVER_TEST_TMP}")
+target_compile_options(test_attacks PRIVATE ${HOOKE_WARNINGS})
+add_dependencies(test_attacks hooke-server)
+add_test(NAME test_attacks COMMAND test_attacks --force-colors=false)
+set_tests_properties(test_attacks PROPERTIES TIMEOUT 600 LABELS "server;attack")

@@ -10,6 +10,7 @@
 
 #include "hooke/controller.hpp"
 #include "hooke/generators.hpp"
+#include "hooke/json_guard.hpp"
 #include "hooke/run_csv.hpp"
 
 using namespace hooke;
@@ -380,4 +381,75 @@ TEST_CASE("run CSV: header, %.17g rows, tracked particles") {
     Simulation bad = Simulation::from_json_text(cube_json());
     o.track = {"nope"};
     CHECK_THROWS_AS(run_csv(bad, o), std::invalid_argument);
+}
+
+TEST_CASE("parse_json_guarded: 64 levels are read, 65 are too_deep, size and syntax are named") {
+    auto nested = [](std::size_t n) { return std::string(n, '[') + std::string(n, ']'); };
+    CHECK(json_depth(parse_json_guarded(nested(64), 1 << 20)) == 64);
+    CHECK(json_depth(parse_json_guarded("{\"a\":[{\"b\":1}]}", 100)) == 3);
+    CHECK(json_depth(parse_json_guarded("5", 100)) == 0);
+    auto code_of = [](const std::string& text, std::size_t max) {
+        try {
+            parse_json_guarded(text, max);
+            return std::string("ok");
+        } catch (const JsonInputError& e) {
+            return e.code;
+        }
+    };
+    CHECK(code_of(nested(65), 1 << 20) == "too_deep");
+    CHECK(code_of(nested(200000), 1 << 20) == "too_deep");
+    CHECK(code_of("{\"a\":" + nested(64) + "}", 1 << 20) == "too_deep");  // the object is a level too
+    CHECK(code_of(std::string(101, ' ') + "1", 100) == "too_large");
+    CHECK(code_of("[1,", 100) == "bad_json");
+    CHECK(code_of("1e400", 100) == "bad_json");
+    try {
+        parse_json_guarded("[1, }", 100);
+    } catch (const JsonInputError& e) {
+        CHECK(e.offset == 5);  // nlohmann's byte count: the '}' is the 5th byte
+    }
+    // Scene files go through the same guard.
+    const auto issues = validate_scene("{\"particles\":" + nested(100000) + "}");
+    REQUIRE(issues.size() == 1);
+    CHECK(issues[0].message.rfind("too_deep", 0) == 0);
+}
+
+TEST_CASE("a deeply nested message is refused by the controller and changes nothing") {
+    Controller c;
+    load_cube(c);
+    const std::uint64_t before = c.simulation()->hash();
+    Reply r = c.handle("{\"type\":\"edit\",\"edit\":" + std::string(70, '[') + std::string(70, ']') + "}");
+    REQUIRE(r.reply.size() == 1);
+    CHECK(json::parse(r.reply[0])["code"] == "too_deep");
+    CHECK(r.broadcast.empty());
+    CHECK(c.simulation()->hash() == before);
+}
+
+TEST_CASE("deferred steps: taken by advance within its cap, bit-identical to stepping at once") {
+    ControllerLimits lim;
+    lim.defer_steps = true;
+    Controller c(lim);
+    load_cube(c);
+    Reply r = send(c, {{"type", "step"}, {"n", 100}});
+    CHECK_FALSE(r.frame);                 // nothing stepped inside the message
+    CHECK(c.pending_steps() == 100);
+    CHECK(c.simulation()->steps_taken() == 0);
+    int calls = 0;
+    bool framed = false;
+    while (c.pending_steps() > 0 && calls < 10) {
+        Reply a = c.advance(0.0, 30);     // paused: wall time is irrelevant, the cap is not
+        ++calls;
+        framed = a.frame;
+        CHECK(c.simulation()->steps_taken() == std::min<std::uint64_t>(100, 30u * static_cast<unsigned>(calls)));
+    }
+    CHECK(calls == 4);                    // 30 + 30 + 30 + 10
+    CHECK(framed);                        // the frame follows the last step
+    Simulation ref = Simulation::from_json_text(cube_json());
+    ref.step(100);
+    CHECK(c.simulation()->hash() == ref.hash());
+    // pause cancels what is left
+    send(c, {{"type", "step"}, {"n", 50}});
+    send(c, {{"type", "pause"}});
+    CHECK(c.pending_steps() == 0);
+    c.advance(0.0, 30);
+    CHECK(c.simulation()->steps_taken() == 100);
 }

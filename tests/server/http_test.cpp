@@ -200,9 +200,10 @@ TEST_CASE("classes: join code, secret token never logged, class limit") {
     {
         ServerProcess srv(tmp / "data", {"--max-classes", "2"});
         httplib::Client cli("127.0.0.1", srv.http_port);
-        auto a = cli.Post("/api/classes", "", "application/json");
-        auto b = cli.Post("/api/classes", "", "application/json");
-        auto c = cli.Post("/api/classes", "", "application/json");
+        const std::string key = json{{"teacher_key", test_teacher_key}}.dump();
+        auto a = cli.Post("/api/classes", key, "application/json");
+        auto b = cli.Post("/api/classes", key, "application/json");
+        auto c = cli.Post("/api/classes", key, "application/json");
         REQUIRE(a);
         REQUIRE(b);
         REQUIRE(c);

@@ -23,12 +23,25 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
     return p;
 }
 
+/// The teacher key every test server gets (unless started with `no_teacher_key`).
+inline const std::string test_teacher_key = "test-teacher-key-0123";
+/// Pass as an argument to start without --teacher-key (the server generates DATA_DIR/teacher-key).
+inline const std::string no_teacher_key = "<no-teacher-key>";
+
 class ServerProcess {
 public:
     ServerProcess(const std::filesystem::path& data_dir, std::vector<std::string> args = {}) {
         std::vector<std::string> argv = {HOOKE_SERVER_BIN, "--host", "127.0.0.1", "--port", "0", "--ws-port", "0",
                                          "--data-dir", data_dir.string()};
-        for (auto& a : args) argv.push_back(a);
+        bool keyed = true;
+        for (auto& a : args) {
+            if (a == no_teacher_key) keyed = false;
+            else argv.push_back(a);
+        }
+        if (keyed) {
+            argv.push_back("--teacher-key");
+            argv.push_back(test_teacher_key);
+        }
         int out[2];
         if (pipe(out) != 0) throw std::runtime_error("pipe");
         log_path = (data_dir.parent_path() / (data_dir.filename().string() + ".log")).string();
@@ -56,6 +69,18 @@ public:
                 line.append(buf, static_cast<std::size_t>(n));
             }
         }
+        // A generated teacher key is printed on the next line.
+        const auto end2 = std::chrono::steady_clock::now() + std::chrono::milliseconds(keyed ? 0 : 2000);
+        while (!keyed && line.find("teacher key") == std::string::npos && std::chrono::steady_clock::now() < end2) {
+            pollfd p{out[0], POLLIN, 0};
+            if (poll(&p, 1, 100) > 0) {
+                char buf[512];
+                const ssize_t n = ::read(out[0], buf, sizeof buf);
+                if (n <= 0) break;
+                line.append(buf, static_cast<std::size_t>(n));
+            }
+        }
+        stdout_text = line;
         close(out[0]);
         // "hooke-server: http://127.0.0.1:PORT/ (WebSocket ws://127.0.0.1:PORT/ws)"
         const auto h = line.find("http://127.0.0.1:");
@@ -87,6 +112,7 @@ public:
     int http_port = 0;
     int ws_port = 0;
     std::string log_path;
+    std::string stdout_text;  ///< what it printed at start (ports, a generated teacher key)
 
 private:
     int wait_exit(double timeout_s) {

@@ -30,7 +30,9 @@ struct WsMessage {
 class WsClient {
 public:
     /// Connect and handshake on /ws; `origin` empty sends no Origin header. Throws on failure.
-    explicit WsClient(int port, const std::string& origin = "", const std::string& target = "/ws") {
+    /// `host` empty sends "127.0.0.1:port" as the Host header.
+    explicit WsClient(int port, const std::string& origin = "", const std::string& target = "/ws",
+                      const std::string& host = "") {
         net::ip::tcp::endpoint ep(net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port));
         ws_.next_layer().connect(ep);
         ws_.next_layer().set_option(net::ip::tcp::no_delay(true));
@@ -38,7 +40,7 @@ public:
             ws_.set_option(websocket::stream_base::decorator(
                 [origin](websocket::request_type& req) { req.set(beast::http::field::origin, origin); }));
         ws_.read_message_max(256u << 20);
-        ws_.handshake("127.0.0.1:" + std::to_string(port), target);
+        ws_.handshake(host.empty() ? "127.0.0.1:" + std::to_string(port) : host, target);
     }
 
     void send(const nlohmann::json& msg) { send_text(msg.dump()); }

@@ -189,7 +189,7 @@ TEST_CASE("class mode: students read-only, the teacher's edit reaches every stud
     const fs::path tmp = scratch_dir("ws_class");
     ServerProcess srv(tmp / "data", {"--max-viewers", "3"});
     httplib::Client http("127.0.0.1", srv.http_port);
-    auto created = http.Post("/api/classes", "", "application/json");
+    auto created = http.Post("/api/classes", json{{"teacher_key", test_teacher_key}}.dump(), "application/json");
     REQUIRE(created);
     const json cls = json::parse(created->body);
     const std::string code = cls["code"], token = cls["token"];

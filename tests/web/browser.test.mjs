@@ -132,11 +132,12 @@ test('a share URL reopens the same scene', async () => {
 });
 
 // ---- with a server ----
+const TEACHER_KEY = 'browser-test-teacher-key';
 async function startServer() {
   const bin = process.env.HOOKE_SERVER;
   const data = mkdtempSync(join(process.env.TMPDIR ?? '/tmp', 'hooke-web-srv-'));
   const proc = spawn(bin, ['--host', '127.0.0.1', '--port', '0', '--ws-port', '0', '--web-root', site,
-    '--data-dir', data, '--lessons-dir', lessonsDir], { stdio: ['ignore', 'pipe', 'pipe'] });
+    '--data-dir', data, '--lessons-dir', lessonsDir, '--teacher-key', TEACHER_KEY], { stdio: ['ignore', 'pipe', 'pipe'] });
   let log = '';
   proc.stderr.on('data', (d) => { log += d; });
   const url = await new Promise((ok, fail) => {
@@ -173,6 +174,7 @@ test("class mode: the viewer receives the teacher's edit and cannot edit", { ski
   const srv = await startServer();
   try {
     const teacher = await open(`${srv.url}?lesson=${encodeURIComponent(lessons[0])}`, { staticHost: false });
+    teacher.once('dialog', (d) => d.accept(TEACHER_KEY));  // "Host class" asks for the server's teacher key
     await teacher.click('#host-class');
     const code = await until(teacher, () => window.hooke.classCode, null, 'the class code');
     const student = await open(`${srv.url}?join=${encodeURIComponent(code)}`, { staticHost: false });

@@ -321,9 +321,14 @@ function wireServer(): void {
   $('run-server').onclick = () => void switchTo('server');
   $('host-class').onclick = async () => {
     try {
-      const r = await fetch('api/classes', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: '{}' });
+      // The server's teacher key (printed at its first start): asked once per browser tab.
+      const teacherKey = sessionStorage.getItem('hooke-teacher-key') ?? prompt('Teacher key of this server (printed when it first started):');
+      if (!teacherKey) return;
+      const r = await fetch('api/classes', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ teacher_key: teacherKey }) });
       const body = (await r.json()) as { code?: string; token?: string; error?: { message?: string } };
+      if (r.status === 401) sessionStorage.removeItem('hooke-teacher-key');
       if (!r.ok || !body.code || !body.token) throw new Error(`cannot create a class: ${body.error?.message ?? `HTTP ${r.status}`}`);
+      sessionStorage.setItem('hooke-teacher-key', teacherKey);
       // the class session starts empty: take the current scene along
       const scene = client.model ? await client.scene() : null;
       if (client.where !== 'server') startSession('server');

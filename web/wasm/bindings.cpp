@@ -11,6 +11,7 @@
 #include "hooke/diagnostics.hpp"
 #include "hooke/generators.hpp"
 #include "hooke/integrator.hpp"
+#include "hooke/json_guard.hpp"
 #include "hooke/scene.hpp"
 #include "protocol_bridge.hpp"
 #include "wasm_sim.hpp"
@@ -44,7 +45,7 @@ std::string validate(const std::string& text) {
 std::string generate_scene(const std::string& kind, const std::string& params_json) {
     try {
         std::vector<std::pair<std::string, std::string>> params;
-        for (const auto& [k, v] : nlohmann::json::parse(params_json).items())
+        for (const auto& [k, v] : hooke::parse_json_guarded(params_json, hooke::json_no_size_limit).items())
             params.emplace_back(k, v.is_string() ? v.get<std::string>() : v.dump());
         return hooke::scene_to_json_text(hooke::generate(kind, params), -1);
     } catch (const std::exception& e) {

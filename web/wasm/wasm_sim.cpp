@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hooke/json_guard.hpp"
+
 namespace hooke::web {
 namespace {
 
@@ -81,8 +83,8 @@ std::string WasmSim::apply_edit(const std::string& edit_json) {
     return guarded([&] {
         json edit;
         try {
-            edit = json::parse(edit_json);
-        } catch (const json::parse_error& e) {
+            edit = parse_json_guarded(edit_json, json_no_size_limit);
+        } catch (const JsonInputError& e) {
             throw SceneError({Issue{"", std::string("edit is not valid JSON: ") + e.what()}});
         }
         sim_->apply_edit(edit);

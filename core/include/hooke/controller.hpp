@@ -43,6 +43,10 @@ struct ControllerLimits {
     double max_rate = 100;                     ///< fastest real-time rate [-]
     double max_frame_hz = 120;                 ///< highest subscription rate [1/s]
     std::size_t max_snapshots = 16;            ///< stored snapshots (oldest dropped) [-]
+    /// false: "step" runs its n steps inside handle(). true (the server): handle() only queues
+    /// them and advance() takes them within the transport's per-tick budget, so one large step
+    /// never holds the thread that serves other sessions.
+    bool defer_steps = false;
 };
 
 /// Who sent a message: a private session, the teacher driving a class, or a read-only student.
@@ -103,6 +107,8 @@ public:
     /// Handle one text message from a client with the given role. Never throws: every problem
     /// becomes an "error" event in Reply::reply and leaves the session unchanged.
     Reply handle(std::string_view text, Role role = Role::solo);
+    /// The same for a message already parsed by parse_json_guarded (the server parses once).
+    Reply handle_parsed(nlohmann::json msg, Role role = Role::solo);
 
     /// Advance simulated time by rate * wall_seconds while playing (bounded catch-up).
     /// `max_steps` (0: limits().max_steps_per_advance) lets a transport share its time between
@@ -124,6 +130,8 @@ public:
     const Simulation* simulation() const { return sim_.get(); }
     double rate() const { return rate_; }
     bool behind() const { return behind_; }
+    /// Steps of deferred "step" messages not taken yet (limits().defer_steps).
+    std::size_t pending_steps() const { return pending_steps_; }
     std::uint32_t sequence() const { return sequence_; }
     const ControllerLimits& limits() const { return limits_; }
     /// Lesson id of the current scene, or empty.
@@ -153,6 +161,7 @@ private:
     double rate_ = 1.0;           ///< simulated seconds per wall second
     double debt_ = 0;             ///< simulated time owed to real time [s]
     bool behind_ = false;
+    std::size_t pending_steps_ = 0;  ///< deferred steps (defer_steps)
     double since_capped_ = 0;     ///< wall time since the catch-up cap last hit [s]
     std::uint32_t sequence_ = 0;
     double omega_max_ = 0;        ///< cached from the advisor at load/edit [rad/s]
