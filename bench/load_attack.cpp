@@ -80,8 +80,8 @@ int main(int argc, char** argv) {
     const auto tmp = testing::scratch_dir("load_attack");
     testing::ServerProcess srv(tmp / "data", {"--quiet", "--lessons-dir", std::string(HOOKE_SOURCE_DIR) + "/lessons"});
     CubeParams p;
-    p.lattice = 14;  // 3375 particles: the largest cube under the 1 MiB message limit
-    const std::string big = scene_to_json_text(make_cube(p));
+    p.lattice = 10;  // 1331 particles; compact JSON just under the 1 MiB message limit
+    const std::string big = scene_to_json_text(make_cube(p), -1);
 
     testing::WsClient victim(srv.ws_port);
     victim.event("hello");
@@ -105,12 +105,12 @@ int main(int argc, char** argv) {
     };
     std::vector<Attack> attacks = {
         {"none (baseline)", [](std::atomic<bool>& stop) { while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(10)); }},
-        {"step n=100000 on 3375 particles, repeated", ws_attacker([](testing::WsClient& a) {
+        {"step n=100000 on 1331 particles, repeated", ws_attacker([](testing::WsClient& a) {
              // Keeps 100000 steps pending (the most a session may owe): the split step never ends.
              a.send({{"type", "step"}, {"n", 100000}});
              std::this_thread::sleep_for(std::chrono::milliseconds(500));
          })},
-        {"advise, repeated (3375 particles)", ws_attacker([](testing::WsClient& a) {
+        {"advise, repeated (1331 particles)", ws_attacker([](testing::WsClient& a) {
              a.send({{"type", "advise"}});
              a.event("advisor", 30);
          })},

@@ -131,8 +131,8 @@ TEST_CASE("a huge step and repeated heavy messages of one session do not hold up
     const fs::path tmp = scratch_dir("attack_heavy");
     ServerProcess srv(tmp / "data");
     CubeParams p;
-    p.lattice = 14;  // 3375 particles, the largest cube under the message limit
-    const std::string big = scene_to_json_text(make_cube(p));
+    p.lattice = 10;  // 1331 particles; compact JSON just under the 1 MiB message limit
+    const std::string big = scene_to_json_text(make_cube(p), -1);
     REQUIRE(big.size() < (1u << 20));
     WsClient attacker(srv.ws_port), victim(srv.ws_port);
     attacker.event("hello");
@@ -141,7 +141,7 @@ TEST_CASE("a huge step and repeated heavy messages of one session do not hold up
     REQUIRE(victim.event("loaded").is_object());
     attacker.send_text("{\"type\":\"load\",\"scene\":" + big + "}");
     REQUIRE(attacker.event("loaded", 30).is_object());
-    // The largest step allowed: 100000 steps of 3375 particles takes many seconds of CPU.
+    // The largest step allowed: 100000 steps of 1331 particles takes many seconds of CPU.
     attacker.send({{"type", "step"}, {"n", 100000}, {"req", "big"}});
     for (int i = 0; i < 5; ++i) attacker.send({{"type", "advise"}});
     attacker.send_text("{\"type\":\"load\",\"scene\":" + big + "}");
@@ -399,7 +399,7 @@ TEST_CASE("a WebSocket client that does not read is closed, its queue bounded") 
     const fs::path tmp = scratch_dir("attack_outbox");
     ServerProcess srv(tmp / "data", {"--max-outbox-bytes", "1048576"});
     CubeParams p;
-    p.lattice = 10;  // get_scene replies of about 200 kB
+    p.lattice = 10;  // 1331 particles: get_scene replies of several hundred kB
     const std::string scene = scene_to_json_text(make_cube(p));
     auto c = std::make_unique<WsClient>(srv.ws_port);
     c->event("hello");
