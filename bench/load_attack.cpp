@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
     for (auto& a : attacks) {
         std::atomic<bool> stop{false};
         std::thread attacker([&] { a.run(stop); });
-        std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the attack is under way
+        measure(victim, srv.http_port, 1.5);  // the attack gets under way; the victim keeps reading
         VictimResult r = measure(victim, srv.http_port, seconds);
         stop = true;
         attacker.join();

@@ -383,6 +383,7 @@ void HttpApi::routes() {
             RunGate& g;
             ~Leave() { g.leave(); }
         } leave{*runs_};
+        lower_thread_priority();  // this HTTP thread now computes: the network threads go first
         try {
             Simulation sim = Simulation::from_json_text(scene_text, scene_limits(opt_));
             if (body.contains("integrator")) {

@@ -1,5 +1,9 @@
 #include "log.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -21,6 +25,14 @@ long long g_suppressed = 0;
 }  // namespace
 
 void set_log_enabled(bool enabled) { g_enabled = enabled; }
+
+void lower_thread_priority() {
+    thread_local bool lowered = false;
+    if (lowered) return;
+    lowered = true;
+    // Linux: a thread id given to setpriority names that thread only.
+    (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
+}
 
 void log_line(std::string_view kind, std::string_view text) {
     if (!g_enabled) return;

@@ -9,5 +9,8 @@ namespace hooke::server {
 void log_line(std::string_view kind, std::string_view text);
 /// Silence logging (benchmarks with hundreds of clients).
 void set_log_enabled(bool enabled);
+/// Lower the calling thread's scheduling priority (nice 10), once: worker and run threads call it so
+/// that on a small machine the network threads always get the CPU first.
+void lower_thread_priority();
 
 }  // namespace hooke::server

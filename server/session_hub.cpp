@@ -19,6 +19,8 @@ double epoch_ms() {
     return duration<double, std::milli>(system_clock::now().time_since_epoch()).count();
 }
 bool is_error_event(const std::string& e) { return e.find("\"type\":\"error\"") != std::string::npos; }
+/// Messages above this size from a connection that has a session are parsed on its worker.
+constexpr std::size_t large_message_bytes = 64 * 1024;
 }  // namespace
 
 SessionHub::SessionHub(const Options& options, LessonLibrary& lessons, ClassRegistry& classes, Metrics& metrics)
@@ -35,6 +37,7 @@ void SessionHub::stop_workers() {
 WorkPool::WorkPool(std::size_t threads) {
     for (std::size_t i = 0; i < threads; ++i)
         threads_.emplace_back([this] {
+            lower_thread_priority();
             for (;;) {
                 std::function<void()> job;
                 {
@@ -192,6 +195,22 @@ void SessionHub::on_message(Client& c, std::string_view text, double now_s) {
         return;
     }
     c.tokens -= 1.0;
+    if (c.session && text.size() > large_message_bytes) {
+        // A large message of a session (a scene load): parsed on the session's worker, inside
+        // Controller::handle with the same guard, so the io thread never spends milliseconds on it.
+        Session& s = *c.session;
+        if (s.inbox_bytes + text.size() > opt_.max_inbox_bytes)
+            return error(c, "busy", "", "the session is still working on " + std::to_string(s.inbox.size()) +
+                                            " earlier messages; wait for their replies");
+        Pending p;
+        p.client = c.id;
+        p.text = std::string(text);
+        p.role = c.role;
+        p.bytes = text.size();
+        s.inbox_bytes += p.bytes;
+        s.inbox.push_back(std::move(p));
+        return pump(s);
+    }
     // The one JSON entry point of the WebSocket: size and nesting depth checked before any use.
     json msg;
     try {
@@ -255,14 +274,16 @@ void SessionHub::pump(Session& s) {
             continue;
         }
         if (!post_io_) {  // no transport thread to report back to: run here
-            deliver(s, s.controller->handle_parsed(std::move(p.msg), p.role), c);
+            deliver(s, p.text.empty() ? s.controller->handle_parsed(std::move(p.msg), p.role)
+                                      : s.controller->handle(p.text, p.role), c);
             continue;
         }
         s.busy = true;
         Session* sp = &s;
         pool_->submit([this, sp, p = std::move(p)]() mutable {
             const auto t0 = std::chrono::steady_clock::now();
-            Reply r = sp->controller->handle_parsed(std::move(p.msg), p.role);
+            Reply r = p.text.empty() ? sp->controller->handle_parsed(std::move(p.msg), p.role)
+                                     : sp->controller->handle(p.text, p.role);
             const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
             post_io_([this, sp, id = p.client, r = std::move(r), ns]() mutable { finish(sp, id, std::move(r), ns); });
         });

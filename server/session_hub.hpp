@@ -57,6 +57,7 @@ struct Pending {
     enum class Kind { message, describe } kind = Kind::message;  ///< describe: a late joiner's catch-up
     std::uint64_t client = 0;   ///< sender's connection id (it may have closed meanwhile)
     nlohmann::json msg;
+    std::string text;           ///< a large message still unparsed: its worker parses it
     Role role = Role::solo;
     std::size_t bytes = 0;      ///< text size, for the per-session inbox cap
 };
