@@ -1,6 +1,10 @@
 // Energies and invariants of PHYSICS.md section 2. Plain loops in a fixed order (deterministic).
 #include "hooke/diagnostics.hpp"
 
+#include <algorithm>
+
+#include <Eigen/Dense>
+
 #include "forces/forces.hpp"
 
 namespace hooke {
@@ -62,6 +66,25 @@ Diagnostics compute_diagnostics(const Model& m, const State& s) {
         d.angular_momentum[2] += mp * (rx * v[1] - ry * v[0]);
     }
     d.inertia = inertia_about(m, s, d.com);
+    // Kinetic energy of the rigid motion that best fits the velocities (least squares in the mass
+    // metric): omega = I^+ L about o; collinear particles make I singular along their line, where
+    // a rotation moves nothing, so that direction is left out.
+    const Mat3 Io = m.pivot >= 0 ? inertia_about(m, s, o) : d.inertia;
+    Eigen::Matrix3d I;
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) I(a, b) = Io[3 * a + b];
+    const Eigen::Vector3d L(d.angular_momentum[0], d.angular_momentum[1], d.angular_momentum[2]);
+    double rigid = 0;
+    const double scale = I.trace();
+    if (scale > 0) {
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
+        const Eigen::Vector3d lq = eig.eigenvectors().transpose() * L;
+        for (int k = 0; k < 3; ++k)
+            if (eig.eigenvalues()[k] > 1e-12 * scale) rigid += 0.5 * lq[k] * lq[k] / eig.eigenvalues()[k];
+    }
+    if (m.pivot < 0 && d.mass > 0)
+        for (int c = 0; c < 3; ++c) rigid += 0.5 * d.momentum[c] * d.momentum[c] / d.mass;
+    d.vibration = 2 * std::max(0.0, d.kinetic - rigid);
     return d;
 }
 

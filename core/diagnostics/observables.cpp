@@ -182,9 +182,10 @@ void analyze_top(Simulation& sim, double duration, LessonReport& r, bool symmetr
     double spin_L = 0;
     const theory::TopMotion th = top_theory(sim, iv, ip, &spin_L);
     std::vector<double> ts, tilt, az;
-    double unwrap = 0, last = 0;
+    double unwrap = 0, last = 0, vibration = 0;
     Invariants inv;
     run(sim, duration, r, inv, [&] {
+        vibration = std::max(vibration, sim.diagnostics().vibration);
         const Vec3 u = sub(particle(sim, ip), particle(sim, iv));
         ts.push_back(sim.state().t);
         tilt.push_back(std::acos(std::clamp(u[2] / norm(u), -1.0, 1.0)));
@@ -217,6 +218,7 @@ void analyze_top(Simulation& sim, double duration, LessonReport& r, bool symmetr
     add(r, "max_tilt", "max tilt", "deg", max_tilt * 180 / kPi, symmetric ? th.theta_max * 180 / kPi : nan);
     add(r, "energy_drift", "max |E + W - E0|", "J", inv.max_drift, 0.0);
     add(r, "lz_drift_rel", "max |Lz - Lz0| / (I3 omega3)", "-", inv.max_lz_drift / spin_L, 0.0);
+    add(r, "max_vibration", "max energy in the spring vibrations", "J", vibration);
 }
 
 void analyze_drop(Simulation& sim, double duration, LessonReport& r) {
@@ -263,9 +265,10 @@ void analyze_free_top(Simulation& sim, double duration, LessonReport& r) {
     const long iv = sim.model().index_of("v"), ip = sim.model().index_of("p");
     if (iv < 0 || ip < 0) throw std::invalid_argument("a top lesson needs particles with ids 'v' and 'p'");
     const Vec3 c0 = sim.diagnostics().com, v0 = particle(sim, iv);
-    double com_travel = 0, vertex_travel = 0, tilt = 0;
+    double com_travel = 0, vertex_travel = 0, tilt = 0, vibration = 0;
     Invariants inv;
     run(sim, duration, r, inv, [&] {
+        vibration = std::max(vibration, sim.diagnostics().vibration);
         const Vec3 c = sim.diagnostics().com, v = particle(sim, iv), u = sub(particle(sim, ip), v);
         com_travel = std::max(com_travel, std::hypot(c[0] - c0[0], c[1] - c0[1]));
         vertex_travel = std::max(vertex_travel, std::hypot(v[0] - v0[0], v[1] - v0[1]));
@@ -275,6 +278,7 @@ void analyze_free_top(Simulation& sim, double duration, LessonReport& r) {
     add(r, "vertex_travel", "max horizontal travel of the vertex", "m", vertex_travel);
     add(r, "final_tilt", "tilt at the end", "deg", tilt * 180 / kPi);
     add(r, "energy_drift", "max |E + W - E0|", "J", inv.max_drift, 0.0);
+    add(r, "max_vibration", "max energy in the spring vibrations", "J", vibration);
 }
 
 void analyze_stability(Simulation& sim, double duration, LessonReport& r) {

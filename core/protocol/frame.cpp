@@ -18,7 +18,7 @@ const std::vector<std::string>& diagnostic_names() {
         "t", "kinetic", "spring", "gravity", "contact", "dissipated", "total",
         "px", "py", "pz", "Lx", "Ly", "Lz", "comx", "comy", "comz", "max_strain",
         "energy_reference", "drift", "dt", "h_omega", "limit", "steps", "force_evals",
-        "Ixx", "Ixy", "Ixz", "Iyx", "Iyy", "Iyz", "Izx", "Izy", "Izz"};
+        "Ixx", "Ixy", "Ixz", "Iyx", "Iyy", "Iyz", "Izx", "Izy", "Izz", "vibration"};
     return names;
 }
 }  // namespace frame_format
@@ -74,6 +74,7 @@ void Controller::encode_frame(std::vector<std::uint8_t>& out, double send_ms, bo
         std::size_t i = 0;
         for (double v : values) diag[i++] = v;
         for (double v : g.inertia) diag[i++] = v;
+        diag[i++] = g.vibration;
     } else {
         diag[21] = std::numeric_limits<double>::infinity();
     }

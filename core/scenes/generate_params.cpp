@@ -64,7 +64,8 @@ std::vector<Param> table(TopParams& p) {
             {"pinned", "pin the vertex v (0/1)", [&](double x) { p.pinned = x != 0; }, 1, false, true},
             {"floor", "add a floor under the vertex (0/1)", [&](double x) { p.floor = x != 0; }, 0, false, true},
             {"friction", "floor friction coefficient (with --floor 1)", [&](double x) { p.friction = x; }, p.friction},
-            {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt}};
+            {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt},
+            {"equilibrium", "start stretched as the spin (and gravity) need, not at rest length (0/1)", [&](double x) { p.equilibrium = x != 0; }, 0, false, true}};
 }
 
 template <>
@@ -77,7 +78,8 @@ std::vector<Param> table(IrregularParams& p) {
             {"height", "drop height of the centre [m]", [&](double x) { p.height = x; }, p.height},
             {"friction", "floor friction coefficient", [&](double x) { p.friction = x; }, p.friction},
             {"seed", "shape seed", [&](double x) { p.seed = unsigned(x); }, double(p.seed), true},
-            {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt}};
+            {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt},
+            {"equilibrium", "start stretched as the tumble needs, not at rest length (0/1)", [&](double x) { p.equilibrium = x != 0; }, 0, false, true}};
 }
 
 template <>

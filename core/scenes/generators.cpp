@@ -68,7 +68,7 @@ SceneSpec make_cube(const CubeParams& p) {
     return s;
 }
 
-SceneSpec make_top(const TopParams& p) {
+SceneSpec make_top(const TopParams& p, EquilibriumReport* report) {
     SceneSpec s;
     s.name = "top";
     s.description = "Spinning top: vertex v, axis particle p, a ring of point masses (paper 5.2).";
@@ -114,10 +114,17 @@ SceneSpec make_top(const TopParams& p) {
         floor.point = {0, 0, -d};
         s.planes.push_back(floor);
     }
+    if (p.equilibrium) {
+        // Every particle moves with v = Omega x x (the vertex at the origin is at rest), Omega the
+        // tilted spin plus the precession.
+        const Vec3 spin = rotate_y(spin_axis, a);
+        const EquilibriumReport rep = start_in_rigid_motion(s, {0, 0, 0}, {0, 0, 0}, {spin[0], spin[1], spin[2] + p.precession});
+        if (report) *report = rep;
+    }
     return s;
 }
 
-SceneSpec make_irregular(const IrregularParams& p) {
+SceneSpec make_irregular(const IrregularParams& p, EquilibriumReport* report) {
     SceneSpec s;
     s.name = "falling irregular object";
     s.description = "An irregular convex body of point masses dropped on a floor with friction (paper figure 9).";
@@ -159,6 +166,10 @@ SceneSpec make_irregular(const IrregularParams& p) {
     floor.friction = p.friction;
     floor.damping = 2.0;
     s.planes.push_back(floor);
+    if (p.equilibrium) {
+        const EquilibriumReport rep = start_in_rigid_motion(s, com, {0, 0, 0}, w);
+        if (report) *report = rep;
+    }
     return s;
 }
 

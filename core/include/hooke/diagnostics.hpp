@@ -24,6 +24,12 @@ struct Diagnostics {
     Mat3 inertia{};          ///< inertia tensor about the centre of mass [kg m^2]
     double max_strain = 0;   ///< max |L - L0| / L0 [-]
     double mass = 0;         ///< total mass [kg]
+    /// Energy in the spring vibrations [J], a modal estimate: twice the kinetic energy that no rigid
+    /// motion explains, 2 (kinetic - K_rigid), K_rigid = L . I^+ L / 2 about the pivot (pinned), or
+    /// P^2 / 2M + L . I^+ L / 2 about the centre of mass (free); I^+ the pseudo-inverse. A body that
+    /// moves rigidly while it deforms quasi-statically has ~0; a vibrating mode carries on average
+    /// half its energy as this kinetic part, hence the factor 2.
+    double vibration = 0;
 };
 
 Diagnostics compute_diagnostics(const Model& model, const State& state);

@@ -33,6 +33,7 @@ struct TopParams {
     bool floor = false;      ///< add a floor plane under the vertex
     double friction = 0.3;   ///< floor mu (with floor)
     double dt = 2.5e-4;      ///< [s]
+    bool equilibrium = false; ///< start deformed as the initial spin (and gravity, pinned) need: start_in_rigid_motion
 };
 
 struct IrregularParams {
@@ -45,6 +46,7 @@ struct IrregularParams {
     double friction = 0.5;   ///< floor mu
     unsigned seed = 7;       ///< deterministic shape
     double dt = 2e-4;        ///< [s]
+    bool equilibrium = false; ///< start deformed as the initial tumble needs: start_in_rigid_motion
 };
 
 struct RopeParams {
@@ -58,9 +60,27 @@ struct RopeParams {
     double dt = 2e-4;        ///< [s]
 };
 
+/// What start_in_rigid_motion did: Newton iterations, max |R| [N] before and after, the largest
+/// force on a free particle [N] (the scale of R's round-off) and the largest position change [m].
+struct EquilibriumReport {
+    int iterations = 0;
+    double initial_residual = 0;
+    double residual = 0;
+    double load = 0;
+    double max_shift = 0;
+};
+
+/// Deform `spec` so that, moving rigidly with velocity v(x) = origin_velocity + omega x (x - origin),
+/// every spring already carries the force that rigid motion needs at t = 0 (centripetal load of
+/// the spin, and the load of gravity, planes and the pin). Newton on the free positions with the
+/// rigid displacements held out (the body deforms in place); springs without a rest length get
+/// the distance of the undeformed scene; velocities are set to v(x) at the new positions.
+/// At most one pinned particle (the pivot). See core/scenes/equilibrium.cpp for the equations.
+EquilibriumReport start_in_rigid_motion(SceneSpec& spec, const Vec3& origin, const Vec3& origin_velocity, const Vec3& omega);
+
 SceneSpec make_cube(const CubeParams& p);
-SceneSpec make_top(const TopParams& p);
-SceneSpec make_irregular(const IrregularParams& p);
+SceneSpec make_top(const TopParams& p, EquilibriumReport* report = nullptr);
+SceneSpec make_irregular(const IrregularParams& p, EquilibriumReport* report = nullptr);
 SceneSpec make_rope(const RopeParams& p);
 
 /// `hooke generate KIND --key value ...`: builds a scene from command-line style parameters.
