@@ -3,7 +3,9 @@
 # sweep, the top and cube resolution sweeps, and a plain-language recommendation per lesson.
 #   scripts/accuracy.sh [BUILD_DIR]      (default: build; needs the hooke binary and /usr/bin/python3
 #                                         with Debian's python3-matplotlib)
-# Environment: DURATION (default 1 s), REPEATS (wall-time median over N runs, default 5).
+# Environment: DURATION (default 1 s), REPEATS (wall-time median over N runs, default 5),
+# ONLY (space-separated lesson ids: study only these again and rebuild the page from every lesson's
+# stored results; the resolution sweeps are then kept as they are).
 set -eu
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${1:-$ROOT/build}
@@ -13,21 +15,32 @@ REPEATS=${REPEATS:-5}
 OUT=$ROOT/docs/accuracy
 [ -x "$HOOKE" ] || { echo "accuracy.sh: $HOOKE not built (cmake --build $BUILD first)" >&2; exit 2; }
 mkdir -p "$OUT"
+ONLY=${ONLY:-}
 for dir in "$ROOT"/lessons/*/; do
     id=$(basename "$dir")
     [ -f "$dir/scene.json" ] || continue
+    case " ${ONLY:-$id} " in *" $id "*) ;; *) continue ;; esac
     echo "== $id" >&2
     mkdir -p "$OUT/$id"
     "$HOOKE" info "$dir/scene.json" --json > "$OUT/$id/info.json"
     # The stability lesson blows up on purpose at its own dt; the study still runs every dt.
     "$HOOKE" study "$dir/scene.json" --duration "$DURATION" --repeats "$REPEATS" --out "$OUT/$id" \
         > "$OUT/$id/summary.txt" || echo "accuracy.sh: study of $id failed" >&2
+    # The tops (started in equilibrium): RK4 alone down to dt/16, where its error reaches 1e-7 m.
+    case "$id" in *top*)
+        dt=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['integrator']['dt'])" "$dir/scene.json")
+        dts=$(/usr/bin/python3 -c "import sys; h=float(sys.argv[1]); print(','.join(repr(h*f) for f in (2, 1, 0.5, 0.25, 0.125, 0.0625)))" "$dt")
+        "$HOOKE" study "$dir/scene.json" --integrators rk4 --dts "$dts" --duration "$DURATION" --repeats 1 --ks 1e6 \
+            --no-plots --out "$OUT/$id/rk4_fine" > /dev/null || echo "accuracy.sh: RK4 study of $id failed" >&2 ;;
+    esac
 done
+if [ -z "$ONLY" ]; then
 mkdir -p "$OUT/resolution"
 "$HOOKE" study "$ROOT/lessons/02-top/scene.json" --integrators rk4 --dts 2.5e-4 --duration 2 --repeats 1 \
     --resolution top --no-plots --out "$OUT/resolution/top" > /dev/null
 "$HOOKE" study "$ROOT/lessons/01-cube-pendulum/scene.json" --integrators rk4 --dts 5e-4 --duration 3 --repeats 1 \
     --resolution cube --no-plots --out "$OUT/resolution/cube" > /dev/null
+fi
 /usr/bin/python3 - "$ROOT" "$DURATION" <<'PY'
 import csv, json, math, os, sys
 root, duration = sys.argv[1], float(sys.argv[2])
@@ -98,6 +111,17 @@ for lesson in sorted(os.listdir(os.path.join(root, "lessons"))):
                          f"k = {ks[0]:g} to {f(last[0]['rigid_error']):.2g} m at k = {ks[-1]:g} N/m while the cost "
                          f"grows from {first[0]['force_evals']} to {last[0]['force_evals']} evaluations "
                          "(model error ~ 1/k, cost ~ sqrt(k)).")
+    fine = [r for r in rows(os.path.join(d, "rk4_fine", "study.csv")) if r["stable"] == "1" and f(r["max_error"]) > 1e-13]
+    if len(fine) >= 2:
+        pts = [(math.log(f(r["dt"])), math.log(f(r["max_error"]))) for r in fine]
+        mx = sum(p[0] for p in pts) / len(pts)
+        my = sum(p[1] for p in pts) / len(pts)
+        order = sum((p[0] - mx) * (p[1] - my) for p in pts) / sum((p[0] - mx) ** 2 for p in pts)
+        lines += ["", f"RK4 alone down to dt/16 (fitted order {order:.2f} over the stable runs; the lesson "
+                  "starts in equilibrium, so no spring vibration sets an error floor):", "",
+                  "| dt [s] | max error [m] | abs(E+W-E0) [J] | force evals |", "|---|---|---|---|"]
+        for r in fine:
+            lines.append(f"| {r['dt']} | {r['max_error']} | {r['energy_drift']} | {r['force_evals']} |")
     lines.append("")
     for plot in ("work_precision", "convergence", "rigidity", "spin_loss"):
         if os.path.exists(os.path.join(d, plot + ".png")):
