@@ -19,7 +19,9 @@
 // By construction R carries no net force (free body) and no net torque about c, so the rigid
 // displacements are a gauge: Newton's steps are constrained to sum m_i dx_i = 0 (free body) and
 // sum m_i r_i x dx_i = 0, i.e. the body deforms but does not move or turn as a whole.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include <Eigen/Dense>
@@ -45,9 +47,13 @@ Matrix3d skew(const Vector3d& w) {
     return s;
 }
 
+constexpr std::size_t kMaxFree = 400;
+
 }  // namespace
 
-EquilibriumReport start_in_rigid_motion(SceneSpec& spec, const Vec3& origin, const Vec3& origin_velocity, const Vec3& omega) {
+EquilibriumReport start_in_rigid_motion(SceneSpec& out, const Vec3& origin, const Vec3& origin_velocity, const Vec3& omega) {
+    // Work on a copy: `out` changes only when a solution is found.
+    SceneSpec spec = out;
     // Rest lengths are the distances of the scene as built, before it is deformed.
     for (auto& s : spec.springs)
         if (!s.rest) {
@@ -61,6 +67,9 @@ EquilibriumReport start_in_rigid_motion(SceneSpec& spec, const Vec3& origin, con
     if (n - nf > 1)
         throw std::invalid_argument("equilibrium start: the body may have at most one pinned particle (it has " +
                                     std::to_string(n - nf) + ")");
+    if (nf > kMaxFree)
+        throw std::invalid_argument("equilibrium start: at most " + std::to_string(kMaxFree) + " free particles (dense Newton), the body has " +
+                                    std::to_string(nf));
     const bool pinned = n > nf;
     const Vector3d W = vec(omega), o = vec(origin), vo = vec(origin_velocity);
     const double h = spec.integrator.dt;
@@ -162,6 +171,19 @@ EquilibriumReport start_in_rigid_motion(SceneSpec& spec, const Vec3& origin, con
         load = next_load;
         rep.iterations = it + 1;
     }
+    // Converged means round-off: a few ulps of the largest spring force k L (a loose 1e-9 of the
+    // load allows for the sums of many springs). Otherwise the spin is too fast for the springs
+    // (m w^2 reaches the stiffness of a mode: the body has no stretched shape that holds it).
+    double spring_scale = 0;
+    for (std::size_t e = 0; e < model.n_springs(); ++e) spring_scale = std::max(spring_scale, model.spring_k[e] * model.spring_rest[e]);
+    if (!(res <= 1e-9 * std::max(load, spring_scale * 1e-3) + 64 * spring_scale * 2.2e-16)) {
+        char buf[320];
+        std::snprintf(buf, sizeof buf,
+                      "equilibrium start: no stretched shape carries this spin (Newton residual %.3g N of a %.3g N load); "
+                      "the spin is too fast for the springs (lower omega or raise k)",
+                      res, load);
+        throw std::invalid_argument(buf);
+    }
     set_velocities();
     rep.residual = res;
     rep.load = load;
@@ -173,6 +195,7 @@ EquilibriumReport start_in_rigid_motion(SceneSpec& spec, const Vec3& origin, con
             p.v[c] = st.v[3 * j + c];
         }
     }
+    out = std::move(spec);
     return rep;
 }
 

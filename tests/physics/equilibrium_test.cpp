@@ -65,6 +65,24 @@ TEST_CASE("equilibrium start: a mass whirled on a spring sits at k L0 / (k - m w
     CHECK(worst < 1e-9);
 }
 
+TEST_CASE("equilibrium start: a spin faster than the spring can hold is a clear error") {
+    // k - m w^2 < 0 at w = 150 (k = 1e4, m = 1): no radius balances the load.
+    SceneSpec s = test::spring_mass(1e4, 1, 0.0, 1e-4);
+    const SceneSpec before = s;
+    try {
+        start_in_rigid_motion(s, {0, 0, 0}, {0, 0, 0}, {0, 0, 150});
+        FAIL("no error");
+    } catch (const std::invalid_argument& e) {
+        CHECK(std::string(e.what()).find("too fast for the springs") != std::string::npos);
+    }
+    CHECK(s.particles[1].x == before.particles[1].x);  // nothing half-solved is left behind
+    // the CLI says so with exit code 2
+    TopParams p;
+    p.equilibrium = true;
+    p.omega = 1e5;
+    CHECK_THROWS_AS(make_top(p), std::invalid_argument);
+}
+
 TEST_CASE("equilibrium start: an upright top without gravity is a relative equilibrium") {
     TopParams p;
     p.tilt_deg = 0;
