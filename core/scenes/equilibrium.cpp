@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 
 #include <Eigen/Dense>
@@ -197,6 +198,51 @@ EquilibriumReport start_in_rigid_motion(SceneSpec& out, const Vec3& origin, cons
     }
     out = std::move(spec);
     return rep;
+}
+
+std::optional<RigidMotion> equilibrium_motion(const SceneSpec& spec) {
+    const Model model = compile(spec);
+    const State st = initial_state(spec, model);
+    const std::size_t n = model.n, nf = model.n_free;
+    if (n - nf > 1 || nf == 0 || nf > kMaxFree) return std::nullopt;
+    // Best-fitting rigid motion about the pivot (at rest) or the centre of mass.
+    double mass = 0;
+    Vector3d com = Vector3d::Zero(), mom = Vector3d::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+        mass += model.mass[i];
+        com += model.mass[i] * vec(&st.x[3 * i]);
+        mom += model.mass[i] * vec(&st.v[3 * i]);
+    }
+    com /= mass;
+    const bool pinned = n > nf;
+    const Vector3d o = pinned ? vec(&st.x[3 * nf]) : com;
+    const Vector3d vo = pinned ? Vector3d::Zero() : Vector3d(mom / mass);
+    Matrix3d I = Matrix3d::Zero();
+    Vector3d L = Vector3d::Zero();
+    double vmax = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vector3d r = vec(&st.x[3 * i]) - o, v = vec(&st.v[3 * i]) - vo;
+        I += model.mass[i] * (r.squaredNorm() * Matrix3d::Identity() - r * r.transpose());
+        L += model.mass[i] * r.cross(v);
+        vmax = std::max(vmax, vec(&st.v[3 * i]).norm());
+    }
+    const Vector3d W = I.fullPivLu().solve(L);
+    if (!(W.norm() > 0) || !W.allFinite()) return std::nullopt;
+    for (std::size_t i = 0; i < nf; ++i) {
+        const Vector3d r = vec(&st.x[3 * i]) - o;
+        if ((vec(&st.v[3 * i]) - vo - W.cross(r)).norm() > 1e-9 * vmax) return std::nullopt;  // not a rigid motion
+    }
+    const RigidMotion m{{o[0], o[1], o[2]}, {vo[0], vo[1], vo[2]}, {W[0], W[1], W[2]}};
+    SceneSpec probe = spec;
+    EquilibriumReport rep;
+    try {
+        rep = start_in_rigid_motion(probe, m.origin, m.velocity, m.omega);
+    } catch (const std::invalid_argument&) {
+        return std::nullopt;
+    }
+    // In equilibrium already: the residual before any Newton step is at the solver's own floor.
+    if (!(rep.initial_residual <= 1e-6 * rep.load)) return std::nullopt;
+    return m;
 }
 
 }  // namespace hooke

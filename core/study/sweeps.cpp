@@ -25,10 +25,14 @@ std::vector<RigidityRow> rigidity_sweep(const SceneSpec& spec_in, const std::vec
                                         const std::function<void(double, const std::string&)>& progress) {
     std::vector<RigidityRow> rows;
     std::size_t done = 0;
+    // A scene that starts stretched as its spin needs (the tops) is stretched again for every k,
+    // so each k starts without ringing as the lesson does; other scenes keep their positions.
+    const std::optional<RigidMotion> motion = equilibrium_motion(spec_in);
     for (double k : ks) {
         if (!(k > 0)) throw std::invalid_argument("rigidity sweep: every k must be > 0");
         SceneSpec spec = spec_in;
         for (auto& s : spec.springs) s.k = k;
+        if (motion) start_in_rigid_motion(spec, motion->origin, motion->velocity, motion->omega);
         const Model model = compile(spec);
         const State s0 = initial_state(spec, model);
         RigidBody body(model, s0);

@@ -172,3 +172,17 @@ TEST_CASE("the stretched lesson top still meets its tolerances against theory at
     CHECK(std::fabs(r.find("max_tilt")->value - r.find("max_tilt")->theory) < 0.01);
     CHECK(r.find("lz_drift_rel")->value < 1e-5);
 }
+
+TEST_CASE("equilibrium_motion: recognises a scene that starts in equilibrium, and its spin") {
+    const auto m = equilibrium_motion(test::lesson_scene("02-top"));
+    REQUIRE(m);
+    // spin 100 rad/s about the axis tilted 30 deg about y, vertex at rest at the origin
+    const double a = 30 * 3.14159265358979323846 / 180;
+    CHECK(m->omega[0] == doctest::Approx(100 * std::sin(a)).epsilon(1e-12));
+    CHECK(std::fabs(m->omega[1]) < 1e-12);
+    CHECK(m->omega[2] == doctest::Approx(100 * std::cos(a)).epsilon(1e-12));
+    CHECK(m->origin == Vec3{0, 0, 0});
+    // the old unstretched top spins rigidly but is not in equilibrium; the cube does not spin
+    CHECK_FALSE(equilibrium_motion(parse_scene(test::read_text(test::source_dir() + "/tests/golden/legacy/02-top/scene.json"))));
+    CHECK_FALSE(equilibrium_motion(test::lesson_scene("01-cube-pendulum")));
+}

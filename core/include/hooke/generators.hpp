@@ -1,6 +1,7 @@
 #pragma once
 /// Scene builders for the lesson presets (PHYSICS.md section 5). Builders may use sin/cos;
 /// the lessons store the explicit coordinates they produce.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,19 @@ struct EquilibriumReport {
 /// the distance of the undeformed scene; velocities are set to v(x) at the new positions.
 /// At most one pinned particle (the pivot). See core/scenes/equilibrium.cpp for the equations.
 EquilibriumReport start_in_rigid_motion(SceneSpec& spec, const Vec3& origin, const Vec3& origin_velocity, const Vec3& omega);
+
+/// A rigid motion: velocity v(x) = velocity + omega x (x - origin).
+struct RigidMotion {
+    Vec3 origin{0, 0, 0};
+    Vec3 velocity{0, 0, 0};
+    Vec3 omega{0, 0, 0};
+};
+
+/// The rigid motion `spec` starts in, when its initial velocities are a rigid motion with a spin
+/// (omega = I^-1 L about the pivot or the centre of mass) and its particles already sit in the
+/// quasi-static shape of start_in_rigid_motion for it; nullopt otherwise. Lets a sweep that
+/// changes the springs (the rigidity sweep over k) start each variant in equilibrium too.
+std::optional<RigidMotion> equilibrium_motion(const SceneSpec& spec);
 
 SceneSpec make_cube(const CubeParams& p);
 SceneSpec make_top(const TopParams& p, EquilibriumReport* report = nullptr);
