@@ -87,6 +87,51 @@ test("editing a spring's k in the inspector changes the diagnostics", async () =
   await page.close();
 });
 
+/// Pixels of one colour (within 40 per channel) in the canvas of the plot titled `title`.
+async function plotPixels(page, title, rgb) {
+  return page.evaluate(([t, c]) => {
+    const src = document.querySelector(`.plot[data-plot="${t}"] canvas`);
+    if (!src) return -1;
+    const d = src.getContext('2d').getImageData(0, 0, src.width, src.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - c[0]) < 40 && Math.abs(d[i + 1] - c[1]) < 40 && Math.abs(d[i + 2] - c[2]) < 40) n++;
+    return n;
+  }, [title, rgb]);
+}
+
+test('the top starts without ringing; "Unstretch springs" makes its springs ring, and the plot shows it', async () => {
+  const id = lessons.find((l) => /^02-top$/.test(l));
+  assert.ok(id, 'no 02-top lesson');
+  const page = await open(`${web.url}?lesson=${id}`);
+  const VIB = 33, title = 'Energy in the spring vibrations', pink = [0xff, 0x4f, 0x7a];
+  // 400 steps (0.1 s) from the lesson's equilibrium start: the vibration energy stays below 0.01 J
+  let peak = 0;
+  for (let n = 40; n <= 400; n += 40) {
+    await page.evaluate(() => window.hooke.client.send({ type: 'step', n: 40 }));
+    await until(page, (k) => window.hooke.client.frame.diag[22] >= k, n, `${n} steps`);
+    peak = Math.max(peak, (await diag(page))[VIB]);
+  }
+  assert.ok(peak < 0.01, `started in equilibrium, the springs ring with ${peak} J`);
+  const rest0 = await page.evaluate(() => window.hooke.client.model.rest.slice());
+  await page.click('#unstretch');
+  await until(page, (r) => window.hooke.client.model.rest.some((x, i) => x !== r[i]), rest0, 'the new rest lengths');
+  let rung = 0;
+  for (let i = 1; i <= 20; i++) {
+    await page.evaluate(() => window.hooke.client.send({ type: 'step', n: 2 }));
+    await until(page, (k) => window.hooke.client.frame.diag[22] >= k, 400 + 2 * i, 'steps after unstretching');
+    rung = Math.max(rung, (await diag(page))[VIB]);
+  }
+  // the ring's centripetal load, no longer carried, sets the springs ringing (0.14 J at 2 ms, as
+  // `hooke` measures on the same edit)
+  assert.ok(rung > 0.1, `after "Unstretch springs" the vibration energy is only ${rung} J`);
+  await page.waitForTimeout(400);  // the plots redraw every 100 ms
+  const px = await plotPixels(page, title, pink);
+  assert.ok(px > 30, `the vibration series is not drawn (${px} pixels of its colour)`);
+  await page.screenshot({ path: join(shots, 'unstretch-ringing.png') });
+  assert.deepEqual(page.check(), []);
+  await page.close();
+});
+
 test('the stability lesson triggers the advisor, rewinds, and "use stable dt" runs on', async () => {
   const id = lessons.find((l) => /stab|blow/i.test(l));
   assert.ok(id, `no stability lesson among ${lessons.join(', ')}`);

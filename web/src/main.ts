@@ -174,7 +174,8 @@ function frameLoop(now: number): void {
     const lastT = plots.energy.cols[0][plots.energy.length - 1];
     if (lastT === undefined ? f.seq !== staleSeq : f.t > lastT) {
       plots.add(f.t, [d[DIAG.kinetic], d[DIAG.spring], d[DIAG.gravity], d[DIAG.contact], d[DIAG.dissipated], d[DIAG.total]],
-        d[DIAG.drift], d[DIAG.lz], cf ? [cf.diag[DIAG.drift], cf.diag[DIAG.lz]] : [NaN, NaN], top);
+        d[DIAG.drift], d[DIAG.lz], cf ? [cf.diag[DIAG.drift], cf.diag[DIAG.lz]] : [NaN, NaN], top,
+        [d[DIAG.vibration] ?? NaN, cf ? cf.diag[DIAG.vibration] ?? NaN : NaN]);
     }
     updateGauge(d[DIAG.h_omega], d[DIAG.limit]);
     $('hud-t').textContent = `t = ${f.t.toFixed(3)} s`;
@@ -263,6 +264,18 @@ function wireControls(): void {
   $('fit').onclick = () => view.fitNow();
   $<HTMLInputElement>('follow').onchange = () => { view.followOn = $<HTMLInputElement>('follow').checked; };
   $('compare-integrator').onchange = () => void restartCompare();
+  // Every spring's rest length := its current length: the body loses the stretch its motion needs
+  // (a spinning top's centripetal load) and its springs ring, as a scene built unstretched does.
+  $('unstretch').onclick = () => {
+    const m = client.model, x = client.frame?.positions;
+    if (!m || !x) return;
+    const redo: Edit[] = [], undo: Edit[] = [];
+    m.springs.forEach(([a, b], i) => {
+      redo.push({ op: 'set_spring', index: i, rest: Math.hypot(x[3 * b] - x[3 * a], x[3 * b + 1] - x[3 * a + 1], x[3 * b + 2] - x[3 * a + 2]) });
+      undo.push({ op: 'set_spring', index: i, rest: m.rest[i] });
+    });
+    sendEdit(redo, undo);
+  };
   window.addEventListener('keydown', (e) => {
     const t = e.target as HTMLElement;
     if (t.tagName === 'INPUT' || t.tagName === 'SELECT' || t.tagName === 'TEXTAREA') return;

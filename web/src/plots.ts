@@ -1,5 +1,5 @@
 // Time-series plots (uPlot): energies, energy drift E + W - E0 (and the compared integrator's),
-// L_z, and for tops the tilt and precession angle with rigid-theory reference lines.
+// L_z, the energy in the spring vibrations (both integrators), and for tops the tilt and precession angle with rigid-theory reference lines.
 // The series are kept here so they can be exported as CSV / JSON.
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
@@ -210,6 +210,7 @@ export class Plots {
   readonly energy = new SeriesTable(['t', 'kinetic', 'spring', 'gravity', 'contact', 'dissipated W', 'E + W']);
   readonly drift = new SeriesTable(['t', 'E + W - E0', 'E + W - E0 (compare)']);
   readonly lz = new SeriesTable(['t', 'L_z', 'L_z (compare)']);
+  readonly vibration = new SeriesTable(['t', 'spring vibrations', 'spring vibrations (compare)']);
   readonly top = new SeriesTable(['t', 'tilt [deg]', 'rigid tilt min', 'rigid tilt max']);
   readonly precession = new SeriesTable(['t', 'precession [rad]', 'rigid mean precession']);
   private plots: Plot[] = [];
@@ -223,6 +224,7 @@ export class Plots {
       right: [false, true, false, true, true, false], units2: 'J (log): spring, contact, W' }));
     this.plots.push(new Plot(host, { title: 'Energy drift E + W - E0', table: this.drift, units: 'J', colors: ['#4fa3ff', '#ff7a45'], dash: [undefined, [6, 4]] }));
     this.plots.push(new Plot(host, { title: 'Angular momentum L_z', table: this.lz, units: 'kg m²/s', colors: ['#a8e05f', '#ff7a45'], dash: [undefined, [6, 4]] }));
+    this.plots.push(new Plot(host, { title: 'Energy in the spring vibrations', table: this.vibration, units: 'J', colors: ['#ff4f7a', '#ff7a45'], dash: [undefined, [6, 4]] }));
   }
 
   /// Show (theory != undefined) or hide the top plots.
@@ -240,11 +242,14 @@ export class Plots {
     this.phi0 = this.t0 = NaN;
   }
 
-  tables(): SeriesTable[] { return [this.energy, this.drift, this.lz, this.top, this.precession]; }
+  tables(): SeriesTable[] { return [this.energy, this.drift, this.lz, this.vibration, this.top, this.precession]; }
 
-  /// Append one sample. `cmp` holds the compared integrator's drift and L_z (or NaN).
-  add(t: number, e: number[], drift: number, lz: number, cmp: [number, number], top: { tilt: number; precession: number } | null): void {
+  /// Append one sample. `cmp` holds the compared integrator's drift and L_z (or NaN); `vib` the
+  /// vibration energy of this session and of the compared one.
+  add(t: number, e: number[], drift: number, lz: number, cmp: [number, number], top: { tilt: number; precession: number } | null,
+    vib: [number, number] = [NaN, NaN]): void {
     this.energy.push([t, ...e]);
+    this.vibration.push([t, vib[0], vib[1]]);
     this.drift.push([t, drift, cmp[0]]);
     this.lz.push([t, lz, cmp[1]]);
     if (top) {

@@ -10,7 +10,7 @@ export const DIAG = {
   t: 0, kinetic: 1, spring: 2, gravity: 3, contact: 4, dissipated: 5, total: 6,
   px: 7, py: 8, pz: 9, lx: 10, ly: 11, lz: 12, comx: 13, comy: 14, comz: 15,
   max_strain: 16, energy_reference: 17, drift: 18, dt: 19, h_omega: 20, limit: 21,
-  steps: 22, force_evals: 23, inertia: 24,
+  steps: 22, force_evals: 23, inertia: 24, vibration: 33,
 } as const;
 
 export type Status = 'empty' | 'paused' | 'playing' | 'unstable';
