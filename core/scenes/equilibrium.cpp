@@ -73,6 +73,8 @@ EquilibriumReport start_in_rigid_motion(SceneSpec& out, const Vec3& origin, cons
                                     std::to_string(nf));
     const bool pinned = n > nf;
     const Vector3d W = vec(omega), o = vec(origin), vo = vec(origin_velocity);
+    if (pinned && (vo.norm() != 0 || (vec(&st.x[3 * nf]) - o).norm() > 1e-12 * (1 + o.norm())))
+        throw std::invalid_argument("equilibrium start: a pinned body turns about its pinned particle (origin there, origin velocity 0)");
     const double h = spec.integrator.dt;
 
     auto set_velocities = [&] {

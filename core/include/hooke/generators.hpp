@@ -76,7 +76,9 @@ struct EquilibriumReport {
 /// the spin, and the load of gravity, planes and the pin). Newton on the free positions with the
 /// rigid displacements held out (the body deforms in place); springs without a rest length get
 /// the distance of the undeformed scene; velocities are set to v(x) at the new positions.
-/// At most one pinned particle (the pivot). See core/scenes/equilibrium.cpp for the equations.
+/// At most one pinned particle (the pivot: then origin is its position and origin_velocity 0);
+/// throws std::invalid_argument, leaving `spec` as it was, when no shape carries the motion.
+/// See core/scenes/equilibrium.cpp for the equations.
 EquilibriumReport start_in_rigid_motion(SceneSpec& spec, const Vec3& origin, const Vec3& origin_velocity, const Vec3& omega);
 
 /// A rigid motion: velocity v(x) = velocity + omega x (x - origin).
