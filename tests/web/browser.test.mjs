@@ -278,7 +278,7 @@ const isTop = (id) => { const ids = readJson(join(lessonsDir, id, 'scene.json'))
 async function checkPlots(page, id, comparing, where) {
   const plots = await plotLines(page);
   const titles = plots.map((p) => p.title);
-  const want = ['Energy', 'Energy drift E + W - E0', 'Angular momentum L_z', ...(isTop(id) ? ['Tilt of the axis', 'Precession angle'] : [])];
+  const want = ['Energy', 'Energy drift E + W - E0', 'Angular momentum L_z', 'Energy in the spring vibrations', ...(isTop(id) ? ['Tilt of the axis', 'Precession angle'] : [])];
   assert.deepEqual(titles, want, `${where}: plots on the page`);
   const theory = theoryLines(id);
   for (const p of plots) {
