@@ -23,11 +23,12 @@ namespace fs = std::filesystem;
 namespace {
 
 /// Connect, consume the server's hello, load a scene and wait for its "loaded" event.
-std::unique_ptr<WsClient> open_with(int port, const std::string& scene_text) {
+/// `timeout_s` bounds the wait for "loaded" (a big scene under the sanitizers takes seconds).
+std::unique_ptr<WsClient> open_with(int port, const std::string& scene_text, double timeout_s = 5.0) {
     auto c = std::make_unique<WsClient>(port);
     REQUIRE(c->event("hello").is_object());
     c->send({{"type", "load"}, {"scene", json::parse(scene_text)}, {"req", "load"}});
-    json loaded = c->event("loaded");
+    json loaded = c->event("loaded", timeout_s);
     REQUIRE(loaded.is_object());
     return c;
 }
@@ -328,7 +329,7 @@ TEST_CASE("a slow client gets the newest frame, never an unbounded queue") {
     CubeParams p;
     p.lattice = 12;  // 2197 particles: frames of about 26 KB, 3 MB/s at 120 Hz
     const std::string big = scene_to_json_text(make_cube(p));
-    auto c = open_with(srv.ws_port, big);
+    auto c = open_with(srv.ws_port, big, 60.0);
     c->send({{"type", "set_rate"}, {"rate", 0.001}});  // keep the server's CPU free
     c->send({{"type", "subscribe"}, {"rate_hz", 120}});
     c->send({{"type", "play"}});
