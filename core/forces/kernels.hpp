@@ -65,6 +65,18 @@ inline void springs_scalar(const SpringArrays& S, const double* x, const double*
     (void)v;
 }
 
+/// The scalar reference for the springs [s, s1) left over after a SIMD kernel's full lanes, written
+/// at their place s - s0 in the outputs `o` of [s0, s1).
+template <bool Damping>
+inline void springs_scalar_tail(const SpringArrays& S, const double* x, const double* v, std::size_t s0, std::size_t s,
+                                std::size_t s1, const SpringOut& o) {
+    if (s >= s1) return;
+    const std::size_t d = s - s0;
+    const SpringOut tail{o.fx ? o.fx + d : nullptr, o.fy ? o.fy + d : nullptr, o.fz + d, o.pw ? o.pw + d : nullptr,
+                         o.fxy ? o.fxy + 2 * d : nullptr};
+    springs_scalar<Damping>(S, x, v, s, s1, tail);
+}
+
 /// Kernels of the SIMD paths (nullptr where the path is not compiled in).
 SpringKernel sse2_kernel(bool damping);
 SpringKernel avx2_kernel(bool damping);

@@ -49,11 +49,7 @@ void springs_simd128(const SpringArrays& S, const double* x, const double* v, st
         }
         wasm_v128_store(o.fz + (s - s0), wasm_f64x2_mul(si, uz));
     }
-    if (s < s1) {
-        const SpringOut tail{o.fx ? o.fx + (s - s0) : nullptr, o.fy ? o.fy + (s - s0) : nullptr, o.fz + (s - s0),
-                             o.pw ? o.pw + (s - s0) : nullptr, o.fxy ? o.fxy + 2 * (s - s0) : nullptr};
-        springs_scalar<Damping>(S, x, v, s, s1, tail);
-    }
+    springs_scalar_tail<Damping>(S, x, v, s0, s, s1, o);
 }
 }  // namespace
 SpringKernel simd128_kernel(bool damping) { return damping ? &springs_simd128<true> : &springs_simd128<false>; }

@@ -49,11 +49,7 @@ void springs_sse2(const SpringArrays& S, const double* x, const double* v, std::
         }
         _mm_storeu_pd(o.fz + (s - s0), _mm_mul_pd(si, uz));
     }
-    if (s < s1) {
-        const SpringOut tail{o.fx ? o.fx + (s - s0) : nullptr, o.fy ? o.fy + (s - s0) : nullptr, o.fz + (s - s0),
-                             o.pw ? o.pw + (s - s0) : nullptr, o.fxy ? o.fxy + 2 * (s - s0) : nullptr};
-        springs_scalar<Damping>(S, x, v, s, s1, tail);
-    }
+    springs_scalar_tail<Damping>(S, x, v, s0, s, s1, o);
 }
 
 /// p[j_l] - p[i_l] for the 3 components of 4 springs l: the (x, y) pair of each spring in one
@@ -112,28 +108,7 @@ __attribute__((target("avx2"))) void springs_avx2(const SpringArrays& S, const d
         }
         _mm256_storeu_pd(o.fz + (s - s0), _mm256_mul_pd(si, uz));
     }
-    for (; s < s1; ++s) {  // tail: the scalar reference, inlined here
-        const std::size_t i = 3 * std::size_t(S.a[s]), j = 3 * std::size_t(S.b[s]);
-        const double ux = x[j] - x[i], uy = x[j + 1] - x[i + 1], uz = x[j + 2] - x[i + 2];
-        const double len = std::sqrt(ux * ux + uy * uy + uz * uz);
-        const double inv = 1.0 / len;
-        double mag = S.k[s] * (len - S.rest[s]);
-        if constexpr (Damping) {
-            const double rv = ((v[j] - v[i]) * ux + (v[j + 1] - v[i + 1]) * uy + (v[j + 2] - v[i + 2]) * uz) * inv;
-            const double cr = S.c[s] * rv;
-            mag += cr;
-            o.pw[s - s0] = cr * rv;
-        }
-        const double s_inv = mag * inv;
-        if (o.fxy) {
-            o.fxy[2 * (s - s0)] = s_inv * ux;
-            o.fxy[2 * (s - s0) + 1] = s_inv * uy;
-        } else {
-            o.fx[s - s0] = s_inv * ux;
-            o.fy[s - s0] = s_inv * uy;
-        }
-        o.fz[s - s0] = s_inv * uz;
-    }
+    springs_scalar_tail<Damping>(S, x, v, s0, s, s1, o);
 }
 
 }  // namespace
