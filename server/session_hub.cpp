@@ -198,18 +198,10 @@ void SessionHub::on_message(Client& c, std::string_view text, double now_s) {
     if (c.session && text.size() > large_message_bytes) {
         // A large message of a session (a scene load): parsed on the session's worker, inside
         // Controller::handle with the same guard, so the io thread never spends milliseconds on it.
-        Session& s = *c.session;
-        if (s.inbox_bytes + text.size() > opt_.max_inbox_bytes)
-            return error(c, "busy", "", "the session is still working on " + std::to_string(s.inbox.size()) +
-                                            " earlier messages; wait for their replies");
         Pending p;
-        p.client = c.id;
         p.text = std::string(text);
-        p.role = c.role;
         p.bytes = text.size();
-        s.inbox_bytes += p.bytes;
-        s.inbox.push_back(std::move(p));
-        return pump(s);
+        return enqueue(*c.session, c, std::move(p), "");
     }
     // The one JSON entry point of the WebSocket: size and nesting depth checked before any use.
     json msg;
@@ -248,15 +240,20 @@ void SessionHub::on_message(Client& c, std::string_view text, double now_s) {
     const bool cheap = type == "hello" || type == "ping" || type == "subscribe" || type == "play" || type == "pause" ||
                        type == "set_rate" || type == "step";
     if (cheap && !s.busy && s.inbox.empty()) return deliver(s, s.controller->handle_parsed(std::move(msg), c.role), &c);
-    if (s.inbox_bytes + text.size() > opt_.max_inbox_bytes)
+    const std::string req = msg.is_object() && msg.contains("req") ? msg["req"].dump() : "";
+    Pending p;
+    p.msg = std::move(msg);
+    p.bytes = text.size();
+    enqueue(s, c, std::move(p), req);
+}
+
+void SessionHub::enqueue(Session& s, Client& c, Pending p, const std::string& req_json) {
+    if (s.inbox_bytes + p.bytes > opt_.max_inbox_bytes)
         return error(c, "busy", "", "the session is still working on " + std::to_string(s.inbox.size()) +
                                         " earlier messages; wait for their replies",
-                     msg.is_object() && msg.contains("req") ? msg["req"].dump() : "");
-    Pending p;
+                     req_json);
     p.client = c.id;
-    p.msg = std::move(msg);
     p.role = c.role;
-    p.bytes = text.size();
     s.inbox_bytes += p.bytes;
     s.inbox.push_back(std::move(p));
     pump(s);

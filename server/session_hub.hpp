@@ -132,6 +132,9 @@ private:
     std::shared_ptr<const std::vector<std::uint8_t>> encode(Session& s, bool strains);
     void handle_class_message(Client& c, const std::string& type, const nlohmann::json& msg, double now_s);
     void pump(Session& s);
+    /// Queue one message (parsed in p.msg, or raw in p.text) on its session's worker and pump it,
+    /// or answer `busy` when the session's inbox would exceed --max-inbox-bytes.
+    void enqueue(Session& s, Client& c, Pending p, const std::string& req_json);
     void finish(Session* s, std::uint64_t client, Reply&& r, double ns);
     void drop_session(Session* s);
     void send_describe(Session& s, Client& c);
