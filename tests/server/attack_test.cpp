@@ -72,10 +72,11 @@ json body_of(const std::string& response) {
 }
 
 std::string post(int port, const std::string& path, const std::string& body, const std::string& extra = "",
-                 const std::string& type = "application/json") {
+                 const std::string& type = "application/json", long timeout_s = 5) {
     return raw_http(port, "POST " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: " + type +
                               "\r\nContent-Length: " + std::to_string(body.size()) + "\r\n" + extra +
-                              "Connection: close\r\n\r\n" + body);
+                              "Connection: close\r\n\r\n" + body,
+                    timeout_s);
 }
 
 std::string key_body() { return json{{"teacher_key", test_teacher_key}}.dump(); }
@@ -169,7 +170,9 @@ TEST_CASE("headless runs: a bounded queue answers 429 when full; the work budget
     CubeParams p;
     p.lattice = 10;
     const json long_run = {{"scene", json::parse(scene_to_json_text(make_cube(p)))}, {"duration", 20}, {"every", 0.1}};
-    auto first = std::async(std::launch::async, [&] { return post(srv.http_port, "/api/runs", long_run.dump()); });
+    // The long run holds the slot for seconds (tens under the sanitizers): its client waits for it.
+    auto first = std::async(std::launch::async,
+                            [&] { return post(srv.http_port, "/api/runs", long_run.dump(), "", "application/json", 120); });
     bool refused = false;
     std::string second;
     for (int i = 0; i < 100 && !refused; ++i) {

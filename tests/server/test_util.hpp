@@ -32,8 +32,9 @@ inline std::string read_file(const std::filesystem::path& p) {
     return ss.str();
 }
 
-/// Send `request` verbatim to 127.0.0.1:port and return the whole response.
-inline std::string raw_http(int port, const std::string& request) {
+/// Send `request` verbatim to 127.0.0.1:port and return the whole response (or what came before the
+/// server was silent for `timeout_s`).
+inline std::string raw_http(int port, const std::string& request, long timeout_s = 5) {
     const int fd = socket(AF_INET, SOCK_STREAM, 0);
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
@@ -49,7 +50,7 @@ inline std::string raw_http(int port, const std::string& request) {
         if (n <= 0) break;
         sent += static_cast<std::size_t>(n);
     }
-    timeval tv{5, 0};
+    timeval tv{timeout_s, 0};
     setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
     std::string out;
     char buf[4096];
