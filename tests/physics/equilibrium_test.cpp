@@ -39,6 +39,9 @@ Ringing ringing(const SceneSpec& spec, double t_end) {
     return r;
 }
 
+/// The advisor's omega_max of a scene at its start [rad/s].
+double omega_max_of(const SceneSpec& spec) { return Simulation(spec).advisor().omega_max; }
+
 }  // namespace
 
 TEST_CASE("equilibrium start: a mass whirled on a spring sits at k L0 / (k - m w^2)") {
@@ -135,26 +138,26 @@ TEST_CASE("equilibrium start: a free tumbling body keeps zero momentum") {
 }
 
 TEST_CASE("top lessons start in equilibrium: 100x less ringing than the old scenes, E + W kept to 1e-3 J") {
-    // The old scene files started every spring at rest length while spinning. Started in
-    // equilibrium, the ringing is gone: at half the lesson's dt (RK4 in its asymptotic range) the
-    // spring energy's swing and the vibration estimate fall >= 100x and E + W holds to 1e-3 J over
-    // 4 s. At the lesson's dt itself (h omega_max = 2.37 of RK4's 2.83) RK4 settles its own,
-    // slightly larger stretch and spins the top down slowly (no initial state can remove that: the
-    // upright top above does it too without gravity), so there only the vibration is compared.
+    // The old scene files started every spring at rest length while spinning. Run with the same
+    // integrator (RK4) and the same step as the lesson (h omega_max about 1.2, inside RK4's
+    // asymptotic range: at twice that step RK4's own damping of the stiff modes settles a slightly
+    // larger stretch and hides the comparison), the lesson started in equilibrium has a spring
+    // energy swing and a vibration estimate >= 100x smaller, and E + W holds to 1e-3 J over 4 s.
     for (const std::string id : {"02-top", "03-elongated-top", "04-unbalanced-top", "06-free-top"}) {
         CAPTURE(id);
-        SceneSpec now = test::lesson_scene(id);
+        const SceneSpec now = test::lesson_scene(id);
         SceneSpec old = parse_scene(test::read_text(test::source_dir() + "/tests/golden/legacy/" + id + "/scene.json"));
-        {
-            const Ringing a = ringing(old, 0.5), b = ringing(now, 0.5);
-            MESSAGE(id << " lesson dt: vibration " << a.vibration << " -> " << b.vibration << " J");
-            CHECK(b.vibration * 50 <= a.vibration);
-        }
-        now.integrator.dt /= 2;
-        old.integrator.dt /= 2;
+        REQUIRE(now.integrator.name == "rk4");
+        REQUIRE(now.integrator.dt * omega_max_of(now) < 1.5);
+        const Ringing before = ringing(old, 4.0);  // the old scene as the old lesson ran it
+        old.integrator.dt = now.integrator.dt;
         const Ringing a = ringing(old, 4.0), b = ringing(now, 4.0);
-        MESSAGE(id << " dt/2: spring energy swing " << a.swing() << " -> " << b.swing() << " J; vibration " << a.vibration
-                   << " -> " << b.vibration << " J; max |E + W - E0| " << a.drift << " -> " << b.drift << " J");
+        MESSAGE(id << " old lesson (dt " << parse_scene(test::read_text(test::source_dir() + "/tests/golden/legacy/" + id + "/scene.json")).integrator.dt
+                   << "): spring energy swing " << before.swing() << " J, max |E + W - E0| " << before.drift << " J");
+        CHECK(b.swing() * 100 <= before.swing());
+        MESSAGE(id << " dt " << now.integrator.dt << ": spring energy swing " << a.swing() << " -> " << b.swing()
+                   << " J; vibration " << a.vibration << " -> " << b.vibration << " J; max |E + W - E0| " << a.drift
+                   << " -> " << b.drift << " J");
         CHECK(b.swing() * 100 <= a.swing());
         CHECK(b.vibration * 100 <= a.vibration);
         CHECK(b.drift < 1e-3);
