@@ -9,9 +9,9 @@
 #include <thread>
 
 #include "load_common.hpp"
-#include "server_process.hpp"
-#include "test_util.hpp"
-#include "ws_client.hpp"
+#include "support/server_process.hpp"
+#include "support/server_util.hpp"
+#include "support/ws_client.hpp"
 
 using namespace hooke;
 using namespace hooke::bench;
@@ -31,14 +31,14 @@ struct VictimResult {
 };
 
 /// The victim's measurement loop: ping, read until the pong (counting frames), pace to 50 ms.
-VictimResult measure(testing::WsClient& victim, int http_port, double seconds) {
+VictimResult measure(hooke::test::WsClient& victim, int http_port, double seconds) {
     VictimResult r;
     std::atomic<bool> done{false};
     std::thread health([&] {
         while (!done) {
             const auto t0 = clock_type::now();
-            const std::string res = testing::raw_http(http_port, "GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
-            if (testing::raw_status(res) == 200) r.health_ms.push_back(since_ms(t0));
+            const std::string res = hooke::test::raw_http(http_port, "GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+            if (hooke::test::raw_status(res) == 200) r.health_ms.push_back(since_ms(t0));
             std::this_thread::sleep_for(std::chrono::milliseconds(100));
         }
     });
@@ -77,13 +77,13 @@ int main(int argc, char** argv) {
         const std::string a = argv[i], v = argv[i + 1];
         if (a == "--seconds") seconds = std::stod(v);
     }
-    const auto tmp = testing::scratch_dir("load_attack");
-    testing::ServerProcess srv(tmp / "data", {"--quiet", "--lessons-dir", std::string(HOOKE_SOURCE_DIR) + "/lessons"});
+    const auto tmp = hooke::test::scratch_dir("load_attack");
+    hooke::test::ServerProcess srv(tmp / "data", {"--quiet", "--lessons-dir", std::string(HOOKE_SOURCE_DIR) + "/lessons"});
     CubeParams p;
     p.lattice = 10;  // 1331 particles; compact JSON just under the 1 MiB message limit
     const std::string big = scene_to_json_text(make_cube(p), -1);
 
-    testing::WsClient victim(srv.ws_port);
+    hooke::test::WsClient victim(srv.ws_port);
     victim.event("hello");
     victim.send({{"type", "load"}, {"lesson", "02-top"}, {"play", true}});
     victim.event("loaded", 20);
@@ -93,9 +93,9 @@ int main(int argc, char** argv) {
         const char* name;
         std::function<void(std::atomic<bool>&)> run;
     };
-    auto ws_attacker = [&](std::function<void(testing::WsClient&)> once) {
+    auto ws_attacker = [&](std::function<void(hooke::test::WsClient&)> once) {
         return [&, once](std::atomic<bool>& stop) {
-            testing::WsClient a(srv.ws_port);
+            hooke::test::WsClient a(srv.ws_port);
             a.event("hello");
             a.send_text("{\"type\":\"load\",\"scene\":" + big + "}");
             a.event("loaded", 60);
@@ -105,16 +105,16 @@ int main(int argc, char** argv) {
     };
     std::vector<Attack> attacks = {
         {"none (baseline)", [](std::atomic<bool>& stop) { while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(10)); }},
-        {"step n=100000 on 1331 particles, repeated", ws_attacker([](testing::WsClient& a) {
+        {"step n=100000 on 1331 particles, repeated", ws_attacker([](hooke::test::WsClient& a) {
              // Keeps 100000 steps pending (the most a session may owe): the split step never ends.
              a.send({{"type", "step"}, {"n", 100000}});
              std::this_thread::sleep_for(std::chrono::milliseconds(500));
          })},
-        {"advise, repeated (1331 particles)", ws_attacker([](testing::WsClient& a) {
+        {"advise, repeated (1331 particles)", ws_attacker([](hooke::test::WsClient& a) {
              a.send({{"type", "advise"}});
              a.event("advisor", 30);
          })},
-        {"load of a 1 MiB scene, repeated", ws_attacker([&](testing::WsClient& a) {
+        {"load of a 1 MiB scene, repeated", ws_attacker([&](hooke::test::WsClient& a) {
              a.send_text("{\"type\":\"load\",\"scene\":" + big + "}");
              a.event("loaded", 30);
          })},
@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
              for (int k = 0; k < 4; ++k)
                  ts.emplace_back([&] {
                      while (!stop)
-                         testing::raw_http(srv.http_port, "POST /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+                         hooke::test::raw_http(srv.http_port, "POST /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
                                                           "Content-Length: " + std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body);
                  });
              for (auto& t : ts) t.join();

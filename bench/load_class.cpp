@@ -9,9 +9,9 @@
 #include <thread>
 
 #include "load_common.hpp"
-#include "server_process.hpp"
-#include "test_util.hpp"
-#include "ws_client.hpp"
+#include "support/server_process.hpp"
+#include "support/server_util.hpp"
+#include "support/ws_client.hpp"
 
 using namespace hooke;
 using namespace hooke::bench;
@@ -32,18 +32,18 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    const auto tmp = testing::scratch_dir("load_class");
-    testing::ServerProcess srv(tmp / "data", {"--quiet", "--max-viewers", std::to_string(students + 10),
+    const auto tmp = hooke::test::scratch_dir("load_class");
+    hooke::test::ServerProcess srv(tmp / "data", {"--quiet", "--max-viewers", std::to_string(students + 10),
                                               "--max-connections-per-address", std::to_string(students + 20),
                                               "--lessons-dir", std::string(HOOKE_SOURCE_DIR) + "/lessons"});
-    const std::string key = json{{"teacher_key", testing::test_teacher_key}}.dump();
-    const std::string res = testing::raw_http(srv.http_port, "POST /api/classes HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+    const std::string key = json{{"teacher_key", hooke::test::test_teacher_key}}.dump();
+    const std::string res = hooke::test::raw_http(srv.http_port, "POST /api/classes HTTP/1.1\r\nHost: 127.0.0.1\r\n"
                                                              "Content-Type: application/json\r\nContent-Length: " +
                                                                  std::to_string(key.size()) + "\r\nConnection: close\r\n\r\n" + key);
     const json cls = json::parse(res.substr(res.find("\r\n\r\n") + 4));
     const std::string code = cls["code"], token = cls["token"];
 
-    testing::WsClient teacher(srv.ws_port);
+    hooke::test::WsClient teacher(srv.ws_port);
     teacher.event("hello");
     teacher.send({{"type", "host"}, {"class", code}, {"token", token}});
     teacher.event("class");

@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "load_common.hpp"
-#include "server_process.hpp"
+#include "support/server_process.hpp"
 
 using namespace hooke;
 using namespace hooke::bench;
@@ -64,8 +64,8 @@ int main(int argc, char** argv) {
     std::printf("| rate | sessions | measured | steps/s per session min / median / max | total steps/s | server CPU [%% core] | failed |\n");
     std::printf("|---|---|---|---|---|---|---|\n");
     for (double rate : {1.0, 100.0}) {
-        const auto tmp = testing::scratch_dir("load_sessions");
-        testing::ServerProcess srv(tmp / "data", {"--quiet", "--max-sessions", std::to_string(sessions + 4),
+        const auto tmp = hooke::test::scratch_dir("load_sessions");
+        hooke::test::ServerProcess srv(tmp / "data", {"--quiet", "--max-sessions", std::to_string(sessions + 4),
                                                     "--max-connections-per-address", std::to_string(sessions + 20),
                                                   "--lessons-dir", std::string(HOOKE_SOURCE_DIR) + "/lessons"});
         measure(srv.ws_port, srv.pid, sessions, seconds, rate, lesson);

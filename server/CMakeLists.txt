@@ -26,7 +26,7 @@ foreach(bench load_class load_sessions load_attack)
   if(EXISTS ${PROJECT_SOURCE_DIR}/bench/${bench}.cpp)
     add_executable(hooke_${bench} ${PROJECT_SOURCE_DIR}/bench/${bench}.cpp)
     target_link_libraries(hooke_${bench} PRIVATE hooke_core Boost::headers Threads::Threads)
-    target_include_directories(hooke_${bench} PRIVATE ${PROJECT_SOURCE_DIR}/tests/server
+    target_include_directories(hooke_${bench} PRIVATE ${PROJECT_SOURCE_DIR}/tests
                                                       ${PROJECT_SOURCE_DIR}/bench/load)
     target_compile_definitions(hooke_${bench} PRIVATE HOOKE_SERVER_BIN="$<TARGET_FILE:hooke-server>"
                                                       HOOKE_TEST_TMP="${CMAKE_BINARY_DIR}/bench-tmp")

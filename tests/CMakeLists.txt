@@ -1,32 +1,80 @@
-# doctest suites, one executable per folder, registered with ctest.
+# Test suites, registered with ctest. The folders mirror the code under test: tests/<area>/ for
+# core/<area>/ (diagnostics, forces, integrators, json, model, protocol, rigid, scenes, sim, study),
+# tests/server for server/, tests/cli for cli/, tests/golden for the lessons' golden files,
+# tests/web and tests/package for the browser app and the Debian package. Test files are named
+# <file>_test.cpp; helpers shared between them live in tests/support (namespace hooke::test).
+#
+# A suite is one doctest executable and one ctest test of the same name, with labels:
+#   test_unit        fast      scene errors, edits, no allocation in a step
+#   test_analytic    fast      the spring-mass against its closed form
+#   test_physics     fast      cube, tops, floor, advisor, equilibrium starts against PHYSICS.md
+#   test_cli         fast      the hooke command line
+#   test_controller  fast      the protocol Controller in process
+#   test_golden      golden    every lesson's expected.json, determinism, force paths, legacy scenes
+#   test_accuracy    accuracy  ODE solvers, integrators, Jacobians, rigid reference, stability
+#   test_server      server    hooke-server over loopback (HTTP and WebSocket)
+#   test_attacks     server;attack  the threat model's attacks over loopback
+# Each folder's CMakeLists.txt adds its files to the suite they belong to (hooke_test_sources).
+# `ctest -L fast` runs the quick ones; tests/web adds `web` (web_browser also `slow`) and
+# tests/package `docs` and `package`.
 find_path(DOCTEST_INCLUDE_DIR doctest/doctest.h REQUIRED)
 
-# hooke_add_suite(NAME DIR): every .cpp in DIR becomes one test executable run by ctest.
-function(hooke_add_suite name dir)
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
-  if(NOT srcs)
-    return()
-  endif()
-  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp ${srcs})
-  target_include_directories(${name} PRIVATE ${DOCTEST_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE hooke_core ${ARGN})
+# hooke_add_suite(NAME LABELS l1;l2 [TIMEOUT s] LIBS lib...): the executable (doctest's main only;
+# the folders add the tests) and its ctest test.
+function(hooke_add_suite name)
+  cmake_parse_arguments(S "" "TIMEOUT" "LABELS;LIBS" ${ARGN})
+  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp)
+  target_include_directories(${name} PRIVATE ${DOCTEST_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}
+                                             ${PROJECT_SOURCE_DIR}/core)
+  target_link_libraries(${name} PRIVATE ${S_LIBS})
   target_compile_options(${name} PRIVATE ${HOOKE_WARNINGS})
   add_test(NAME ${name} COMMAND ${name} --force-colors=false)
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT
+  set_tests_properties(${name} PROPERTIES LABELS "${S_LABELS}" ENVIRONMENT
     "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_CLI=$<TARGET_FILE:hooke>")
+  if(S_TIMEOUT)
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${S_TIMEOUT})
+  endif()
 endfunction()
 
-hooke_add_suite(test_unit unit)
-hooke_add_suite(test_analytic analytic)
-hooke_add_suite(test_physics physics)
-hooke_add_suite(test_golden golden)
-# force_paths_test.cpp calls the force function itself (core/forces)
-target_include_directories(test_golden PRIVATE ${PROJECT_SOURCE_DIR}/core)
-hooke_add_suite(test_cli cli)
-add_dependencies(test_cli hooke)
+# hooke_test_sources(SUITE file...): files of the calling folder become part of SUITE (nothing
+# when the suite is not built, e.g. the server suites under HOOKE_CORE_ONLY).
+function(hooke_test_sources suite)
+  if(NOT TARGET ${suite})
+    return()
+  endif()
+  foreach(f ${ARGN})
+    target_sources(${suite} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${f})
+  endforeach()
+endfunction()
 
-# Suites owned by other parts of the product register themselves here.
-foreach(sub server web accuracy package)
+hooke_add_suite(test_unit LABELS fast LIBS hooke_core)
+hooke_add_suite(test_analytic LABELS fast LIBS hooke_core)
+hooke_add_suite(test_physics LABELS fast LIBS hooke_core)
+hooke_add_suite(test_cli LABELS fast LIBS hooke_core)
+add_dependencies(test_cli hooke)
+hooke_add_suite(test_controller LABELS fast LIBS hooke_core)
+hooke_add_suite(test_golden LABELS golden LIBS hooke_core)
+if(NOT HOOKE_CORE_ONLY)
+  hooke_add_suite(test_accuracy LABELS accuracy TIMEOUT 600 LIBS hooke_core)
+endif()
+if(TARGET hooke_server_lib)
+  # Both start the hooke-server binary on free loopback ports.
+  hooke_add_suite(test_server LABELS server TIMEOUT 600 LIBS hooke_server_lib)
+  add_dependencies(test_server hooke-server hooke)
+  hooke_add_suite(test_attacks LABELS "server;attack" TIMEOUT 600 LIBS hooke_server_lib)
+  add_dependencies(test_attacks hooke-server)
+  foreach(suite test_server test_attacks)
+    target_compile_definitions(${suite} PRIVATE HOOKE_SERVER_BIN="$<TARGET_FILE:hooke-server>"
+                                                HOOKE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/server/tmp")
+  endforeach()
+endif()
+
+foreach(area cli diagnostics forces golden integrators protocol rigid scenes server sim)
+  add_subdirectory(${area})
+endforeach()
+
+# Suites of the browser app and the Debian package.
+foreach(sub web package)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt AND NOT HOOKE_CORE_ONLY)
     add_subdirectory(${sub})
   endif()

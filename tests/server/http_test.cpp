@@ -9,10 +9,10 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
-#include "server_process.hpp"
-#include "test_util.hpp"
+#include "support/server_process.hpp"
+#include "support/server_util.hpp"
 
-using namespace hooke::testing;
+using namespace hooke::test;
 using nlohmann::json;
 namespace fs = std::filesystem;
 

@@ -11,12 +11,12 @@
 #include <thread>
 
 #include "hooke/simulation.hpp"
-#include "server_process.hpp"
-#include "test_util.hpp"
-#include "ws_client.hpp"
+#include "support/server_process.hpp"
+#include "support/server_util.hpp"
+#include "support/ws_client.hpp"
 
 using namespace hooke;
-using namespace hooke::testing;
+using namespace hooke::test;
 using nlohmann::json;
 namespace fs = std::filesystem;
 

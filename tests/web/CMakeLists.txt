@@ -1,6 +1,6 @@
-# Browser-app tests (issue 5), registered with the native build's ctest:
-#   web_build       fixture: scripts/build-web.sh (wasm core with emcmake + Vite site), idempotent
-#   web_wasm_hash   node: wasm state hash == native `hooke hash` after 20,000 steps, every lesson
+# Browser-app tests, registered with the native build's ctest:
+#   web_build       fixture (label web): scripts/build-web.sh (wasm core with emcmake + Vite site), idempotent
+#   web_wasm_hash   node (label web): wasm state hash == native `hooke hash` after 20,000 steps, every lesson
 #   web_browser     Debian chromium via npm playwright-core (labels web, slow): what a user sees
 #                   per lesson (plot pixels, numbers, body in view), edits, advisor/rewind,
 #                   share link, remote mode and class mode against a test hooke-server
@@ -11,11 +11,11 @@ file(MAKE_DIRECTORY ${HOOKE_WEB_TMP})
 find_program(HOOKE_NODE node REQUIRED)
 
 add_test(NAME web_build COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/build-web.sh)
-set_tests_properties(web_build PROPERTIES FIXTURES_SETUP hooke_web TIMEOUT 1200)
+set_tests_properties(web_build PROPERTIES FIXTURES_SETUP hooke_web TIMEOUT 1200 LABELS web)
 
 add_test(NAME web_wasm_hash
   COMMAND ${HOOKE_NODE} --no-experimental-fetch --test ${CMAKE_CURRENT_SOURCE_DIR}/wasm_hash.test.cjs)
-set_tests_properties(web_wasm_hash PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 ENVIRONMENT
+set_tests_properties(web_wasm_hash PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 LABELS web ENVIRONMENT
   "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_CLI=$<TARGET_FILE:hooke>;HOOKE_WASM_NODE=${HOOKE_WEB_BUILD}/wasm/hooke_node.cjs;TMPDIR=${HOOKE_WEB_TMP}")
 
 set(HOOKE_WEB_SERVER "")

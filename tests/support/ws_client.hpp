@@ -16,7 +16,7 @@
 
 #include "hooke/controller.hpp"
 
-namespace hooke::testing {
+namespace hooke::test {
 
 namespace net = boost::asio;
 namespace beast = boost::beast;
@@ -127,4 +127,4 @@ private:
     bool dead_ = false;
 };
 
-}  // namespace hooke::testing
+}  // namespace hooke::test

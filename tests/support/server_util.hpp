@@ -14,7 +14,7 @@
 #include "hooke/generators.hpp"
 #include "hooke/scene.hpp"
 
-namespace hooke::testing {
+namespace hooke::test {
 
 /// PHYSICS.md 5: the cube pendulum (8 corners, k = 1e5, c = 10, dt = 5e-4).
 inline std::string cube_scene() { return scene_to_json_text(make_cube(CubeParams{})); }
@@ -69,4 +69,4 @@ inline int raw_status(const std::string& response) {
     return std::stoi(response.substr(9, 3));
 }
 
-}  // namespace hooke::testing
+}  // namespace hooke::test

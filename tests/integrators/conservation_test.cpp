@@ -4,7 +4,7 @@
 #include <numbers>
 #include <doctest/doctest.h>
 
-#include "accuracy_helpers.hpp"
+#include "support/accuracy.hpp"
 #include "hooke/diagnostics.hpp"
 #include "hooke/integrator.hpp"
 
@@ -14,7 +14,7 @@ namespace {
 double norm3(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
 // Run `name` at fixed dt to t_end; returns the final state.
-State run(const acc::Compiled& c, const std::string& name, double dt, double t_end) {
+State run(const hooke::test::Compiled& c, const std::string& name, double dt, double t_end) {
     auto integ = make_integrator(name);
     Workspace ws;
     State s = c.state;
@@ -39,7 +39,7 @@ State run(const acc::Compiled& c, const std::string& name, double dt, double t_e
 // L_z also change once the lost spin lets the top fall (at h = 1e-3, |L| gives 29.7).
 TEST_CASE("implicit Euler's spin loss on the top: (L0/L)^2 - 1 within 10 % of 2 h omega^2 t (1 + h^2 Omega^2 / 2)") {
     const TopParams p;  // omega = 100 rad/s, the lesson top
-    auto c = acc::compiled(make_top(p));
+    auto c = hooke::test::compiled(make_top(p));
     const double omega = p.omega, t = 0.5;
     const double pi_n = std::numbers::pi / p.n, r2 = p.radius * p.radius;
     const double ring_mass = p.mass / (2 * p.n);
@@ -51,7 +51,7 @@ TEST_CASE("implicit Euler's spin loss on the top: (L0/L)^2 - 1 within 10 % of 2 
         const Vec3 L = compute_diagnostics(c.model, s).angular_momentum;
         Vec3 a{};
         for (int k = 0; k < 3; ++k) a[k] = s.x[3 * ip + k] - s.x[3 * iv + k];
-        return acc::dot(L, a) / norm3(a);
+        return hooke::test::dot(L, a) / norm3(a);
     };
     const double L0 = axial(c.state);
     for (double h : {2.5e-4, 1e-3}) {
@@ -74,7 +74,7 @@ TEST_CASE("implicit Euler's spin loss on a single rotor matches 2 h omega^2 t (1
     spec.gravity = {0, 0, 0};
     spec.particles = {ParticleSpec{"a", {0, 0, 0}, {}, 1, true}, ParticleSpec{"m", {R, 0, 0}, {0, w * R, 0}, m, false}};
     spec.springs = {SpringSpec{0, 1, k, 0, L0len}};
-    auto c = acc::compiled(spec);
+    auto c = hooke::test::compiled(spec);
     const double L0 = compute_diagnostics(c.model, c.state).angular_momentum[2];
     for (double h : {2.5e-4, 1e-3}) {
         CAPTURE(h);
@@ -85,7 +85,7 @@ TEST_CASE("implicit Euler's spin loss on a single rotor matches 2 h omega^2 t (1
 }
 
 TEST_CASE("L_z is kept to 1e-12 by symplectic Euler and Verlet, to 1e-10 by implicit midpoint") {
-    auto c = acc::compiled(make_top({}));
+    auto c = hooke::test::compiled(make_top({}));
     const double lz0 = compute_diagnostics(c.model, c.state).angular_momentum[2];
     for (auto [name, tol] : {std::pair{"symplectic_euler", 1e-12}, std::pair{"verlet", 1e-12},
                              std::pair{"implicit_midpoint", 1e-10}}) {
@@ -101,7 +101,7 @@ TEST_CASE("L_z is kept to 1e-12 by symplectic Euler and Verlet, to 1e-10 by impl
 TEST_CASE("flexible vs rigid: the orientation difference after 2 s falls >= 5x from k = 1e5 to 1e6") {
     auto angle_after = [](SceneSpec spec, double k) {
         for (auto& s : spec.springs) s.k = k;
-        auto c = acc::compiled(spec);
+        auto c = hooke::test::compiled(spec);
         const double dt = 0.5 * advise(c.model, c.state).find("rk4")->stable_dt;
         const State s = run(c, "rk4", dt, 2.0);
         RigidBody body(c.model, c.state);

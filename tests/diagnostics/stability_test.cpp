@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <doctest/doctest.h>
 
-#include "accuracy_helpers.hpp"
+#include "support/accuracy.hpp"
 #include "hooke/diagnostics.hpp"
 #include "hooke/simulation.hpp"
 #include "study/sampled_run.hpp"
@@ -129,7 +129,7 @@ GridResult check_grid() {
             for (double m : ms) {
                 // The corners and the centre of the grid.
                 if ((k == 1e5) != (m == 1.0)) continue;
-                auto c = acc::compiled(make(k, m));
+                auto c = hooke::test::compiled(make(k, m));
                 const StabilityReport adv = advise(c.model, c.state);
                 for (const char* name : {"symplectic_euler", "verlet", "rk4"}) {
                     const auto* lim = adv.find(name);
@@ -180,7 +180,7 @@ TEST_CASE("advisor's stable dt within 10 % of the measured threshold over k = 1e
 
 TEST_CASE("explicit Euler: reported unstable on undamped springs, and its energy grows at every dt") {
     for (double k : {1e2, 1e6, 1e9}) {
-        auto c = acc::compiled(spring_scene(k, 1.0));
+        auto c = hooke::test::compiled(spring_scene(k, 1.0));
         const StabilityReport adv = advise(c.model, c.state);
         CHECK(adv.find("explicit_euler")->stable_dt == 0);
         const double omega = adv.omega_max;
@@ -203,7 +203,7 @@ void check_implicit_bounded(const char* scene, Maker make) {
     for (const char* name : {"implicit_euler", "implicit_midpoint"}) {
         const std::string where = std::string(scene) + " " + name;
         CAPTURE(where);
-        auto c = acc::compiled(make(1e9, 1.0));
+        auto c = hooke::test::compiled(make(1e9, 1.0));
         auto integ = make_integrator(name);
         Workspace ws;
         State s = c.state;
@@ -264,7 +264,7 @@ TEST_CASE("the monitor catches every explicit blow-up of the grid and no NaN rea
 }
 
 TEST_CASE("rk45 on a stiff spring: a bounded number of steps, or a clear underflow error; never a hang") {
-    auto c = acc::compiled(spring_scene(1e9, 1.0));
+    auto c = hooke::test::compiled(spring_scene(1e9, 1.0));
     const double omega = advise(c.model, c.state).omega_max;
     SUBCASE("finishes: steps bounded by the stability limit on the imaginary axis") {
         IntegratorSpec is;
@@ -308,7 +308,7 @@ TEST_CASE("a particle fired at the floor at 100 m/s never ends below the barrier
     floor.friction = 0.3;
     floor.damping = 1.0;
     spec.planes = {floor};
-    auto c = acc::compiled(spec);
+    auto c = hooke::test::compiled(spec);
     for (const auto& name : integrator_names()) {
         CAPTURE(name);
         IntegratorSpec is;

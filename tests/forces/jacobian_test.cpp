@@ -3,7 +3,7 @@
 #include <cmath>
 #include <doctest/doctest.h>
 
-#include "accuracy_helpers.hpp"
+#include "support/accuracy.hpp"
 #include "forces/forces.hpp"
 #include "forces/jacobian.hpp"
 
@@ -59,7 +59,7 @@ SceneSpec plane_scene(double friction, double vt) {
 
 TEST_CASE("spring Jacobians (stiffness and damping) match central differences") {
     SUBCASE("damped cube, stretched and moving") {
-        auto c = acc::compiled(make_cube({}));
+        auto c = hooke::test::compiled(make_cube({}));
         for (std::size_t i = 0; i < 3 * c.model.n_free; ++i) {
             c.state.x[i] += 0.01 * std::sin(1.7 * double(i) + 0.3);
             c.state.v[i] = 0.5 * std::cos(2.3 * double(i));
@@ -71,7 +71,7 @@ TEST_CASE("spring Jacobians (stiffness and damping) match central differences") 
     SUBCASE("undamped top, spinning (rest lengths differ from current lengths)") {
         TopParams p;
         p.k = 1e4;
-        auto c = acc::compiled(make_top(p));
+        auto c = hooke::test::compiled(make_top(p));
         for (std::size_t i = 0; i < 3 * c.model.n_free; ++i) c.state.x[i] *= 1.0 + 0.02 * std::sin(double(i));
         const auto [ek, ec] = fd_error(c.model, c.state, 1e-3);
         CHECK(ek < 1e-6);
@@ -81,13 +81,13 @@ TEST_CASE("spring Jacobians (stiffness and damping) match central differences") 
 
 TEST_CASE("plane Jacobians (repulsion, normal damping, friction) match central differences") {
     SUBCASE("Coulomb friction below the cap") {
-        auto c = acc::compiled(plane_scene(0.5, 2.0));
+        auto c = hooke::test::compiled(plane_scene(0.5, 2.0));
         const auto [ek, ec] = fd_error(c.model, c.state, 1e-3);
         CHECK(ek < 1e-6);
         CHECK(ec < 1e-6);
     }
     SUBCASE("friction at its cap m |v_t| / (2h)") {
-        auto c = acc::compiled(plane_scene(0.5, 1e-4));
+        auto c = hooke::test::compiled(plane_scene(0.5, 1e-4));
         const auto [ek, ec] = fd_error(c.model, c.state, 1e-3);
         CHECK(ek < 1e-6);
         CHECK(ec < 1e-6);
@@ -95,7 +95,7 @@ TEST_CASE("plane Jacobians (repulsion, normal damping, friction) match central d
 }
 
 TEST_CASE("matrix-free apply, the assembled sparse matrix and the solvers agree") {
-    auto c = acc::compiled(make_cube({}));
+    auto c = hooke::test::compiled(make_cube({}));
     for (std::size_t i = 0; i < 3 * c.model.n_free; ++i) c.state.v[i] = 0.3 * std::cos(double(i));
     ForceJacobian jac(c.model);
     jac.assemble(c.model, c.state.x.data(), c.state.v.data(), 1e-3);

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace hooke::testing {
+namespace hooke::test {
 
 /// A fresh folder under the build tree's test scratch area.
 inline std::filesystem::path scratch_dir(const std::string& name) {
@@ -133,4 +133,4 @@ private:
     }
 };
 
-}  // namespace hooke::testing
+}  // namespace hooke::test

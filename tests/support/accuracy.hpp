@@ -8,7 +8,7 @@
 #include "hooke/model.hpp"
 #include "hooke/rigid.hpp"
 
-namespace acc {
+namespace hooke::test {
 
 struct Compiled {
     hooke::SceneSpec spec;
@@ -58,4 +58,4 @@ inline hooke::Vec3 mat_vec(const hooke::Mat3& m, const hooke::Vec3& v) {
             m[6] * v[0] + m[7] * v[1] + m[8] * v[2]};
 }
 
-}  // namespace acc
+}  // namespace hooke::test

@@ -2,7 +2,7 @@
 #include <cmath>
 #include <doctest/doctest.h>
 
-#include "accuracy_helpers.hpp"
+#include "support/accuracy.hpp"
 #include "forces/forces.hpp"
 #include "hooke/generators.hpp"
 #include "hooke/integrator.hpp"
@@ -21,7 +21,7 @@ Spring single_spring(double k = 100, double m = 1, double c = 0) {
     spec.gravity = {0, 0, 0};
     spec.particles = {ParticleSpec{"anchor", {0, 0, 0}, {}, 1, true}, ParticleSpec{"m", {1.1, 0, 0}, {}, m, false}};
     spec.springs = {SpringSpec{0, 1, k, c, 1.0}};
-    auto cc = acc::compiled(spec);
+    auto cc = hooke::test::compiled(spec);
     return {cc.model, cc.state, std::sqrt(k / m)};
 }
 // |x(T) - exact| after integrating to T with fixed step h (or tolerance for adaptive ones).
@@ -104,7 +104,7 @@ TEST_CASE("adaptive steps are never longer than the requested h and report their
 TEST_CASE("pinned particles never move and implicit solvers report iterations") {
     for (const char* n : {"rk45", "dop853", "implicit_euler", "implicit_midpoint"}) {
         CAPTURE(n);
-        auto c = acc::compiled(make_cube({}));
+        auto c = hooke::test::compiled(make_cube({}));
         auto integ = make_integrator(n);
         Workspace ws;
         const std::vector<double> pinned(c.state.x.begin() + long(3 * c.model.n_free), c.state.x.end());
@@ -144,7 +144,7 @@ TEST_CASE("velocity Verlet is second order with dampers (end force at the predic
 TEST_CASE("velocity Verlet without velocity-dependent forces: bit-identical to the textbook loop, one evaluation per step") {
     CubeParams p;
     p.c = 0;
-    auto c = acc::compiled(make_cube(p));
+    auto c = hooke::test::compiled(make_cube(p));
     auto integ = make_integrator("verlet");
     Workspace ws;
     State s = c.state;

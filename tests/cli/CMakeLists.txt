@@ -1,0 +1,1 @@
+hooke_test_sources(test_cli cli_test.cpp)

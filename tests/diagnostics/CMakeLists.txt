@@ -1,0 +1,2 @@
+hooke_test_sources(test_physics advisor_test.cpp)
+hooke_test_sources(test_accuracy stability_test.cpp)

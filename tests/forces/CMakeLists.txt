@@ -1,0 +1,2 @@
+hooke_test_sources(test_physics floor_test.cpp)
+hooke_test_sources(test_accuracy jacobian_test.cpp)

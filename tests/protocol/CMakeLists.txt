@@ -1,0 +1,1 @@
+hooke_test_sources(test_controller controller_test.cpp)

@@ -1,0 +1,1 @@
+hooke_test_sources(test_accuracy rigid_body_test.cpp)
