@@ -6,6 +6,7 @@
 
 #include "hooke/diagnostics.hpp"
 #include "hooke/integrator.hpp"
+#include "hooke/vec3.hpp"
 
 namespace hooke {
 
@@ -55,8 +56,9 @@ StabilityReport advise(const Model& m, const State& s) {
         for (std::size_t p = 0; p < nf; ++p) inv_sqrt_m[p] = 1.0 / std::sqrt(m.mass[p]);
         for (std::size_t k = 0; k < ns; ++k) {
             const std::size_t i = 3 * std::size_t(m.spring_a[k]), j = 3 * std::size_t(m.spring_b[k]);
-            double u[3] = {s.x[j] - s.x[i], s.x[j + 1] - s.x[i + 1], s.x[j + 2] - s.x[i + 2]};
-            const double len = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+            double u[3];
+            sub(u, &s.x[j], &s.x[i]);
+            const double len = norm(u);
             for (int c = 0; c < 3; ++c) n_dir[3 * k + c] = len > 0 ? u[c] / len : 0.0;
         }
         // Power iteration with a Rayleigh quotient on the symmetric M^-1/2 K M^-1/2 (same spectrum as

@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 
 #include "forces/forces.hpp"
+#include "hooke/vec3.hpp"
 
 namespace hooke {
 
@@ -13,8 +14,10 @@ Mat3 inertia_about(const Model& m, const State& s, const Vec3& o) {
     // I = sum m (|r|^2 1 - r r^T), r = x - o
     Mat3 I{};
     for (std::size_t p = 0; p < m.n; ++p) {
-        const double rx = s.x[3 * p] - o[0], ry = s.x[3 * p + 1] - o[1], rz = s.x[3 * p + 2] - o[2];
-        const double mp = m.mass[p], r2 = rx * rx + ry * ry + rz * rz;
+        double r[3];
+        sub(r, &s.x[3 * p], o.data());
+        const double rx = r[0], ry = r[1], rz = r[2];
+        const double mp = m.mass[p], r2 = dot(r, r);
         I[0] += mp * (r2 - rx * rx);
         I[4] += mp * (r2 - ry * ry);
         I[8] += mp * (r2 - rz * rz);
@@ -44,8 +47,8 @@ Diagnostics compute_diagnostics(const Model& m, const State& s) {
         const double* x = &s.x[3 * p];
         const double* v = &s.v[3 * p];
         d.mass += mp;
-        d.kinetic += 0.5 * mp * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-        d.gravity -= mp * (m.gravity[0] * x[0] + m.gravity[1] * x[1] + m.gravity[2] * x[2]);
+        d.kinetic += 0.5 * mp * dot(v, v);
+        d.gravity -= mp * dot(m.gravity.data(), x);
         for (int c = 0; c < 3; ++c) {
             d.momentum[c] += mp * v[c];
             d.com[c] += mp * x[c];
@@ -58,12 +61,11 @@ Diagnostics compute_diagnostics(const Model& m, const State& s) {
     if (m.pivot >= 0)
         for (int c = 0; c < 3; ++c) o[c] = s.x[3 * std::size_t(m.pivot) + c];
     for (std::size_t p = 0; p < m.n; ++p) {
-        const double rx = s.x[3 * p] - o[0], ry = s.x[3 * p + 1] - o[1], rz = s.x[3 * p + 2] - o[2];
-        const double* v = &s.v[3 * p];
+        double r[3], rv[3];
+        sub(r, &s.x[3 * p], o.data());
+        cross(rv, r, &s.v[3 * p]);
         const double mp = m.mass[p];
-        d.angular_momentum[0] += mp * (ry * v[2] - rz * v[1]);
-        d.angular_momentum[1] += mp * (rz * v[0] - rx * v[2]);
-        d.angular_momentum[2] += mp * (rx * v[1] - ry * v[0]);
+        for (int c = 0; c < 3; ++c) d.angular_momentum[c] += mp * rv[c];
     }
     d.inertia = inertia_about(m, s, d.com);
     // Kinetic energy of the rigid motion that best fits the velocities (least squares in the mass

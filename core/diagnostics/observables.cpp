@@ -3,27 +3,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include <Eigen/Dense>
 
 #include "hooke/simulation.hpp"
 #include "hooke/theory.hpp"
+#include "hooke/vec3.hpp"
 
 namespace hooke {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
-Vec3 scale(const Vec3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
-Vec3 cross(const Vec3& a, const Vec3& b) {
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
 Vec3 particle(const Simulation& sim, long j) {
     const auto& x = sim.state().x;
     return {x[3 * std::size_t(j)], x[3 * std::size_t(j) + 1], x[3 * std::size_t(j) + 2]};
@@ -146,7 +140,7 @@ void analyze_pendulum(Simulation& sim, double duration, LessonReport& r) {
         ss.push_back(dot(sub(dg.com, rp.pivot), e));
     });
     add(r, "period", "pendulum period", "s", mean_spacing(upward_crossings(ts, ss)), T_theory);
-    add(r, "amplitude", "release angle", "deg", theta0 * 180 / kPi);
+    add(r, "amplitude", "release angle", "deg", theta0 * 180 / std::numbers::pi);
     add(r, "energy_drift", "max |E + W - E0|", "J", inv.max_drift, 0.0);
     add(r, "lz_drift", "max |Lz - Lz0|", "kg m^2/s", inv.max_lz_drift, 0.0);
 }
@@ -191,8 +185,8 @@ void analyze_top(Simulation& sim, double duration, LessonReport& r, bool symmetr
         tilt.push_back(std::acos(std::clamp(u[2] / norm(u), -1.0, 1.0)));
         double phi = std::atan2(u[1], u[0]);
         if (!az.empty()) {
-            while (phi + unwrap - last > kPi) unwrap -= 2 * kPi;
-            while (phi + unwrap - last < -kPi) unwrap += 2 * kPi;
+            while (phi + unwrap - last > std::numbers::pi) unwrap -= 2 * std::numbers::pi;
+            while (phi + unwrap - last < -std::numbers::pi) unwrap += 2 * std::numbers::pi;
         }
         last = phi + unwrap;
         az.push_back(last);
@@ -215,7 +209,7 @@ void analyze_top(Simulation& sim, double duration, LessonReport& r, bool symmetr
     const double nan = kNaN;
     add(r, "nutation_period", "nutation period", "s", t_nut, symmetric ? th.nutation_period : nan);
     add(r, "mean_precession", "mean precession rate", "rad/s", prec, symmetric ? th.mean_precession : nan);
-    add(r, "max_tilt", "max tilt", "deg", max_tilt * 180 / kPi, symmetric ? th.theta_max * 180 / kPi : nan);
+    add(r, "max_tilt", "max tilt", "deg", max_tilt * 180 / std::numbers::pi, symmetric ? th.theta_max * 180 / std::numbers::pi : nan);
     add(r, "energy_drift", "max |E + W - E0|", "J", inv.max_drift, 0.0);
     add(r, "lz_drift_rel", "max |Lz - Lz0| / (I3 omega3)", "-", inv.max_lz_drift / spin_L, 0.0);
     add(r, "max_vibration", "max energy in the spring vibrations", "J", vibration);
@@ -276,7 +270,7 @@ void analyze_free_top(Simulation& sim, double duration, LessonReport& r) {
     });
     add(r, "com_travel", "max horizontal travel of the centre of mass", "m", com_travel, frictionless(sim.model()) ? 0.0 : kNaN);
     add(r, "vertex_travel", "max horizontal travel of the vertex", "m", vertex_travel);
-    add(r, "final_tilt", "tilt at the end", "deg", tilt * 180 / kPi);
+    add(r, "final_tilt", "tilt at the end", "deg", tilt * 180 / std::numbers::pi);
     add(r, "energy_drift", "max |E + W - E0|", "J", inv.max_drift, 0.0);
     add(r, "max_vibration", "max energy in the spring vibrations", "J", vibration);
 }

@@ -2,6 +2,7 @@
 #include "hooke/theory.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 namespace hooke::theory {
@@ -15,7 +16,7 @@ double elliptic_k(double m) {
         b = std::sqrt(a * b);
         a = an;
     }
-    return 3.14159265358979323846 / (2 * a);
+    return std::numbers::pi / (2 * a);
 }
 
 double pendulum_period(double inertia_pivot, double mgd, double theta0) {
@@ -52,10 +53,10 @@ TopMotion symmetric_top(double I1, double I3, double mgl, double theta0, double 
     const int N = 4096;
     double half_period = 0, phi_advance = 0;
     for (int i = 0; i < N; ++i) {
-        const double s = (i + 0.5) * (3.14159265358979323846 / 2) / N;
+        const double s = (i + 0.5) * (std::numbers::pi / 2) / N;
         const double sn = std::sin(s);
         const double u = u_lo + (u_hi - u_lo) * sn * sn;
-        const double w = 2 / std::sqrt(beta * (u3 - u)) * ((3.14159265358979323846 / 2) / N);
+        const double w = 2 / std::sqrt(beta * (u3 - u)) * ((std::numbers::pi / 2) / N);
         half_period += w;
         phi_advance += w * (b - a * u) / (1 - u * u);
     }

@@ -29,6 +29,7 @@
 #include <wasm_simd128.h>
 #endif
 #include "hooke/compute.hpp"
+#include "hooke/vec3.hpp"
 
 #if defined(__EMSCRIPTEN__) && !defined(__EMSCRIPTEN_PTHREADS__)
 #define HOOKE_NO_THREADS 1
@@ -112,8 +113,10 @@ double spring_forces_scalar(const Model& m, const double* x, const double* v, do
     double power = 0;
     for (std::size_t s = 0; s < ns; ++s) {
         const std::size_t i = 3 * std::size_t(sa[s]), j = 3 * std::size_t(sb[s]);
-        const double ux = x[j] - x[i], uy = x[j + 1] - x[i + 1], uz = x[j + 2] - x[i + 2];
-        const double len = std::sqrt(ux * ux + uy * uy + uz * uz);
+        double u[3];
+        sub(u, x + j, x + i);
+        const double ux = u[0], uy = u[1], uz = u[2];
+        const double len = norm(u);
         const double inv = 1.0 / len;
         double mag = sk[s] * (len - sl[s]);
         if constexpr (Damping) {
@@ -333,6 +336,13 @@ double spring_forces(const Model& m, const double* x, const double* v, double* f
     return spring_forces_blocked<Damping>(m, kernel_of(path, Damping), x, v, f);
 }
 
+/// Signed distance (x - point) . normal of a particle at xi from the plane [m].
+double distance(const Plane& pl, const double* xi) {
+    double r[3];
+    sub(r, xi, pl.point.data());
+    return dot(r, pl.normal.data());
+}
+
 /// Plane forces on the free particles: repulsion K (1/d^2 - 1/Delta^2), normal damping -c_n (v.nu) nu,
 /// friction -mu |F_n| v_t/|v_t| capped at m |v_t| / (2h). Returns damping + friction power.
 double plane_forces(const Model& m, const double* x, const double* v, double h, double* f) {
@@ -344,12 +354,12 @@ double plane_forces(const Model& m, const double* x, const double* v, double h, 
         const double d_min = pl.reach * 1e-3;
         for (std::size_t p = 0; p < m.n_free; ++p) {
             const std::size_t i = 3 * p;
-            const double d = (x[i] - pl.point[0]) * nx + (x[i + 1] - pl.point[1]) * ny + (x[i + 2] - pl.point[2]) * nz;
+            const double d = distance(pl, x + i);
             if (d >= pl.reach) continue;
             const double dc = std::max(d, d_min);
             const double fn = pl.strength * (1.0 / (dc * dc) - inv_reach2);
             double fnorm = fn;
-            const double vn = v[i] * nx + v[i + 1] * ny + v[i + 2] * nz;
+            const double vn = dot(v + i, pl.normal.data());
             if (pl.damping > 0) {
                 fnorm -= pl.damping * vn;
                 power += pl.damping * vn * vn;
@@ -358,8 +368,10 @@ double plane_forces(const Model& m, const double* x, const double* v, double h, 
             f[i + 1] += fnorm * ny;
             f[i + 2] += fnorm * nz;
             if (pl.friction > 0) {
-                const double tx = v[i] - vn * nx, ty = v[i + 1] - vn * ny, tz = v[i + 2] - vn * nz;
-                const double vt = std::sqrt(tx * tx + ty * ty + tz * tz);
+                double vt3[3];  // v - (v.nu) nu
+                mul_add(vt3, v + i, -vn, pl.normal.data());
+                const double tx = vt3[0], ty = vt3[1], tz = vt3[2];
+                const double vt = norm(vt3);
                 if (vt > 0) {
                     // cap so that one step never reverses the tangential velocity
                     const double mag = std::min(pl.friction * std::fabs(fn), m.mass[p] * vt / (2.0 * h));
@@ -457,8 +469,9 @@ double spring_energy(const Model& m, const double* x, double* max_strain) {
     double e = 0, strain = 0;
     for (std::size_t s = 0; s < m.n_springs(); ++s) {
         const std::size_t i = 3 * std::size_t(m.spring_a[s]), j = 3 * std::size_t(m.spring_b[s]);
-        const double ux = x[j] - x[i], uy = x[j + 1] - x[i + 1], uz = x[j + 2] - x[i + 2];
-        const double stretch = std::sqrt(ux * ux + uy * uy + uz * uz) - m.spring_rest[s];
+        double u[3];
+        sub(u, x + j, x + i);
+        const double stretch = norm(u) - m.spring_rest[s];
         e += 0.5 * m.spring_k[s] * stretch * stretch;
         strain = std::max(strain, std::fabs(stretch) / m.spring_rest[s]);
     }
@@ -472,9 +485,6 @@ double contact_potential(const Plane& pl, double d) {
     if (d >= pl.reach) return 0;
     const double dc = std::max(d, pl.reach * 1e-3);
     return pl.strength * (1.0 / dc + dc / (pl.reach * pl.reach) - 2.0 / pl.reach);
-}
-double distance(const Plane& pl, const double* xi) {
-    return (xi[0] - pl.point[0]) * pl.normal[0] + (xi[1] - pl.point[1]) * pl.normal[1] + (xi[2] - pl.point[2]) * pl.normal[2];
 }
 }  // namespace
 
@@ -490,8 +500,8 @@ double mechanical_energy(const Model& m, const double* x, const double* v) {
     for (std::size_t p = 0; p < m.n; ++p) {
         const double* xi = x + 3 * p;
         const double* vi = v + 3 * p;
-        e += 0.5 * m.mass[p] * (vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
-        e -= m.mass[p] * (m.gravity[0] * xi[0] + m.gravity[1] * xi[1] + m.gravity[2] * xi[2]);
+        e += 0.5 * m.mass[p] * dot(vi, vi);
+        e -= m.mass[p] * dot(m.gravity.data(), xi);
     }
     return e;
 }
@@ -511,10 +521,9 @@ double apply_barrier(const Model& m, double* x, double* v) {
             const double d = distance(pl, xi);
             if (d >= pl.reach / 10) continue;
             const double push = pl.reach / 10 - d;
-            for (int c = 0; c < 3; ++c) xi[c] += push * pl.normal[c];
-            const double vn = vi[0] * pl.normal[0] + vi[1] * pl.normal[1] + vi[2] * pl.normal[2];
-            if (vn < 0)
-                for (int c = 0; c < 3; ++c) vi[c] -= vn * pl.normal[c];
+            mul_add(xi, xi, push, pl.normal.data());
+            const double vn = dot(vi, pl.normal.data());
+            if (vn < 0) mul_add(vi, vi, -vn, pl.normal.data());
         }
     }
     return before - mechanical_energy(m, x, v);

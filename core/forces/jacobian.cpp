@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "hooke/vec3.hpp"
+
 namespace hooke {
 
 namespace {
@@ -34,8 +36,9 @@ void ForceJacobian::assemble(const Model& m, const double* x, const double* v, d
         const std::size_t a = sa_[s], b = sb_[s];
         const double* xi = x + 3 * a;
         const double* xj = x + 3 * b;
-        const double u[3] = {xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]};
-        const double len = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+        double u[3];
+        sub(u, xj, xi);
+        const double len = norm(u);
         const double n[3] = {u[0] / len, u[1] / len, u[2] / len};
         const double k = m.spring_k[s], c = m.spring_c[s];
         const double ratio = 1.0 - m.spring_rest[s] / len;  // 1 - L0/L
@@ -78,7 +81,9 @@ void ForceJacobian::assemble(const Model& m, const double* x, const double* v, d
         for (std::size_t p = 0; p < n_free_; ++p) {
             const double* xp = x + 3 * p;
             const double* vp = v + 3 * p;
-            const double d = (xp[0] - pl.point[0]) * nu[0] + (xp[1] - pl.point[1]) * nu[1] + (xp[2] - pl.point[2]) * nu[2];
+            double r_p[3];
+            sub(r_p, xp, pl.point.data());
+            const double d = dot(r_p, nu);
             if (d >= pl.reach) continue;
             double* K = &kd_[9 * p];
             double* C = &cd_[9 * p];
@@ -91,9 +96,10 @@ void ForceJacobian::assemble(const Model& m, const double* x, const double* v, d
                     C[3 * r + q] -= pl.damping * nu[r] * nu[q];
                 }
             if (pl.friction <= 0) continue;
-            const double vn = vp[0] * nu[0] + vp[1] * nu[1] + vp[2] * nu[2];
-            const double vt3[3] = {vp[0] - vn * nu[0], vp[1] - vn * nu[1], vp[2] - vn * nu[2]};
-            const double vt = std::sqrt(vt3[0] * vt3[0] + vt3[1] * vt3[1] + vt3[2] * vt3[2]);
+            const double vn = dot(vp, nu);
+            double vt3[3];  // v - (v.nu) nu
+            mul_add(vt3, vp, -vn, nu);
+            const double vt = norm(vt3);
             if (!(vt > 0)) continue;
             const double t[3] = {vt3[0] / vt, vt3[1] / vt, vt3[2] / vt};
             const double coulomb = pl.friction * std::fabs(fn), cap = m.mass[p] * vt / (2.0 * h);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "hooke/model.hpp"
+#include "hooke/vec3.hpp"
 #include "scenes/check.hpp"
 
 namespace hooke {
@@ -85,10 +86,7 @@ Model compile(const SceneSpec& spec, const Limits& limits) {
         if (sp.rest) {
             m.spring_rest[s] = *sp.rest;
         } else {
-            const Vec3& xa = spec.particles[sp.a].x;
-            const Vec3& xb = spec.particles[sp.b].x;
-            const double dx = xb[0] - xa[0], dy = xb[1] - xa[1], dz = xb[2] - xa[2];
-            m.spring_rest[s] = std::sqrt(dx * dx + dy * dy + dz * dz);
+            m.spring_rest[s] = norm(sub(spec.particles[sp.b].x, spec.particles[sp.a].x));
         }
         if (sp.c > 0) m.terms.spring_damping = true;
     }

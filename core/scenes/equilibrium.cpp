@@ -32,6 +32,7 @@
 #include "hooke/diagnostics.hpp"
 #include "hooke/generators.hpp"
 #include "hooke/model.hpp"
+#include "hooke/vec3.hpp"
 
 namespace hooke {
 
@@ -60,7 +61,7 @@ EquilibriumReport start_in_rigid_motion(SceneSpec& out, const Vec3& origin, cons
         if (!s.rest) {
             const Vec3& a = spec.particles[s.a].x;
             const Vec3& b = spec.particles[s.b].x;
-            s.rest = std::sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) + (b[2] - a[2]) * (b[2] - a[2]));
+            s.rest = norm(sub(b, a));
         }
     const Model model = compile(spec);
     State st = initial_state(spec, model);

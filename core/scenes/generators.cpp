@@ -4,12 +4,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
+
+#include "hooke/vec3.hpp"
 
 namespace hooke {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 std::string id_of(const char* prefix, int i) { return std::string(prefix) + std::to_string(i); }
 
@@ -19,11 +20,17 @@ Vec3 rotate_y(const Vec3& p, double a) {
     return {c * p[0] + s * p[2], p[1], -s * p[0] + c * p[2]};
 }
 
-Vec3 cross(const Vec3& a, const Vec3& b) {
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-
 void add_spring(SceneSpec& s, std::size_t a, std::size_t b, double k, double c) { s.springs.push_back({a, b, k, c, std::nullopt}); }
+
+/// The presets' floor: z = 0 facing up, reach 0.05 m, strength 1e-3 N m^2, normal damping 2 kg/s.
+PlaneSpec preset_floor(double friction) {
+    PlaneSpec floor;
+    floor.reach = 0.05;
+    floor.strength = 1e-3;
+    floor.friction = friction;
+    floor.damping = 2.0;
+    return floor;
+}
 
 }  // namespace
 
@@ -73,7 +80,7 @@ SceneSpec make_top(const TopParams& p, EquilibriumReport* report) {
     s.name = "top";
     s.description = "Spinning top: vertex v, axis particle p, a ring of point masses (paper 5.2).";
     s.integrator = {"rk4", p.dt, {}};
-    const double a = p.tilt_deg * kPi / 180;
+    const double a = p.tilt_deg * std::numbers::pi / 180;
     const Vec3 spin_axis{0, 0, p.omega};
     const Vec3 precession{0, 0, p.precession};
     // Positions and spin velocities in the upright frame, then tilted by delta about y; the
@@ -90,7 +97,7 @@ SceneSpec make_top(const TopParams& p, EquilibriumReport* report) {
     place("v", {0, 0, 0}, p.mass / 4, p.pinned);
     place("p", {0, 0, p.height}, p.mass / 4, false);
     for (int i = 0; i < p.n; ++i) {
-        const double th = 2 * kPi * i / p.n;
+        const double th = 2 * std::numbers::pi * i / p.n;
         const double m = p.mass / (2 * p.n) * (i == 0 ? p.unbalance : 1.0);
         place(id_of("r", i), {p.radius * std::cos(th), p.radius * std::sin(th), p.height}, m, false);
     }
@@ -105,11 +112,7 @@ SceneSpec make_top(const TopParams& p, EquilibriumReport* report) {
     if (p.floor) {
         // Floor just below the vertex, at the resting distance of the top's full weight:
         // K (1/d^2 - 1/Delta^2) = M g  ->  d = 1 / sqrt(M g / K + 1/Delta^2).
-        PlaneSpec floor;
-        floor.reach = 0.05;
-        floor.strength = 1e-3;
-        floor.friction = p.friction;
-        floor.damping = 2.0;
+        PlaneSpec floor = preset_floor(p.friction);
         const double d = 1.0 / std::sqrt(p.mass * 9.81 / floor.strength + 1.0 / (floor.reach * floor.reach));
         floor.point = {0, 0, -d};
         s.planes.push_back(floor);
@@ -146,7 +149,7 @@ SceneSpec make_irregular(const IrregularParams& p, EquilibriumReport* report) {
     for (int i = 0; i < n; ++i) {
         const double z = 1 - (2.0 * i + 1) / n;
         const double r = std::sqrt(1 - z * z);
-        const double phi = i * kPi * (3 - std::sqrt(5.0));
+        const double phi = i * std::numbers::pi * (3 - std::sqrt(5.0));
         const double rad = p.size * (0.75 + 0.5 * next());
         const Vec3 d{rad * r * std::cos(phi), rad * r * std::sin(phi) * 0.8, rad * z * 0.7};
         s.particles.push_back({id_of("u", i), {centre[0] + d[0], centre[1] + d[1], centre[2] + d[2]}, {0, 0, 0}, m, false});
@@ -160,12 +163,7 @@ SceneSpec make_irregular(const IrregularParams& p, EquilibriumReport* report) {
     for (std::size_t i = 1; i <= std::size_t(n); ++i) add_spring(s, 0, i, p.k, p.c);
     for (std::size_t i = 1; i <= std::size_t(n); ++i)
         for (std::size_t j = i + 1; j <= std::size_t(n); ++j) add_spring(s, i, j, p.k, p.c);
-    PlaneSpec floor;
-    floor.reach = 0.05;
-    floor.strength = 1e-3;
-    floor.friction = p.friction;
-    floor.damping = 2.0;
-    s.planes.push_back(floor);
+    s.planes.push_back(preset_floor(p.friction));
     if (p.equilibrium) {
         const EquilibriumReport rep = start_in_rigid_motion(s, com, {0, 0, 0}, w);
         if (report) *report = rep;
@@ -178,7 +176,7 @@ SceneSpec make_rope(const RopeParams& p) {
     s.name = "rope with a weight";
     s.description = "A chain of light particles holding a 70 kg weight, swinging from a fixed anchor (paper 4.1).";
     s.integrator = {"rk4", p.dt, {}};
-    const double a = p.angle_deg * kPi / 180;
+    const double a = p.angle_deg * std::numbers::pi / 180;
     const double seg = p.length / p.links;  // rest length of each link [m]
     // Released at rest, the rope is pre-stretched to its static tension there, so it starts as a
     // swinging pendulum and not as a bouncing spring: link i carries T_i = g cos(a) (mass below it)

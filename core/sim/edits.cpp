@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hooke/simulation.hpp"
+#include "hooke/vec3.hpp"
 #include "scenes/json_reader.hpp"
 
 namespace hooke {
@@ -199,7 +200,9 @@ std::size_t Simulation::add_spring(std::string_view a, std::string_view b, doubl
     if (rest) require_positive("/rest", *rest);
     const double* xa = &state_.x[3 * model_.model_index[*ia]];
     const double* xb = &state_.x[3 * model_.model_index[*ib]];
-    const double dist = std::sqrt((xb[0] - xa[0]) * (xb[0] - xa[0]) + (xb[1] - xa[1]) * (xb[1] - xa[1]) + (xb[2] - xa[2]) * (xb[2] - xa[2]));
+    double u[3];
+    sub(u, xb, xa);
+    const double dist = norm(u);
     if (!(dist > 0)) reject("/b", "the ends coincide: the spring has no direction");
     const double r = rest ? *rest : dist;  // default: relaxed at the particles' current distance
     edit_spec([&](SceneSpec& s) { s.springs.push_back({*ia, *ib, k, c, r}); }, "add spring");

@@ -11,7 +11,6 @@
 using namespace hooke;
 
 namespace {
-double norm3(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
 // Run `name` at fixed dt to t_end; returns the final state.
 State run(const hooke::test::Compiled& c, const std::string& name, double dt, double t_end) {
@@ -51,7 +50,7 @@ TEST_CASE("implicit Euler's spin loss on the top: (L0/L)^2 - 1 within 10 % of 2 
         const Vec3 L = compute_diagnostics(c.model, s).angular_momentum;
         Vec3 a{};
         for (int k = 0; k < 3; ++k) a[k] = s.x[3 * ip + k] - s.x[3 * iv + k];
-        return hooke::test::dot(L, a) / norm3(a);
+        return hooke::dot(L, a) / norm(a);
     };
     const double L0 = axial(c.state);
     for (double h : {2.5e-4, 1e-3}) {

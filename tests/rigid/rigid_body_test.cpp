@@ -26,10 +26,10 @@ TEST_CASE("rigid cube pendulum: period 2.555220 s within 1e-7 relative, E held t
     }
     // The swing axis: the gravity torque's direction at release, (com - pivot) x g.
     const Vec3 com = body.com(), piv = body.origin();
-    Vec3 axis = hooke::test::cross({com[0] - piv[0], com[1] - piv[1], com[2] - piv[2]}, c.model.gravity);
-    const double na = std::sqrt(hooke::test::dot(axis, axis));
+    Vec3 axis = hooke::cross({com[0] - piv[0], com[1] - piv[1], com[2] - piv[2]}, c.model.gravity);
+    const double na = std::sqrt(hooke::dot(axis, axis));
     for (double& a : axis) a /= na;
-    auto swing_rate = [&](const RigidBody& b) { return hooke::test::dot(b.omega_world(), axis); };
+    auto swing_rate = [&](const RigidBody& b) { return hooke::dot(b.omega_world(), axis); };
     const auto t = hooke::test::crossings(body, swing_rate, 2, 0.01, 0.05);
     const double theta0 = std::acos(-(com[2] - piv[2]) / std::sqrt(3.0 / 4));
     const double T_theory = theory::pendulum_period(1.25, 9.81 * std::sqrt(3.0) / 2, theta0);
@@ -41,7 +41,7 @@ TEST_CASE("rigid cube pendulum: period 2.555220 s within 1e-7 relative, E held t
     CHECK(std::fabs(body.energy() - e0) < 1e-10 * std::fabs(e0));
     // The motion stays planar: no angular velocity off the swing axis (isotropic I_c).
     const Vec3 w = body.omega_world();
-    CHECK(std::fabs(hooke::test::dot(w, w) - std::pow(hooke::test::dot(w, axis), 2)) < 1e-16 + 1e-12 * hooke::test::dot(w, w));
+    CHECK(std::fabs(hooke::dot(w, w) - std::pow(hooke::dot(w, axis), 2)) < 1e-16 + 1e-12 * hooke::dot(w, w));
 }
 
 TEST_CASE("rigid top: nutation period and mean precession within 1e-6 of theory, E and L_z to 1e-10") {
@@ -58,11 +58,11 @@ TEST_CASE("rigid top: nutation period and mean precession within 1e-6 of theory,
         REQUIRE(ip >= 0);
         Vec3 a0{};
         for (int d = 0; d < 3; ++d) a0[d] = c.state.x[3 * ip + d] - c.state.x[3 * iv + d];
-        const double na = std::sqrt(hooke::test::dot(a0, a0));
+        const double na = std::sqrt(hooke::dot(a0, a0));
         for (double& a : a0) a /= na;
         auto axis_of = [&](const RigidBody& b) { return hooke::test::mat_vec(b.rotation(), a0); };
         // u = cos(theta) = axis_z; its rate (w x axis)_z vanishes at the nutation's turning points.
-        auto u_rate = [&](const RigidBody& b) { return hooke::test::cross(b.omega_world(), axis_of(b))[2]; };
+        auto u_rate = [&](const RigidBody& b) { return hooke::cross(b.omega_world(), axis_of(b))[2]; };
         const auto t = hooke::test::crossings(body, u_rate, 2, 0.01, 0.01);
         const theory::TopMotion th = theory::symmetric_top(0.8125, 0.125, 0.75 * 9.81, 30 * deg, omega, 0);
         CHECK(std::fabs(t[1] / th.nutation_period - 1) < 1e-6);

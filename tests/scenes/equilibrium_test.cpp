@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <numbers>
 #include <filesystem>
 
 #include "hooke/generators.hpp"
@@ -180,7 +181,7 @@ TEST_CASE("equilibrium_motion: recognises a scene that starts in equilibrium, an
     const auto m = equilibrium_motion(test::lesson_scene("02-top"));
     REQUIRE(m);
     // spin 100 rad/s about the axis tilted 30 deg about y, vertex at rest at the origin
-    const double a = 30 * 3.14159265358979323846 / 180;
+    const double a = 30 * std::numbers::pi / 180;
     CHECK(m->omega[0] == doctest::Approx(100 * std::sin(a)).epsilon(1e-12));
     CHECK(std::fabs(m->omega[1]) < 1e-12);
     CHECK(m->omega[2] == doctest::Approx(100 * std::cos(a)).epsilon(1e-12));

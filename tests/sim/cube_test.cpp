@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "hooke/observables.hpp"
 #include "hooke/theory.hpp"
@@ -16,7 +17,6 @@ SceneSpec cube(double k, double dt) {
     p.dt = dt;
     return make_cube(p);
 }
-constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 TEST_CASE("theory: cube inertia and the rigid periods of the PHYSICS.md table") {
@@ -32,8 +32,8 @@ TEST_CASE("theory: cube inertia and the rigid periods of the PHYSICS.md table") 
     CHECK(std::fabs(Ic[1]) < 1e-15);
     const double g = 9.81, d = std::sqrt(3.0) / 2, Ip = 1.25;
     CHECK(theory::pendulum_period(Ip, g * d, 1e-9) == doctest::Approx(2.410100).epsilon(5e-7));
-    CHECK(theory::pendulum_period(Ip, g * d, 5 * kPi / 180) == doctest::Approx(2.411248).epsilon(5e-7));
-    CHECK(theory::pendulum_period(Ip, g * d, 20 * kPi / 180) == doctest::Approx(2.428583).epsilon(5e-7));
+    CHECK(theory::pendulum_period(Ip, g * d, 5 * std::numbers::pi / 180) == doctest::Approx(2.411248).epsilon(5e-7));
+    CHECK(theory::pendulum_period(Ip, g * d, 20 * std::numbers::pi / 180) == doctest::Approx(2.428583).epsilon(5e-7));
     CHECK(theory::pendulum_period(Ip, g * d, std::acos(1 / std::sqrt(3.0))) == doctest::Approx(2.555220).epsilon(5e-7));
 }
 

@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "hooke/observables.hpp"
 #include "hooke/theory.hpp"
@@ -10,8 +11,7 @@
 using namespace hooke;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180;
+constexpr double kDeg = std::numbers::pi / 180;
 }  // namespace
 
 TEST_CASE("theory: the exact symmetric top reproduces the PHYSICS.md table") {

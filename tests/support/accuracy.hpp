@@ -49,10 +49,6 @@ inline std::vector<double> crossings(hooke::RigidBody body, const std::function<
     return out;
 }
 
-inline double dot(const hooke::Vec3& a, const hooke::Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-inline hooke::Vec3 cross(const hooke::Vec3& a, const hooke::Vec3& b) {
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
 inline hooke::Vec3 mat_vec(const hooke::Mat3& m, const hooke::Vec3& v) {
     return {m[0] * v[0] + m[1] * v[1] + m[2] * v[2], m[3] * v[0] + m[4] * v[1] + m[5] * v[2],
             m[6] * v[0] + m[7] * v[1] + m[8] * v[2]};

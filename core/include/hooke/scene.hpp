@@ -12,9 +12,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-namespace hooke {
+#include "hooke/vec3.hpp"
 
-using Vec3 = std::array<double, 3>;
+namespace hooke {
 
 /// One validation problem: a JSON pointer into the scene (or edit) and the reason.
 struct Issue {
