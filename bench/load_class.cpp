@@ -1,4 +1,4 @@
-// Load benchmark (issue 4): N students watch one class session at R Hz for S seconds.
+// Load benchmark: N students watch one class session at R Hz for S seconds.
 // Starts hooke-server on free loopback ports, creates a class, a teacher loads a lesson and plays,
 // the students join by code. Reports frames received per student, latency from the frame header's
 // send time (p50/p99/max), and the server's CPU use. Goal: every student >= 99 % of frames, p99 < 50 ms.

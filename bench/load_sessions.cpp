@@ -1,4 +1,4 @@
-// Load benchmark (issue 4): N independent sessions of the top on one server, each playing.
+// Load benchmark: N independent sessions of the top on one server, each playing.
 // Reports sustained steps per second of each session, measured from the "steps" diagnostic in
 // the frames it receives, at real time (rate 1: the top at dt = 2.5e-4 needs 4000 steps/s) and
 // saturated (rate 100: as fast as the server can go, the io thread shared by all sessions).

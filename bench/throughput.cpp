@@ -1,4 +1,4 @@
-// Throughput benchmark (issue 2): steps per second of every lesson with every integrator, ns per
+// Throughput benchmark: steps per second of every lesson with every integrator, ns per
 // spring evaluation, and a scaling run on generated lattices (1e2 .. 1e6 springs). Prints tables;
 // timings never decide a test. Usage: bench_throughput [--quick] [--lessons DIR]
 #include <algorithm>

@@ -1,5 +1,5 @@
 #pragma once
-/// The accuracy subcommands of `hooke` (issue 3): `run SCENE --rigid`, `compare`, `study`.
+/// The accuracy subcommands of `hooke`: `run SCENE --rigid`, `compare`, `study`.
 /// Exit codes as in commands.hpp.
 namespace hooke::cli {
 

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Regenerates docs/accuracy.md and its plots (issue 3): `hooke study` on every lesson, the rigidity
+# Regenerates docs/accuracy.md and its plots: `hooke study` on every lesson, the rigidity
 # sweep, the top and cube resolution sweeps, and a plain-language recommendation per lesson.
 #   scripts/accuracy.sh [BUILD_DIR]      (default: build; needs the hooke binary and /usr/bin/python3
 #                                         with Debian's python3-matplotlib)

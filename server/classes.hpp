@@ -1,5 +1,5 @@
 #pragma once
-/// Classes: a short join code for students and a secret teacher token (issue 4 "POST /api/classes").
+/// Classes (POST /api/classes): a short join code for students and a secret teacher token.
 /// Shared by the HTTP threads (create) and the WebSocket thread (check), so it is locked.
 #include <chrono>
 #include <map>

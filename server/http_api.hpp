@@ -1,5 +1,5 @@
 #pragma once
-/// The HTTP listener (cpp-httplib): static web root and the JSON API of issue 4.
+/// The HTTP listener (cpp-httplib): static web root and the JSON API (docs/server.md).
 #include <memory>
 #include <string>
 

@@ -1,6 +1,6 @@
 // dop853: Hairer's 8(5,3) adaptive method, the reference integrator (default rtol = atol = 1e-12).
 #include "integrators/adaptive.hpp"
-#include "integrators/accuracy_methods.hpp"
+#include "integrators/methods.hpp"
 
 namespace hooke {
 

@@ -2,7 +2,6 @@
 #include <stdexcept>
 
 #include "integrators/methods.hpp"
-#include "integrators/accuracy_methods.hpp"
 
 namespace hooke {
 

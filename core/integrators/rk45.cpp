@@ -2,7 +2,7 @@
 // Real-axis stability about h lambda = -3.3, weak on the imaginary axis (PHYSICS.md 3):
 // on undamped springs the controller, not stability, limits the step.
 #include "integrators/adaptive.hpp"
-#include "integrators/accuracy_methods.hpp"
+#include "integrators/methods.hpp"
 
 namespace hooke {
 

@@ -1,6 +1,7 @@
-// Stability at the extremes (issue 3): advisor vs measured thresholds over a k x m grid, explicit
+// Stability at the extremes: advisor vs measured thresholds over a k x m grid, explicit
 // Euler, implicit methods at dt = 0.1 with k = 1e9, the monitor, rk45 on a stiff case.
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <cstdlib>
 #include <doctest/doctest.h>
@@ -189,7 +190,7 @@ TEST_CASE("explicit Euler: reported unstable on undamped springs, and its energy
             Workspace ws;
             State s = c.state;
             const double e0 = mechanical_energy(c.model, s);
-            const double period = 2 * M_PI / omega;
+            const double period = 2 * std::numbers::pi / omega;
             while (s.t < 3 * period) advance(c.model, s, ws, *integ, hw / omega);
             CAPTURE(k);
             CAPTURE(hw);

@@ -1,4 +1,4 @@
-// The new integrators on the single spring: registration, observed order, statistics.
+// The adaptive and implicit integrators on the single spring: registration, observed order, statistics.
 #include <cmath>
 #include <doctest/doctest.h>
 

@@ -93,7 +93,7 @@ TEST_CASE("JSON nested beyond 64 levels is refused over WebSocket and HTTP; 64 l
     ServerProcess srv(tmp / "data");
     WsClient c(srv.ws_port);
     REQUIRE(c.event("hello").is_object());
-    // 100000 levels, 200 kB: far under the message limit; used to crash the server (SIGSEGV).
+    // 100000 levels, 200 kB: far under the message limit; a recursive parser would overflow the stack.
     c.send_text(nested(100000));
     json e = c.event("error");
     CHECK(e["code"] == "too_deep");

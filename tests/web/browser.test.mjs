@@ -1,4 +1,4 @@
-// Browser tests of the hooke page (issue 5) in Debian's Chromium through npm playwright-core.
+// Browser tests of the hooke page in Debian's Chromium through npm playwright-core.
 // The built site is served by a tiny static server on 127.0.0.1 (port 0) started here; remote and
 // class mode start a test hooke-server (HOOKE_SERVER) on 127.0.0.1 with ports chosen by the OS.
 // Screenshots go to HOOKE_SHOTS (build-wasm/screenshots).

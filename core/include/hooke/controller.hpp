@@ -152,9 +152,12 @@ private:
     void set_status(SessionStatus s, Reply& out);
     void refresh_advisor();
 
+    // Configuration: fixed at construction.
     ControllerLimits limits_;
     LessonResolver lessons_;
-    std::string transport_;
+    std::string transport_;       ///< "server" or "worker", named in errors and hello
+
+    // Run-time state: the session's simulation and its real-time stepping.
     std::unique_ptr<Simulation> sim_;
     std::string lesson_id_, lesson_title_;
     SessionStatus status_ = SessionStatus::empty;

@@ -42,27 +42,28 @@ struct Model {
     std::size_t n = 0;        ///< particles
     std::size_t n_free = 0;   ///< free particles (the first n_free in model order)
 
-    // particles, model order (n)
-    std::vector<std::string> ids;            ///< id of each particle
-    std::vector<std::uint32_t> scene_index;  ///< model index -> scene index
-    std::vector<std::uint32_t> model_index;  ///< scene index -> model index
-    std::vector<double> mass;                ///< [kg] (n)
+    // particles, model order
+    std::vector<std::string> ids;            ///< id of each particle (n)
+    std::vector<std::uint32_t> scene_index;  ///< model index -> scene index (n)
+    std::vector<std::uint32_t> model_index;  ///< scene index -> model index (n)
+    std::vector<double> mass;                ///< m [kg] (n)
     std::vector<double> inv_mass;            ///< 1/m [1/kg], 0 for pinned (n)
 
-    // springs (n_springs), ends in model order
-    std::vector<std::uint32_t> spring_a, spring_b;
-    std::vector<double> spring_k;     ///< stiffness [N/m]
-    std::vector<double> spring_c;     ///< dashpot [kg/s]
-    std::vector<double> spring_rest;  ///< rest length L0 [m]
+    // springs, scene order
+    std::vector<std::uint32_t> spring_a;  ///< first end, model order (n_springs)
+    std::vector<std::uint32_t> spring_b;  ///< second end, model order (n_springs)
+    std::vector<double> spring_k;         ///< stiffness k [N/m] (n_springs)
+    std::vector<double> spring_c;         ///< dashpot c [kg/s] (n_springs)
+    std::vector<double> spring_rest;      ///< rest length L0 [m] (n_springs)
 
     /// Springs per particle (built by compile(); absent in hand-made models, which then always
     /// evaluate on one thread). Shared between copies: the spring ends never change after compile().
     std::shared_ptr<const SpringIncidence> incidence;
 
-    std::vector<Plane> planes;
-    Vec3 gravity{0, 0, 0};            ///< [m/s^2]
-    ForceTerms terms;
-    IntegratorSpec integrator;
+    std::vector<Plane> planes;        ///< floors and walls, scene order
+    Vec3 gravity{0, 0, 0};            ///< g [m/s^2]
+    ForceTerms terms;                 ///< the force terms present
+    IntegratorSpec integrator;        ///< method and step of the scene
 
     /// Pivot for angular momentum: the first pinned particle in scene order (model index), or -1.
     long pivot = -1;

@@ -1,5 +1,5 @@
 #pragma once
-/// The CSV of `hooke run` (issue 2 "CLI"), shared by the CLI and the server's POST /api/runs:
+/// The CSV of `hooke run`, shared by the CLI and the server's POST /api/runs:
 /// header `t,kinetic,spring,gravity,contact,dissipated,total,px,py,pz,Lx,Ly,Lz,comx,comy,comz,max_strain`
 /// then `x_ID,y_ID,z_ID` per tracked particle; numbers printed with %.17g (round-trip exact).
 #include <cstdint>

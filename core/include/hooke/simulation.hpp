@@ -121,19 +121,22 @@ private:
     /// The stepping loop of step() (may throw from the integrator).
     void step_unguarded(std::size_t n);
 
-    SceneSpec spec_;
-    Limits limits_;
-    Model model_;
-    State state_;
-    Workspace ws_;
-    std::unique_ptr<Integrator> integrator_;
-    State checkpoint_;
-    double energy_reference_ = 0;
-    double energy_scale_ = 1;
-    std::optional<BlowUp> blowup_;
-    std::uint64_t revision_ = 0;
-    std::uint64_t steps_ = 0, force_evals_ = 0, rejected_ = 0, solver_iterations_ = 0;
-    std::uint64_t steps_since_check_ = 0;
+    // Configuration: what is simulated (set by install(), changed by edits and restore).
+    SceneSpec spec_;                          ///< the scene as loaded, with every edit applied
+    Limits limits_;                           ///< the particle and spring limits scenes are checked against
+    Model model_;                             ///< compiled from spec_
+    std::unique_ptr<Integrator> integrator_;  ///< the method of spec_.integrator
+
+    // Run-time state: where the run is.
+    State state_;                  ///< the current state
+    Workspace ws_;                 ///< the integrator's scratch arrays (sized by the first steps)
+    State checkpoint_;             ///< the last state the monitor accepted; a blow-up goes back to it
+    double energy_reference_ = 0;  ///< E + W at install, moved by the work edits inject [J]
+    double energy_scale_ = 1;      ///< the size of the energies; the monitor's margin is relative to it [J]
+    std::optional<BlowUp> blowup_; ///< set while the run is stopped by a blow-up
+    std::uint64_t revision_ = 0;   ///< counts installs (load, edit, restore)
+    std::uint64_t steps_ = 0, force_evals_ = 0, rejected_ = 0, solver_iterations_ = 0;  ///< totals of the run
+    std::uint64_t steps_since_check_ = 0;  ///< steps since the monitor's last check
 };
 
 }  // namespace hooke

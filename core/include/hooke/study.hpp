@@ -1,5 +1,5 @@
 #pragma once
-/// Work-precision study (issue 3): every integrator at several steps (or tolerances) against a
+/// Work-precision study: every integrator at several steps (or tolerances) against a
 /// DOP853 (rtol = atol = 1e-12) reference of the same spring model and against the rigid-body
 /// reference; sweeps of the stiffness k and of the model resolution. Front ends (`hooke study`,
 /// docs/accuracy.md) only format these rows.
