@@ -38,11 +38,6 @@ void send_error(httplib::Response& res, int status, const std::string& code, con
                 const std::string& pointer = "") {
     send_json(res, status, {{"error", {{"code", code}, {"message", message}, {"pointer", pointer}}}});
 }
-json issues_json(const std::vector<Issue>& issues) {
-    json out = json::array();
-    for (const Issue& i : issues) out.push_back({{"pointer", i.pointer}, {"message", i.message}});
-    return out;
-}
 /// validate_scene, plus a guard: a JSON number too large for a double must be an error, not a crash.
 std::vector<Issue> checked_validate(const std::string& text, const Limits& limits) {
     try {
@@ -271,7 +266,7 @@ void HttpApi::routes() {
         if (!valid_utf8(req.body)) return send_error(res, 400, "bad_utf8", "the body is not valid UTF-8");
         if (refuse_over_limits(req.body, res)) return;
         const std::vector<Issue> issues = checked_validate(req.body, scene_limits(opt_));
-        send_json(res, 200, {{"valid", issues.empty()}, {"errors", issues_json(issues)}});
+        send_json(res, 200, {{"valid", issues.empty()}, {"errors", issues_to_json(issues)}});
     });
 
     s.Post("/api/scenes", [this](const httplib::Request& req, httplib::Response& res) {
@@ -281,7 +276,7 @@ void HttpApi::routes() {
         if (!issues.empty())
             return send_json(res, 422, {{"error", {{"code", "invalid"}, {"message", issues.front().to_string()},
                                                    {"pointer", issues.front().pointer}}},
-                                        {"errors", issues_json(issues)}});
+                                        {"errors", issues_to_json(issues)}});
         std::string id;
         try {
             id = store_.save(req.body);
@@ -447,7 +442,7 @@ void HttpApi::routes() {
                                      {"columns", columns}, {"rows", rows_json}});
             }
         } catch (const SceneError& e) {
-            json errs = issues_json(e.issues());
+            json errs = issues_to_json(e.issues());
             for (auto& i : errs) i["pointer"] = where + i["pointer"].get<std::string>();
             send_json(res, 422, {{"error", {{"code", "invalid"}, {"message", errs.empty() ? std::string(e.what()) :
                                                                    errs[0]["pointer"].get<std::string>() + ": " +

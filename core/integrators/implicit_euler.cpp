@@ -17,7 +17,7 @@
 #include <cstdio>
 
 #include "forces/forces.hpp"
-#include "integrators/accuracy_methods.hpp"
+#include "integrators/methods.hpp"
 #include "integrators/newton.hpp"
 
 namespace hooke {
@@ -40,30 +40,16 @@ public:
         }
         StepStats st;
         st.h = h;
-        const double t0 = s.t, w0 = s.dissipated;
-        c.save(s);
-        for (int d = std::max(c.depth - 1, 0);; ++d) {
-            const long n = 1L << d;
-            const double hs = h / double(n);
-            bool ok = true;
-            for (long i = 0; i < n && ok; ++i) ok = substep(m, s, hs, st);
-            if (ok) {
-                c.depth = d;
-                break;
-            }
-            if (d == c.max_substep_depth) {
+        c.take_substeps(
+            s, h, [&](double hs) { return substep(m, s, hs, st); }, [&] { f_h_ = 0; },
+            [&](double t0, long n) {
                 char buf[220];
                 std::snprintf(buf, sizeof buf,
                               "implicit_euler: energy would rise above its start value at t = %.6g even with %ld "
                               "sub-steps of dt = %.3g; use a smaller dt",
                               t0, n, h);
-                throw std::runtime_error(buf);
-            }
-            c.restore(s);
-            s.dissipated = w0;
-            f_h_ = 0;
-        }
-        s.t = t0 + h;
+                return std::string(buf);
+            });
         ws.cache_valid = true;
         t_end_ = s.t;
         model_ = &m;

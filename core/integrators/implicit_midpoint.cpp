@@ -15,7 +15,7 @@
 #include <cstdio>
 
 #include "forces/forces.hpp"
-#include "integrators/accuracy_methods.hpp"
+#include "integrators/methods.hpp"
 #include "integrators/newton.hpp"
 
 namespace hooke {
@@ -37,31 +37,18 @@ public:
         if (!(continued && h == last_h_)) std::fill(c.dv.begin(), c.dv.end(), 0.0);
         StepStats st;
         st.h = h;
-        const double t0 = s.t, w0 = s.dissipated;
-        c.save(s);
         double last_dmax = 0;
-        for (int d = std::max(c.depth - 1, 0);; ++d) {
-            const long n = 1L << d;
-            const double hs = h / double(n);
-            bool ok = true;
-            for (long i = 0; i < n && ok; ++i) ok = substep(m, s, hs, st, last_dmax);
-            if (ok) {
-                c.depth = d;
-                break;
-            }
-            if (d == c.max_substep_depth) {
+        c.take_substeps(
+            s, h, [&](double hs) { return substep(m, s, hs, st, last_dmax); },
+            [&] { std::fill(c.dv.begin(), c.dv.end(), 0.0); },
+            [&](double t0, long n) {
                 char buf[240];
                 std::snprintf(buf, sizeof buf,
                               "implicit_midpoint: Newton did not converge to an energy-safe root at t = %.6g with "
                               "dt = %.3g even in %ld sub-steps (last correction %.3g m/s); use a smaller dt",
                               t0, h, n, last_dmax);
-                throw std::runtime_error(buf);
-            }
-            c.restore(s);
-            s.dissipated = w0;
-            std::fill(c.dv.begin(), c.dv.end(), 0.0);
-        }
-        s.t = t0 + h;
+                return std::string(buf);
+            });
         ws.cache_valid = true;
         last_h_ = h;
         t_end_ = s.t;

@@ -20,6 +20,7 @@
 /// Not applied to models with planes: the contact force is clamped below d_min = reach 1e-3 while
 /// the accounted contact potential is not, and the barrier acts outside the integrator, so E + W
 /// is not a bound the exact solution keeps there (the barrier bounds those models).
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -99,6 +100,33 @@ struct ImplicitCore {
     void restore(State& s) const {
         std::copy(x0.begin(), x0.end(), s.x.begin());
         std::copy(v0.begin(), v0.end(), s.v.begin());
+    }
+
+    /// One step of h as 2^d equal sub-steps, d from one level coarser than the last step needed
+    /// (the energy guard above). `substep(hs)` takes one sub-step of s, false when it is
+    /// rejected; then s's x, v and W go back to the step's start, `retry()` resets what the
+    /// method carries between sub-steps, and the step is retaken one level finer. Past
+    /// max_substep_depth it throws std::runtime_error(`failure(t0, n)`), t0 the step's start and
+    /// n the last sub-step count. Ends with s.t = t0 + h.
+    template <class Substep, class Retry, class Failure>
+    void take_substeps(State& s, double h, Substep&& substep, Retry&& retry, Failure&& failure) {
+        const double t0 = s.t, w0 = s.dissipated;
+        save(s);
+        for (int d = std::max(depth - 1, 0);; ++d) {
+            const long n = 1L << d;
+            const double hs = h / double(n);
+            bool ok = true;
+            for (long i = 0; i < n && ok; ++i) ok = substep(hs);
+            if (ok) {
+                depth = d;
+                break;
+            }
+            if (d == max_substep_depth) throw std::runtime_error(failure(t0, n));
+            restore(s);
+            s.dissipated = w0;
+            retry();
+        }
+        s.t = t0 + h;
     }
 
     ImplicitCore(const IntegratorSpec& spec, const std::string& name) {

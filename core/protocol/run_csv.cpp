@@ -2,19 +2,13 @@
 // after the first step whose time reaches the next sample time t0 + k * every.
 #include "hooke/run_csv.hpp"
 
+#include "hooke/csv.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
 namespace hooke {
-
-namespace {
-void put(std::string& out, double x) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", x);
-    out += buf;
-}
-}  // namespace
 
 std::string run_csv_header(const std::vector<std::string>& track) {
     std::string h = "t,kinetic,spring,gravity,contact,dissipated,total,px,py,pz,Lx,Ly,Lz,comx,comy,comz,max_strain";
@@ -27,18 +21,11 @@ void append_run_csv_row(std::string& out, const Diagnostics& d, const State& s, 
                            d.momentum[0], d.momentum[1], d.momentum[2],
                            d.angular_momentum[0], d.angular_momentum[1], d.angular_momentum[2],
                            d.com[0], d.com[1], d.com[2], d.max_strain};
-    bool first = true;
-    for (double x : cols) {
-        if (!first) out += ',';
-        first = false;
-        put(out, x);
-    }
+    CsvRow row(out);
+    for (double x : cols) row.number(x, 17);
     for (long i : tracked)
-        for (int c = 0; c < 3; ++c) {
-            out += ',';
-            put(out, s.x[3 * static_cast<std::size_t>(i) + c]);
-        }
-    out += '\n';
+        for (int c = 0; c < 3; ++c) row.number(s.x[3 * static_cast<std::size_t>(i) + c], 17);
+    row.end();
 }
 
 RunCsvResult run_csv(Simulation& sim, const RunCsvOptions& opt) {

@@ -2,6 +2,7 @@
 // spring shares k and c (keeps lesson files short and easy to edit by hand).
 #include <nlohmann/json.hpp>
 
+#include "hooke/model.hpp"
 #include "hooke/scene.hpp"
 
 namespace hooke {
@@ -11,7 +12,21 @@ using nlohmann::json;
 namespace {
 json vec(const Vec3& a) { return json::array({a[0], a[1], a[2]}); }
 bool is_zero(const Vec3& a) { return a[0] == 0 && a[1] == 0 && a[2] == 0; }
+template <class P>
+json plane_json(const P& pl) {
+    return {{"point", vec(pl.point)}, {"normal", vec(pl.normal)}, {"reach", pl.reach},
+            {"strength", pl.strength}, {"friction", pl.friction}, {"damping", pl.damping}};
+}
 }  // namespace
+
+json plane_to_json(const PlaneSpec& plane) { return plane_json(plane); }
+json plane_to_json(const Plane& plane) { return plane_json(plane); }
+
+json issues_to_json(const std::vector<Issue>& issues, const std::string& prefix) {
+    json out = json::array();
+    for (const Issue& i : issues) out.push_back({{"pointer", prefix + i.pointer}, {"message", i.message}});
+    return out;
+}
 
 json scene_to_json(const SceneSpec& spec) {
     json doc = json::object();
@@ -47,9 +62,7 @@ json scene_to_json(const SceneSpec& spec) {
 
     if (!spec.planes.empty()) {
         json planes = json::array();
-        for (const auto& pl : spec.planes)
-            planes.push_back({{"point", vec(pl.point)}, {"normal", vec(pl.normal)}, {"reach", pl.reach},
-                              {"strength", pl.strength}, {"friction", pl.friction}, {"damping", pl.damping}});
+        for (const auto& pl : spec.planes) planes.push_back(plane_to_json(pl));
         doc["planes"] = std::move(planes);
     }
     json integ = {{"name", spec.integrator.name}, {"dt", spec.integrator.dt}};

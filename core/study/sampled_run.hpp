@@ -18,17 +18,6 @@
 
 namespace hooke::study_detail {
 
-/// Append a number to a CSV line as %.6g ("nan" for NaN).
-inline void put_number(std::string& out, double x) {
-    if (std::isnan(x)) {
-        out += "nan";
-        return;
-    }
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.6g", x);
-    out += buf;
-}
-
 struct SampledRun {
     bool stable = true;
     double t_end = 0;

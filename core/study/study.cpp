@@ -8,6 +8,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "hooke/csv.hpp"
 #include "hooke/diagnostics.hpp"
 #include "hooke/integrator.hpp"
 #include "hooke/rigid.hpp"
@@ -29,9 +30,6 @@ double max_particle_error(const std::vector<double>& a, const std::vector<double
     if (sum_sq) *sum_sq = sum;
     return worst;
 }
-
-double norm3(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
-
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -95,7 +93,7 @@ StudyResult run_study(const SceneSpec& spec, const StudyOptions& opt_in) {
 
     const Diagnostics d0 = compute_diagnostics(model, s0);
     const double e0 = d0.total;
-    const double L0 = norm3(d0.angular_momentum);
+    const double L0 = norm(d0.angular_momentum);
     const double lz0 = d0.angular_momentum[2];
 
     // Every (integrator, dt | tol) configuration.
@@ -136,7 +134,7 @@ StudyResult run_study(const SceneSpec& spec, const StudyOptions& opt_in) {
             const Diagnostics d = compute_diagnostics(model, s);
             row.energy_drift = std::max(row.energy_drift, std::fabs(d.total - e0));
             row.lz_drift = std::max(row.lz_drift, std::fabs(d.angular_momentum[2] - lz0) / (L0 > 0 ? L0 : 1.0));
-            if (L0 > 0) row.spin.push_back(norm3(d.angular_momentum) / L0);
+            if (L0 > 0) row.spin.push_back(norm(d.angular_momentum) / L0);
             last_x = s.x;
         });
         row.stable = run.stable;
@@ -167,19 +165,11 @@ std::string study_csv(const StudyResult& r) {
         "integrator,dt,tol,stable,t_end,max_error,rms_error,rigid_error,energy_drift,lz_drift,force_evals,steps,"
         "rejected,solver_iterations,wall_s\n";
     for (const auto& row : r.rows) {
-        out += row.integrator + ",";
-        study_detail::put_number(out, row.dt);
-        out += ",";
-        study_detail::put_number(out, row.tol);
-        out += row.stable ? ",1," : ",0,";
-        for (double x : {row.t_end, row.max_error, row.rms_error, row.rigid_error, row.energy_drift, row.lz_drift}) {
-            study_detail::put_number(out, x);
-            out += ",";
-        }
-        out += std::to_string(row.force_evals) + "," + std::to_string(row.steps) + "," + std::to_string(row.rejected) +
-               "," + std::to_string(row.solver_iterations) + ",";
-        study_detail::put_number(out, row.wall_s);
-        out += "\n";
+        CsvRow c(out);
+        c.text(row.integrator).number(row.dt).number(row.tol).flag(row.stable);
+        for (double x : {row.t_end, row.max_error, row.rms_error, row.rigid_error, row.energy_drift, row.lz_drift}) c.number(x);
+        c.integer(row.force_evals).integer(row.steps).integer(row.rejected).integer(row.solver_iterations);
+        c.number(row.wall_s).end();
     }
     return out;
 }
@@ -188,19 +178,8 @@ std::string spin_csv(const StudyResult& r) {
     std::string out = "integrator,dt,tol,t,L_over_L0\n";
     for (const auto& row : r.rows) {
         if (!row.stable) continue;
-        for (std::size_t k = 0; k < row.spin.size() && k < r.sample_times.size(); ++k) {
-            out += row.integrator + ",";
-            study_detail::put_number(out, row.dt);
-            out += ",";
-            study_detail::put_number(out, row.tol);
-            out += ",";
-            study_detail::put_number(out, r.sample_times[k]);
-            out += ",";
-            char buf[40];
-            std::snprintf(buf, sizeof buf, "%.12g", row.spin[k]);
-            out += buf;
-            out += "\n";
-        }
+        for (std::size_t k = 0; k < row.spin.size() && k < r.sample_times.size(); ++k)
+            CsvRow(out).text(row.integrator).number(row.dt).number(row.tol).number(r.sample_times[k]).number(row.spin[k], 12).end();
     }
     return out;
 }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "hooke/csv.hpp"
 #include "hooke/diagnostics.hpp"
 #include "hooke/generators.hpp"
 #include "hooke/integrator.hpp"
@@ -87,22 +88,9 @@ std::vector<RigidityRow> rigidity_sweep(const SceneSpec& spec_in, const std::vec
 
 std::string rigidity_csv(const std::vector<RigidityRow>& rows) {
     std::string out = "k,integrator,dt,stable,rigid_error,orientation_deg,force_evals,wall_s\n";
-    for (const auto& r : rows) {
-        study_detail::put_number(out, r.k);
-        out += ',';
-        out += r.integrator;
-        out += ',';
-        study_detail::put_number(out, r.dt);
-        out += r.stable ? ",1," : ",0,";
-        study_detail::put_number(out, r.rigid_error);
-        out += ",";
-        study_detail::put_number(out, r.orientation_deg);
-        out += ',';
-        out += std::to_string(r.force_evals);
-        out += ',';
-        study_detail::put_number(out, r.wall_s);
-        out += "\n";
-    }
+    for (const auto& r : rows)
+        CsvRow(out).number(r.k).text(r.integrator).number(r.dt).flag(r.stable).number(r.rigid_error)
+            .number(r.orientation_deg).integer(r.force_evals).number(r.wall_s).end();
     return out;
 }
 
@@ -167,27 +155,10 @@ std::vector<ResolutionRow> resolution_sweep(const std::string& kind, double dura
 
 std::string resolution_csv(const std::vector<ResolutionRow>& rows) {
     std::string out = "model,particles,springs,observable,value,theory,error,stable_dt,cost_per_second,spring_evals_per_second\n";
-    for (const auto& r : rows) {
-        for (const std::string& f : {r.model, std::to_string(r.particles), std::to_string(r.springs), r.observable}) {
-            out += f;
-            out += ',';
-        }
-        char buf[64];
-        std::snprintf(buf, sizeof buf, "%.9g", r.value);
-        out += buf;
-        out += ",";
-        std::snprintf(buf, sizeof buf, "%.9g", r.theory);
-        out += buf;
-        out += ",";
-        study_detail::put_number(out, r.error);
-        out += ",";
-        study_detail::put_number(out, r.stable_dt);
-        out += ",";
-        study_detail::put_number(out, r.cost_per_second);
-        out += ',';
-        out += std::to_string(r.spring_evals_per_second);
-        out += '\n';
-    }
+    for (const auto& r : rows)
+        CsvRow(out).text(r.model).integer(r.particles).integer(r.springs).text(r.observable).number(r.value, 9)
+            .number(r.theory, 9).number(r.error).number(r.stable_dt).number(r.cost_per_second)
+            .integer(r.spring_evals_per_second).end();
     return out;
 }
 

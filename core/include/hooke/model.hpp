@@ -75,6 +75,9 @@ struct Model {
     std::vector<std::string> active_terms() const;
 };
 
+/// A compiled plane (unit normal) as scene JSON, the keys of plane_to_json(const PlaneSpec&).
+nlohmann::json plane_to_json(const Plane& plane);
+
 /// Validate once and build the Model. Throws SceneError (JSON pointers into the scene).
 Model compile(const SceneSpec& spec, const Limits& limits = {});
 

@@ -93,5 +93,9 @@ std::vector<Issue> validate_scene(std::string_view json_text, const Limits& limi
 /// Serialise back to the scene format (explicit coordinates, ids on springs' ends).
 std::string scene_to_json_text(const SceneSpec& spec, int indent = 2);
 nlohmann::json scene_to_json(const SceneSpec& spec);
+/// One plane as scene JSON: {"point", "normal", "reach", "strength", "friction", "damping"}.
+nlohmann::json plane_to_json(const PlaneSpec& plane);
+/// Validation problems as JSON: [{"pointer": prefix + pointer, "message": ...}, ...].
+nlohmann::json issues_to_json(const std::vector<Issue>& issues, const std::string& prefix = "");
 
 }  // namespace hooke
