@@ -49,9 +49,11 @@ if(EMSCRIPTEN)
 endif()
 
 # ---- the hooke command-line tool ----
+# Command lines (hooke and hooke-server) are parsed with CLI11 (Debian libcli11-dev, header-only).
+find_package(CLI11 2.1 REQUIRED CONFIG)
 file(GLOB HOOKE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(hooke ${HOOKE_CLI_SOURCES})
-target_link_libraries(hooke PRIVATE hooke_core)
+target_link_libraries(hooke PRIVATE hooke_core CLI11::CLI11)
 
 target_compile_options(hooke PRIVATE ${HOOKE_WARNINGS})
 

@@ -1,49 +1,66 @@
 #include "args.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 
+#include "hooke/compute.hpp"
+
 namespace hooke::cli {
 
-namespace {
-bool contains(const std::vector<std::string>& v, const std::string& s) { return std::find(v.begin(), v.end(), s) != v.end(); }
-}  // namespace
-
-Args::Args(int argc, char** argv, int first, std::vector<std::string> known, std::vector<std::string> flags,
+Args::Args(int argc, char** argv, int first, std::vector<std::string> options, std::vector<std::string> flags,
            std::vector<std::string> repeatable) {
-    for (int i = first; i < argc; ++i) {
-        std::string a = argv[i];
-        if (a.size() > 2 && a.rfind("--", 0) == 0) {
-            std::string key = a.substr(2), val;
-            const auto eq = key.find('=');
-            const bool inline_value = eq != std::string::npos;
-            if (inline_value) {
-                val = key.substr(eq + 1);
-                key = key.substr(0, eq);
-            }
-            if (!known.empty() && !contains(known, key) && !contains(flags, key) && !contains(repeatable, key))
-                throw UsageError("unknown option --" + key);
-            if (contains(flags, key)) {
-                if (inline_value) throw UsageError("--" + key + " takes no value");
-                flags_set_.push_back(key);
-                continue;
-            }
-            if (!inline_value) {
-                if (i + 1 >= argc) throw UsageError("--" + key + " needs a value");
-                val = argv[++i];
-            }
-            if (!contains(repeatable, key))
-                for (const auto& p : pairs_)
-                    if (p.first == key) throw UsageError("--" + key + " given twice");
-            pairs_.emplace_back(key, val);
-        } else {
-            positional_.push_back(a);
+    CLI::App app;
+    app.set_help_flag();
+    app.allow_extras();  // unknown options are reported below, by name
+    bool help = false;
+    app.add_flag("-h,--help", help);
+    app.add_option("positional", positional_);
+    std::optional<std::string> threads, force_path;
+    std::map<std::string, std::string> single;
+    std::map<std::string, CLI::Option*> registered;
+    for (const auto& key : options) registered[key] = app.add_option("--" + key, single[key]);
+    for (const auto& key : repeatable)
+        registered[key] = app.add_option("--" + key, values_[key])->expected(1)->take_all();
+    std::map<std::string, bool> flag_set;
+    for (const auto& key : flags) app.add_flag("--" + key, flag_set[key]);
+    app.add_option("--threads", threads);
+    app.add_option("--force-path", force_path);
+    std::vector<std::string> args(argv + first, argv + argc);
+    std::reverse(args.begin(), args.end());  // CLI11 takes its arguments from the back
+    try {
+        app.parse(args);
+    } catch (const CLI::ParseError& e) {
+        // "--dt: 1 required TEXT missing", "--dt: At most 1 required but received 2", ...
+        const std::string what = e.what();
+        if (what.find("required TEXT missing") != std::string::npos || what.find("missing") != std::string::npos) {
+            throw UsageError(what.substr(0, what.find(':')) + " needs a value");
         }
+        if (what.find("At most") != std::string::npos) throw UsageError(what.substr(0, what.find(':')) + " given twice");
+        throw UsageError(what);
     }
+    if (help) throw HelpRequested{};
+    for (const auto& extra : app.remaining()) {
+        if (extra.size() > 1 && extra[0] == '-') {
+            const std::string name = extra.substr(0, extra.find('='));
+            throw UsageError("unknown option " + name);
+        }
+        throw UsageError("unexpected argument '" + extra + "'");
+    }
+    for (const auto& key : options)
+        if (registered[key]->count() > 0) {
+            values_[key] = {single[key]};
+            option_order_.push_back(key);
+        }
+    for (const auto& [key, set] : flag_set)
+        if (set) flags_set_.push_back(key);
+    apply_compute_options(threads, force_path);
 }
 
 std::string Args::positional(std::size_t i, const char* what) const {
@@ -51,18 +68,22 @@ std::string Args::positional(std::size_t i, const char* what) const {
     return positional_[i];
 }
 
-bool Args::flag(const std::string& key) const { return contains(flags_set_, key); }
+bool Args::flag(const std::string& key) const { return std::find(flags_set_.begin(), flags_set_.end(), key) != flags_set_.end(); }
 
 std::optional<std::string> Args::value(const std::string& key) const {
-    for (const auto& p : pairs_)
-        if (p.first == key) return p.second;
-    return std::nullopt;
+    const auto it = values_.find(key);
+    if (it == values_.end() || it->second.empty()) return std::nullopt;
+    return it->second.front();
 }
 
 std::vector<std::string> Args::values(const std::string& key) const {
-    std::vector<std::string> out;
-    for (const auto& p : pairs_)
-        if (p.first == key) out.push_back(p.second);
+    const auto it = values_.find(key);
+    return it == values_.end() ? std::vector<std::string>{} : it->second;
+}
+
+std::vector<std::pair<std::string, std::string>> Args::pairs() const {
+    std::vector<std::pair<std::string, std::string>> out;
+    for (const auto& key : option_order_) out.emplace_back(key, *value(key));
     return out;
 }
 
@@ -94,6 +115,26 @@ std::optional<long long> Args::integer(const std::string& key, long long min_val
     if (used != v->size() || x < min_value)
         throw UsageError("--" + key + " expects an integer >= " + std::to_string(min_value) + ", got '" + *v + "'");
     return x;
+}
+
+void apply_compute_options(const std::optional<std::string>& threads, const std::optional<std::string>& force_path) {
+    if (threads) {
+        const std::string& v = *threads;
+        if (v == "auto") {
+            set_threads(0);
+        } else {
+            char* end = nullptr;
+            const long n = std::strtol(v.c_str(), &end, 10);
+            if (v.empty() || *end != '\0' || n < 1 || n > 256)
+                throw UsageError("--threads: expected a thread count from 1 to 256 or 'auto', got '" + v + "'");
+            set_threads(unsigned(n));
+        }
+    }
+    if (force_path && !set_force_path(*force_path)) {
+        std::string known = "auto";
+        for (const auto& p : force_paths()) known += ", " + p;
+        throw UsageError("--force-path: '" + *force_path + "' is not available here (available: " + known + ")");
+    }
 }
 
 std::string read_file(const std::string& path) {

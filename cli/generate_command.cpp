@@ -1,5 +1,7 @@
 // hooke generate KIND [--key value ...]: a preset scene as JSON on stdout.
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "args.hpp"
 #include "commands.hpp"
@@ -9,7 +11,22 @@
 namespace hooke::cli {
 
 int cmd_generate(int argc, char** argv) {
-    Args args(argc, argv, 2, {});
+    // The options are the kind's parameters (argv[2] names the kind) plus the scene's texts.
+    const std::string kind = argc > 2 && argv[2][0] != '-' ? argv[2] : "";
+    const std::vector<std::string> params_of_kind = generate_parameters(kind);
+    if (!kind.empty() && kind != "help" && params_of_kind.empty()) generate(kind, {});  // throws: unknown kind
+    std::vector<std::string> keys = params_of_kind;
+    for (const char* k : {"name", "description", "integrator"}) keys.emplace_back(k);
+    Args args = [&] {
+        try {
+            return Args(argc, argv, 2, keys);
+        } catch (const UsageError& e) {
+            if (kind.empty() || std::string(e.what()).rfind("unknown option", 0) != 0) throw;
+            std::string known;
+            for (const auto& k : params_of_kind) known += (known.empty() ? "--" : ", --") + k;
+            throw UsageError(std::string(e.what()) + " (" + kind + " takes " + known + ")");
+        }
+    }();
     if (args.positional().empty() || args.positional()[0] == "help") {
         std::fputs(generate_help().c_str(), args.positional().empty() ? stderr : stdout);
         return args.positional().empty() ? kExitBadInput : kExitOk;

@@ -13,7 +13,7 @@ add_library(hooke_server_lib STATIC ${HOOKE_SERVER_SOURCES})
 target_include_directories(hooke_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                   ${PROJECT_SOURCE_DIR}/core/protocol)
 target_link_libraries(hooke_server_lib PUBLIC hooke_core PkgConfig::HTTPLIB Boost::headers SQLite::SQLite3
-                                              Threads::Threads)
+                                              Threads::Threads CLI11::CLI11)
 target_compile_definitions(hooke_server_lib PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW)
 target_compile_options(hooke_server_lib PRIVATE ${HOOKE_WARNINGS})
 

@@ -1,8 +1,14 @@
 #include "options.hpp"
 
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace hooke::server {
 
@@ -59,56 +65,72 @@ std::string usage() {
 Options parse_options(int argc, char** argv, bool& help) {
     Options o;
     help = false;
-    for (int i = 1; i < argc; ++i) {
-        const std::string opt = argv[i];
-        if (opt == "--help" || opt == "-h") {
-            help = true;
-            continue;
-        }
-        if (opt == "--quiet") {
-            o.quiet = true;
-            continue;
-        }
-        if (opt.rfind("--", 0) != 0) throw std::invalid_argument("unexpected argument \"" + opt + "\"");
-        if (i + 1 >= argc) throw std::invalid_argument(opt + ": missing value");
-        const std::string v = argv[++i];
-        if (opt == "--host") o.host = v;
-        else if (opt == "--port") o.port = static_cast<int>(to_count(opt, v, 65535));
-        else if (opt == "--ws-port") o.ws_port = static_cast<int>(to_count(opt, v, 65535));
-        else if (opt == "--data-dir") o.data_dir = v;
-        else if (opt == "--web-root") o.web_root = v;
-        else if (opt == "--lessons-dir") o.lessons_dir = v;
-        else if (opt == "--public-ws-url") o.public_ws_url = v;
-        else if (opt == "--allow-origin") o.allow_origins.push_back(v);
-        else if (opt == "--max-sessions") o.max_sessions = to_count(opt, v, 1e6);
-        else if (opt == "--max-viewers") o.max_viewers = to_count(opt, v, 1e6);
-        else if (opt == "--max-classes") o.max_classes = to_count(opt, v, 1e6);
-        else if (opt == "--class-hours") o.class_hours = to_number(opt, v, 0.001, 1e4);
-        else if (opt == "--max-particles") o.max_particles = to_count(opt, v, 1e8);
-        else if (opt == "--max-springs") o.max_springs = to_count(opt, v, 1e9);
-        else if (opt == "--max-message-bytes") o.max_message_bytes = to_count(opt, v, 1 << 30);
-        else if (opt == "--max-messages-per-s") o.max_messages_per_s = to_number(opt, v, 0.1, 1e6);
-        else if (opt == "--max-run-duration") o.max_run_duration = to_number(opt, v, 0, 1e7);
-        else if (opt == "--max-run-steps") o.max_run_steps = to_count(opt, v, 1e12);
-        else if (opt == "--max-run-rows") o.max_run_rows = to_count(opt, v, 1e9);
-        else if (opt == "--max-frame-hz") o.max_frame_hz = to_number(opt, v, 1, 1000);
-        else if (opt == "--max-steps-per-tick") o.max_steps_per_tick = to_count(opt, v, 1e9);
-        else if (opt == "--http-threads") o.http_threads = static_cast<int>(to_count(opt, v, 256));
-        else if (opt == "--teacher-key") o.teacher_key = v;
-        else if (opt == "--server-name") o.server_names.push_back(v);
-        else if (opt == "--class-idle-minutes") o.class_idle_minutes = to_number(opt, v, 0.001, 1e6);
-        else if (opt == "--max-join-attempts-per-min") o.max_join_attempts_per_min = to_number(opt, v, 1, 1e6);
-        else if (opt == "--work-threads") o.work_threads = to_count(opt, v, 64);
-        else if (opt == "--max-inbox-bytes") o.max_inbox_bytes = to_count(opt, v, 1 << 30);
-        else if (opt == "--max-outbox-bytes") o.max_outbox_bytes = to_count(opt, v, 1 << 30);
-        else if (opt == "--max-connections-per-address") o.max_connections_per_address = to_count(opt, v, 1e6);
-        else if (opt == "--max-concurrent-runs") o.max_concurrent_runs = to_count(opt, v, 256);
-        else if (opt == "--max-queued-runs") o.max_queued_runs = to_count(opt, v, 1e4);
-        else if (opt == "--max-run-work") o.max_run_work = to_number(opt, v, 1, 1e15);
-        else if (opt == "--header-timeout") o.header_timeout_s = to_number(opt, v, 0.1, 3600);
-        else if (opt == "--request-timeout") o.request_timeout_s = to_number(opt, v, 0.1, 3600);
-        else throw std::invalid_argument("unknown option \"" + opt + "\" (see --help)");
+    CLI::App app;
+    app.set_help_flag();
+    app.allow_extras();  // unknown options and stray arguments are named below
+    app.add_flag("-h,--help", help);
+    app.add_flag("--quiet", o.quiet);
+    // Each value option is read as text and converted here, so that its error names the option
+    // and the accepted range. Repeatable: --allow-origin, --server-name.
+    std::vector<std::pair<std::string, std::function<void(const std::string&)>>> values = {
+        {"--host", [&](const std::string& v) { o.host = v; }},
+        {"--port", [&](const std::string& v) { o.port = static_cast<int>(to_count("--port", v, 65535)); }},
+        {"--ws-port", [&](const std::string& v) { o.ws_port = static_cast<int>(to_count("--ws-port", v, 65535)); }},
+        {"--data-dir", [&](const std::string& v) { o.data_dir = v; }},
+        {"--web-root", [&](const std::string& v) { o.web_root = v; }},
+        {"--lessons-dir", [&](const std::string& v) { o.lessons_dir = v; }},
+        {"--public-ws-url", [&](const std::string& v) { o.public_ws_url = v; }},
+        {"--max-sessions", [&](const std::string& v) { o.max_sessions = to_count("--max-sessions", v, 1e6); }},
+        {"--max-viewers", [&](const std::string& v) { o.max_viewers = to_count("--max-viewers", v, 1e6); }},
+        {"--max-classes", [&](const std::string& v) { o.max_classes = to_count("--max-classes", v, 1e6); }},
+        {"--class-hours", [&](const std::string& v) { o.class_hours = to_number("--class-hours", v, 0.001, 1e4); }},
+        {"--max-particles", [&](const std::string& v) { o.max_particles = to_count("--max-particles", v, 1e8); }},
+        {"--max-springs", [&](const std::string& v) { o.max_springs = to_count("--max-springs", v, 1e9); }},
+        {"--max-message-bytes", [&](const std::string& v) { o.max_message_bytes = to_count("--max-message-bytes", v, 1 << 30); }},
+        {"--max-messages-per-s", [&](const std::string& v) { o.max_messages_per_s = to_number("--max-messages-per-s", v, 0.1, 1e6); }},
+        {"--max-run-duration", [&](const std::string& v) { o.max_run_duration = to_number("--max-run-duration", v, 0, 1e7); }},
+        {"--max-run-steps", [&](const std::string& v) { o.max_run_steps = to_count("--max-run-steps", v, 1e12); }},
+        {"--max-run-rows", [&](const std::string& v) { o.max_run_rows = to_count("--max-run-rows", v, 1e9); }},
+        {"--max-frame-hz", [&](const std::string& v) { o.max_frame_hz = to_number("--max-frame-hz", v, 1, 1000); }},
+        {"--max-steps-per-tick", [&](const std::string& v) { o.max_steps_per_tick = to_count("--max-steps-per-tick", v, 1e9); }},
+        {"--http-threads", [&](const std::string& v) { o.http_threads = static_cast<int>(to_count("--http-threads", v, 256)); }},
+        {"--teacher-key", [&](const std::string& v) { o.teacher_key = v; }},
+        {"--class-idle-minutes", [&](const std::string& v) { o.class_idle_minutes = to_number("--class-idle-minutes", v, 0.001, 1e6); }},
+        {"--max-join-attempts-per-min", [&](const std::string& v) { o.max_join_attempts_per_min = to_number("--max-join-attempts-per-min", v, 1, 1e6); }},
+        {"--work-threads", [&](const std::string& v) { o.work_threads = to_count("--work-threads", v, 64); }},
+        {"--max-inbox-bytes", [&](const std::string& v) { o.max_inbox_bytes = to_count("--max-inbox-bytes", v, 1 << 30); }},
+        {"--max-outbox-bytes", [&](const std::string& v) { o.max_outbox_bytes = to_count("--max-outbox-bytes", v, 1 << 30); }},
+        {"--max-connections-per-address", [&](const std::string& v) { o.max_connections_per_address = to_count("--max-connections-per-address", v, 1e6); }},
+        {"--max-concurrent-runs", [&](const std::string& v) { o.max_concurrent_runs = to_count("--max-concurrent-runs", v, 256); }},
+        {"--max-queued-runs", [&](const std::string& v) { o.max_queued_runs = to_count("--max-queued-runs", v, 1e4); }},
+        {"--max-run-work", [&](const std::string& v) { o.max_run_work = to_number("--max-run-work", v, 1, 1e15); }},
+        {"--header-timeout", [&](const std::string& v) { o.header_timeout_s = to_number("--header-timeout", v, 0.1, 3600); }},
+        {"--request-timeout", [&](const std::string& v) { o.request_timeout_s = to_number("--request-timeout", v, 0.1, 3600); }},
+    };
+    std::vector<std::string> text(values.size());
+    std::vector<CLI::Option*> given(values.size());
+    // A value given twice: the last one counts (scripts/run.sh puts the caller's options last).
+    for (std::size_t i = 0; i < values.size(); ++i)
+        given[i] = app.add_option(values[i].first, text[i])->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    app.add_option("--allow-origin", o.allow_origins)->expected(1)->take_all();
+    app.add_option("--server-name", o.server_names)->expected(1)->take_all();
+    std::vector<std::string> args(argv + 1, argv + argc);
+    std::reverse(args.begin(), args.end());  // CLI11 takes its arguments from the back
+    try {
+        app.parse(args);
+    } catch (const CLI::ParseError& e) {
+        const std::string what = e.what();  // e.g. "--port: 1 required TEXT missing"
+        const std::string opt = what.substr(0, what.find(':'));
+        if (what.find("missing") != std::string::npos) throw std::invalid_argument(opt + ": missing value");
+        throw std::invalid_argument(what);
     }
+    for (const std::string& extra : app.remaining()) {
+        if (extra.rfind("--", 0) == 0 || extra.rfind("-", 0) == 0)
+            throw std::invalid_argument("unknown option \"" + extra.substr(0, extra.find('=')) + "\" (see --help)");
+        throw std::invalid_argument("unexpected argument \"" + extra + "\"");
+    }
+    for (std::size_t i = 0; i < values.size(); ++i)
+        if (given[i]->count() > 0) values[i].second(text[i]);
     if (o.max_sessions == 0) throw std::invalid_argument("--max-sessions: must be at least 1");
     if (o.http_threads == 0) throw std::invalid_argument("--http-threads: must be at least 1");
     if (o.work_threads == 0) throw std::invalid_argument("--work-threads: must be at least 1");

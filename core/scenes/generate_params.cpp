@@ -151,6 +151,18 @@ SceneSpec generate(const std::string& kind, const std::vector<std::pair<std::str
     throw std::invalid_argument("generate: unknown kind '" + kind + "' (known: cube, top, irregular, rope)");
 }
 
+std::vector<std::string> generate_parameters(const std::string& kind) {
+    std::vector<std::string> keys;
+    auto keys_of = [&](auto params) {
+        for (const auto& e : table(params)) keys.emplace_back(e.key);
+    };
+    if (kind == "cube") keys_of(CubeParams{});
+    if (kind == "top") keys_of(TopParams{});
+    if (kind == "irregular") keys_of(IrregularParams{});
+    if (kind == "rope") keys_of(RopeParams{});
+    return keys;
+}
+
 std::string generate_help() {
     std::ostringstream out;
     out << "hooke generate KIND [--key value ...]  (scene JSON on stdout)\n";

@@ -174,3 +174,45 @@ TEST_CASE("--threads and --force-path change nothing but speed: same hash on a l
     CHECK(bad_path.err.find("--force-path: 'neon' is not available here") != std::string::npos);
     CHECK(run("hash " + p.string() + " --steps 5 --threads").err.find("--threads: missing value") != std::string::npos);
 }
+
+TEST_CASE("every command takes --help, --key=value, and names an unknown option") {
+    const std::string cube = lesson("01-cube-pendulum");
+    const Result help = run("run --help");
+    CHECK(help.code == 0);
+    CHECK(help.out.find("usage: hooke run SCENE [--integrator NAME]") != std::string::npos);
+    const Result rigid_help = run("run " + cube + " --rigid --help");
+    CHECK(rigid_help.code == 0);
+    CHECK(rigid_help.out.find("usage: hooke run SCENE --rigid") != std::string::npos);
+    CHECK(run("generate --help").out.find("--radius") != std::string::npos);
+    // the run's usage on a run error, the rigid reference's on a rigid error
+    const Result bad_run = run("run " + cube + " --every 0");
+    CHECK(bad_run.code == 2);
+    CHECK(bad_run.err.find("(usage: hooke run SCENE [--integrator NAME]") != std::string::npos);
+    const Result bad_rigid = run("run " + cube + " --rigid --integrator rk4");
+    CHECK(bad_rigid.code == 2);
+    CHECK(bad_rigid.err.find("unknown option --integrator") != std::string::npos);
+    CHECK(bad_rigid.err.find("(usage: hooke run SCENE --rigid") != std::string::npos);
+    // --key=value is --key value
+    const Result eq = run("hash " + cube + " --steps=10 --dt=0.0005");
+    const Result sp = run("hash " + cube + " --steps 10 --dt 0.0005");
+    CHECK(eq.code == 0);
+    CHECK(eq.out == sp.out);
+    // commands without value options no longer accept any
+    for (const std::string& a : {"info " + cube + " --bogus", "validate " + cube + " --bogus=1",
+                                 "expected " + hooke::test::source_dir() + "/lessons/01-cube-pendulum --bogus"}) {
+        CAPTURE(a);
+        const Result r = run(a);
+        CHECK(r.code == 2);
+        CHECK(r.err.find("unknown option --bogus") != std::string::npos);
+    }
+    const Result twice = run("hash " + cube + " --steps 1 --steps 2");
+    CHECK(twice.code == 2);
+    CHECK(twice.err.find("--steps given twice") != std::string::npos);
+    const Result missing = run("hash " + cube + " --steps");
+    CHECK(missing.code == 2);
+    CHECK(missing.err.find("--steps needs a value") != std::string::npos);
+    const Result unknown_param = run("generate top --bogus 1");
+    CHECK(unknown_param.code == 2);
+    CHECK(unknown_param.err.find("unknown option --bogus (top takes --mass") != std::string::npos);
+    CHECK(run("generate top --tilt -5").code == 0);  // a negative value is a value, not an option
+}

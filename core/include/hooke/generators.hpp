@@ -104,5 +104,7 @@ SceneSpec make_rope(const RopeParams& p);
 SceneSpec generate(const std::string& kind, const std::vector<std::pair<std::string, std::string>>& params);
 /// Help text listing each kind's parameters and defaults.
 std::string generate_help();
+/// The parameter names `generate` takes for `kind` (without "--"); empty for an unknown kind.
+std::vector<std::string> generate_parameters(const std::string& kind);
 
 }  // namespace hooke
