@@ -37,12 +37,11 @@ Args::Args(int argc, char** argv, int first, std::vector<std::string> options, s
     try {
         app.parse(args);
     } catch (const CLI::ParseError& e) {
-        // "--dt: 1 required TEXT missing", "--dt: At most 1 required but received 2", ...
+        // CLI11's texts: "--dt: 1 required TEXT missing", "--dt: At Most 1 required but received 2"
         const std::string what = e.what();
-        if (what.find("required TEXT missing") != std::string::npos || what.find("missing") != std::string::npos) {
-            throw UsageError(what.substr(0, what.find(':')) + " needs a value");
-        }
-        if (what.find("At most") != std::string::npos) throw UsageError(what.substr(0, what.find(':')) + " given twice");
+        if (what.find("missing") != std::string::npos) throw UsageError(what.substr(0, what.find(':')) + ": missing value");
+        if (what.find("At Most") != std::string::npos || what.find("At most") != std::string::npos)
+            throw UsageError(what.substr(0, what.find(':')) + " given twice");
         throw UsageError(what);
     }
     if (help) throw HelpRequested{};

@@ -1,9 +1,11 @@
 // hooke: the command-line front end of the core.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "args.hpp"
 #include "commands.hpp"
@@ -75,8 +77,18 @@ int main(int argc, char** argv) {
         std::printf("hooke %s\n", HOOKE_VERSION);
         return 0;
     }
+    // --threads and --force-path may also come before the command: move them after it, where
+    // every command's parser reads them.
+    std::vector<char*> args(argv, argv + argc);
+    std::size_t lead = 1;
+    while (lead < args.size() && (!std::strncmp(args[lead], "--threads", 9) || !std::strncmp(args[lead], "--force-path", 12)))
+        lead += std::strchr(args[lead], '=') || lead + 1 == args.size() ? 1 : 2;
+    std::rotate(args.begin() + 1, args.begin() + std::ptrdiff_t(lead), args.end());
+    args.push_back(nullptr);
+    argc = int(args.size()) - 1;
+    argv = args.data();
     for (const auto& c : kCommands) {
-        if (std::strcmp(argv[1], c.name) != 0) continue;
+        if (argc < 2 || std::strcmp(argv[1], c.name) != 0) continue;
         try {
             return c.run(argc, argv);
         } catch (const hooke::cli::HelpRequested&) {

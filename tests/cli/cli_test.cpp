@@ -210,7 +210,7 @@ TEST_CASE("every command takes --help, --key=value, and names an unknown option"
     CHECK(twice.err.find("--steps given twice") != std::string::npos);
     const Result missing = run("hash " + cube + " --steps");
     CHECK(missing.code == 2);
-    CHECK(missing.err.find("--steps needs a value") != std::string::npos);
+    CHECK(missing.err.find("--steps: missing value") != std::string::npos);
     const Result unknown_param = run("generate top --bogus 1");
     CHECK(unknown_param.code == 2);
     CHECK(unknown_param.err.find("unknown option --bogus (top takes --mass") != std::string::npos);
