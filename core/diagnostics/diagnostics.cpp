@@ -2,6 +2,8 @@
 #include "hooke/diagnostics.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include <Eigen/Dense>
 
@@ -31,9 +33,24 @@ Mat3 inertia_about(const Model& m, const State& s, const Vec3& o) {
     return I;
 }
 
-double mechanical_energy(const Model& m, const State& s) {
-    const Diagnostics d = compute_diagnostics(m, s);
-    return d.kinetic + d.spring + d.gravity + d.contact;
+double mechanical_energy(const Model& m, const State& s) { return mechanical_energy(m, s.x.data(), s.v.data()); }
+
+double stability_ratio(double h_omega, double limit) {
+    if (std::isinf(limit)) return 0.0;
+    return limit > 0 ? h_omega / limit : std::numeric_limits<double>::infinity();
+}
+
+StabilityLevel stability_level(double ratio) {
+    return ratio > 1 ? StabilityLevel::unstable : ratio > 0.8 ? StabilityLevel::warning : StabilityLevel::ok;
+}
+
+const char* stability_level_name(StabilityLevel level) {
+    switch (level) {
+        case StabilityLevel::unstable: return "unstable";
+        case StabilityLevel::warning: return "warning";
+        case StabilityLevel::ok: break;
+    }
+    return "ok";
 }
 
 Diagnostics compute_diagnostics(const Model& m, const State& s) {

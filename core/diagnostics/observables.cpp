@@ -145,7 +145,7 @@ void analyze_pendulum(Simulation& sim, double duration, LessonReport& r) {
     add(r, "lz_drift", "max |Lz - Lz0|", "kg m^2/s", inv.max_lz_drift, 0.0);
 }
 
-/// The symmetric-top theory for the current state (tip = pivot, axis = vertex -> p).
+/// The symmetric-top theory for the current state (tip = the pivot role's particle, figure axis from it to the axis role's).
 theory::TopMotion top_theory(const Simulation& sim, long iv, long ip, double* spin_momentum) {
     const theory::RigidParams rp = theory::rigid_params(sim.model(), sim.state());
     const Vec3 axis_vec = sub(particle(sim, ip), particle(sim, iv));
@@ -171,25 +171,20 @@ theory::TopMotion top_theory(const Simulation& sim, long iv, long ip, double* sp
 }
 
 void analyze_top(Simulation& sim, double duration, LessonReport& r, bool symmetric) {
-    const long iv = sim.model().index_of("v"), ip = sim.model().index_of("p");
-    if (iv < 0 || ip < 0) throw std::invalid_argument("a top lesson needs particles with ids 'v' and 'p'");
+    const long iv = sim.model().role_pivot, ip = sim.model().role_axis;
+    if (iv < 0 || ip < 0) throw std::invalid_argument("a top lesson needs the roles 'pivot' and 'axis' (scene \"roles\")");
     double spin_L = 0;
     const theory::TopMotion th = top_theory(sim, iv, ip, &spin_L);
     std::vector<double> ts, tilt, az;
-    double unwrap = 0, last = 0, vibration = 0;
+    double vibration = 0;
     Invariants inv;
+    AngleUnwrap unwrap;
     run(sim, duration, r, inv, [&] {
         vibration = std::max(vibration, sim.diagnostics().vibration);
-        const Vec3 u = sub(particle(sim, ip), particle(sim, iv));
+        const TopAxis u = *top_axis(sim.model(), sim.state().x.data());
         ts.push_back(sim.state().t);
-        tilt.push_back(std::acos(std::clamp(u[2] / norm(u), -1.0, 1.0)));
-        double phi = std::atan2(u[1], u[0]);
-        if (!az.empty()) {
-            while (phi + unwrap - last > std::numbers::pi) unwrap -= 2 * std::numbers::pi;
-            while (phi + unwrap - last < -std::numbers::pi) unwrap += 2 * std::numbers::pi;
-        }
-        last = phi + unwrap;
-        az.push_back(last);
+        tilt.push_back(u.tilt);
+        az.push_back(unwrap.next(u.azimuth));
     });
     const auto maxima = excursion_maxima(ts, tilt);
     double t_nut = kNaN, prec = kNaN;
@@ -256,17 +251,17 @@ void analyze_drop(Simulation& sim, double duration, LessonReport& r) {
 }
 
 void analyze_free_top(Simulation& sim, double duration, LessonReport& r) {
-    const long iv = sim.model().index_of("v"), ip = sim.model().index_of("p");
-    if (iv < 0 || ip < 0) throw std::invalid_argument("a top lesson needs particles with ids 'v' and 'p'");
+    const long iv = sim.model().role_pivot, ip = sim.model().role_axis;
+    if (iv < 0 || ip < 0) throw std::invalid_argument("a top lesson needs the roles 'pivot' and 'axis' (scene \"roles\")");
     const Vec3 c0 = sim.diagnostics().com, v0 = particle(sim, iv);
     double com_travel = 0, vertex_travel = 0, tilt = 0, vibration = 0;
     Invariants inv;
     run(sim, duration, r, inv, [&] {
         vibration = std::max(vibration, sim.diagnostics().vibration);
-        const Vec3 c = sim.diagnostics().com, v = particle(sim, iv), u = sub(particle(sim, ip), v);
+        const Vec3 c = sim.diagnostics().com, v = particle(sim, iv);
         com_travel = std::max(com_travel, std::hypot(c[0] - c0[0], c[1] - c0[1]));
         vertex_travel = std::max(vertex_travel, std::hypot(v[0] - v0[0], v[1] - v0[1]));
-        tilt = std::acos(std::clamp(u[2] / norm(u), -1.0, 1.0));
+        tilt = top_axis(sim.model(), sim.state().x.data())->tilt;
     });
     add(r, "com_travel", "max horizontal travel of the centre of mass", "m", com_travel, frictionless(sim.model()) ? 0.0 : kNaN);
     add(r, "vertex_travel", "max horizontal travel of the vertex", "m", vertex_travel);
@@ -287,6 +282,32 @@ void analyze_stability(Simulation& sim, double duration, LessonReport& r) {
 }
 
 }  // namespace
+
+std::optional<TopAxis> top_axis(const Model& m, const double* x) {
+    if (m.role_pivot < 0 || m.role_axis < 0) return std::nullopt;
+    const double* xv = x + 3 * std::size_t(m.role_pivot);
+    const double* xp = x + 3 * std::size_t(m.role_axis);
+    const Vec3 u = sub(Vec3{xp[0], xp[1], xp[2]}, Vec3{xv[0], xv[1], xv[2]});
+    return TopAxis{std::acos(std::clamp(u[2] / norm(u), -1.0, 1.0)), std::atan2(u[1], u[0])};
+}
+
+double AngleUnwrap::next(double phi) {
+    if (started_) {
+        while (phi + unwrap_ - last_ > kPi) unwrap_ -= 2 * kPi;
+        while (phi + unwrap_ - last_ < -kPi) unwrap_ += 2 * kPi;
+    }
+    started_ = true;
+    last_ = phi + unwrap_;
+    return last_;
+}
+
+std::array<double, 2> TopTrace::sample(const Model& model, const State& state) {
+    const auto u = top_axis(model, state.x.data());
+    if (!u) return {kNaN, kNaN};
+    if (state.t < t_last_) unwrap_.reset();
+    t_last_ = state.t;
+    return {u->tilt, unwrap_.next(u->azimuth)};
+}
 
 double Observable::error() const {
     if (std::isnan(theory)) return kNaN;

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "forces/kernels.hpp"
+#include "hooke/diagnostics.hpp"
 #include "forces/parallel.hpp"
 
 #if defined(__SSE2__)
@@ -471,9 +472,10 @@ double spring_energy(const Model& m, const double* x, double* max_strain) {
         const std::size_t i = 3 * std::size_t(m.spring_a[s]), j = 3 * std::size_t(m.spring_b[s]);
         double u[3];
         sub(u, x + j, x + i);
-        const double stretch = norm(u) - m.spring_rest[s];
+        const double length = norm(u);
+        const double stretch = length - m.spring_rest[s];
         e += 0.5 * m.spring_k[s] * stretch * stretch;
-        strain = std::max(strain, std::fabs(stretch) / m.spring_rest[s]);
+        strain = std::max(strain, std::fabs(strain_of(length, m.spring_rest[s])));
     }
     if (max_strain) *max_strain = strain;
     return e;
@@ -495,15 +497,29 @@ double contact_energy(const Model& m, const double* x) {
     return e;
 }
 
-double mechanical_energy(const Model& m, const double* x, const double* v) {
-    double e = spring_energy(m, x, nullptr) + contact_energy(m, x);
+double mechanical_energy(const Model& m, const double* x, const double* v, double* scale) {
+    const double spring = spring_energy(m, x, nullptr), contact = contact_energy(m, x);
+    double e = spring + contact, kin = 0, grav = 0;
     for (std::size_t p = 0; p < m.n; ++p) {
         const double* xi = x + 3 * p;
         const double* vi = v + 3 * p;
-        e += 0.5 * m.mass[p] * dot(vi, vi);
-        e -= m.mass[p] * dot(m.gravity.data(), xi);
+        const double k = 0.5 * m.mass[p] * (vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
+        const double g = m.mass[p] * (m.gravity[0] * xi[0] + m.gravity[1] * xi[1] + m.gravity[2] * xi[2]);
+        e += k;
+        e -= g;
+        if (scale) {
+            kin += k;
+            grav -= g;
+        }
     }
+    if (scale) *scale = std::fabs(kin) + std::fabs(spring) + std::fabs(grav) + std::fabs(contact);
     return e;
+}
+
+double spring_strain(const Model& m, const double* x, std::size_t s) {
+    const std::size_t i = 3 * std::size_t(m.spring_a[s]), j = 3 * std::size_t(m.spring_b[s]);
+    const double ux = x[j] - x[i], uy = x[j + 1] - x[i + 1], uz = x[j + 2] - x[i + 2];
+    return strain_of(std::sqrt(ux * ux + uy * uy + uz * uz), m.spring_rest[s]);
 }
 
 double apply_barrier(const Model& m, double* x, double* v) {

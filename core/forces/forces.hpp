@@ -20,7 +20,12 @@ double spring_energy(const Model& model, const double* x, double* max_strain);
 double contact_energy(const Model& model, const double* x);
 
 /// E = kinetic + spring + gravity + contact over all particles [J], from raw arrays (no Diagnostics).
-double mechanical_energy(const Model& model, const double* x, const double* v);
+/// `scale` (when given) gets |kinetic| + |spring| + |gravity| + |contact|, the size of the terms
+/// that E is a sum of (the energy guard's tolerance is relative to it).
+double mechanical_energy(const Model& model, const double* x, const double* v, double* scale = nullptr);
+
+/// Strain (L - L0) / L0 of a spring of length L and rest length L0 [-].
+inline double strain_of(double length, double rest) { return (length - rest) / rest; }
 
 /// Barrier (after each accepted step): any particle with d < Delta/10 is moved back to Delta/10 and
 /// loses its inward normal velocity. Returns the mechanical energy this removed [J] (added to W).

@@ -69,18 +69,7 @@ struct ImplicitCore {
 
     /// E = kinetic + spring + gravity + contact [J] at (x, v); `scale` gets the sum of magnitudes.
     static double energy(const Model& m, const double* x, const double* v, double* scale) {
-        double kin = 0, grav = 0;
-        for (std::size_t p = 0; p < m.n; ++p) {
-            const double* xp = x + 3 * p;
-            const double* vp = v + 3 * p;
-            kin += 0.5 * m.mass[p] * (vp[0] * vp[0] + vp[1] * vp[1] + vp[2] * vp[2]);
-            grav -= m.mass[p] * (m.gravity[0] * xp[0] + m.gravity[1] * xp[1] + m.gravity[2] * xp[2]);
-        }
-        double strain = 0;
-        const double spring = spring_energy(m, x, &strain);
-        const double contact = m.terms.planes ? contact_energy(m, x) : 0.0;
-        if (scale) *scale = std::fabs(kin) + std::fabs(spring) + std::fabs(grav) + std::fabs(contact);
-        return kin + spring + grav + contact;
+        return mechanical_energy(m, x, v, scale);
     }
     /// Start a new reference (first step, or the state was changed from outside).
     void reset_guard(const Model& m, const State& s) {

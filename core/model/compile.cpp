@@ -70,8 +70,16 @@ Model compile(const SceneSpec& spec, const Limits& limits) {
     }
     for (std::size_t i = 0; i < m.n && m.pivot < 0; ++i)
         if (spec.particles[i].pinned) m.pivot = m.model_index[i];
+    auto role = [&](const char* name) {
+        auto it = spec.roles.find(name);
+        auto i = it == spec.roles.end() ? std::nullopt : spec.find(it->second);
+        return i ? long(m.model_index[*i]) : -1L;
+    };
+    m.role_pivot = role("pivot");
+    m.role_axis = role("axis");
 
     const std::size_t ns = spec.springs.size();
+    m.spring_ids.resize(ns);
     m.spring_a.resize(ns);
     m.spring_b.resize(ns);
     m.spring_k.resize(ns);
@@ -79,6 +87,7 @@ Model compile(const SceneSpec& spec, const Limits& limits) {
     m.spring_rest.resize(ns);
     for (std::size_t s = 0; s < ns; ++s) {
         const auto& sp = spec.springs[s];
+        m.spring_ids[s] = sp.id.empty() ? "s" + std::to_string(s) : sp.id;  // hand-made specs may leave it out
         m.spring_a[s] = m.model_index[sp.a];
         m.spring_b[s] = m.model_index[sp.b];
         m.spring_k[s] = sp.k;

@@ -363,7 +363,7 @@ Reply Controller::do_load(const json& msg) {
 
 Reply Controller::do_edit(const json& edits, const std::string& prefix, bool is_array) {
     const Model& before = sim_->model();
-    const std::vector<std::string> ids_before = before.ids;
+    const std::vector<std::string> ids_before = before.ids, spring_ids_before = before.spring_ids;
     const std::size_t springs_before = before.n_springs(), free_before = before.n_free;
     const Snapshot undo = sim_->snapshot();
     for (std::size_t i = 0; i < edits.size(); ++i) {
@@ -384,7 +384,8 @@ Reply Controller::do_edit(const json& edits, const std::string& prefix, bool is_
         }
     }
     const Model& after = sim_->model();
-    const bool structural = after.ids != ids_before || after.n_springs() != springs_before || after.n_free != free_before;
+    const bool structural = after.ids != ids_before || after.n_springs() != springs_before ||
+                            after.n_free != free_before || after.spring_ids != spring_ids_before;
     Reply out;
     if (status_ == SessionStatus::unstable || sim_->status() == RunStatus::unstable) {
         sim_->clear_blowup();
@@ -392,7 +393,8 @@ Reply Controller::do_edit(const json& edits, const std::string& prefix, bool is_
     }
     refresh_advisor();
     out.broadcast.insert(out.broadcast.begin(),
-                         json{{"type", "edited"}, {"edits", edits}, {"revision", sim_->revision()}}.dump());
+                         json{{"type", "edited"}, {"edits", edits}, {"revision", sim_->revision()},
+                              {"values", sim_->edited_values(edits)}}.dump());
     if (structural) out.broadcast.insert(out.broadcast.begin() + 1, loaded_event("edit"));
     out.broadcast.push_back(advisor_event());
     out.frame = true;

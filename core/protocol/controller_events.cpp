@@ -101,8 +101,8 @@ std::string Controller::advisor_event() const {
     for (const auto& l : r.limits) stable[l.integrator] = finite_or_null(l.stable_dt);
     const auto* lim = r.find(name);
     const double limit = lim ? lim->h_omega : std::numeric_limits<double>::infinity();
-    const double ratio = std::isinf(limit) ? 0.0 : (limit > 0 ? h_omega / limit : std::numeric_limits<double>::infinity());
-    const char* level = ratio > 1 ? "unstable" : (ratio > 0.8 ? "warning" : "ok");
+    const double ratio = stability_ratio(h_omega, limit);
+    const char* level = stability_level_name(stability_level(ratio));
     return json{{"type", "advisor"}, {"omega_max", r.omega_max}, {"zeta", r.zeta}, {"dt", dt},
                 {"integrator", name}, {"h_omega", h_omega}, {"limit", finite_or_null(limit)},
                 {"ratio", finite_or_null(ratio)},
@@ -120,15 +120,19 @@ std::string Controller::loaded_event(const char* reason) const {
     for (const Plane& p : m.planes)
         planes.push_back({{"point", vec3(p.point)}, {"normal", vec3(p.normal)}, {"reach", p.reach},
                           {"strength", p.strength}, {"friction", p.friction}, {"damping", p.damping}});
-    for (const char* id : {"v", "p"})
-        if (long i = m.index_of(id); i >= 0) tracked[id] = i;
+    json roles = json::object();
+    if (m.role_pivot >= 0) roles["pivot"] = m.role_pivot;
+    if (m.role_axis >= 0) roles["axis"] = m.role_axis;
+    // "tracked": the same particles keyed by their ids (older pages read it)
+    for (long i : {m.role_pivot, m.role_axis})
+        if (i >= 0) tracked[m.ids[std::size_t(i)]] = i;
     json source = lesson_id_.empty() ? json{{"scene", true}} : json{{"lesson", lesson_id_}};
     json e = {{"type", "loaded"}, {"reason", reason}, {"source", source}, {"name", spec.name},
               {"description", spec.description}, {"revision", sim_->revision()}, {"t", sim_->state().t},
               {"ids", m.ids}, {"scene_index", m.scene_index}, {"mass", m.mass}, {"pinned", pinned},
-              {"springs", springs}, {"rest", m.spring_rest}, {"k", m.spring_k}, {"c", m.spring_c},
+              {"springs", springs}, {"spring_ids", m.spring_ids}, {"rest", m.spring_rest}, {"k", m.spring_k}, {"c", m.spring_c},
               {"planes", planes}, {"gravity", vec3(m.gravity)}, {"integrator", spec.integrator.name},
-              {"dt", sim_->dt()}, {"tracked", tracked}};
+              {"dt", sim_->dt()}, {"tracked", tracked}, {"roles", roles}};
     if (!lesson_title_.empty()) e["title"] = lesson_title_;
     return e.dump();
 }

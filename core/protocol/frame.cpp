@@ -18,7 +18,8 @@ const std::vector<std::string>& diagnostic_names() {
         "t", "kinetic", "spring", "gravity", "contact", "dissipated", "total",
         "px", "py", "pz", "Lx", "Ly", "Lz", "comx", "comy", "comz", "max_strain",
         "energy_reference", "drift", "dt", "h_omega", "limit", "steps", "force_evals",
-        "Ixx", "Ixy", "Ixz", "Iyx", "Iyy", "Iyz", "Izx", "Izy", "Izz", "vibration"};
+        "Ixx", "Ixy", "Ixz", "Iyx", "Iyy", "Iyz", "Izx", "Izy", "Izz", "vibration",
+        "tilt", "precession", "ratio", "level"};
     return names;
 }
 }  // namespace frame_format
@@ -75,8 +76,15 @@ void Controller::encode_frame(std::vector<std::uint8_t>& out, double send_ms, bo
         for (double v : values) diag[i++] = v;
         for (double v : g.inertia) diag[i++] = v;
         diag[i++] = g.vibration;
+        const auto top = top_trace_.sample(sim_->model(), sim_->state());
+        diag[i++] = top[0];
+        diag[i++] = top[1];
+        const double ratio = stability_ratio(dt * omega_max_, h_omega_limit_);
+        diag[i++] = ratio;
+        diag[i++] = static_cast<double>(stability_level(ratio));
     } else {
         diag[21] = std::numeric_limits<double>::infinity();
+        diag[34] = diag[35] = std::numeric_limits<double>::quiet_NaN();  // no top
     }
     std::memcpy(p + header_bytes, diag.data(), 8 * d);
 
@@ -87,13 +95,7 @@ void Controller::encode_frame(std::vector<std::uint8_t>& out, double send_ms, bo
         if (strains) {
             const Model& m = sim_->model();
             for (std::size_t k = 0; k < s; ++k, off += 4) {
-                const std::size_t a = m.spring_a[k], b = m.spring_b[k];
-                // strain = (L - L0) / L0, L = |x_b - x_a|
-                const double dx = x[3 * b] - x[3 * a], dy = x[3 * b + 1] - x[3 * a + 1],
-                             dz = x[3 * b + 2] - x[3 * a + 2];
-                const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
-                const double rest = m.spring_rest[k];
-                put<float>(p, off, static_cast<float>(rest > 0 ? (len - rest) / rest : 0.0));
+                put<float>(p, off, static_cast<float>(spring_strain(m, x.data(), k)));
             }
         }
     }

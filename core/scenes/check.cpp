@@ -1,5 +1,6 @@
 #include "scenes/check.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
@@ -49,9 +50,11 @@ std::vector<Issue> check_spec(const SceneSpec& spec, const Limits& limits) {
             r.fail(ptr + "/v", "a pinned particle is held fixed: its velocity must be [0, 0, 0]");
     }
 
+    std::set<std::string> spring_ids;
     for (std::size_t s = 0; s < spec.springs.size(); ++s) {
         const auto& sp = spec.springs[s];
         const std::string ptr = "/springs/" + std::to_string(s);
+        if (!sp.id.empty() && !spring_ids.insert(sp.id).second) r.fail(ptr + "/id", "duplicate spring id '" + sp.id + "'");
         bool ends_ok = true;
         if (sp.a >= n) { r.fail(ptr + "/a", "particle index " + std::to_string(sp.a) + " out of range"); ends_ok = false; }
         if (sp.b >= n) { r.fail(ptr + "/b", "particle index " + std::to_string(sp.b) + " out of range"); ends_ok = false; }
@@ -107,6 +110,18 @@ std::vector<Issue> check_spec(const SceneSpec& spec, const Limits& limits) {
     else r.positive("/integrator/dt", spec.integrator.dt);
     for (const auto& [key, value] : spec.integrator.options)
         if (!std::isfinite(value)) r.fail("/integrator/options/" + pointer_escape(key), "must be a finite number");
+
+    const auto& known_roles = role_names();
+    for (const auto& [role, id] : spec.roles) {
+        const std::string ptr = "/roles/" + pointer_escape(role);
+        if (std::find(known_roles.begin(), known_roles.end(), role) == known_roles.end()) {
+            std::string known;
+            for (const auto& name : known_roles) known += (known.empty() ? "" : ", ") + name;
+            r.fail(ptr, "unknown role '" + role + "' (known: " + known + ")");
+        } else if (!ids.count(id)) {
+            r.fail(ptr, "no particle with id '" + id + "'");
+        }
+    }
     return r.issues;
 }
 

@@ -20,7 +20,7 @@ Vec3 rotate_y(const Vec3& p, double a) {
     return {c * p[0] + s * p[2], p[1], -s * p[0] + c * p[2]};
 }
 
-void add_spring(SceneSpec& s, std::size_t a, std::size_t b, double k, double c) { s.springs.push_back({a, b, k, c, std::nullopt}); }
+void add_spring(SceneSpec& s, std::size_t a, std::size_t b, double k, double c) { s.springs.push_back({a, b, k, c, std::nullopt, {}}); }
 
 /// The presets' floor: z = 0 facing up, reach 0.05 m, strength 1e-3 N m^2, normal damping 2 kg/s.
 PlaneSpec preset_floor(double friction) {
@@ -94,8 +94,12 @@ SceneSpec make_top(const TopParams& p, EquilibriumReport* report) {
         if (pinned) v = {0, 0, 0};
         s.particles.push_back({id, x, v, m, pinned});
     };
-    place("v", {0, 0, 0}, p.mass / 4, p.pinned);
-    place("p", {0, 0, p.height}, p.mass / 4, false);
+    // The vertex and the axis particle keep the ids of the first lesson files ("v", "p").
+    const std::string& vertex_id = legacy_roles().at("pivot");
+    const std::string& axis_id = legacy_roles().at("axis");
+    place(vertex_id, {0, 0, 0}, p.mass / 4, p.pinned);
+    place(axis_id, {0, 0, p.height}, p.mass / 4, false);
+    s.roles = {{"pivot", vertex_id}, {"axis", axis_id}};
     for (int i = 0; i < p.n; ++i) {
         const double th = 2 * std::numbers::pi * i / p.n;
         const double m = p.mass / (2 * p.n) * (i == 0 ? p.unbalance : 1.0);
@@ -191,7 +195,7 @@ SceneSpec make_rope(const RopeParams& p) {
         s.particles.push_back({end ? std::string("weight") : id_of("l", i), {r * std::sin(a), 0, -r * std::cos(a)}, {0, 0, 0},
                                end ? p.end_mass : p.link_mass, false});
     }
-    for (std::size_t i = 0; i < std::size_t(p.links); ++i) s.springs.push_back({i, i + 1, p.k, p.c, seg});
+    for (std::size_t i = 0; i < std::size_t(p.links); ++i) s.springs.push_back({i, i + 1, p.k, p.c, seg, {}});
     return s;
 }
 

@@ -1,5 +1,6 @@
 // Scene JSON -> SceneSpec (docs/scene-format.md). Every problem is collected with its JSON pointer.
 #include <map>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -25,10 +26,51 @@ SceneError::SceneError(std::vector<Issue> issues)
       }()),
       issues_(std::move(issues)) {}
 
+const std::vector<std::string>& role_names() {
+    static const std::vector<std::string> names = {"pivot", "axis"};
+    return names;
+}
+
+const Roles& legacy_roles() {
+    static const Roles roles = {{"pivot", "v"}, {"axis", "p"}};
+    return roles;
+}
+
 std::optional<std::size_t> SceneSpec::find(std::string_view id) const {
     for (std::size_t i = 0; i < particles.size(); ++i)
         if (particles[i].id == id) return i;
     return std::nullopt;
+}
+
+std::optional<std::size_t> SceneSpec::find_spring(std::string_view id) const {
+    for (std::size_t i = 0; i < springs.size(); ++i)
+        if (springs[i].id == id) return i;
+    return std::nullopt;
+}
+
+std::string SceneSpec::free_spring_id() const {
+    std::set<std::string_view> used;
+    for (const auto& s : springs) used.insert(s.id);
+    for (std::size_t k = springs.size();; ++k)
+        if (std::string id = "s" + std::to_string(k); !used.count(id)) return id;
+}
+
+void fill_spring_ids(SceneSpec& spec) {
+    std::set<std::string> used;
+    for (const auto& sp : spec.springs)
+        if (!sp.id.empty()) used.insert(sp.id);
+    std::vector<std::size_t> clashing;  // springs whose "s<index>" a named spring has
+    for (std::size_t s = 0; s < spec.springs.size(); ++s) {
+        if (!spec.springs[s].id.empty()) continue;
+        if (used.insert("s" + std::to_string(s)).second) spec.springs[s].id = "s" + std::to_string(s);
+        else clashing.push_back(s);
+    }
+    std::size_t k = spec.springs.size();
+    for (std::size_t s : clashing) {
+        while (used.count("s" + std::to_string(k))) ++k;
+        spec.springs[s].id = "s" + std::to_string(k);
+        used.insert(spec.springs[s].id);
+    }
 }
 
 namespace {
@@ -133,8 +175,9 @@ void read_springs(JsonReader& r, const json& doc, const Defaults& d, SceneSpec& 
             r.fail(ptr, "must be an object");
             continue;
         }
-        r.only(sj, ptr, {"a", "b", "k", "c", "rest"});
+        r.only(sj, ptr, {"id", "a", "b", "k", "c", "rest"});
         SpringSpec sp;
+        if (r.string(sj, ptr, "id", sp.id) && sp.id.empty()) r.fail(ptr + "/id", "must not be empty");
         sp.k = d.k;
         sp.c = d.c;
         bool ok = read_end(r, sj, ptr, "a", by_id, spec.particles.size(), sp.a);
@@ -145,8 +188,9 @@ void read_springs(JsonReader& r, const json& doc, const Defaults& d, SceneSpec& 
         double rest = 0;
         if (r.number(sj, ptr, "rest", rest)) sp.rest = rest;
         if (ok) spec.springs.push_back(sp);
-        else spec.springs.push_back(SpringSpec{0, 0, 1, 0, std::nullopt});  // keep indices aligned
+        else spec.springs.push_back(SpringSpec{0, 0, 1, 0, std::nullopt, sp.id});  // keep indices aligned
     }
+    fill_spring_ids(spec);
 }
 
 void read_planes(JsonReader& r, const json& doc, SceneSpec& spec) {
@@ -197,13 +241,32 @@ void read_integrator(JsonReader& r, const json& doc, SceneSpec& spec) {
     }
 }
 
+void read_roles(JsonReader& r, const json& doc, SceneSpec& spec) {
+    auto it = doc.find("roles");
+    if (it == doc.end()) {
+        // A file from before roles existed: its top's particles are known by their ids.
+        bool all = true;
+        for (const auto& [role, id] : legacy_roles()) all = all && spec.find(id).has_value();
+        if (all) spec.roles = legacy_roles();
+        return;
+    }
+    if (!it->is_object()) {
+        r.fail("/roles", "must be an object of role -> particle id, e.g. {\"pivot\": \"tip\", \"axis\": \"top\"}");
+        return;
+    }
+    for (auto e = it->begin(); e != it->end(); ++e) {
+        std::string id;
+        if (r.string(*it, "/roles", e.key().c_str(), id)) spec.roles[e.key()] = id;  // checked by check_spec()
+    }
+}
+
 }  // namespace
 
 SceneSpec parse_scene_json(const json& doc, const Limits& limits) {
     JsonReader r;
     SceneSpec spec;
     if (!doc.is_object()) throw SceneError("", "a scene must be a JSON object");
-    r.only(doc, "", {"name", "description", "gravity", "defaults", "particles", "springs", "planes", "integrator"});
+    r.only(doc, "", {"name", "description", "gravity", "defaults", "particles", "springs", "planes", "integrator", "roles"});
     r.string(doc, "", "name", spec.name);
     r.string(doc, "", "description", spec.description);
     r.vec3(doc, "", "gravity", spec.gravity);
@@ -220,6 +283,7 @@ SceneSpec parse_scene_json(const json& doc, const Limits& limits) {
     read_springs(r, doc, d, spec);
     read_planes(r, doc, spec);
     read_integrator(r, doc, spec);
+    read_roles(r, doc, spec);
     // Semantic checks run on whatever could be read, so one pass reports every problem; an element
     // the reader already reported (e.g. an unresolved spring end) is not checked again.
     auto element = [](const std::string& p) {

@@ -49,8 +49,13 @@ json scene_to_json(const SceneSpec& spec) {
     doc["particles"] = std::move(parts);
 
     json springs = json::array();
-    for (const auto& s : spec.springs) {
-        json sj = {{"a", spec.particles[s.a].id}, {"b", spec.particles[s.b].id}};
+    for (std::size_t i = 0; i < spec.springs.size(); ++i) {
+        const SpringSpec& s = spec.springs[i];
+        json sj = json::object();
+        // "s<index>" is what a spring without an id gets back when the file is read
+        if (!s.id.empty() && s.id != "s" + std::to_string(i)) sj["id"] = s.id;
+        sj["a"] = spec.particles[s.a].id;
+        sj["b"] = spec.particles[s.b].id;
         if (!uniform) {
             sj["k"] = s.k;
             sj["c"] = s.c;
@@ -65,6 +70,7 @@ json scene_to_json(const SceneSpec& spec) {
         for (const auto& pl : spec.planes) planes.push_back(plane_to_json(pl));
         doc["planes"] = std::move(planes);
     }
+    if (!spec.roles.empty()) doc["roles"] = spec.roles;
     json integ = {{"name", spec.integrator.name}, {"dt", spec.integrator.dt}};
     if (!spec.integrator.options.empty()) integ["options"] = spec.integrator.options;
     doc["integrator"] = std::move(integ);

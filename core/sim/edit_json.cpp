@@ -46,6 +46,19 @@ struct EditReader {
         }
         return std::size_t(it->get<long long>());
     }
+    /// The spring an edit addresses: by "id" (a spring id) or by "index" (scene order), one of them.
+    std::size_t spring(const Simulation& sim) {
+        const bool by_id = e.contains("id"), by_index = e.contains("index");
+        if (by_id && by_index) {
+            r.fail("/id", "give the spring's id or its index, not both");
+            return 0;
+        }
+        if (!by_id) return index("index");  // reports "/index: missing" when neither is there
+        std::string id;
+        if (!r.string(e, "", "id", id)) return 0;
+        done();  // field errors first; then a missing spring is the one problem
+        return sim.spring_index(id);
+    }
 };
 
 }  // namespace
@@ -101,25 +114,29 @@ void Simulation::apply_edit(const json& e) {
         in.done();
         remove_particle(id);
     } else if (op == "set_spring") {
-        in.r.only(e, "", {"op", "index", "k", "c", "rest"});
-        const std::size_t index = in.index("index");
+        in.r.only(e, "", {"op", "id", "index", "k", "c", "rest"});
+        const std::size_t index = in.spring(*this);
         auto k = in.num("k");
         auto c = in.num("c");
         auto rest = in.num("rest");
         in.done();
         set_spring(index, k, c, rest);
     } else if (op == "add_spring") {
-        in.r.only(e, "", {"op", "a", "b", "k", "c", "rest"});
+        in.r.only(e, "", {"op", "id", "a", "b", "k", "c", "rest", "index"});
         const std::string a = in.str("a"), b = in.str("b");
         auto k = in.num("k");
         auto c = in.num("c");
         auto rest = in.num("rest");
         if (!k) in.r.fail("/k", "missing (stiffness in N/m)");
+        std::string id;
+        if (in.r.string(e, "", "id", id) && id.empty()) in.r.fail("/id", "must not be empty");
+        std::optional<std::size_t> at;
+        if (e.contains("index")) at = in.index("index");
         in.done();
-        add_spring(a, b, *k, c.value_or(0.0), rest);
+        add_spring(a, b, *k, c.value_or(0.0), rest, id, at);
     } else if (op == "remove_spring") {
-        in.r.only(e, "", {"op", "index"});
-        const std::size_t index = in.index("index");
+        in.r.only(e, "", {"op", "id", "index"});
+        const std::size_t index = in.spring(*this);
         in.done();
         remove_spring(index);
     } else if (op == "set_gravity") {
@@ -142,6 +159,43 @@ void Simulation::apply_edit(const json& e) {
     } else {
         throw SceneError("/op", "unknown edit '" + op + "'");
     }
+}
+
+json Simulation::edited_values(const json& edits) const {
+    json springs = json::array(), particles = json::array();
+    std::vector<bool> spring_seen(model_.n_springs(), false), particle_seen(model_.n, false);
+    auto each = [&](const json& e) {
+        if (!e.is_object()) return;
+        const auto op = e.value("op", std::string());
+        long s = -1;
+        if (op == "set_spring" || op == "add_spring") {
+            if (auto id = e.find("id"); id != e.end() && id->is_string()) {
+                if (auto i = spec_.find_spring(id->get<std::string>())) s = long(*i);
+            } else if (auto ix = e.find("index"); ix != e.end() && ix->is_number_integer() && op == "set_spring") {
+                s = ix->get<long long>() < long(model_.n_springs()) ? long(ix->get<long long>()) : -1;
+            }
+        }
+        if (s >= 0 && !spring_seen[std::size_t(s)]) {
+            const auto k = std::size_t(s);
+            spring_seen[k] = true;
+            springs.push_back({{"index", k}, {"id", model_.spring_ids[k]}, {"k", model_.spring_k[k]},
+                               {"c", model_.spring_c[k]}, {"rest", model_.spring_rest[k]}});
+        }
+        if (op == "set_particle" || op == "add_particle") {
+            auto id = e.find("id");
+            const long p = id != e.end() && id->is_string() ? model_.index_of(id->get<std::string>()) : -1;
+            if (p >= 0 && !particle_seen[std::size_t(p)]) {
+                particle_seen[std::size_t(p)] = true;
+                particles.push_back({{"index", p}, {"id", model_.ids[std::size_t(p)]}, {"m", model_.mass[std::size_t(p)]},
+                                     {"pinned", std::size_t(p) >= model_.n_free}});
+            }
+        }
+    };
+    if (edits.is_array())
+        for (const auto& e : edits) each(e);
+    else
+        each(edits);
+    return json{{"dt", spec_.integrator.dt}, {"integrator", spec_.integrator.name}, {"springs", springs}, {"particles", particles}};
 }
 
 }  // namespace hooke

@@ -167,6 +167,7 @@ void Simulation::remove_particle(std::string_view id) {
             }
             s.springs = std::move(kept);
             s.particles.erase(s.particles.begin() + long(i));
+            std::erase_if(s.roles, [&](const auto& role) { return role.second == id; });  // the role goes with it
         },
         "remove particle");
 }
@@ -189,7 +190,14 @@ void Simulation::set_spring(std::size_t index, std::optional<double> k, std::opt
         "spring");
 }
 
-std::size_t Simulation::add_spring(std::string_view a, std::string_view b, double k, double c, std::optional<double> rest) {
+std::size_t Simulation::spring_index(std::string_view id, const std::string& pointer) const {
+    auto i = spec_.find_spring(id);
+    if (!i) reject(pointer, "no spring with id '" + std::string(id) + "'");
+    return *i;
+}
+
+std::size_t Simulation::add_spring(std::string_view a, std::string_view b, double k, double c, std::optional<double> rest,
+                                   std::string_view id, std::optional<std::size_t> at) {
     auto ia = spec_.find(a);
     auto ib = spec_.find(b);
     if (!ia) reject("/a", "no particle with id '" + std::string(a) + "'");
@@ -204,9 +212,15 @@ std::size_t Simulation::add_spring(std::string_view a, std::string_view b, doubl
     sub(u, xb, xa);
     const double dist = norm(u);
     if (!(dist > 0)) reject("/b", "the ends coincide: the spring has no direction");
+    if (!id.empty() && spec_.find_spring(id)) reject("/id", "duplicate spring id '" + std::string(id) + "'");
+    const std::size_t index = at.value_or(spec_.springs.size());
+    if (index > spec_.springs.size())
+        reject("/index", "spring index " + std::to_string(index) + " out of range (0 to " + std::to_string(spec_.springs.size()) + ")");
+    const std::string new_id = id.empty() ? spec_.free_spring_id() : std::string(id);
     const double r = rest ? *rest : dist;  // default: relaxed at the particles' current distance
-    edit_spec([&](SceneSpec& s) { s.springs.push_back({*ia, *ib, k, c, r}); }, "add spring");
-    return spec_.springs.size() - 1;
+    edit_spec([&](SceneSpec& s) { s.springs.insert(s.springs.begin() + long(index), SpringSpec{*ia, *ib, k, c, r, new_id}); },
+              "add spring");
+    return index;
 }
 
 void Simulation::remove_spring(std::size_t index) {

@@ -40,6 +40,7 @@ Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 Simulation::~Simulation() = default;
 
 void Simulation::install(SceneSpec spec, State state, bool keep_energy_reference) {
+    fill_spring_ids(spec);  // edits and events address springs by id
     Model model = compile(spec, limits_);  // throws before anything changes
     std::unique_ptr<Integrator> integrator;
     try {

@@ -22,7 +22,7 @@ SceneSpec spring_scene(double k, double m) {
     // far past the initial energy before the particle can swing through the anchor (where the
     // |L| nonlinearity would bound the growth).
     spec.particles = {ParticleSpec{"anchor", {0, 0, 0}, {}, m, true}, ParticleSpec{"m", {0, 0, -1.001}, {}, m, false}};
-    spec.springs = {SpringSpec{0, 1, k, 0, 1.0}};
+    spec.springs = {SpringSpec{0, 1, k, 0, 1.0, {}}};
     return spec;
 }
 SceneSpec cube_scene(double k, double m) {

@@ -44,7 +44,7 @@ SceneSpec plane_scene(double friction, double vt) {
     SceneSpec spec;
     spec.particles = {ParticleSpec{"a", {0, 0, 0.02}, {vt, 0.3 * vt, -0.4}, 0.5, false},
                       ParticleSpec{"b", {0.3, 0.1, 0.2}, {0.1, -0.2, 0.3}, 0.7, false}};
-    spec.springs = {SpringSpec{0, 1, 2e3, 3.0, 0.3}};
+    spec.springs = {SpringSpec{0, 1, 2e3, 3.0, 0.3, {}}};
     PlaneSpec pl;
     pl.point = {0, 0, 0};
     pl.normal = {0, 0.2, 1};

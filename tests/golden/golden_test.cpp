@@ -32,8 +32,8 @@ TEST_CASE("there are the eight lessons, each with scene.json, lesson.md and expe
         CHECK(fs::exists(d / "expected.json"));
         const SceneSpec s = parse_scene(test::read_text((d / "scene.json").string()));
         if (d.filename().string().find("top") != std::string::npos || d.filename() == "08-stability") {
-            CHECK(s.find("v"));  // every top lesson: vertex "v", axis particle "p"
-            CHECK(s.find("p"));
+            CHECK(s.roles.count("pivot"));  // every top lesson names its vertex and axis particle
+            CHECK(s.roles.count("axis"));
         }
     }
 }

@@ -43,7 +43,7 @@ TEST_CASE("implicit Euler's spin loss on the top: (L0/L)^2 - 1 within 10 % of 2 
     const double pi_n = std::numbers::pi / p.n, r2 = p.radius * p.radius;
     const double ring_mass = p.mass / (2 * p.n);
     const double Omega2 = p.k * (4 * std::sin(pi_n) * std::sin(pi_n) + 1 + r2 / (r2 + p.height * p.height)) / ring_mass;
-    const long ip = c.model.index_of("p"), iv = c.model.index_of("v");
+    const long ip = c.model.role_axis, iv = c.model.role_pivot;
     REQUIRE(ip >= 0);
     REQUIRE(iv >= 0);
     auto axial = [&](const State& s) {
@@ -72,7 +72,7 @@ TEST_CASE("implicit Euler's spin loss on a single rotor matches 2 h omega^2 t (1
     SceneSpec spec;
     spec.gravity = {0, 0, 0};
     spec.particles = {ParticleSpec{"a", {0, 0, 0}, {}, 1, true}, ParticleSpec{"m", {R, 0, 0}, {0, w * R, 0}, m, false}};
-    spec.springs = {SpringSpec{0, 1, k, 0, L0len}};
+    spec.springs = {SpringSpec{0, 1, k, 0, L0len, {}}};
     auto c = hooke::test::compiled(spec);
     const double L0 = compute_diagnostics(c.model, c.state).angular_momentum[2];
     for (double h : {2.5e-4, 1e-3}) {

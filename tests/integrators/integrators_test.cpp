@@ -20,7 +20,7 @@ Spring single_spring(double k = 100, double m = 1, double c = 0) {
     SceneSpec spec;
     spec.gravity = {0, 0, 0};
     spec.particles = {ParticleSpec{"anchor", {0, 0, 0}, {}, 1, true}, ParticleSpec{"m", {1.1, 0, 0}, {}, m, false}};
-    spec.springs = {SpringSpec{0, 1, k, c, 1.0}};
+    spec.springs = {SpringSpec{0, 1, k, c, 1.0, {}}};
     auto cc = hooke::test::compiled(spec);
     return {cc.model, cc.state, std::sqrt(k / m)};
 }

@@ -52,8 +52,8 @@ TEST_CASE("rigid top: nutation period and mean precession within 1e-6 of theory,
         p.omega = omega;
         auto c = compiled(make_top(p));
         RigidBody body(c.model, c.state);
-        // The symmetry axis: from the vertex v to the axis particle p.
-        const long iv = c.model.index_of("v"), ip = c.model.index_of("p");
+        // The symmetry axis: from the vertex (pivot role) to the axis particle (axis role).
+        const long iv = c.model.role_pivot, ip = c.model.role_axis;
         REQUIRE(iv >= 0);
         REQUIRE(ip >= 0);
         Vec3 a0{};
@@ -127,7 +127,7 @@ TEST_CASE("predicted particles move rigidly: pairwise distances and the Kabsch a
 TEST_CASE("bodies the reference cannot follow are refused with a reason") {
     SceneSpec spec;
     spec.particles = {ParticleSpec{"a", {0, 0, 0}, {0, 0, 0}, 1, true}, ParticleSpec{"b", {1, 0, 0}, {}, 1, false}};
-    spec.springs = {SpringSpec{0, 1, 1e3, 0, std::nullopt}};
+    spec.springs = {SpringSpec{0, 1, 1e3, 0, std::nullopt, {}}};
     auto c = compiled(spec);
     CHECK_THROWS_WITH_AS(RigidBody(c.model, c.state), doctest::Contains("collinear"), std::invalid_argument);
 }

@@ -1,2 +1,3 @@
 hooke_test_sources(test_unit scene_errors_test.cpp)
 hooke_test_sources(test_physics equilibrium_test.cpp)
+hooke_test_sources(test_unit roles_test.cpp)

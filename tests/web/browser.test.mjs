@@ -87,6 +87,30 @@ test("editing a spring's k in the inspector changes the diagnostics", async () =
   await page.close();
 });
 
+test('deleting a spring in the inspector, then undo and redo: the same spring goes, comes back in its place, goes again', async () => {
+  const page = await open(`${web.url}?lesson=${encodeURIComponent(lessons[0])}`);
+  const model = () => page.evaluate(() => { const m = window.hooke.client.model; return { ids: m.spring_ids.slice(), ends: m.springs.map((e) => e.join('-')), k: m.k.slice() }; });
+  const before = await model();
+  const S = 3;
+  await page.evaluate((s) => window.hooke.inspector.show({ kind: 'spring', index: s }), S);
+  const heading = await page.locator('#inspector h3').textContent();
+  assert.ok(heading.startsWith(`Spring ${before.ids[S]}:`), `the inspector names the spring by id: ${heading}`);
+  await page.click('#inspector button[data-a=delete]');
+  await until(page, (n) => window.hooke.client.model.springs.length === n, before.ids.length - 1, 'the delete');
+  const deleted = await model();
+  assert.ok(!deleted.ids.includes(before.ids[S]));
+  await page.click('#undo');
+  await until(page, (n) => window.hooke.client.model.springs.length === n, before.ids.length, 'the undo');
+  assert.deepEqual(await model(), before, 'undo puts the same spring back at the same place with the same id');
+  await page.evaluate((s) => window.hooke.inspector.show({ kind: 'spring', index: s }), S);
+  assert.equal(await page.locator('#inspector h3').textContent(), heading);
+  await page.click('#redo');
+  await until(page, (n) => window.hooke.client.model.springs.length === n, before.ids.length - 1, 'the redo');
+  assert.deepEqual(await model(), deleted, 'redo removes that same spring again');
+  assert.deepEqual(page.check(), []);
+  await page.close();
+});
+
 /// Pixels of one colour (within 40 per channel) in the canvas of the plot titled `title`.
 async function plotPixels(page, title, rgb) {
   return page.evaluate(([t, c]) => {

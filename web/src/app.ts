@@ -1,7 +1,7 @@
 // The page's model of one simulation session: it sends protocol messages, keeps the newest frame
 // and the model (from `loaded`), feeds the view, plots, gauge and inspector, and handles blow-ups
 // (pause, advisor message, rewind to the last good snapshot, "use stable dt").
-import { DIAG, type AdvisorEvent, type BlowupEvent, type Control, type Frame, type Loaded, type SimEvent, type Status } from './protocol';
+import { DIAG, type AdvisorEvent, type BlowupEvent, type Control, type EditedValues, type Frame, type Loaded, type SimEvent, type Status } from './protocol';
 import { SocketSession, WorkerSession, type Session, type SessionHandlers } from './transport';
 import type { Edit } from './history';
 
@@ -72,8 +72,7 @@ export class SimClient {
   private maybeSnapshot(f: Frame): void {
     if (this.readOnly || f.status !== 'playing') return;
     const now = performance.now();
-    const ratio = f.diag[DIAG.h_omega] / f.diag[DIAG.limit];
-    if (now - this.lastSnapshotMs > 2000 && !(ratio > 1)) {
+    if (now - this.lastSnapshotMs > 2000 && f.diag[DIAG.level] !== 2) {  // 2: unstable
       this.lastSnapshotMs = now;
       this.send({ type: 'snapshot', name: 'good' });
     }
@@ -106,7 +105,7 @@ export class SimClient {
       case 'status': this.status = e.status; this.rate = e.rate; this.listener.status(e.status); break;
       case 'advisor': this.advisor = e; this.listener.advisor(e); break;
       case 'blowup': this.onBlowup(e); break;
-      case 'edited': this.applyEdited(e.edits as Edit[]); this.listener.edited(); break;
+      case 'edited': this.showEdited(e.values); this.listener.edited(); break;
       case 'class': this.role = e.role; this.listener.classInfo(e.code, e.role, e.viewers); break;
       case 'error': if (!answered) this.listener.error(e.message); break;
       default: break;
@@ -123,20 +122,17 @@ export class SimClient {
     this.listener.blowup(b, rewound);
   }
 
-  /// Keep the local model copy in step with accepted non-structural edits.
-  private applyEdited(edits: Edit[]): void {
+  /// Keep the local model copy in step with accepted edits: the values come from the core's
+  /// answer (a structural edit also sends a whole new `loaded` model).
+  private showEdited(v: EditedValues | undefined): void {
     const m = this.model;
-    if (!m) return;
-    for (const e of edits) {
-      if (e.op === 'set_spring' && typeof e.index === 'number') {
-        if (typeof e.k === 'number') m.k[e.index] = e.k;
-        if (typeof e.c === 'number') m.c[e.index] = e.c;
-        if (typeof e.rest === 'number') m.rest[e.index] = e.rest;
-      } else if (e.op === 'set_particle' && typeof e.id === 'string' && typeof e.m === 'number') {
-        const i = m.ids.indexOf(e.id);
-        if (i >= 0) m.mass[i] = e.m;
-      } else if (e.op === 'set_dt' && typeof e.dt === 'number') m.dt = e.dt;
-      else if (e.op === 'set_integrator' && typeof e.name === 'string') m.integrator = e.name;
+    if (!m || !v) return;
+    for (const s of v.springs) {
+      if (m.spring_ids[s.index] !== s.id) continue;  // a `loaded` with the new spring order follows
+      m.k[s.index] = s.k; m.c[s.index] = s.c; m.rest[s.index] = s.rest;
     }
+    for (const p of v.particles) if (m.ids[p.index] === p.id) m.mass[p.index] = p.m;
+    m.dt = v.dt;
+    m.integrator = v.integrator;
   }
 }

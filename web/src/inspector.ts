@@ -32,8 +32,12 @@ export class Inspector {
       const a = m.ids[this.connectFrom], b = m.ids[p.index];
       const ks = m.k.slice().sort((x, y) => x - y), cs = m.c.slice().sort((x, y) => x - y);
       const k = ks.length ? ks[ks.length >> 1] : 1e5, c = cs.length ? cs[cs.length >> 1] : 0;
-      // the new spring is appended: its scene index is the current spring count
-      this.host.edit([{ op: 'add_spring', a, b, k, c }], [{ op: 'remove_spring', index: m.springs.length }]);
+      // the page names the new spring, so its undo (and a redo after it) address that same spring
+      const used = new Set(m.spring_ids);
+      let n = m.springs.length;
+      while (used.has(`s${n}`)) n++;
+      const id = `s${n}`;
+      this.host.edit([{ op: 'add_spring', id, a, b, k, c }], [{ op: 'remove_spring', id }]);
       this.connectFrom = -1;
       this.show({ kind: 'spring', index: m.springs.length });
       return true;
@@ -79,7 +83,7 @@ export class Inspector {
     } else {
       const s = this.sel.index, [a, b] = m.springs[s];
       const strain = this.host.strains()?.[s];
-      this.box.innerHTML = `<h3>Spring ${s}: ${m.ids[a]} – ${m.ids[b]}</h3><table>
+      this.box.innerHTML = `<h3>Spring ${m.spring_ids[s]}: ${m.ids[a]} – ${m.ids[b]}</h3><table>
         ${this.field('k [N/m]', 'k', m.k[s])}${this.field('c [kg/s]', 'c', m.c[s])}${this.field('rest [m]', 'rest', m.rest[s])}
         <tr><td>strain</td><td data-a="strain">${strain !== undefined ? strain.toExponential(3) : '–'}</td></tr>
         </table><div class="row"><button data-a="delete" ${ro}>Delete spring</button><button data-a="close">Close</button></div>`;
@@ -105,9 +109,9 @@ export class Inspector {
       this.box.querySelector<HTMLElement>('[data-a=hint]')!.hidden = false;
     }
     if (a === 'delete' && this.sel.kind === 'spring') {
-      const s = this.sel.index, [ia, ib] = m.springs[s];
-      // undo re-adds it (at the end of the spring order)
-      this.host.edit([{ op: 'remove_spring', index: s }], [{ op: 'add_spring', a: m.ids[ia], b: m.ids[ib], k: m.k[s], c: m.c[s], rest: m.rest[s] }]);
+      const s = this.sel.index, [ia, ib] = m.springs[s], id = m.spring_ids[s];
+      // undo puts the same spring back at the same place with the same id
+      this.host.edit([{ op: 'remove_spring', id }], [{ op: 'add_spring', id, index: s, a: m.ids[ia], b: m.ids[ib], k: m.k[s], c: m.c[s], rest: m.rest[s] }]);
       this.show(null);
     }
   }
@@ -135,7 +139,8 @@ export class Inspector {
       const s = this.sel.index, v = Number(el.value);
       const old = f === 'k' ? m.k[s] : f === 'c' ? m.c[s] : m.rest[s];
       if (v === old) return; // a change event on blur with nothing changed
-      this.host.edit([{ op: 'set_spring', index: s, [f]: v }], [{ op: 'set_spring', index: s, [f]: old }]);
+      const id = m.spring_ids[s];
+      this.host.edit([{ op: 'set_spring', id, [f]: v }], [{ op: 'set_spring', id, [f]: old }]);
     }
   }
 }

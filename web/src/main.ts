@@ -7,7 +7,7 @@ import { History, type Edit } from './history';
 import { Inspector } from './inspector';
 import { lessonFiles, lessonTitle } from './lessons';
 import { Plots } from './plots';
-import { DIAG, type AdvisorEvent, type Frame, type Loaded, type Status } from './protocol';
+import { DIAG, LEVELS, type AdvisorEvent, type Frame, type Loaded, type Status } from './protocol';
 import { decodeShare, download, downloadCanvasPng, encodeShare, loadSavedScene, saveScene } from './share';
 import { SweepPanel } from './sweep';
 import { theoryOf } from './theory';
@@ -98,7 +98,7 @@ function onLoaded(m: Loaded): void {
   }
   if (m.reason === 'load') {
     history.clear();
-    const isTop = m.tracked.v !== undefined && m.tracked.p !== undefined;
+    const isTop = m.roles.pivot !== undefined && m.roles.axis !== undefined;
     plots.setTop(isTop, isTop ? theoryOf(lessons.find((l) => l.id === lessonId)?.expected ?? '') : null);
   }
   inspector.refresh();
@@ -113,16 +113,16 @@ function onStatus(s: Status): void {
 }
 
 function onAdvisor(a: AdvisorEvent): void {
-  updateGauge(a.h_omega, a.limit ?? Infinity);
+  updateGauge(a.h_omega, a.limit ?? Infinity, a.ratio ?? Infinity, a.level);
 }
 
-function updateGauge(hOmega: number, limit: number): void {
-  const ratio = Number.isFinite(limit) && limit > 0 ? hOmega / limit : 0;
+/// The stability gauge: h·ω_max against the integrator's limit, ratio and level from the core.
+function updateGauge(hOmega: number, limit: number, ratio: number, level: (typeof LEVELS)[number]): void {
   const g = $('gauge');
-  g.className = ratio > 1 ? 'unstable' : ratio > 0.8 ? 'warning' : '';
+  g.className = level === 'ok' ? '' : level;
   $('gauge-fill').style.width = `${Math.min(100, ratio * 100)}%`;
   const lim = Number.isFinite(limit) ? limit.toFixed(2) : '∞ (unconditionally stable)';
-  $('gauge-text').textContent = `dt·ω_max = ${hOmega.toFixed(3)} of limit ${lim}: ${(ratio * 100).toFixed(0)} %${ratio > 1 ? ' — UNSTABLE: above the limit' : ratio > 0.8 ? ' — WARNING: close to the stability limit' : ''}`;
+  $('gauge-text').textContent = `dt·ω_max = ${hOmega.toFixed(3)} of limit ${lim}: ${Number.isFinite(ratio) ? `${(ratio * 100).toFixed(0)} %` : "no step is stable"}${level === 'unstable' ? ' — UNSTABLE: above the limit' : level === 'warning' ? ' — WARNING: close to the stability limit' : ''}`;
 }
 
 function syncInputs(): void {
@@ -146,13 +146,11 @@ function onClassInfo(code: string, role: Role, viewers: number): void {
 }
 
 // ---- frames -> view, plots, HUD (at display rate, newest frame only) ----
-function tiltAndPrecession(f: Frame, m: Loaded): { tilt: number; precession: number } | null {
-  if (m.tracked.v === undefined || m.tracked.p === undefined) return null;
-  const v = 3 * m.tracked.v, p = 3 * m.tracked.p, x = f.positions;
-  const ux = x[p] - x[v], uy = x[p + 1] - x[v + 1], uz = x[p + 2] - x[v + 2];
-  return { tilt: Math.atan2(Math.hypot(ux, uy), uz), precession: Math.atan2(uy, ux) };
+/// The top's tilt and continuous precession angle, as the core computed them (NaN: not a top).
+function topAngles(f: Frame): { tilt: number; precession: number } | null {
+  const tilt = f.diag[DIAG.tilt], precession = f.diag[DIAG.precession];
+  return Number.isFinite(tilt) && Number.isFinite(precession) ? { tilt, precession } : null;
 }
-let phiTurns = 0, phiLast = 0;
 
 function frameLoop(now: number): void {
   const f = client?.frame, m = client?.model;
@@ -162,22 +160,14 @@ function frameLoop(now: number): void {
     view.update(f.positions, f.strains, [d[DIAG.lx], d[DIAG.ly], d[DIAG.lz]]);
     const cf = compare?.frame;
     if (cf && cf.seq !== lastCompareSeq) { lastCompareSeq = cf.seq; view.updateGhost(cf.positions); }
-    let top = tiltAndPrecession(f, m);
-    if (top) {
-      // unwrap the azimuth so the precession angle grows continuously
-      if (plots.precession.length === 0) { phiTurns = 0; phiLast = top.precession; }
-      if (top.precession - phiLast > Math.PI) phiTurns -= 2 * Math.PI;
-      if (top.precession - phiLast < -Math.PI) phiTurns += 2 * Math.PI;
-      phiLast = top.precession;
-      top = { tilt: top.tilt, precession: top.precession + phiTurns };
-    }
+    const top = topAngles(f);
     const lastT = plots.energy.cols[0][plots.energy.length - 1];
     if (lastT === undefined ? f.seq !== staleSeq : f.t > lastT) {
       plots.add(f.t, [d[DIAG.kinetic], d[DIAG.spring], d[DIAG.gravity], d[DIAG.contact], d[DIAG.dissipated], d[DIAG.total]],
         d[DIAG.drift], d[DIAG.lz], cf ? [cf.diag[DIAG.drift], cf.diag[DIAG.lz]] : [NaN, NaN], top,
         [d[DIAG.vibration] ?? NaN, cf ? cf.diag[DIAG.vibration] ?? NaN : NaN]);
     }
-    updateGauge(d[DIAG.h_omega], d[DIAG.limit]);
+    updateGauge(d[DIAG.h_omega], d[DIAG.limit], d[DIAG.ratio], LEVELS[d[DIAG.level]] ?? 'ok');
     $('hud-t').textContent = `t = ${f.t.toFixed(3)} s`;
     $('hud-rate').textContent = f.behind ? '(behind real time)' : '';
     inspector.tick();
@@ -271,8 +261,9 @@ function wireControls(): void {
     if (!m || !x) return;
     const redo: Edit[] = [], undo: Edit[] = [];
     m.springs.forEach(([a, b], i) => {
-      redo.push({ op: 'set_spring', index: i, rest: Math.hypot(x[3 * b] - x[3 * a], x[3 * b + 1] - x[3 * a + 1], x[3 * b + 2] - x[3 * a + 2]) });
-      undo.push({ op: 'set_spring', index: i, rest: m.rest[i] });
+      const id = m.spring_ids[i];
+      redo.push({ op: 'set_spring', id, rest: Math.hypot(x[3 * b] - x[3 * a], x[3 * b + 1] - x[3 * a + 1], x[3 * b + 2] - x[3 * a + 2]) });
+      undo.push({ op: 'set_spring', id, rest: m.rest[i] });
     });
     sendEdit(redo, undo);
   };

@@ -11,7 +11,11 @@ export const DIAG = {
   px: 7, py: 8, pz: 9, lx: 10, ly: 11, lz: 12, comx: 13, comy: 14, comz: 15,
   max_strain: 16, energy_reference: 17, drift: 18, dt: 19, h_omega: 20, limit: 21,
   steps: 22, force_evals: 23, inertia: 24, vibration: 33,
+  tilt: 34, precession: 35, ratio: 36, level: 37,
 } as const;
+
+/// The stability levels of the `level` diagnostic (0, 1, 2) and of the advisor event.
+export const LEVELS = ['ok', 'warning', 'unstable'] as const;
 
 export type Status = 'empty' | 'paused' | 'playing' | 'unstable';
 const STATUS_CODES: Status[] = ['empty', 'paused', 'playing', 'unstable'];
@@ -68,9 +72,10 @@ export interface Loaded {
   source?: { lesson?: string; scene?: boolean };
   name: string; description: string; revision: number; t: number;
   ids: string[]; scene_index: number[]; mass: number[]; pinned: boolean[];
-  springs: [number, number][]; rest: number[]; k: number[]; c: number[];
+  springs: [number, number][]; spring_ids: string[]; rest: number[]; k: number[]; c: number[];
   planes: Plane[]; gravity: number[]; integrator: string; dt: number;
-  tracked: { v?: number; p?: number };
+  tracked: Record<string, number>;          // the role particles keyed by their ids (older pages)
+  roles: { pivot?: number; axis?: number };  // model indices of the scene's role particles
   reason: 'load' | 'reset' | 'restore' | 'edit';
 }
 
@@ -84,7 +89,13 @@ export interface BlowupEvent { type: 'blowup'; t_detected: number; t_good: numbe
 export interface ErrorEvent { type: 'error'; code: string; message: string; pointer?: string; req?: unknown; issues?: { pointer: string; message: string }[] }
 export interface HelloEvent { type: 'hello'; protocol: number; version: string; transport: 'server' | 'worker'; role: 'solo' | 'teacher' | 'viewer'; limits: Record<string, number> }
 export interface ClassEvent { type: 'class'; code: string; role: 'solo' | 'teacher' | 'viewer'; viewers: number }
-export interface EditedEvent { type: 'edited'; edits: Record<string, unknown>[]; revision: number }
+/// What the accepted edits changed, as the core's model now has it (the page applies these values, never the edits).
+export interface EditedValues {
+  dt: number; integrator: string;
+  springs: { index: number; id: string; k: number; c: number; rest: number }[];
+  particles: { index: number; id: string; m: number; pinned: boolean }[];
+}
+export interface EditedEvent { type: 'edited'; edits: Record<string, unknown>[]; revision: number; values: EditedValues }
 export interface SnapshotEvent { type: 'snapshot'; name: string; t: number; revision: number; names: string[] }
 export interface SceneEvent { type: 'scene'; scene: Record<string, unknown> }
 

@@ -1,5 +1,5 @@
 // The 3D view (three.js, z up): particles sized by mass, pinned ones marked, springs coloured by
-// strain, floor planes, a fading trail of the tracked particle (the top's p), the top's axis and
+// strain, floor planes, a fading trail of the top's axis-role particle, the top's axis and
 // angular-momentum vector, and an optional ghost (the compared integrator). Picking by click.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -140,8 +140,8 @@ export class View3D {
       this.pinMarks.add(ring);
     }
     this.rest = rest;
-    const isTop = m.tracked.v !== undefined && m.tracked.p !== undefined;
-    this.trackIndex = isTop ? m.tracked.p! : -1;
+    const isTop = m.roles.pivot !== undefined && m.roles.axis !== undefined;
+    this.trackIndex = isTop ? m.roles.axis! : -1;
     this.axisArrow.visible = this.lArrow.visible = isTop;
     if (m.reason !== 'edit') this.clearTrail();
     this.needFit = refit;
@@ -300,9 +300,9 @@ export class View3D {
     }
     if (this.trackIndex >= 0) this.pushTrail(pos, this.trackIndex);
     this.follow(pos);
-    if (this.axisArrow.visible && m.tracked.v !== undefined && m.tracked.p !== undefined) {
-      const v = new THREE.Vector3().fromArray(pos, 3 * m.tracked.v);
-      const p = new THREE.Vector3().fromArray(pos, 3 * m.tracked.p);
+    if (this.axisArrow.visible && m.roles.pivot !== undefined && m.roles.axis !== undefined) {
+      const v = new THREE.Vector3().fromArray(pos, 3 * m.roles.pivot);
+      const p = new THREE.Vector3().fromArray(pos, 3 * m.roles.axis);
       const axis = p.clone().sub(v);
       const len = axis.length();
       this.axisArrow.position.copy(v);

@@ -49,14 +49,14 @@ std::string WasmSim::load(const std::string& json_text) {
         sim_ = std::move(next);
         snapshots_.clear();
         after_model_change();
-        last_azimuth_ = azimuth_turns_ = 0;
+        top_trace_ = TopTrace();
     });
 }
 
 void WasmSim::after_model_change() {
     const Model& m = sim_->model();
-    top_vertex_ = static_cast<int>(m.index_of("v"));
-    top_axis_ = static_cast<int>(m.index_of("p"));
+    top_vertex_ = static_cast<int>(m.role_pivot);
+    top_axis_ = static_cast<int>(m.role_axis);
     if (top_vertex_ < 0 || top_axis_ < 0) top_vertex_ = top_axis_ = -1;
     strain_.assign(m.n_springs(), 0.0);
 }
@@ -75,7 +75,7 @@ void WasmSim::reset() {
     if (!sim_) return;
     sim_->reset();
     after_model_change();
-    last_azimuth_ = azimuth_turns_ = 0;
+    top_trace_ = TopTrace();
 }
 
 std::string WasmSim::apply_edit(const std::string& edit_json) {
@@ -116,12 +116,7 @@ const double* WasmSim::strains() {
     const Model& m = sim_->model();
     const auto& x = sim_->state().x;
     strain_.resize(m.n_springs());
-    for (std::size_t s = 0; s < m.n_springs(); ++s) {
-        const std::size_t a = 3 * m.spring_a[s], b = 3 * m.spring_b[s];
-        const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
-        const double L = std::sqrt(dx * dx + dy * dy + dz * dz);
-        strain_[s] = (L - m.spring_rest[s]) / m.spring_rest[s];  // (L - L0) / L0
-    }
+    for (std::size_t s = 0; s < m.n_springs(); ++s) strain_[s] = spring_strain(m, x.data(), s);
     return strain_.data();
 }
 
@@ -141,21 +136,9 @@ const double* WasmSim::diag_buffer() {
         diag_[D_COMX + i] = d.com[i];
     }
     diag_[D_MAX_STRAIN] = d.max_strain;
-    diag_[D_TILT] = diag_[D_PRECESSION] = std::numeric_limits<double>::quiet_NaN();
-    if (top_vertex_ >= 0) {
-        // Axis u = x_p - x_v; tilt = angle from +z, precession = azimuth of u, unwrapped.
-        const auto& x = sim_->state().x;
-        const std::size_t v = 3 * static_cast<std::size_t>(top_vertex_), p = 3 * static_cast<std::size_t>(top_axis_);
-        const double ux = x[p] - x[v], uy = x[p + 1] - x[v + 1], uz = x[p + 2] - x[v + 2];
-        const double horiz = std::sqrt(ux * ux + uy * uy);
-        diag_[D_TILT] = std::atan2(horiz, uz);
-        const double az = std::atan2(uy, ux);
-        const double pi = 3.14159265358979323846;
-        if (az - last_azimuth_ > pi) azimuth_turns_ -= 2 * pi;
-        if (az - last_azimuth_ < -pi) azimuth_turns_ += 2 * pi;
-        last_azimuth_ = az;
-        diag_[D_PRECESSION] = az + azimuth_turns_;
-    }
+    const auto top = top_trace_.sample(sim_->model(), sim_->state());
+    diag_[D_TILT] = top[0];
+    diag_[D_PRECESSION] = top[1];
     diag_[D_STEPS] = static_cast<double>(sim_->steps_taken());
     diag_[D_FORCE_EVALS] = static_cast<double>(sim_->force_evals());
     diag_[D_STATUS] = sim_->status() == RunStatus::ok ? 0 : 1;

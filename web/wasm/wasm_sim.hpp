@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "hooke/observables.hpp"
 #include "hooke/simulation.hpp"
 
 namespace hooke::web {
@@ -28,7 +29,7 @@ enum DiagSlot : int {
     D_LX, D_LY, D_LZ, ///< angular momentum [kg m^2/s]
     D_COMX, D_COMY, D_COMZ, ///< centre of mass [m]
     D_MAX_STRAIN,     ///< max |L - L0| / L0 [-]
-    D_TILT,           ///< top: angle of the axis (vertex -> p) from +z [rad]; NaN when not a top
+    D_TILT,           ///< top: angle of the axis (pivot -> axis role) from +z [rad]; NaN when not a top
     D_PRECESSION,     ///< top: azimuth of the axis about z, unwrapped [rad]; NaN when not a top
     D_STEPS,          ///< accepted steps since load/reset
     D_FORCE_EVALS,    ///< force evaluations since load/reset
@@ -86,7 +87,7 @@ public:
     /// +inf when the sizes differ. Used by the speed-vs-accuracy sweep.
     double max_position_difference(const WasmSim& other) const;
 
-    /// The top's particles (vertex, axis particle p) by id when the scene is a top, else -1.
+    /// The top's particles (model indices of the pivot and axis roles) when the scene has them, else -1.
     int top_vertex() const { return top_vertex_; }
     int top_axis() const { return top_axis_; }
 
@@ -98,7 +99,7 @@ private:
     std::map<int, Snapshot> snapshots_;
     int next_slot_ = 1;
     int top_vertex_ = -1, top_axis_ = -1;
-    double last_azimuth_ = 0, azimuth_turns_ = 0;  // unwrapping of the precession angle [rad]
+    TopTrace top_trace_;  // tilt and continuous precession angle
 };
 
 }  // namespace hooke::web

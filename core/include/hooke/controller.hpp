@@ -16,6 +16,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "hooke/observables.hpp"
 #include "hooke/simulation.hpp"
 
 namespace hooke {
@@ -169,6 +170,7 @@ private:
     std::uint32_t sequence_ = 0;
     double omega_max_ = 0;        ///< cached from the advisor at load/edit [rad/s]
     double h_omega_limit_ = 0;    ///< the integrator's h*omega limit (inf: unconditional)
+    TopTrace top_trace_;          ///< the top's tilt and precession angle, frame by frame
     StabilityReport report_;      ///< the advisor's last report (it costs milliseconds: once per change)
     std::map<std::string, Snapshot> snapshots_;
     std::deque<std::string> snapshot_order_;

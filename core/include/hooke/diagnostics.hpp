@@ -33,8 +33,11 @@ struct Diagnostics {
 };
 
 Diagnostics compute_diagnostics(const Model& model, const State& state);
-/// Total mechanical energy E = kinetic + spring + gravity + contact [J].
+/// Total mechanical energy E = kinetic + spring + gravity + contact [J] (the step loop's own
+/// function: the same operations in the same order).
 double mechanical_energy(const Model& model, const State& state);
+/// Strain of spring s (scene order) at positions x (model order): (L - L0) / L0 [-], L = |x_b - x_a|.
+double spring_strain(const Model& model, const double* x, std::size_t s);
 /// Inertia tensor of the particles about a point [kg m^2].
 Mat3 inertia_about(const Model& model, const State& state, const Vec3& point);
 
@@ -53,6 +56,14 @@ struct StabilityReport {
 };
 
 StabilityReport advise(const Model& model, const State& state);
+
+/// How close a step is to its integrator's stability limit: h_omega / limit (0 when the limit is
+/// infinite: unconditionally stable; inf when no step is stable).
+double stability_ratio(double h_omega, double limit);
+/// The gauge's level for a ratio: "ok" up to 0.8, "warning" up to 1, "unstable" above.
+enum class StabilityLevel { ok = 0, warning = 1, unstable = 2 };
+StabilityLevel stability_level(double ratio);
+const char* stability_level_name(StabilityLevel level);
 
 /// Limit on h*omega for the linear mode x'' = -omega^2 x - 2 zeta omega x' of a named integrator,
 /// found by bisection on the spectral radius of the method's amplification matrix.

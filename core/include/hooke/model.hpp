@@ -50,6 +50,7 @@ struct Model {
     std::vector<double> inv_mass;            ///< 1/m [1/kg], 0 for pinned (n)
 
     // springs, scene order
+    std::vector<std::string> spring_ids;  ///< id of each spring (n_springs)
     std::vector<std::uint32_t> spring_a;  ///< first end, model order (n_springs)
     std::vector<std::uint32_t> spring_b;  ///< second end, model order (n_springs)
     std::vector<double> spring_k;         ///< stiffness k [N/m] (n_springs)
@@ -67,6 +68,9 @@ struct Model {
 
     /// Pivot for angular momentum: the first pinned particle in scene order (model index), or -1.
     long pivot = -1;
+    /// The particles with the scene's roles (model index, -1 when the scene names none):
+    /// role_pivot the top's vertex, role_axis the far end of its figure axis.
+    long role_pivot = -1, role_axis = -1;
 
     std::size_t n_springs() const { return spring_k.size(); }
     /// Model index of a particle id, or -1.

@@ -54,6 +54,7 @@ struct SpringSpec {
     double k = 0;                    ///< stiffness [N/m], > 0
     double c = 0;                    ///< dashpot [kg/s], >= 0
     std::optional<double> rest;      ///< rest length [m]; default: initial distance of a and b
+    std::string id;                  ///< unique among springs; parse_scene() gives "s<index>" when absent
 };
 
 struct PlaneSpec {
@@ -71,6 +72,18 @@ struct IntegratorSpec {
     std::map<std::string, double> options; ///< method options (rtol, atol, min_step, max_step, ...)
 };
 
+/// Particle roles (docs/scene-format.md, "Roles"): role name -> particle id. The known roles are
+/// role_names(); a top's observables, the page's trail and axis arrow follow these particles.
+using Roles = std::map<std::string, std::string>;
+
+/// The roles a scene may name, in documentation order: "pivot" (the top's vertex, the tip it
+/// turns about) and "axis" (the particle at the far end of its figure axis).
+const std::vector<std::string>& role_names();
+
+/// The particle ids that give the default roles to a scene file without "roles" (files from
+/// before roles existed): {"pivot": "v", "axis": "p"}, when both particles exist.
+const Roles& legacy_roles();
+
 struct SceneSpec {
     std::string name;
     std::string description;
@@ -79,10 +92,19 @@ struct SceneSpec {
     std::vector<SpringSpec> springs;
     std::vector<PlaneSpec> planes;
     IntegratorSpec integrator;
+    Roles roles;                           ///< role -> particle id (each names an existing particle)
 
     /// Index of the particle with this id, or nullopt.
     std::optional<std::size_t> find(std::string_view id) const;
+    /// Index (scene order) of the spring with this id, or nullopt.
+    std::optional<std::size_t> find_spring(std::string_view id) const;
+    /// A spring id not used yet: "s<k>" with the smallest k >= springs.size() that is free.
+    std::string free_spring_id() const;
 };
+
+/// Give every spring without an id "s<index>"; where a named spring has that, the smallest free
+/// "s<k>" with k >= the spring count.
+void fill_spring_ids(SceneSpec& spec);
 
 /// Parse scene JSON text. Throws SceneError listing every problem with its JSON pointer.
 SceneSpec parse_scene(std::string_view json_text, const Limits& limits = {});

@@ -85,7 +85,7 @@ public:
     /// Replace the whole scene (validated first; on error nothing changes).
     void load(SceneSpec spec);
 
-    // ---- live edits (ids are particle ids; spring index is in scene order) ----
+    // ---- live edits (particles by id; springs by scene index, spring_index() resolves an id) ----
     void set_particle_mass(std::string_view id, double m);
     void set_particle_position(std::string_view id, const Vec3& x);
     void set_particle_velocity(std::string_view id, const Vec3& v);
@@ -96,16 +96,26 @@ public:
     void remove_particle(std::string_view id);
     void set_spring(std::size_t index, std::optional<double> k, std::optional<double> c,
                     std::optional<double> rest);
-    /// Adds a spring; rest length defaults to the particles' current distance. Returns its index.
+    /// Adds a spring; rest length defaults to the particles' current distance. `id` (default: a
+    /// free "s<k>") must be unused; `at` is its scene index (default: the end; the springs from
+    /// there on move up by one). Returns its index.
     std::size_t add_spring(std::string_view a, std::string_view b, double k, double c,
-                           std::optional<double> rest = std::nullopt);
+                           std::optional<double> rest = std::nullopt, std::string_view id = {},
+                           std::optional<std::size_t> at = std::nullopt);
     void remove_spring(std::size_t index);
+    /// Scene index of the spring with this id; throws SceneError at `pointer` when there is none.
+    std::size_t spring_index(std::string_view id, const std::string& pointer = "/id") const;
     void set_gravity(const Vec3& g);
     void set_integrator(std::string_view name);
     void set_dt(double dt);
     /// One edit as JSON, e.g. {"op":"set_spring","index":3,"k":2e5}. Errors name the field
     /// ("/k: must be > 0, got -5"). See docs/scene-format.md, "Live edits".
     void apply_edit(const nlohmann::json& edit);
+    /// What accepted edits changed, as the model now has it (the page shows these values and
+    /// applies nothing itself): {dt, integrator, springs: [{index, id, k, c, rest}],
+    /// particles: [{index (model order), id, m, pinned}]}, one entry per spring or particle
+    /// that an edit named and that still exists.
+    nlohmann::json edited_values(const nlohmann::json& edits) const;
 
 private:
     void install(SceneSpec spec, State state, bool keep_energy_reference);
