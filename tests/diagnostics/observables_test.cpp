@@ -73,12 +73,13 @@ TEST_CASE("TopTrace restarts the precession angle when the time goes back") {
     TopTrace trace;
     const auto first = trace.sample(sim.model(), sim.state());
     double last = first[1];
-    for (int i = 0; i < 40; ++i) {
+    while (sim.state().t < 1.0) {
         sim.step(100);
         last = trace.sample(sim.model(), sim.state())[1];
     }
-    // 1 s at the lesson's mean precession 0.6085 rad/s: the angle has grown by about that much
-    CHECK(last - first[1] == doctest::Approx(0.6085).epsilon(0.15));
+    // about 1 s at the lesson's mean precession, 0.6085 rad/s (README; the nutation moves the
+    // angle by up to ~0.04 rad about the mean motion): the angle has grown by about that much
+    CHECK(last - first[1] == doctest::Approx(0.6085 * sim.state().t).epsilon(0.15));
     sim.reset();
     const auto again = trace.sample(sim.model(), sim.state());
     CHECK(again[0] == first[0]);
