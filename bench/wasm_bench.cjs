@@ -78,9 +78,8 @@ function wasmStepsPerSecond(mod, scene, minMs = 1500) {
     ms = Number(process.hrtime.bigint() - t0) / 1e6;
     n = Math.min(n * 2, 20000);
   }
-  const info = JSON.parse(sim.info());
   sim.delete();
-  return { sps: (steps / ms) * 1000, steps, n: info.n, springs: info.spring_a.length };
+  return { sps: (steps / ms) * 1000, steps, n: scene.particles.length, springs: scene.springs.length };
 }
 
 function nativeStepsPerSecond(scene, steps) {

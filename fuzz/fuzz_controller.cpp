@@ -18,8 +18,9 @@ const char* kScene = R"({"name":"fuzz","particles":[{"id":"a","x":[0,0,0],"pinne
 
 void check_reply(const hooke::Reply& r) {
     for (const auto* list : {&r.reply, &r.broadcast})
-        for (const std::string& e : *list) {
-            auto j = nlohmann::json::parse(e, nullptr, false);
+        for (const nlohmann::json& e : *list) {
+            // what a transport sends: the text must read back as the same kind of event
+            auto j = nlohmann::json::parse(hooke::event_text(e), nullptr, false);
             if (j.is_discarded() || !j.is_object() || !j.contains("type")) __builtin_trap();
         }
 }

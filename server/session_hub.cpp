@@ -18,7 +18,7 @@ double epoch_ms() {
     using namespace std::chrono;
     return duration<double, std::milli>(system_clock::now().time_since_epoch()).count();
 }
-bool is_error_event(const std::string& e) { return e.find("\"type\":\"error\"") != std::string::npos; }
+bool is_error_event(const json& e) { return e.is_object() && e.value("type", std::string()) == "error"; }
 /// Messages above this size from a connection that has a session are parsed on its worker.
 constexpr std::size_t large_message_bytes = 64 * 1024;
 }  // namespace
@@ -139,18 +139,20 @@ std::size_t SessionHub::viewers_of(const Session& s) const {
 }
 
 void SessionHub::notify_viewer_count(Session& s) {
-    const std::string e = json{{"type", "class"}, {"code", s.class_code}, {"role", "teacher"},
-                               {"viewers", viewers_of(s)}}.dump();
+    const std::string e = event_text(json{{"type", "class"}, {"code", s.class_code}, {"role", "teacher"},
+                                          {"viewers", viewers_of(s)}});
     for (Client* c : s.clients)
         if (c->role == Role::teacher) c->send_text(e);
 }
 
 void SessionHub::error(Client& c, const std::string& code, const std::string& pointer, const std::string& message,
-                       const std::string& req_json) {
+                       const json* req) {
+    send_error(c, Controller::error_event(code, pointer, message, req));
+}
+
+void SessionHub::send_error(Client& c, const json& event) {
     ++metrics_.ws_errors;
-    json req;
-    if (!req_json.empty()) req = json::parse(req_json, nullptr, false);
-    c.send_text(Controller::error_event(code, pointer, message, req_json.empty() ? nullptr : &req));
+    c.send_text(event_text(event));
 }
 
 bool SessionHub::on_open(Client& c, double now_s) {
@@ -158,7 +160,7 @@ bool SessionHub::on_open(Client& c, double now_s) {
     clients_[c.id] = &c;
     c.tokens = std::max(1.0, opt_.max_messages_per_s);
     c.bucket_time_s = now_s;
-    c.send_text(idle_->hello(Role::solo));
+    c.send_text(event_text(idle_->hello(Role::solo)));
     // No session yet: a private one is created by the first message that needs it, so students who
     // only join a class never count against --max-sessions.
     if (!opt_.quiet) log_line("ws", c.peer + " #" + std::to_string(c.id) + " open");
@@ -196,32 +198,25 @@ void SessionHub::on_message(Client& c, std::string_view text, double now_s) {
     }
     c.tokens -= 1.0;
     if (c.session && text.size() > large_message_bytes) {
-        // A large message of a session (a scene load): parsed on the session's worker, inside
+        // A large message of a session (a scene load): read on the session's worker, inside
         // Controller::handle with the same guard, so the io thread never spends milliseconds on it.
         Pending p;
         p.text = std::string(text);
         p.bytes = text.size();
-        return enqueue(*c.session, c, std::move(p), "");
+        return enqueue(*c.session, c, std::move(p), nullptr);
     }
-    // The one JSON entry point of the WebSocket: size and nesting depth checked before any use.
-    json msg;
-    try {
-        msg = parse_json_guarded(text, opt_.max_message_bytes);
-    } catch (const JsonInputError& e) {
-        if (e.code == "bad_json") return error(c, "bad_json", "", "message is not valid JSON");
-        return error(c, e.code, "", e.what());
-    }
-    const std::string type = (msg.is_object() && msg.contains("type") && msg["type"].is_string())
-                                 ? msg["type"].get<std::string>()
-                                 : std::string();
-    if (type == "host" || type == "join" || type == "leave") return handle_class_message(c, type, msg, now_s);
+    // The one JSON entry point of the WebSocket: size and nesting depth checked before any use,
+    // then the message table's checks (req, type, fields, role); read once, handed on parsed.
+    Message m = Controller::read_message(text, c.role, opt_.max_message_bytes);
+    if (!m.ok()) return send_error(c, m.error);
+    if (m.kind->transport) return handle_class_message(c, m, now_s);
     if (!c.session) {
         // Messages that need no simulation are answered by the idle controller (never loaded).
-        if (type.empty() || type == "hello" || type == "ping" || type == "subscribe") {
-            Reply r = idle_->handle_parsed(std::move(msg), Role::solo);
+        if (!m.kind->needs_session) {
+            Reply r = idle_->handle(std::move(m));
             for (auto& e : r.reply) {
                 if (is_error_event(e)) ++metrics_.ws_errors;
-                c.send_text(std::move(e));
+                c.send_text(event_text(e));
             }
             if (r.subscribe) c.sub = *r.subscribe;
             return;
@@ -229,7 +224,7 @@ void SessionHub::on_message(Client& c, std::string_view text, double now_s) {
         if (sessions_.size() >= opt_.max_sessions)
             return error(c, "limit", "", "the server runs its limit of " + std::to_string(opt_.max_sessions) +
                                              " sessions; try again later",
-                         msg.contains("req") ? msg["req"].dump() : "");
+                         m.req());
         attach(c, new_session("", now_s), Role::solo, now_s);
         if (!opt_.quiet)
             log_line("ws", c.peer + " #" + std::to_string(c.id) + " private session (" + std::to_string(sessions_.size()) +
@@ -237,21 +232,20 @@ void SessionHub::on_message(Client& c, std::string_view text, double now_s) {
     }
     Session& s = *c.session;
     // Cheap messages are answered at once when nothing of this session is in flight (order kept).
-    const bool cheap = type == "hello" || type == "ping" || type == "subscribe" || type == "play" || type == "pause" ||
-                       type == "set_rate" || type == "step";
-    if (cheap && !s.busy && s.inbox.empty()) return deliver(s, s.controller->handle_parsed(std::move(msg), c.role), &c);
-    const std::string req = msg.is_object() && msg.contains("req") ? msg["req"].dump() : "";
+    if (m.kind->cheap && !s.busy && s.inbox.empty()) return deliver(s, s.controller->handle(std::move(m)), &c);
     Pending p;
-    p.msg = std::move(msg);
     p.bytes = text.size();
-    enqueue(s, c, std::move(p), req);
+    const json* req = m.req();
+    const json req_copy = req ? *req : json();
+    p.msg = std::move(m);
+    enqueue(s, c, std::move(p), req ? &req_copy : nullptr);
 }
 
-void SessionHub::enqueue(Session& s, Client& c, Pending p, const std::string& req_json) {
+void SessionHub::enqueue(Session& s, Client& c, Pending p, const json* req) {
     if (s.inbox_bytes + p.bytes > opt_.max_inbox_bytes)
         return error(c, "busy", "", "the session is still working on " + std::to_string(s.inbox.size()) +
                                         " earlier messages; wait for their replies",
-                     req_json);
+                     req);
     p.client = c.id;
     p.role = c.role;
     s.inbox_bytes += p.bytes;
@@ -271,16 +265,14 @@ void SessionHub::pump(Session& s) {
             continue;
         }
         if (!post_io_) {  // no transport thread to report back to: run here
-            deliver(s, p.text.empty() ? s.controller->handle_parsed(std::move(p.msg), p.role)
-                                      : s.controller->handle(p.text, p.role), c);
+            deliver(s, p.text.empty() ? s.controller->handle(std::move(p.msg)) : s.controller->handle(p.text, p.role), c);
             continue;
         }
         s.busy = true;
         Session* sp = &s;
         pool_->submit([this, sp, p = std::move(p)]() mutable {
             const auto t0 = std::chrono::steady_clock::now();
-            Reply r = p.text.empty() ? sp->controller->handle_parsed(std::move(p.msg), p.role)
-                                     : sp->controller->handle(p.text, p.role);
+            Reply r = p.text.empty() ? sp->controller->handle(std::move(p.msg)) : sp->controller->handle(p.text, p.role);
             const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
             post_io_([this, sp, id = p.client, r = std::move(r), ns]() mutable { finish(sp, id, std::move(r), ns); });
         });
@@ -302,7 +294,7 @@ void SessionHub::finish(Session* s, std::uint64_t client, Reply&& r, double ns) 
 }
 
 void SessionHub::send_describe(Session& s, Client& c) {
-    for (auto& e : s.controller->describe()) c.send_text(std::move(e));
+    for (const auto& e : s.controller->describe()) c.send_text(event_text(e));
     if (s.controller->loaded()) send_frame_now(s, &c);
 }
 
@@ -321,17 +313,19 @@ bool SessionHub::join_allowed(Client& c, double now_s) {
 
 void SessionHub::deliver(Session& s, Reply&& r, Client* sender) {
     if (sender) {
-        for (auto& e : r.reply) {
+        for (const auto& e : r.reply) {
             if (is_error_event(e)) ++metrics_.ws_errors;
-            sender->send_text(std::move(e));
+            sender->send_text(event_text(e));
         }
         if (r.subscribe) {
             sender->sub = *r.subscribe;
             sender->next_frame_s = 0;
         }
     }
-    for (const auto& e : r.broadcast)
-        for (Client* c : s.clients) c->send_text(e);
+    for (const auto& e : r.broadcast) {
+        const std::string text = event_text(e);  // serialised once for every client of the session
+        for (Client* c : s.clients) c->send_text(text);
+    }
     if (r.frame) send_frame_now(s);
 }
 
@@ -349,20 +343,16 @@ void SessionHub::send_frame_now(Session& s, Client* only) {
         if ((!only || c == only) && c->sub.rate_hz > 0) c->send_frame(frame);
 }
 
-void SessionHub::handle_class_message(Client& c, const std::string& type, const json& msg, double now_s) {
-    std::string req = msg.contains("req") ? msg["req"].dump() : "";
-    if (req.size() > 64) return error(c, "invalid", "/req", "/req: must be at most 64 characters of JSON");
-    std::vector<std::string> allowed = {"type", "req"};
-    if (type != "leave") allowed.push_back("class");
-    if (type == "host") allowed.push_back("token");
-    for (auto it = msg.begin(); it != msg.end(); ++it)
-        if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end())
-            return error(c, "invalid", "/" + it.key(), "/" + it.key() + ": unknown field", req);
+void SessionHub::handle_class_message(Client& c, const Message& m, double now_s) {
+    // The message table already checked "req", the fields and the role (Controller::read_message).
+    const json& msg = m.msg;
+    const std::string_view type = m.kind->type;
+    const json* req = m.req();
     auto reply_class = [&](const std::string& code, const char* role, std::size_t viewers) {
         json e = {{"type", "class"}, {"code", code.empty() ? json(nullptr) : json(code)}, {"role", role},
                   {"viewers", viewers}};
-        if (!req.empty()) e["req"] = msg["req"];
-        c.send_text(e.dump());
+        if (req) e["req"] = *req;
+        c.send_text(event_text(e));
     };
     const std::size_t freed = (c.session && c.session->class_code.empty()) ? 1 : 0;  // our private session
     if (type == "leave") {
@@ -506,8 +496,8 @@ void SessionHub::end_gone_classes() {
     // Ended by the teacher (or expired): every client is told and goes back to having no session.
     for (Session* s : gone) {
         const std::string code = s->class_code;
-        const std::string e = json{{"type", "class"}, {"code", nullptr}, {"role", "solo"}, {"viewers", 0},
-                                   {"ended", code}}.dump();
+        const std::string e = event_text(json{{"type", "class"}, {"code", nullptr}, {"role", "solo"},
+                                              {"viewers", 0}, {"ended", code}});
         const std::vector<Client*> clients = s->clients;
         for (Client* c : clients) {
             c->send_text(e);

@@ -56,8 +56,8 @@ public:
 struct Pending {
     enum class Kind { message, describe } kind = Kind::message;  ///< describe: a late joiner's catch-up
     std::uint64_t client = 0;   ///< sender's connection id (it may have closed meanwhile)
-    nlohmann::json msg;
-    std::string text;           ///< a large message still unparsed: its worker parses it
+    Message msg;                ///< a message read and checked on the io thread
+    std::string text;           ///< a large message still unparsed: its worker reads it
     Role role = Role::solo;
     std::size_t bytes = 0;      ///< text size, for the per-session inbox cap
 };
@@ -130,18 +130,20 @@ private:
     void deliver(Session& s, Reply&& r, Client* sender);
     void send_frame_now(Session& s, Client* only = nullptr);
     std::shared_ptr<const std::vector<std::uint8_t>> encode(Session& s, bool strains);
-    void handle_class_message(Client& c, const std::string& type, const nlohmann::json& msg, double now_s);
+    void handle_class_message(Client& c, const Message& m, double now_s);
     void pump(Session& s);
-    /// Queue one message (parsed in p.msg, or raw in p.text) on its session's worker and pump it,
-    /// or answer `busy` when the session's inbox would exceed --max-inbox-bytes.
-    void enqueue(Session& s, Client& c, Pending p, const std::string& req_json);
+    /// Queue one message (read in p.msg, or raw in p.text) on its session's worker and pump it,
+    /// or answer `busy` (echoing `req`) when the session's inbox would exceed --max-inbox-bytes.
+    void enqueue(Session& s, Client& c, Pending p, const nlohmann::json* req);
     void finish(Session* s, std::uint64_t client, Reply&& r, double ns);
     void drop_session(Session* s);
     void send_describe(Session& s, Client& c);
     bool join_allowed(Client& c, double now_s);
     void end_gone_classes();
     void error(Client& c, const std::string& code, const std::string& pointer, const std::string& message,
-               const std::string& req_json = "");
+               const nlohmann::json* req = nullptr);
+    /// Send an error event and count it.
+    void send_error(Client& c, const nlohmann::json& event);
     std::size_t viewers_of(const Session& s) const;
     void notify_viewer_count(Session& s);
 

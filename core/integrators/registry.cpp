@@ -9,18 +9,19 @@ namespace {
 struct Entry {
     const char* name;
     std::unique_ptr<Integrator> (*make)(const IntegratorSpec&);
+    bool implicit;
 };
 
 const std::vector<Entry>& entries() {
     static const std::vector<Entry> table = {
-        {"explicit_euler", make_explicit_euler},
-        {"symplectic_euler", make_symplectic_euler},
-        {"verlet", make_verlet},
-        {"rk4", make_rk4},
-        {"rk45", make_rk45},
-        {"dop853", make_dop853},
-        {"implicit_euler", make_implicit_euler},
-        {"implicit_midpoint", make_implicit_midpoint},
+        {"explicit_euler", make_explicit_euler, false},
+        {"symplectic_euler", make_symplectic_euler, false},
+        {"verlet", make_verlet, false},
+        {"rk4", make_rk4, false},
+        {"rk45", make_rk45, false},
+        {"dop853", make_dop853, false},
+        {"implicit_euler", make_implicit_euler, true},
+        {"implicit_midpoint", make_implicit_midpoint, true},
     };
     return table;
 }
@@ -33,6 +34,18 @@ const std::vector<std::string>& integrator_names() {
         return n;
     }();
     return names;
+}
+
+const std::vector<IntegratorInfo>& integrator_infos() {
+    static const std::vector<IntegratorInfo> infos = [] {
+        std::vector<IntegratorInfo> out;
+        for (const auto& e : entries()) {
+            const auto made = e.make(IntegratorSpec{});
+            out.push_back({e.name, std::string(made->label()), made->adaptive(), e.implicit});
+        }
+        return out;
+    }();
+    return infos;
 }
 
 bool is_integrator(std::string_view name) {

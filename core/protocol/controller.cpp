@@ -55,18 +55,69 @@ std::string title_of(const std::string& md) {
     return {};
 }
 
-std::string blowup_event(const BlowUp& b) {
+json blowup_event(const BlowUp& b) {
     return json{{"type", "blowup"}, {"t_detected", b.t_detected}, {"t_good", b.t_good}, {"h", b.h},
                 {"omega_max", b.omega_max}, {"stable_dt", b.stable_dt}, {"reason", b.reason},
-                {"message", b.message}}
-        .dump();
+                {"message", b.message}};
 }
 
-bool viewer_may_send(const std::string& type) {
-    return type == "hello" || type == "subscribe" || type == "get_scene" || type == "ping";
-}
+/// Longest accepted "req", as JSON text [characters].
+constexpr std::size_t max_req_chars = 64;
+
+constexpr unsigned solo_teacher = role_bit(Role::solo) | role_bit(Role::teacher);
 
 }  // namespace
+
+/// A row of the message table and the member function that runs it.
+struct Controller::Route {
+    MessageType info;
+    Reply (Controller::*run)(const json& msg, Role role);
+};
+
+const std::vector<Controller::Route>& Controller::routes() {
+    // type, fields besides type/req, roles, transport, cheap, needs_session; handler
+    static const std::vector<Route> table = {
+        {{"hello", {"protocol"}, all_roles, false, true, false}, &Controller::on_hello},
+        {{"load", {"lesson", "scene", "play"}, solo_teacher}, &Controller::on_load},
+        {{"play", {}, solo_teacher, false, true}, &Controller::on_play},
+        {{"pause", {}, solo_teacher, false, true}, &Controller::on_pause},
+        {{"step", {"n"}, solo_teacher, false, true}, &Controller::on_step},
+        {{"reset", {}, solo_teacher}, &Controller::on_reset},
+        {{"set_rate", {"rate"}, solo_teacher, false, true}, &Controller::on_set_rate},
+        {{"edit", {"edit"}, solo_teacher}, &Controller::on_edit},
+        {{"set_dt", {"dt"}, solo_teacher}, &Controller::on_set_shorthand},
+        {{"set_integrator", {"name"}, solo_teacher}, &Controller::on_set_shorthand},
+        {{"snapshot", {"name"}, solo_teacher}, &Controller::on_snapshot},
+        {{"restore", {"name"}, solo_teacher}, &Controller::on_restore},
+        {{"subscribe", {"rate_hz", "strains"}, all_roles, false, true, false}, &Controller::on_subscribe},
+        {{"get_scene", {}, all_roles}, &Controller::on_get_scene},
+        {{"advise", {}, solo_teacher}, &Controller::on_advise},
+        {{"ping", {"t"}, all_roles, false, true, false}, &Controller::on_ping},
+        // Class mode runs in the server's hub; a Controller alone (the worker) answers "unsupported".
+        {{"host", {"class", "token"}, all_roles, true}, &Controller::on_class_message},
+        {{"join", {"class"}, all_roles, true}, &Controller::on_class_message},
+        {{"leave", {}, all_roles, true}, &Controller::on_class_message},
+    };
+    return table;
+}
+
+const std::vector<MessageType>& Controller::message_types() {
+    static const std::vector<MessageType> types = [] {
+        std::vector<MessageType> out;
+        for (const Route& r : routes()) out.push_back(r.info);
+        return out;
+    }();
+    return types;
+}
+
+const json* Message::req() const {
+    if (!msg.is_object()) return nullptr;
+    auto it = msg.find("req");
+    if (it == msg.end() || it->dump().size() > max_req_chars) return nullptr;
+    return &*it;
+}
+
+std::string event_text(const json& event) { return event.dump(-1, ' ', false, json::error_handler_t::replace); }
 
 Controller::Controller(ControllerLimits limits, LessonResolver lessons, std::string transport)
     : limits_(limits), lessons_(std::move(lessons)), transport_(std::move(transport)) {}
@@ -81,53 +132,87 @@ void Controller::set_status(SessionStatus s, Reply& out) {
     out.broadcast.push_back(status_event());
 }
 
-Reply Controller::handle(std::string_view text, Role role) {
-    Reply out;
-    if (text.size() > limits_.max_message_bytes) {
-        out.reply.push_back(error_event("too_large", "",
-                                        "message of " + std::to_string(text.size()) + " bytes exceeds the limit of " +
-                                            std::to_string(limits_.max_message_bytes) + " bytes"));
-        return out;
+Message Controller::read_message(std::string_view text, Role role, std::size_t max_bytes) {
+    Message m;
+    m.role = role;
+    if (text.size() > max_bytes) {
+        m.error = error_event("too_large", "", "message of " + std::to_string(text.size()) +
+                                                   " bytes exceeds the limit of " + std::to_string(max_bytes) + " bytes");
+        return m;
     }
     json msg;
     try {
-        msg = parse_json_guarded(text, limits_.max_message_bytes);
+        msg = parse_json_guarded(text, max_bytes);
     } catch (const JsonInputError& e) {
-        out.reply.push_back(e.code == "bad_json" ? error_event("bad_json", "", "message is not valid JSON")
-                                                 : error_event(e.code, "", e.what()));
-        return out;
+        m.error = e.code == "bad_json" ? error_event("bad_json", "", "message is not valid JSON")
+                                       : error_event(e.code, "", e.what());
+        return m;
     }
-    return handle_parsed(std::move(msg), role);
+    return check_message(std::move(msg), role);
 }
 
-Reply Controller::handle_parsed(json msg, Role role) {
-    Reply out;
-    if (!msg.is_object()) {
-        out.reply.push_back(error_event("bad_json", "", "message must be a JSON object"));
-        return out;
+Message Controller::check_message(json msg, Role role) {
+    Message m;
+    m.msg = std::move(msg);
+    m.role = role;
+    if (!m.msg.is_object()) {
+        m.error = error_event("bad_json", "", "message must be a JSON object");
+        return m;
     }
-    const json* req = nullptr;
-    if (auto it = msg.find("req"); it != msg.end()) {
-        if (it->dump().size() > 64) {
-            out.reply.push_back(error_event("invalid", "/req", "/req: must be at most 64 characters of JSON"));
-            return out;
-        }
-        req = &*it;
+    if (auto it = m.msg.find("req"); it != m.msg.end() && it->dump().size() > max_req_chars) {
+        m.error = error_event("invalid", "/req",
+                              "/req: must be at most " + std::to_string(max_req_chars) + " characters of JSON");
+        return m;
     }
+    const json* req = m.req();
     try {
-        auto t = msg.find("type");
-        if (t == msg.end()) throw MessageError("invalid", "/type", "required");
+        auto t = m.msg.find("type");
+        if (t == m.msg.end()) throw MessageError("invalid", "/type", "required");
         if (!t->is_string()) throw MessageError("invalid", "/type", "must be a string, got " + protocol::short_dump(*t));
-        const std::string type = t->get<std::string>();
-        if (role == Role::viewer && !viewer_may_send(type))
+        const std::string& type = t->get_ref<const std::string&>();
+        const MessageType* kind = nullptr;
+        for (const MessageType& k : message_types())
+            if (k.type == type) kind = &k;
+        if (!kind) throw MessageError("unknown_type", "/type", "unknown message type " + protocol::short_dump(type));
+        if ((kind->roles & role_bit(role)) == 0)
             throw MessageError("read_only", "/type",
                                protocol::short_dump(type) + " is not allowed for a class viewer (read-only)");
-        out = dispatch(msg, role);
+        for (auto it = m.msg.begin(); it != m.msg.end(); ++it) {
+            const std::string& key = it.key();
+            if (key == "type" || key == "req") continue;
+            if (std::find(kind->fields.begin(), kind->fields.end(), key) == kind->fields.end())
+                throw MessageError("invalid", "/" + protocol::pointer_key(key), "unknown field");
+        }
+        m.kind = kind;
     } catch (const MessageError& e) {
-        json ev = json::parse(error_event(e.code, e.pointer, e.what(), req));
+        m.error = error_event(e.code, e.pointer, e.what(), req);
+    }
+    return m;
+}
+
+Reply Controller::handle(std::string_view text, Role role) {
+    return handle(read_message(text, role, limits_.max_message_bytes));
+}
+
+Reply Controller::handle_parsed(json msg, Role role) { return handle(check_message(std::move(msg), role)); }
+
+Reply Controller::handle(Message m) {
+    Reply out;
+    if (!m.ok()) {
+        out.reply.push_back(std::move(m.error));
+        return out;
+    }
+    const json* req = m.req();
+    const Route* route = nullptr;
+    for (const Route& r : routes())
+        if (r.info.type == m.kind->type) route = &r;
+    try {
+        out = dispatch(*route, m.msg, m.role);
+    } catch (const MessageError& e) {
+        json ev = error_event(e.code, e.pointer, e.what(), req);
         if (!e.issues.empty()) ev["issues"] = e.issues;
         out = Reply{};
-        out.reply.push_back(ev.dump());
+        out.reply.push_back(std::move(ev));
         return out;
     } catch (const SceneError& e) {
         out = Reply{};
@@ -139,157 +224,186 @@ Reply Controller::handle_parsed(json msg, Role role) {
         return out;
     }
     // Echo the request id on the events that answer the sender.
-    if (req) {
-        for (auto& e : out.reply) {
-            json ev = json::parse(e);
-            ev["req"] = *req;
-            e = ev.dump();
+    if (req)
+        for (auto& e : out.reply) e["req"] = *req;
+    return out;
+}
+
+Reply Controller::dispatch(const Route& route, const json& msg, Role role) { return (this->*route.run)(msg, role); }
+
+void Controller::need_scene() const {
+    if (!sim_) throw MessageError("not_loaded", "/type", "no scene loaded: send \"load\" first");
+}
+
+void Controller::need_stable() const {
+    if (status_ == SessionStatus::unstable)
+        throw MessageError("invalid", "/type",
+                           "the run is unstable: change dt or the model (edit), restore a snapshot, or reset");
+}
+
+Reply Controller::on_hello(const json& msg, Role role) {
+    protocol::get_integer(msg, "protocol", 1, 1, 1);
+    Reply out;
+    out.reply.push_back(hello(role));
+    return out;
+}
+
+Reply Controller::on_load(const json& msg, Role) { return do_load(msg); }
+
+Reply Controller::on_play(const json&, Role) {
+    need_scene();
+    need_stable();
+    Reply out;
+    set_status(SessionStatus::playing, out);
+    return out;
+}
+
+Reply Controller::on_pause(const json&, Role) {
+    need_scene();
+    pending_steps_ = 0;
+    Reply out;
+    if (status_ == SessionStatus::playing) set_status(SessionStatus::paused, out);
+    return out;
+}
+
+Reply Controller::on_step(const json& msg, Role) {
+    const auto n = protocol::get_integer(msg, "n", 1, static_cast<long long>(limits_.max_step_n), 1);
+    need_scene();
+    need_stable();
+    Reply out;
+    set_status(SessionStatus::paused, out);
+    if (limits_.defer_steps) {
+        // Taken by advance() within the transport's per-tick budget; the frame follows the last.
+        pending_steps_ = std::min<std::size_t>(pending_steps_ + static_cast<std::size_t>(n), limits_.max_step_n);
+    } else {
+        sim_->step(static_cast<std::size_t>(n));
+        if (sim_->status() == RunStatus::unstable) {
+            out.broadcast.push_back(blowup_event(*sim_->blowup()));
+            set_status(SessionStatus::unstable, out);
         }
+        out.frame = true;
     }
     return out;
 }
 
-Reply Controller::dispatch(const json& msg, Role role) {
-    const std::string type = msg["type"].get<std::string>();
+Reply Controller::on_reset(const json&, Role) {
+    need_scene();
+    sim_->reset();
+    sim_->clear_blowup();
+    status_ = SessionStatus::paused;
+    debt_ = 0;
+    pending_steps_ = 0;
+    refresh_advisor();
     Reply out;
-    auto need_scene = [&] {
-        if (!sim_) throw MessageError("not_loaded", "/type", "no scene loaded: send \"load\" first");
-    };
-    auto need_stable = [&] {
-        if (status_ == SessionStatus::unstable)
-            throw MessageError("invalid", "/type",
-                               "the run is unstable: change dt or the model (edit), restore a snapshot, or reset");
-    };
-    if (type == "hello") {
-        check_fields(msg, {"type", "req", "protocol"});
-        protocol::get_integer(msg, "protocol", 1, 1, 1);
-        out.reply.push_back(hello(role));
-    } else if (type == "load") {
-        check_fields(msg, {"type", "req", "lesson", "scene", "play"});
-        out = do_load(msg);
-    } else if (type == "play") {
-        check_fields(msg, {"type", "req"});
-        need_scene();
-        need_stable();
-        set_status(SessionStatus::playing, out);
-    } else if (type == "pause") {
-        check_fields(msg, {"type", "req"});
-        need_scene();
-        pending_steps_ = 0;
-        if (status_ == SessionStatus::playing) set_status(SessionStatus::paused, out);
-    } else if (type == "step") {
-        check_fields(msg, {"type", "req", "n"});
-        const auto n = protocol::get_integer(msg, "n", 1, static_cast<long long>(limits_.max_step_n), 1);
-        need_scene();
-        need_stable();
-        set_status(SessionStatus::paused, out);
-        if (limits_.defer_steps) {
-            // Taken by advance() within the transport's per-tick budget; the frame follows the last.
-            pending_steps_ = std::min<std::size_t>(pending_steps_ + static_cast<std::size_t>(n), limits_.max_step_n);
-        } else {
-            sim_->step(static_cast<std::size_t>(n));
-            if (sim_->status() == RunStatus::unstable) {
-                out.broadcast.push_back(blowup_event(*sim_->blowup()));
-                set_status(SessionStatus::unstable, out);
-            }
-            out.frame = true;
-        }
-    } else if (type == "reset") {
-        check_fields(msg, {"type", "req"});
-        need_scene();
-        sim_->reset();
-        sim_->clear_blowup();
-        status_ = SessionStatus::paused;
-        debt_ = 0;
-        pending_steps_ = 0;
-        refresh_advisor();
-        out.broadcast.push_back(loaded_event("reset"));
-        out.broadcast.push_back(status_event());
-        out.frame = true;
-    } else if (type == "set_rate") {
-        check_fields(msg, {"type", "req", "rate"});
-        rate_ = protocol::get_number(msg, "rate", limits_.min_rate, limits_.max_rate);
-        debt_ = 0;
-        out.broadcast.push_back(status_event());
-    } else if (type == "edit") {
-        check_fields(msg, {"type", "req", "edit"});
-        need_scene();
-        auto it = msg.find("edit");
-        if (it == msg.end()) throw MessageError("invalid", "/edit", "required");
-        if (it->is_array()) {
-            if (it->empty() || it->size() > 1000)
-                throw MessageError("invalid", "/edit", "must hold 1 to 1000 edits, got " + std::to_string(it->size()));
-            out = do_edit(*it, "/edit", true);
-        } else {
-            out = do_edit(json::array({*it}), "/edit", false);
-        }
-    } else if (type == "set_dt" || type == "set_integrator") {
-        const bool is_dt = type == "set_dt";
-        check_fields(msg, {"type", "req", is_dt ? "dt" : "name"});
-        need_scene();
-        const char* key = is_dt ? "dt" : "name";
-        if (!msg.contains(key)) throw MessageError("invalid", std::string("/") + key, "required");
-        json edit = {{"op", type}, {key, msg[key]}};
-        out = do_edit(json::array({edit}), "", false);
-    } else if (type == "snapshot") {
-        check_fields(msg, {"type", "req", "name"});
-        need_scene();
-        const std::string name = protocol::get_string(msg, "name", 64, std::string("default"));
-        if (snapshots_.count(name) == 0) {
-            snapshot_order_.push_back(name);
-            while (snapshot_order_.size() > limits_.max_snapshots) {
-                snapshots_.erase(snapshot_order_.front());
-                snapshot_order_.pop_front();
-            }
-        }
-        snapshots_.insert_or_assign(name, sim_->snapshot());
-        out.reply.push_back(json{{"type", "snapshot"}, {"name", name}, {"t", sim_->state().t},
-                                 {"revision", sim_->revision()},
-                                 {"names", json(std::vector<std::string>(snapshot_order_.begin(), snapshot_order_.end()))}}
-                                .dump());
-    } else if (type == "restore") {
-        check_fields(msg, {"type", "req", "name"});
-        need_scene();
-        const std::string name = protocol::get_string(msg, "name", 64, std::string("default"));
-        auto it = snapshots_.find(name);
-        if (it == snapshots_.end()) throw MessageError("not_found", "/name", "no snapshot named \"" + name + "\"");
-        sim_->restore(it->second);
-        sim_->clear_blowup();
-        status_ = SessionStatus::paused;
-        debt_ = 0;
-        pending_steps_ = 0;
-        refresh_advisor();
-        out.broadcast.push_back(loaded_event("restore"));
-        out.broadcast.push_back(status_event());
-        out.broadcast.push_back(advisor_event());
-        out.frame = true;
-    } else if (type == "subscribe") {
-        check_fields(msg, {"type", "req", "rate_hz", "strains"});
-        Subscription s;
-        s.rate_hz = protocol::get_number(msg, "rate_hz", 0, limits_.max_frame_hz, 30.0);
-        s.strains = protocol::get_bool(msg, "strains", false);
-        out.subscribe = s;
-        out.reply.push_back(json{{"type", "subscribed"}, {"rate_hz", s.rate_hz}, {"strains", s.strains}}.dump());
-    } else if (type == "get_scene") {
-        check_fields(msg, {"type", "req"});
-        need_scene();
-        out.reply.push_back(json{{"type", "scene"}, {"scene", scene_to_json(sim_->spec())}}.dump());
-    } else if (type == "advise") {
-        check_fields(msg, {"type", "req"});
-        need_scene();
-        refresh_advisor();  // at the current geometry
-        out.reply.push_back(advisor_event());
-    } else if (type == "ping") {
-        check_fields(msg, {"type", "req", "t"});
-        const double t = protocol::get_number(msg, "t", -1e300, 1e300, 0.0);
-        out.reply.push_back(json{{"type", "pong"}, {"t", t}}.dump());
-    } else if (type == "host" || type == "join" || type == "leave") {
-        throw MessageError("unsupported", "/type",
-                           "\"" + type + "\" needs the class server; this " + transport_ + " runs a private session");
-    } else {
-        throw MessageError("unknown_type", "/type", "unknown message type " + protocol::short_dump(type));
-    }
+    out.broadcast.push_back(loaded_event("reset"));
+    out.broadcast.push_back(status_event());
+    out.frame = true;
     return out;
+}
+
+Reply Controller::on_set_rate(const json& msg, Role) {
+    rate_ = protocol::get_number(msg, "rate", limits_.min_rate, limits_.max_rate);
+    debt_ = 0;
+    Reply out;
+    out.broadcast.push_back(status_event());
+    return out;
+}
+
+Reply Controller::on_edit(const json& msg, Role) {
+    need_scene();
+    auto it = msg.find("edit");
+    if (it == msg.end()) throw MessageError("invalid", "/edit", "required");
+    if (it->is_array()) {
+        if (it->empty() || it->size() > 1000)
+            throw MessageError("invalid", "/edit", "must hold 1 to 1000 edits, got " + std::to_string(it->size()));
+        return do_edit(*it, "/edit", true);
+    }
+    return do_edit(json::array({*it}), "/edit", false);
+}
+
+Reply Controller::on_set_shorthand(const json& msg, Role) {
+    // "set_dt" and "set_integrator": the edit of the same name with the message's one field.
+    const std::string& type = msg["type"].get_ref<const std::string&>();
+    need_scene();
+    const char* key = type == "set_dt" ? "dt" : "name";
+    if (!msg.contains(key)) throw MessageError("invalid", std::string("/") + key, "required");
+    json edit = {{"op", type}, {key, msg[key]}};
+    return do_edit(json::array({edit}), "", false);
+}
+
+Reply Controller::on_snapshot(const json& msg, Role) {
+    need_scene();
+    const std::string name = protocol::get_string(msg, "name", 64, std::string("default"));
+    if (snapshots_.count(name) == 0) {
+        snapshot_order_.push_back(name);
+        while (snapshot_order_.size() > limits_.max_snapshots) {
+            snapshots_.erase(snapshot_order_.front());
+            snapshot_order_.pop_front();
+        }
+    }
+    snapshots_.insert_or_assign(name, sim_->snapshot());
+    Reply out;
+    out.reply.push_back(json{{"type", "snapshot"}, {"name", name}, {"t", sim_->state().t},
+                             {"revision", sim_->revision()},
+                             {"names", json(std::vector<std::string>(snapshot_order_.begin(), snapshot_order_.end()))}});
+    return out;
+}
+
+Reply Controller::on_restore(const json& msg, Role) {
+    need_scene();
+    const std::string name = protocol::get_string(msg, "name", 64, std::string("default"));
+    auto it = snapshots_.find(name);
+    if (it == snapshots_.end()) throw MessageError("not_found", "/name", "no snapshot named \"" + name + "\"");
+    sim_->restore(it->second);
+    sim_->clear_blowup();
+    status_ = SessionStatus::paused;
+    debt_ = 0;
+    pending_steps_ = 0;
+    refresh_advisor();
+    Reply out;
+    out.broadcast.push_back(loaded_event("restore"));
+    out.broadcast.push_back(status_event());
+    out.broadcast.push_back(advisor_event());
+    out.frame = true;
+    return out;
+}
+
+Reply Controller::on_subscribe(const json& msg, Role) {
+    Subscription s;
+    s.rate_hz = protocol::get_number(msg, "rate_hz", 0, limits_.max_frame_hz, 30.0);
+    s.strains = protocol::get_bool(msg, "strains", false);
+    Reply out;
+    out.subscribe = s;
+    out.reply.push_back(json{{"type", "subscribed"}, {"rate_hz", s.rate_hz}, {"strains", s.strains}});
+    return out;
+}
+
+Reply Controller::on_get_scene(const json&, Role) {
+    need_scene();
+    Reply out;
+    out.reply.push_back(json{{"type", "scene"}, {"scene", scene_to_json(sim_->spec())}});
+    return out;
+}
+
+Reply Controller::on_advise(const json&, Role) {
+    need_scene();
+    refresh_advisor();  // at the current geometry
+    Reply out;
+    out.reply.push_back(advisor_event());
+    return out;
+}
+
+Reply Controller::on_ping(const json& msg, Role) {
+    const double t = protocol::get_number(msg, "t", -1e300, 1e300, 0.0);
+    Reply out;
+    out.reply.push_back(json{{"type", "pong"}, {"t", t}});
+    return out;
+}
+
+Reply Controller::on_class_message(const json& msg, Role) {
+    throw MessageError("unsupported", "/type",
+                       "\"" + msg["type"].get<std::string>() + "\" needs the class server; this " + transport_ +
+                           " runs a private session");
 }
 
 Reply Controller::do_load(const json& msg) {
@@ -394,7 +508,7 @@ Reply Controller::do_edit(const json& edits, const std::string& prefix, bool is_
     refresh_advisor();
     out.broadcast.insert(out.broadcast.begin(),
                          json{{"type", "edited"}, {"edits", edits}, {"revision", sim_->revision()},
-                              {"values", sim_->edited_values(edits)}}.dump());
+                              {"values", sim_->edited_values(edits)}});
     if (structural) out.broadcast.insert(out.broadcast.begin() + 1, loaded_event("edit"));
     out.broadcast.push_back(advisor_event());
     out.frame = true;

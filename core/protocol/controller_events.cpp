@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include "hooke/controller.hpp"
+#include "hooke/diagnostics.hpp"
+#include "hooke/integrator.hpp"
 
 namespace hooke {
 
@@ -40,14 +42,30 @@ void Reply::merge(Reply&& other) {
     if (other.subscribe) subscribe = other.subscribe;
 }
 
-std::string Controller::error_event(std::string_view code, std::string_view pointer,
-                                    std::string_view message, const json* req) {
+json Controller::error_event(std::string_view code, std::string_view pointer, std::string_view message,
+                             const json* req) {
     json e = {{"type", "error"}, {"code", code}, {"pointer", pointer}, {"message", message}};
     if (req) e["req"] = *req;
-    return e.dump();
+    return e;
 }
 
-std::string Controller::hello(Role role) const {
+namespace {
+/// Every integrator of the registry with its h*omega stability limit on the undamped mode (zeta =
+/// 0; null: unconditionally stable, 0: no step is stable) and its kind. Computed once: each limit
+/// is a bisection.
+const json& integrators_json() {
+    static const json list = [] {
+        json out = json::array();
+        for (const IntegratorInfo& i : integrator_infos())
+            out.push_back({{"name", i.name}, {"label", i.label}, {"adaptive", i.adaptive},
+                           {"implicit", i.implicit}, {"limit", finite_or_null(stability_limit(i.name, 0.0))}});
+        return out;
+    }();
+    return list;
+}
+}  // namespace
+
+json Controller::hello(Role role) const {
     json limits = {{"max_particles", limits_.scene.max_particles},
                    {"max_springs", limits_.scene.max_springs},
                    {"max_message_bytes", limits_.max_message_bytes},
@@ -60,14 +78,14 @@ std::string Controller::hello(Role role) const {
     json frame = {{"magic", frame_format::magic},
                   {"version", frame_format::version},
                   {"header_bytes", frame_format::header_bytes},
-                  {"diagnostics", frame_format::diagnostic_names()}};
+                  {"diagnostics", frame_format::diagnostic_names()},
+                  {"diagnostic_units", frame_format::diagnostic_units()}};
     return json{{"type", "hello"}, {"protocol", 1}, {"version", HOOKE_VERSION},
                 {"transport", transport_}, {"role", role_name(role)}, {"limits", limits},
-                {"frame", frame}}
-        .dump();
+                {"frame", frame}, {"integrators", integrators_json()}};
 }
 
-std::string Controller::status_event() const {
+json Controller::status_event() const {
     json e = {{"type", "status"}, {"status", status_name(status_)}, {"rate", rate_}, {"behind", behind_}};
     if (sim_) {
         e["t"] = sim_->state().t;
@@ -78,7 +96,7 @@ std::string Controller::status_event() const {
         e["dt"] = nullptr;
         e["integrator"] = nullptr;
     }
-    return e.dump();
+    return e;
 }
 
 void Controller::refresh_advisor() {
@@ -92,7 +110,7 @@ void Controller::refresh_advisor() {
     if (const auto* lim = r.find(sim_->spec().integrator.name)) h_omega_limit_ = lim->h_omega;
 }
 
-std::string Controller::advisor_event() const {
+json Controller::advisor_event() const {
     const StabilityReport& r = report_;
     const std::string& name = sim_->spec().integrator.name;
     const double dt = sim_->dt();
@@ -107,11 +125,10 @@ std::string Controller::advisor_event() const {
                 {"integrator", name}, {"h_omega", h_omega}, {"limit", finite_or_null(limit)},
                 {"ratio", finite_or_null(ratio)},
                 {"stable_dt", lim ? finite_or_null(lim->stable_dt) : json(nullptr)},
-                {"stable", stable}, {"level", level}}
-        .dump();
+                {"stable", stable}, {"level", level}};
 }
 
-std::string Controller::loaded_event(const char* reason) const {
+json Controller::loaded_event(const char* reason) const {
     const Model& m = sim_->model();
     const SceneSpec& spec = sim_->spec();
     json pinned = json::array(), springs = json::array(), planes = json::array(), tracked = json::object();
@@ -134,10 +151,10 @@ std::string Controller::loaded_event(const char* reason) const {
               {"planes", planes}, {"gravity", vec3(m.gravity)}, {"integrator", spec.integrator.name},
               {"dt", sim_->dt()}, {"tracked", tracked}, {"roles", roles}};
     if (!lesson_title_.empty()) e["title"] = lesson_title_;
-    return e.dump();
+    return e;
 }
 
-std::vector<std::string> Controller::describe() const {
+std::vector<json> Controller::describe() const {
     if (!sim_) return {status_event()};
     return {loaded_event("load"), status_event(), advisor_event()};
 }

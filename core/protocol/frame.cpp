@@ -3,7 +3,9 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <limits>
+#include <stdexcept>
 
 #include "hooke/controller.hpp"
 
@@ -13,14 +15,42 @@ static_assert(std::endian::native == std::endian::little,
               "frames are little-endian; a big-endian port must byte-swap here");
 
 namespace frame_format {
+namespace {
+/// The diagnostics of a frame, in frame order: name and unit (docs/protocol.md "Diagnostics order").
+struct Channel {
+    const char* name;
+    const char* unit;
+};
+constexpr Channel channels[] = {
+    {"t", "s"}, {"kinetic", "J"}, {"spring", "J"}, {"gravity", "J"}, {"contact", "J"}, {"dissipated", "J"},
+    {"total", "J"}, {"px", "kg m/s"}, {"py", "kg m/s"}, {"pz", "kg m/s"}, {"Lx", "kg m^2/s"},
+    {"Ly", "kg m^2/s"}, {"Lz", "kg m^2/s"}, {"comx", "m"}, {"comy", "m"}, {"comz", "m"}, {"max_strain", "-"},
+    {"energy_reference", "J"}, {"drift", "J"}, {"dt", "s"}, {"h_omega", "-"}, {"limit", "-"}, {"steps", "-"},
+    {"force_evals", "-"}, {"Ixx", "kg m^2"}, {"Ixy", "kg m^2"}, {"Ixz", "kg m^2"}, {"Iyx", "kg m^2"},
+    {"Iyy", "kg m^2"}, {"Iyz", "kg m^2"}, {"Izx", "kg m^2"}, {"Izy", "kg m^2"}, {"Izz", "kg m^2"},
+    {"vibration", "J"}, {"tilt", "rad"}, {"precession", "rad"}, {"ratio", "-"}, {"level", "-"}};
+template <std::size_t Field>
+std::vector<std::string> column() {
+    std::vector<std::string> out;
+    for (const Channel& c : channels) out.emplace_back(Field == 0 ? c.name : c.unit);
+    return out;
+}
+}  // namespace
+
 const std::vector<std::string>& diagnostic_names() {
-    static const std::vector<std::string> names = {
-        "t", "kinetic", "spring", "gravity", "contact", "dissipated", "total",
-        "px", "py", "pz", "Lx", "Ly", "Lz", "comx", "comy", "comz", "max_strain",
-        "energy_reference", "drift", "dt", "h_omega", "limit", "steps", "force_evals",
-        "Ixx", "Ixy", "Ixz", "Iyx", "Iyy", "Iyz", "Izx", "Izy", "Izz", "vibration",
-        "tilt", "precession", "ratio", "level"};
+    static const std::vector<std::string> names = column<0>();
     return names;
+}
+
+const std::vector<std::string>& diagnostic_units() {
+    static const std::vector<std::string> units = column<1>();
+    return units;
+}
+
+std::size_t diagnostic_index(std::string_view name) {
+    for (std::size_t i = 0; i < std::size(channels); ++i)
+        if (name == channels[i].name) return i;
+    throw std::out_of_range("no frame diagnostic named " + std::string(name));
 }
 }  // namespace frame_format
 
@@ -83,8 +113,8 @@ void Controller::encode_frame(std::vector<std::uint8_t>& out, double send_ms, bo
         diag[i++] = ratio;
         diag[i++] = static_cast<double>(stability_level(ratio));
     } else {
-        diag[21] = std::numeric_limits<double>::infinity();
-        diag[34] = diag[35] = std::numeric_limits<double>::quiet_NaN();  // no top
+        diag[diagnostic_index("limit")] = std::numeric_limits<double>::infinity();
+        diag[diagnostic_index("tilt")] = diag[diagnostic_index("precession")] = std::numeric_limits<double>::quiet_NaN();  // no top
     }
     std::memcpy(p + header_bytes, diag.data(), 8 * d);
 

@@ -5,11 +5,13 @@
 
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
 #include "hooke/controller.hpp"
 #include "hooke/generators.hpp"
+#include "hooke/integrator.hpp"
 #include "hooke/json_guard.hpp"
 #include "hooke/run_csv.hpp"
 
@@ -30,9 +32,10 @@ std::string unstable_top_json() {
     return scene_to_json_text(make_top(p));
 }
 
-std::vector<json> events_of(const std::vector<std::string>& texts) {
+/// Events as a client receives them: serialised by the transport, read back.
+std::vector<json> events_of(const std::vector<json>& events) {
     std::vector<json> out;
-    for (const auto& t : texts) out.push_back(json::parse(t));
+    for (const auto& e : events) out.push_back(json::parse(event_text(e)));
     return out;
 }
 
@@ -40,8 +43,7 @@ std::vector<json> events_of(const std::vector<std::string>& texts) {
 json find_event(const Reply& r, const std::string& type) {
     for (const auto* list : {&r.reply, &r.broadcast})
         for (const auto& t : *list) {
-            json e = json::parse(t);
-            if (e["type"] == type) return e;
+            if (t["type"] == type) return t;
         }
     return nullptr;
 }
@@ -116,7 +118,7 @@ TEST_CASE("errors name the field and leave the session unchanged") {
         REQUIRE(r.reply.size() == 1);
         CHECK(r.broadcast.empty());
         CHECK_FALSE(r.frame);
-        json e = json::parse(r.reply[0]);
+        json e = r.reply[0];
         CHECK(e["type"] == "error");
         return e;
     };
@@ -153,7 +155,7 @@ TEST_CASE("errors name the field and leave the session unchanged") {
     small.max_message_bytes = 100;
     Controller tiny(small);
     Reply r = tiny.handle(std::string(200, ' '));
-    CHECK(json::parse(r.reply.at(0))["code"] == "too_large");
+    CHECK(r.reply.at(0)["code"] == "too_large");
 }
 
 TEST_CASE("limits on particles and springs give the limit code") {
@@ -161,14 +163,14 @@ TEST_CASE("limits on particles and springs give the limit code") {
     lim.scene.max_particles = 4;
     Controller c(lim);
     Reply r = load_cube(c);
-    json e = json::parse(r.reply.at(0));
+    json e = r.reply.at(0);
     CHECK(e["code"] == "limit");
     CHECK(e["pointer"] == "/scene/particles");
     CHECK_FALSE(c.loaded());
     lim = {};
     lim.scene.max_springs = 27;
     Controller d(lim);
-    e = json::parse(load_cube(d).reply.at(0));
+    e = load_cube(d).reply.at(0);
     CHECK(e["code"] == "limit");
     CHECK(e["pointer"] == "/scene/springs");
 }
@@ -269,7 +271,7 @@ TEST_CASE("class viewers are read-only") {
                              R"({"type":"set_rate","rate":2})", R"({"type":"snapshot"})"}) {
         Reply r = c.handle(text, Role::viewer);
         REQUIRE(r.reply.size() == 1);
-        CHECK(json::parse(r.reply[0])["code"] == "read_only");
+        CHECK(r.reply[0]["code"] == "read_only");
         CHECK(r.broadcast.empty());
     }
     CHECK(c.simulation()->hash() == hash0);
@@ -316,7 +318,7 @@ TEST_CASE("a blow-up is reported with the stable dt, and a dt edit recovers") {
     CHECK(f.status == static_cast<std::uint32_t>(SessionStatus::unstable));
     for (float x : f.positions) CHECK(std::isfinite(x));
     r = send(c, {{"type", "play"}});
-    CHECK(json::parse(r.reply.at(0))["type"] == "error");
+    CHECK(r.reply.at(0)["type"] == "error");
     r = send(c, {{"type", "set_dt"}, {"dt", b["stable_dt"].get<double>() * 0.8}});
     CHECK(find_event(r, "status")["status"] == "paused");
     CHECK(find_event(r, "advisor")["level"] != "unstable");
@@ -333,13 +335,13 @@ TEST_CASE("lessons come from the resolver") {
     CHECK(loaded["source"]["lesson"] == "01-cube");
     CHECK(loaded["title"] == "Cube pendulum");
     CHECK(c.status() == SessionStatus::playing);
-    CHECK(json::parse(send(c, {{"type", "load"}, {"lesson", "99-none"}}).reply.at(0))["code"] == "not_found");
+    CHECK(send(c, {{"type", "load"}, {"lesson", "99-none"}}).reply.at(0)["code"] == "not_found");
     CHECK(c.lesson() == "01-cube");
 }
 
 TEST_CASE("hello and describe") {
     Controller c(ControllerLimits{}, {}, "worker");
-    json h = json::parse(c.hello(Role::viewer));
+    json h = c.hello(Role::viewer);
     CHECK(h["transport"] == "worker");
     CHECK(h["role"] == "viewer");
     CHECK(h["frame"]["header_bytes"] == frame_format::header_bytes);
@@ -419,7 +421,7 @@ TEST_CASE("a deeply nested message is refused by the controller and changes noth
     const std::uint64_t before = c.simulation()->hash();
     Reply r = c.handle("{\"type\":\"edit\",\"edit\":" + std::string(70, '[') + std::string(70, ']') + "}");
     REQUIRE(r.reply.size() == 1);
-    CHECK(json::parse(r.reply[0])["code"] == "too_deep");
+    CHECK(r.reply[0]["code"] == "too_deep");
     CHECK(r.broadcast.empty());
     CHECK(c.simulation()->hash() == before);
 }
@@ -452,4 +454,115 @@ TEST_CASE("deferred steps: taken by advance within its cap, bit-identical to ste
     CHECK(c.pending_steps() == 0);
     c.advance(0.0, 30);
     CHECK(c.simulation()->steps_taken() == 100);
+}
+
+TEST_CASE("hello lists every integrator of the registry with its stability limit and kind") {
+    Controller c;
+    const json h = c.hello(Role::solo);
+    const json& list = h.at("integrators");
+    REQUIRE(list.size() == integrator_names().size());
+    for (std::size_t i = 0; i < list.size(); ++i) CHECK(list[i]["name"] == integrator_names()[i]);
+    auto row = [&](const std::string& name) {
+        for (const auto& r : list)
+            if (r["name"] == name) return r;
+        FAIL("no integrator " << name);
+        return json();
+    };
+    // PHYSICS.md 3, undamped mode: symplectic Euler and Verlet 2, RK4 2 sqrt(2) = 2.83, explicit
+    // Euler never (0), the implicit methods unconditionally (null).
+    CHECK(row("symplectic_euler")["limit"].get<double>() == doctest::Approx(2.0).epsilon(1e-6));
+    CHECK(row("verlet")["limit"].get<double>() == doctest::Approx(2.0).epsilon(1e-6));
+    CHECK(row("rk4")["limit"].get<double>() == doctest::Approx(2 * std::sqrt(2.0)).epsilon(1e-6));
+    CHECK(row("explicit_euler")["limit"].get<double>() == 0.0);
+    CHECK(row("implicit_euler")["limit"].is_null());
+    CHECK(row("implicit_midpoint")["limit"].is_null());
+    for (const char* n : {"rk45", "dop853"}) CHECK(row(n)["adaptive"] == true);
+    for (const char* n : {"explicit_euler", "symplectic_euler", "verlet", "rk4", "implicit_euler", "implicit_midpoint"})
+        CHECK(row(n)["adaptive"] == false);
+    for (const char* n : {"implicit_euler", "implicit_midpoint"}) CHECK(row(n)["implicit"] == true);
+    for (const char* n : {"explicit_euler", "symplectic_euler", "verlet", "rk4", "rk45", "dop853"})
+        CHECK(row(n)["implicit"] == false);
+    CHECK(row("rk4")["label"] == "RK4");
+}
+
+TEST_CASE("hello gives the frame's diagnostics layout with units; the order is the frame's") {
+    Controller c;
+    const json f = c.hello(Role::solo)["frame"];
+    const json& names = f.at("diagnostics");
+    const json& units = f.at("diagnostic_units");
+    REQUIRE(names.size() == 34);
+    REQUIRE(units.size() == names.size());
+    CHECK(names[33] == "vibration");
+    CHECK(frame_format::diagnostic_index("vibration") == 33);
+    CHECK(frame_format::diagnostic_index("limit") == 21);
+    CHECK(frame_format::diagnostic_index("force_evals") == 23);
+    CHECK_THROWS_AS(frame_format::diagnostic_index("nope"), std::out_of_range);
+    CHECK(names[0] == "t");
+    CHECK(units[0] == "s");
+    CHECK(units[frame_format::diagnostic_index("Lz")] == "kg m^2/s");
+    CHECK(units[frame_format::diagnostic_index("Izz")] == "kg m^2");
+    // The values at those names are the simulation's: steps and force evaluations of RK4 (4 per step).
+    load_cube(c);
+    send(c, {{"type", "step"}, {"n", 10}});
+    FrameView v = decode(c);
+    CHECK(v.diagnostics[frame_format::diagnostic_index("steps")] == 10);
+    CHECK(v.diagnostics[frame_format::diagnostic_index("force_evals")] == c.simulation()->force_evals());
+    CHECK(v.diagnostics[frame_format::diagnostic_index("dt")] == 5e-4);
+}
+
+TEST_CASE("the message table: one row per type, roles, fields and the req rule in one place") {
+    const auto& types = Controller::message_types();
+    auto find = [&](std::string_view t) -> const MessageType* {
+        for (const auto& m : types)
+            if (m.type == t) return &m;
+        return nullptr;
+    };
+    // docs/protocol.md: students may send only hello, subscribe, get_scene, ping and leave (plus
+    // the class messages that move them to another class).
+    for (const auto& m : types) {
+        const bool viewer = (m.roles & role_bit(Role::viewer)) != 0;
+        const bool expect = m.type == "hello" || m.type == "subscribe" || m.type == "get_scene" || m.type == "ping" ||
+                            m.type == "leave" || m.type == "join" || m.type == "host";
+        CHECK_MESSAGE(viewer == expect, m.type);
+        CHECK((m.roles & role_bit(Role::solo)) != 0);
+        CHECK((m.roles & role_bit(Role::teacher)) != 0);
+    }
+    REQUIRE(find("host"));
+    CHECK(find("host")->transport);
+    CHECK_FALSE(find("load")->transport);
+    CHECK_FALSE(find("load")->cheap);
+    CHECK(find("step")->cheap);
+    CHECK_FALSE(find("hello")->needs_session);
+    // The checks a transport relies on, before any handler runs.
+    Message m = Controller::read_message(R"({"type":"join","class":"AB","extra":1,"req":"r"})", Role::solo, 4096);
+    CHECK_FALSE(m.ok());
+    CHECK(m.error["pointer"] == "/extra");
+    CHECK(m.error["req"] == "r");
+    m = Controller::read_message(R"({"type":"host","class":"AB","token":"t"})", Role::viewer, 4096);
+    REQUIRE(m.ok());
+    CHECK(m.kind->type == "host");
+    m = Controller::read_message(R"({"type":"play"})", Role::viewer, 4096);
+    CHECK(m.error["code"] == "read_only");
+    std::string long_req(65, 'x');  // a JSON string of 65 characters
+    long_req.front() = long_req.back() = '"';
+    m = Controller::read_message(R"({"type":"ping","req":)" + long_req + "}", Role::solo, 4096);
+    CHECK(m.error["pointer"] == "/req");
+    CHECK_FALSE(m.error.contains("req"));
+    m = Controller::read_message(R"({"type":"ping","req":")" + std::string(62, 'x') + "\"}", Role::solo, 4096);  // 64
+    CHECK(m.ok());
+    m = Controller::read_message(std::string(5000, ' '), Role::solo, 4096);
+    CHECK(m.error["code"] == "too_large");
+    // A Controller alone answers the class messages with "unsupported".
+    Controller w(ControllerLimits{}, {}, "worker");
+    Reply r = w.handle(R"({"type":"leave","req":7})");
+    REQUIRE(r.reply.size() == 1);
+    CHECK(r.reply[0]["code"] == "unsupported");
+    CHECK(r.reply[0]["req"] == 7);
+}
+
+TEST_CASE("event_text never throws: text cut inside a UTF-8 character is replaced") {
+    json e = {{"type", "error"}, {"message", std::string("\xc3", 1)}};
+    CHECK_THROWS(e.dump());
+    const std::string text = event_text(e);
+    CHECK(json::parse(text)["type"] == "error");
 }

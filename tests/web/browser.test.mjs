@@ -55,18 +55,18 @@ async function open(url, { staticHost = true } = {}) {
   return page;
 }
 
-const diag = (page) => page.evaluate(() => Array.from(window.hooke.client.frame.diag));
-const DIAG = { kinetic: 1, spring: 2, total: 6, steps: 22 };
+/// The newest frame's diagnostics by name (the names of the session's hello).
+const diag = (page) => page.evaluate(() => ({ ...window.hooke.client.frame.named }));
 
 test("editing a spring's k in the inspector changes the diagnostics", async () => {
   const page = await open(`${web.url}?lesson=${encodeURIComponent(lessons[0])}`);
   const N = 400;
   // baseline: N steps with the lesson's springs
   await page.evaluate((n) => window.hooke.client.send({ type: 'step', n }), N);
-  await until(page, (n) => window.hooke.client.frame.diag[22] >= n, N, 'baseline steps');
+  await until(page, (n) => window.hooke.client.frame.named.steps >= n, N, 'baseline steps');
   const base = await diag(page);
   await page.keyboard.press('r');
-  await until(page, () => window.hooke.client.frame.diag[22] === 0, null, 'reset');
+  await until(page, () => window.hooke.client.frame.named.steps === 0, null, 'reset');
   // open spring 0 in the inspector and type a new k
   const k0 = await page.evaluate(() => { window.hooke.inspector.show({ kind: 'spring', index: 0 }); return window.hooke.client.model.k[0]; });
   const input = page.locator('#inspector input[data-f=k]');
@@ -75,10 +75,10 @@ test("editing a spring's k in the inspector changes the diagnostics", async () =
   await input.dispatchEvent('change');
   await until(page, (k) => window.hooke.client.model.k[0] === k, k0 * 0.25, 'the edited event');
   await page.evaluate((n) => window.hooke.client.send({ type: 'step', n }), N);
-  await until(page, (n) => window.hooke.client.frame.diag[22] >= n, N, 'edited steps');
+  await until(page, (n) => window.hooke.client.frame.named.steps >= n, N, 'edited steps');
   const edited = await diag(page);
-  assert.equal(edited[0], base[0], 'same simulated time');
-  assert.notEqual(edited[DIAG.spring], base[DIAG.spring], 'spring energy must differ after the k edit');
+  assert.equal(edited.t, base.t, 'same simulated time');
+  assert.notEqual(edited.spring, base.spring, 'spring energy must differ after the k edit');
   // undo restores the old k
   await page.click('#undo');
   await until(page, (k) => window.hooke.client.model.k[0] === k, k0, 'undo');
@@ -111,6 +111,73 @@ test('deleting a spring in the inspector, then undo and redo: the same spring go
   await page.close();
 });
 
+test('the integrator menus offer every integrator of the core (from hello), and choosing one switches the run', async () => {
+  const page = await open(`${web.url}?lesson=${encodeURIComponent(lessons[0])}`);
+  await until(page, () => window.hooke.client.advisor, null, 'the advisor');
+  const seen = await page.evaluate(async () => ({
+    hello: (await window.hooke.client.session.hello).integrators.map((i) => i.name),
+    menu: [...document.querySelectorAll('#integrator option')].map((o) => o.value),
+    compare: [...document.querySelectorAll('#compare-integrator option')].map((o) => o.value),
+    texts: [...document.querySelectorAll('#integrator option')].map((o) => o.textContent),
+    advised: Object.keys(window.hooke.client.advisor.stable),
+  }));
+  // the advisor rates every integrator of the registry: the menus offer exactly those
+  assert.deepEqual([...seen.menu].sort(), [...seen.advised].sort(), 'menu vs the advisor\'s integrators');
+  assert.deepEqual(seen.menu, seen.hello, 'menu in the order of hello');
+  assert.deepEqual(seen.compare, seen.hello, 'compare menu in the order of hello');
+  assert.ok(seen.menu.length >= 8, `${seen.menu.length} integrators offered`);
+  assert.ok(seen.texts.some((t) => /implicit/.test(t) && /any dt/.test(t)), `kinds shown: ${seen.texts.join(' | ')}`);
+  const last = seen.menu[seen.menu.length - 1];
+  await page.selectOption('#integrator', last);
+  await until(page, (n) => window.hooke.client.model.integrator === n, last, `the switch to ${last}`);
+  await page.evaluate(() => window.hooke.client.send({ type: 'step', n: 5 }));
+  await until(page, () => window.hooke.client.frame.named.steps >= 5, null, 'steps with the chosen integrator');
+  assert.deepEqual(page.check(), []);
+  await page.close();
+});
+
+test('the speed-vs-accuracy sweep runs protocol sessions and converges at each integrator\'s order', async () => {
+  const id = lessons.find((l) => /^01-/.test(l));
+  const page = await open(`${web.url}?lesson=${id}`);
+  await until(page, () => window.hooke.client.advisor, null, 'the advisor');
+  const names = await page.evaluate(async () => (await window.hooke.client.session.hello).integrators
+    .filter((i) => !i.adaptive && i.limit !== null && i.limit > 0).map((i) => i.name));
+  // PHYSICS.md 3: symplectic Euler, Verlet and RK4 are the explicit fixed-step methods with a limit
+  assert.deepEqual(names, ['symplectic_euler', 'verlet', 'rk4']);
+  await page.click('#sweep-run');
+  await until(page, () => window.hookeSweep && !window.hookeSweep.running && window.hookeSweep.points.length > 0, null, 'the sweep', 120000);
+  const points = await page.evaluate(() => window.hookeSweep.points);
+  const order = { symplectic_euler: 1, verlet: 2, rk4: 4 };
+  const seen = {};
+  for (const name of names) {
+    const ps = points.filter((p) => p.integrator === name).sort((a, b) => b.dt - a.dt);
+    assert.equal(ps.length, 4, `${name}: a point per level (none blew up below 80 % of its stable dt)`);
+    for (let k = 1; k < ps.length; k++) {
+      // halving dt doubles the steps, and so the force evaluations (a fixed count per step)
+      assert.ok(Math.abs(ps[k].evals / ps[k - 1].evals - 2) < 0.01, `${name}: evals ${ps[k - 1].evals} -> ${ps[k].evals}`);
+      assert.ok(ps[k].error < ps[k - 1].error, `${name}: error grows as dt shrinks`);
+    }
+    // observed order of the two finest levels: log2 of the error ratio
+    const p = Math.log2(ps[2].error / ps[3].error);
+    seen[name] = p;
+    assert.ok(Math.abs(p - order[name]) < 0.5, `${name}: observed order ${p.toFixed(2)}, theory ${order[name]}`);
+  }
+  console.log(`sweep observed orders: ${JSON.stringify(seen)}`);
+  // each integrator's line is drawn in its palette colour (sweep.ts: by position in the request)
+  const drawn = await page.evaluate(() => {
+    const c = document.querySelector('#sweep-plot');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    return [[0xa8, 0xe0, 0x5f], [0x4f, 0xa3, 0xff], [0xff, 0xd2, 0x3f]].map((rgb) => {
+      let n = 0;
+      for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - rgb[0]) < 30 && Math.abs(d[i + 1] - rgb[1]) < 30 && Math.abs(d[i + 2] - rgb[2]) < 30) n++;
+      return n;
+    });
+  });
+  drawn.forEach((n, i) => assert.ok(n > 50, `${names[i]}: ${n} pixels of its line`));
+  assert.deepEqual(page.check(), []);
+  await page.close();
+});
+
 /// Pixels of one colour (within 40 per channel) in the canvas of the plot titled `title`.
 async function plotPixels(page, title, rgb) {
   return page.evaluate(([t, c]) => {
@@ -127,13 +194,13 @@ test('the top starts without ringing; "Unstretch springs" makes its springs ring
   const id = lessons.find((l) => /^02-top$/.test(l));
   assert.ok(id, 'no 02-top lesson');
   const page = await open(`${web.url}?lesson=${id}`);
-  const VIB = 33, title = 'Energy in the spring vibrations', pink = [0xff, 0x4f, 0x7a];
+  const title = 'Energy in the spring vibrations', pink = [0xff, 0x4f, 0x7a];
   // 400 steps (0.1 s) from the lesson's equilibrium start: the vibration energy stays below 0.01 J
   let peak = 0;
   for (let n = 40; n <= 400; n += 40) {
     await page.evaluate(() => window.hooke.client.send({ type: 'step', n: 40 }));
-    await until(page, (k) => window.hooke.client.frame.diag[22] >= k, n, `${n} steps`);
-    peak = Math.max(peak, (await diag(page))[VIB]);
+    await until(page, (k) => window.hooke.client.frame.named.steps >= k, n, `${n} steps`);
+    peak = Math.max(peak, (await diag(page)).vibration);
   }
   assert.ok(peak < 0.01, `started in equilibrium, the springs ring with ${peak} J`);
   const rest0 = await page.evaluate(() => window.hooke.client.model.rest.slice());
@@ -142,8 +209,8 @@ test('the top starts without ringing; "Unstretch springs" makes its springs ring
   let rung = 0;
   for (let i = 1; i <= 20; i++) {
     await page.evaluate(() => window.hooke.client.send({ type: 'step', n: 2 }));
-    await until(page, (k) => window.hooke.client.frame.diag[22] >= k, 400 + 2 * i, 'steps after unstretching');
-    rung = Math.max(rung, (await diag(page))[VIB]);
+    await until(page, (k) => window.hooke.client.frame.named.steps >= k, 400 + 2 * i, 'steps after unstretching');
+    rung = Math.max(rung, (await diag(page)).vibration);
   }
   // the ring's centripetal load, no longer carried, sets the springs ringing (0.14 J at 2 ms, as
   // `hooke` measures on the same edit)
@@ -176,7 +243,7 @@ test('the stability lesson triggers the advisor, rewinds, and "use stable dt" ru
   await until(page, (dt) => window.hooke.client.model.dt < dt, info.stable, 'the stable dt');
   await page.keyboard.press('Space');
   await page.waitForTimeout(1500);
-  const after = await page.evaluate(() => ({ status: window.hooke.client.status, t: window.hooke.client.frame.t, ratio: window.hooke.client.frame.diag[20] / window.hooke.client.frame.diag[21] }));
+  const after = await page.evaluate(() => ({ status: window.hooke.client.status, t: window.hooke.client.frame.t, ratio: window.hooke.client.frame.named.h_omega / window.hooke.client.frame.named.limit }));
   assert.equal(after.status, 'playing', 'runs on with the stable dt');
   assert.ok(after.ratio < 1, `h*omega below the limit (ratio ${after.ratio})`);
   assert.deepEqual(page.check(), []);
@@ -363,11 +430,11 @@ async function checkInView(page, where, ms = 10000) {
 /// Advance the main session to simulated time `t` with `step` messages (each at most max_step_n).
 async function stepTo(page, t) {
   for (let k = 0; k < 20; k++) {
-    const st = await page.evaluate(() => ({ t: window.hooke.client.frame.t, dt: window.hooke.client.model.dt, steps: window.hooke.client.frame.diag[22] }));
+    const st = await page.evaluate(() => ({ t: window.hooke.client.frame.t, dt: window.hooke.client.model.dt, steps: window.hooke.client.frame.named.steps }));
     if (st.t >= t - 0.5 * st.dt) return;
     const n = Math.min(50000, Math.ceil((t - st.t) / st.dt));
     await page.evaluate((n) => window.hooke.client.send({ type: 'step', n }), n);
-    await until(page, (s) => window.hooke.client.frame.diag[22] > s, st.steps, `${n} steps`, 30000);
+    await until(page, (s) => window.hooke.client.frame.named.steps > s, st.steps, `${n} steps`, 30000);
   }
   throw new Error(`could not step to t = ${t}`);
 }
@@ -389,7 +456,7 @@ async function seenByUser(base, mode, t) {
         // start over with the stable dt: the rewound state still carries the instability's 4 J
         // spring-energy spike, which would flatten every other line of the energy plot
         await page.click('#reset');
-        await until(page, () => window.hooke.client.frame.diag[22] === 0, null, 'the reset');
+        await until(page, () => window.hooke.client.frame.named.steps === 0, null, 'the reset');
         await page.click('#play');
       }
       await until(page, (s) => window.hooke.client.frame.t >= s, PLAY_S, `t >= ${PLAY_S} s`, 40000);

@@ -1,6 +1,6 @@
 // Determinism across platforms (ARCHITECTURE "Determinism by construction"): for every lesson, and
-// for each generated preset, the wasm core's state hash after 20,000 steps equals the native one
-// printed by `hooke hash SCENE --steps 20000`.
+// for each generated preset, the wasm core's state hash after 20,000 steps (a protocol session, as
+// the page runs it) equals the native one printed by `hooke hash SCENE --steps 20000`.
 // Run: node --no-experimental-fetch --test tests/web/wasm_hash.test.cjs
 // Env: HOOKE_SOURCE_DIR (repo), HOOKE_CLI (native hooke), HOOKE_WASM_NODE (build-wasm/wasm/hooke_node.cjs).
 const test = require('node:test');
@@ -25,13 +25,20 @@ function nativeHash(scenePath) {
   }
 }
 
+/// The state hash after STEPS steps of a protocol session in the wasm core: the Controller the
+/// page's worker runs, driven by the same messages (load, then steps of at most hello's max_step_n).
 function wasmHash(mod, text) {
-  const sim = new mod.Sim();
-  const err = sim.load(text);
-  assert.equal(err, '', `wasm load: ${err}`);
-  sim.step(STEPS);
-  const h = sim.hash();
-  sim.delete();
+  const c = new mod.Controller();
+  const events = (r) => [...r.reply, ...r.broadcast].map((e) => JSON.parse(e));
+  const loaded = events(c.handle(JSON.stringify({ type: 'load', scene: text })));
+  assert.deepEqual(loaded.filter((e) => e.type === 'error'), [], 'wasm load');
+  const maxStep = JSON.parse(c.hello()).limits.max_step_n;
+  for (let left = STEPS; left > 0 && c.status() !== 3 /* unstable: stopped at the last good state */; left -= maxStep) {
+    const r = events(c.handle(JSON.stringify({ type: 'step', n: Math.min(left, maxStep) })));
+    assert.deepEqual(r.filter((e) => e.type === 'error'), [], 'wasm step');
+  }
+  const h = c.hash();
+  c.delete();
   return h;
 }
 

@@ -1,7 +1,7 @@
 // The page's model of one simulation session: it sends protocol messages, keeps the newest frame
 // and the model (from `loaded`), feeds the view, plots, gauge and inspector, and handles blow-ups
 // (pause, advisor message, rewind to the last good snapshot, "use stable dt").
-import { DIAG, type AdvisorEvent, type BlowupEvent, type Control, type EditedValues, type Frame, type Loaded, type SimEvent, type Status } from './protocol';
+import { type AdvisorEvent, type BlowupEvent, type Control, type EditedValues, type Frame, type Loaded, type SimEvent, type Status } from './protocol';
 import { SocketSession, WorkerSession, type Session, type SessionHandlers } from './transport';
 import type { Edit } from './history';
 
@@ -72,7 +72,7 @@ export class SimClient {
   private maybeSnapshot(f: Frame): void {
     if (this.readOnly || f.status !== 'playing') return;
     const now = performance.now();
-    if (now - this.lastSnapshotMs > 2000 && f.diag[DIAG.level] !== 2) {  // 2: unstable
+    if (now - this.lastSnapshotMs > 2000 && f.named.level !== 2) {  // 2: unstable
       this.lastSnapshotMs = now;
       this.send({ type: 'snapshot', name: 'good' });
     }

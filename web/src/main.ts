@@ -7,7 +7,7 @@ import { History, type Edit } from './history';
 import { Inspector } from './inspector';
 import { lessonFiles, lessonTitle } from './lessons';
 import { Plots } from './plots';
-import { DIAG, LEVELS, type AdvisorEvent, type Frame, type Loaded, type Status } from './protocol';
+import { LEVELS, type AdvisorEvent, type Frame, type HelloEvent, type Loaded, type Status } from './protocol';
 import { decodeShare, download, downloadCanvasPng, encodeShare, loadSavedScene, saveScene } from './share';
 import { SweepPanel } from './sweep';
 import { theoryOf } from './theory';
@@ -148,7 +148,7 @@ function onClassInfo(code: string, role: Role, viewers: number): void {
 // ---- frames -> view, plots, HUD (at display rate, newest frame only) ----
 /// The top's tilt and continuous precession angle, as the core computed them (NaN: not a top).
 function topAngles(f: Frame): { tilt: number; precession: number } | null {
-  const tilt = f.diag[DIAG.tilt], precession = f.diag[DIAG.precession];
+  const tilt = f.named.tilt, precession = f.named.precession;
   return Number.isFinite(tilt) && Number.isFinite(precession) ? { tilt, precession } : null;
 }
 
@@ -156,18 +156,18 @@ function frameLoop(now: number): void {
   const f = client?.frame, m = client?.model;
   if (f && m && f.seq !== lastDrawnSeq && f.n === m.ids.length) {
     lastDrawnSeq = f.seq;
-    const d = f.diag;
-    view.update(f.positions, f.strains, [d[DIAG.lx], d[DIAG.ly], d[DIAG.lz]]);
+    const d = f.named;  // diagnostics by the names of the session's hello
+    view.update(f.positions, f.strains, [d.Lx, d.Ly, d.Lz]);
     const cf = compare?.frame;
     if (cf && cf.seq !== lastCompareSeq) { lastCompareSeq = cf.seq; view.updateGhost(cf.positions); }
     const top = topAngles(f);
     const lastT = plots.energy.cols[0][plots.energy.length - 1];
     if (lastT === undefined ? f.seq !== staleSeq : f.t > lastT) {
-      plots.add(f.t, [d[DIAG.kinetic], d[DIAG.spring], d[DIAG.gravity], d[DIAG.contact], d[DIAG.dissipated], d[DIAG.total]],
-        d[DIAG.drift], d[DIAG.lz], cf ? [cf.diag[DIAG.drift], cf.diag[DIAG.lz]] : [NaN, NaN], top,
-        [d[DIAG.vibration] ?? NaN, cf ? cf.diag[DIAG.vibration] ?? NaN : NaN]);
+      plots.add(f.t, [d.kinetic, d.spring, d.gravity, d.contact, d.dissipated, d.total],
+        d.drift, d.Lz, cf ? [cf.named.drift, cf.named.Lz] : [NaN, NaN], top,
+        [d.vibration ?? NaN, cf ? cf.named.vibration ?? NaN : NaN]);
     }
-    updateGauge(d[DIAG.h_omega], d[DIAG.limit], d[DIAG.ratio], LEVELS[d[DIAG.level]] ?? 'ok');
+    updateGauge(d.h_omega, d.limit, d.ratio, LEVELS[d.level] ?? 'ok');
     $('hud-t').textContent = `t = ${f.t.toFixed(3)} s`;
     $('hud-rate').textContent = f.behind ? '(behind real time)' : '';
     inspector.tick();
@@ -183,6 +183,7 @@ function startSession(where: 'worker' | 'server'): SimClient {
   const c = new SimClient(where === 'worker' ? 'worker' : { url: socketUrl(serverConfig!) }, listener(true));
   client = c;
   c.send({ type: 'subscribe', rate_hz: 30, strains: true });
+  void c.session.hello.then((h) => { if (client === c) offerIntegrators(h); });
   $('where').textContent = where === 'worker' ? 'local (Web Worker)' : 'server';
   $('where').className = `badge ${where}`;
   $('run-here').classList.toggle('on', where === 'worker');
@@ -230,13 +231,33 @@ function both(msg: { type: string; [k: string]: unknown }): void {
 }
 
 // ---- controls ----
+let integrators: HelloEvent['integrators'] = [];
+
+/// The integrator menus offer every integrator of the session's core (its hello), labelled with its
+/// kind and stability limit; the choice made so far is kept when it is still offered.
+function offerIntegrators(h: HelloEvent): void {
+  integrators = h.integrators ?? [];
+  const kind = (i: HelloEvent['integrators'][number]) =>
+    [i.adaptive ? 'adaptive' : '', i.implicit ? 'implicit' : '', i.limit === null ? 'any dt' : i.limit > 0 ? `hω < ${i.limit.toFixed(2)}` : 'needs damping'].filter(Boolean).join(', ');
+  for (const sel of [$<HTMLSelectElement>('integrator'), $<HTMLSelectElement>('compare-integrator')]) {
+    const keep = sel.value;
+    sel.replaceChildren(...integrators.map((i) => new Option(`${i.name} (${kind(i)})`, i.name)));
+    if (integrators.some((i) => i.name === keep)) sel.value = keep;
+  }
+  if (!$<HTMLSelectElement>('compare-integrator').dataset.chosen && integrators.some((i) => i.name === 'verlet')) $<HTMLSelectElement>('compare-integrator').value = 'verlet';
+  syncInputs();
+}
+
+/// The sweep's integrators: the fixed-step ones with a finite, non-zero stability limit (an
+/// explicit ladder h0 / 2^k below that limit means something for them).
+function sweepIntegrators(): string[] {
+  return integrators.filter((i) => !i.adaptive && i.limit !== null && i.limit > 0).map((i) => i.name);
+}
+
 function wireControls(): void {
   const lessonSel = $<HTMLSelectElement>('lesson');
   for (const l of lessons) lessonSel.add(new Option(lessonTitle(l), l.id));
   lessonSel.onchange = () => loadLesson(lessonSel.value);
-  const names = ['explicit_euler', 'symplectic_euler', 'verlet', 'rk4'];
-  for (const sel of [$<HTMLSelectElement>('integrator'), $<HTMLSelectElement>('compare-integrator')]) for (const n of names) sel.add(new Option(n, n));
-  $<HTMLSelectElement>('compare-integrator').value = 'verlet';
   const playPause = () => both({ type: client.status === 'playing' ? 'pause' : 'play' });
   $('play').onclick = playPause;
   $('step').onclick = () => both({ type: 'step', n: 1 });
@@ -253,7 +274,7 @@ function wireControls(): void {
   $('compare-on').onchange = () => void restartCompare();
   $('fit').onclick = () => view.fitNow();
   $<HTMLInputElement>('follow').onchange = () => { view.followOn = $<HTMLInputElement>('follow').checked; };
-  $('compare-integrator').onchange = () => void restartCompare();
+  $('compare-integrator').onchange = () => { $<HTMLSelectElement>('compare-integrator').dataset.chosen = '1'; void restartCompare(); };
   // Every spring's rest length := its current length: the body loses the stretch its motion needs
   // (a spinning top's centripetal load) and its springs ring, as a scene built unstretched does.
   $('unstretch').onclick = () => {
@@ -288,7 +309,7 @@ function wireControls(): void {
   const sweep = new SweepPanel($<HTMLCanvasElement>('sweep-plot'), $<HTMLProgressElement>('sweep-progress'), toast);
   $('sweep-run').onclick = async () => {
     $<HTMLButtonElement>('sweep-run').disabled = true;
-    try { await sweep.run(JSON.stringify(await client.scene()), ['symplectic_euler', 'verlet', 'rk4']); }
+    try { await sweep.run(JSON.stringify(await client.scene()), sweepIntegrators()); }
     catch (e) { toast(String(e)); }
     $<HTMLButtonElement>('sweep-run').disabled = false;
   };

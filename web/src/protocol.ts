@@ -5,15 +5,6 @@ export const FRAME_MAGIC = 0x52464b48; // bytes "H K F R"
 export const FRAME_HEADER_BYTES = 56;
 export const PROTOCOL_VERSION = 1;
 
-/// Diagnostics order inside a frame (docs/protocol.md "Diagnostics order").
-export const DIAG = {
-  t: 0, kinetic: 1, spring: 2, gravity: 3, contact: 4, dissipated: 5, total: 6,
-  px: 7, py: 8, pz: 9, lx: 10, ly: 11, lz: 12, comx: 13, comy: 14, comz: 15,
-  max_strain: 16, energy_reference: 17, drift: 18, dt: 19, h_omega: 20, limit: 21,
-  steps: 22, force_evals: 23, inertia: 24, vibration: 33,
-  tilt: 34, precession: 35, ratio: 36, level: 37,
-} as const;
-
 /// The stability levels of the `level` diagnostic (0, 1, 2) and of the advisor event.
 export const LEVELS = ['ok', 'warning', 'unstable'] as const;
 
@@ -30,13 +21,17 @@ export interface Frame {
   s: number;          // springs
   revision: number;   // model revision (low 32 bits)
   hash: bigint;       // hooke::state_hash
-  diag: Float64Array; // diagnostics (DIAG order)
+  diag: Float64Array; // diagnostics, in the order of hello's frame.diagnostics
+  /// The same diagnostics by their name in hello's frame.diagnostics (e.g. named.Lz, named.vibration);
+  /// a name the session does not send is undefined.
+  named: Readonly<Record<string, number>>;
   positions: Float32Array; // 3n, model order [m]
   strains: Float32Array | null; // s, scene order [-]
 }
 
-/// Decode one binary frame; throws with the reason on a malformed buffer.
-export function decodeFrame(buf: ArrayBuffer): Frame {
+/// Decode one binary frame; throws with the reason on a malformed buffer. `names` are the
+/// diagnostics' names from the session's hello (docs/protocol.md: the one source of the order).
+export function decodeFrame(buf: ArrayBuffer, names: readonly string[] = []): Frame {
   if (buf.byteLength < FRAME_HEADER_BYTES) throw new Error(`frame: ${buf.byteLength} bytes is shorter than the header`);
   const dv = new DataView(buf);
   const magic = dv.getUint32(0, true);
@@ -49,6 +44,9 @@ export function decodeFrame(buf: ArrayBuffer): Frame {
   const need = FRAME_HEADER_BYTES + 8 * d + 12 * n + (hasStrains ? 4 * s : 0);
   if (buf.byteLength < need) throw new Error(`frame: ${buf.byteLength} bytes, header announces ${need}`);
   const posOff = FRAME_HEADER_BYTES + 8 * d;
+  const diag = new Float64Array(buf, FRAME_HEADER_BYTES, d);
+  const named: Record<string, number> = {};
+  names.forEach((name, i) => { if (i < d) named[name] = diag[i]; });
   return {
     seq: dv.getUint32(8, true),
     status: STATUS_CODES[dv.getUint32(12, true)] ?? 'empty',
@@ -58,7 +56,7 @@ export function decodeFrame(buf: ArrayBuffer): Frame {
     n, s,
     revision: dv.getUint32(44, true),
     hash: dv.getBigUint64(48, true),
-    diag: new Float64Array(buf, FRAME_HEADER_BYTES, d),
+    diag, named,
     positions: new Float32Array(buf, posOff, 3 * n),
     strains: hasStrains ? new Float32Array(buf, posOff + 12 * n, s) : null,
   };
@@ -87,7 +85,15 @@ export interface AdvisorEvent {
 }
 export interface BlowupEvent { type: 'blowup'; t_detected: number; t_good: number; h: number; omega_max: number; stable_dt: number | null; reason: string; message: string }
 export interface ErrorEvent { type: 'error'; code: string; message: string; pointer?: string; req?: unknown; issues?: { pointer: string; message: string }[] }
-export interface HelloEvent { type: 'hello'; protocol: number; version: string; transport: 'server' | 'worker'; role: 'solo' | 'teacher' | 'viewer'; limits: Record<string, number> }
+/// One integrator of the core (hello.integrators): `limit` is its h*omega stability limit on the
+/// undamped mode (0: no step is stable, null: every step is).
+export interface IntegratorInfo { name: string; label: string; adaptive: boolean; implicit: boolean; limit: number | null }
+export interface HelloEvent {
+  type: 'hello'; protocol: number; version: string; transport: 'server' | 'worker'; role: 'solo' | 'teacher' | 'viewer';
+  limits: Record<string, number>;
+  frame: { magic: number; version: number; header_bytes: number; diagnostics: string[]; diagnostic_units: string[] };
+  integrators: IntegratorInfo[];
+}
 export interface ClassEvent { type: 'class'; code: string; role: 'solo' | 'teacher' | 'viewer'; viewers: number }
 /// What the accepted edits changed, as the core's model now has it (the page applies these values, never the edits).
 export interface EditedValues {

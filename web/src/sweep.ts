@@ -2,10 +2,12 @@
 // line per integrator.
 import type { SweepMessage, SweepPoint, SweepRequest } from './sweep_worker';
 
-const COLORS: Record<string, string> = { explicit_euler: '#ff4f7a', symplectic_euler: '#a8e05f', verlet: '#4fa3ff', rk4: '#ffd23f' };
+/// Line colours, by the integrator's position in the sweep's request (the order of hello).
+const PALETTE = ['#a8e05f', '#4fa3ff', '#ffd23f', '#ff4f7a', '#c08cff', '#4fe0d0', '#ff9f43', '#dddddd'];
 
 export class SweepPanel {
   points: SweepPoint[] = [];
+  private integrators: string[] = [];
   private worker: Worker | null = null;
   running = false;
 
@@ -17,6 +19,7 @@ export class SweepPanel {
     this.worker?.terminate();
     this.worker = new Worker(new URL('./sweep_worker.ts', import.meta.url), { type: 'module' });
     this.points = [];
+    this.integrators = integrators;
     this.running = true;
     this.progress.value = 0;
     this.draw();
@@ -50,7 +53,7 @@ export class SweepPanel {
     const names = [...new Set(pts.map((p) => p.integrator))];
     names.forEach((name, row) => {
       const ps = pts.filter((p) => p.integrator === name).sort((a, b) => a.evals - b.evals);
-      g.strokeStyle = g.fillStyle = COLORS[name] ?? '#ddd';
+      g.strokeStyle = g.fillStyle = PALETTE[this.integrators.indexOf(name) % PALETTE.length] ?? '#ddd';
       g.beginPath();
       ps.forEach((p, i) => { const x = X(Math.log10(p.evals)), y = Y(Math.log10(p.error)); if (i) g.lineTo(x, y); else g.moveTo(x, y); });
       g.stroke();

@@ -1,7 +1,7 @@
 // One protocol, two transports (ARCHITECTURE): the page talks to a simulation through `Session`,
 // backed either by a Web Worker running the wasm core or by a WebSocket to hooke-server.
 // The page never needs to know which, except to show where the simulation runs.
-import { decodeFrame, type Control, type Frame, type SimEvent } from './protocol';
+import { decodeFrame, type Control, type Frame, type HelloEvent, type SimEvent } from './protocol';
 
 export type Where = 'worker' | 'server';
 
@@ -11,6 +11,8 @@ export interface Session {
   close(): void;
   /// Resolves when the transport is open (the worker's wasm is loaded / the socket is connected).
   ready: Promise<void>;
+  /// Resolves with the session's first hello: its integrators, diagnostics layout and limits.
+  hello: Promise<HelloEvent>;
 }
 
 export interface SessionHandlers {
@@ -19,13 +21,25 @@ export interface SessionHandlers {
   onClose?(why: string): void;
 }
 
-function dispatch(h: SessionHandlers, data: unknown): void {
-  if (typeof data === 'string') {
-    let ev: SimEvent;
-    try { ev = JSON.parse(data) as SimEvent; } catch (e) { console.warn('bad event JSON', e); return; }
-    h.onEvent(ev);
-  } else if (data instanceof ArrayBuffer) {
-    h.onFrame(decodeFrame(data));
+/// Reads what one session sends: events, and frames decoded with the diagnostics names of its hello.
+class Receiver {
+  readonly hello: Promise<HelloEvent>;
+  private names: readonly string[] = [];
+  private gotHello!: (h: HelloEvent) => void;
+
+  constructor(private h: SessionHandlers) {
+    this.hello = new Promise((r) => { this.gotHello = r; });
+  }
+
+  dispatch(data: unknown): void {
+    if (typeof data === 'string') {
+      let ev: SimEvent;
+      try { ev = JSON.parse(data) as SimEvent; } catch (e) { console.warn('bad event JSON', e); return; }
+      if (ev.type === 'hello') { this.names = ev.frame?.diagnostics ?? []; this.gotHello(ev); }
+      this.h.onEvent(ev);
+    } else if (data instanceof ArrayBuffer) {
+      this.h.onFrame(decodeFrame(data, this.names));
+    }
   }
 }
 
@@ -33,23 +47,22 @@ function dispatch(h: SessionHandlers, data: unknown): void {
 export class WorkerSession implements Session {
   readonly where = 'worker' as const;
   readonly ready: Promise<void>;
+  readonly hello: Promise<HelloEvent>;
   private worker: Worker;
   private queue: string[] = [];
   private open = false;
 
   constructor(h: SessionHandlers) {
     this.worker = new Worker(new URL('./sim_worker.ts', import.meta.url), { type: 'module' });
-    let resolveReady!: () => void;
-    this.ready = new Promise((r) => { resolveReady = r; });
-    this.worker.onmessage = (e: MessageEvent) => {
-      if (!this.open && typeof e.data === 'string' && e.data.includes('"hello"')) {
-        this.open = true;
-        for (const m of this.queue) this.worker.postMessage(m);
-        this.queue = [];
-        resolveReady();
-      }
-      dispatch(h, e.data);
-    };
+    const rx = new Receiver(h);
+    this.hello = rx.hello;
+    // The worker's first event is its hello: it has loaded the wasm core and takes messages.
+    this.ready = rx.hello.then(() => {
+      this.open = true;
+      for (const m of this.queue) this.worker.postMessage(m);
+      this.queue = [];
+    });
+    this.worker.onmessage = (e: MessageEvent) => rx.dispatch(e.data);
     this.worker.onerror = (e) => { console.error('worker error', e.message); h.onClose?.(`worker failed: ${e.message}`); };
   }
 
@@ -65,6 +78,7 @@ export class WorkerSession implements Session {
 export class SocketSession implements Session {
   readonly where = 'server' as const;
   readonly ready: Promise<void>;
+  readonly hello: Promise<HelloEvent>;
   private ws: WebSocket;
   private queue: string[] = [];
 
@@ -79,7 +93,9 @@ export class SocketSession implements Session {
       };
       this.ws.onerror = () => reject(new Error(`cannot connect to ${url}`));
     });
-    this.ws.onmessage = (e: MessageEvent) => dispatch(h, e.data);
+    const rx = new Receiver(h);
+    this.hello = rx.hello;
+    this.ws.onmessage = (e: MessageEvent) => rx.dispatch(e.data);
     this.ws.onclose = (e) => h.onClose?.(`server connection closed (${e.code}${e.reason ? ': ' + e.reason : ''})`);
   }
 

@@ -1,5 +1,6 @@
-/// embind class `Controller`: hooke::Controller (docs/protocol.md) for the browser worker. The worker
-/// is a transport like the server: it feeds message text to handle(), wall time to advance(), and
+/// embind class `Controller`: hooke::Controller (docs/protocol.md) for the browser: the page's worker,
+/// the sweep's worker and the node tests all drive the simulation through it. The worker is a
+/// transport like the server: it feeds message text to handle(), wall time to advance(), and
 /// posts the returned events and frames to the page. Lessons are bundled in the page and registered
 /// with addLesson() so `{"type":"load","lesson":"02-top"}` works offline.
 #include "protocol_bridge.hpp"
@@ -7,6 +8,8 @@
 #include <emscripten/bind.h>
 #include <emscripten/val.h>
 
+#include <cmath>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -38,7 +41,7 @@ public:
         return val(emscripten::typed_memory_view(buffer_.size(), buffer_.data()));
     }
 
-    std::string hello() const { return controller_.hello(Role::solo); }
+    std::string hello() const { return event_text(controller_.hello(Role::solo)); }
     int status() const { return static_cast<int>(controller_.status()); }
     bool loaded() const { return controller_.loaded(); }
     /// State hash of the current state as 16 hex digits ("" when nothing is loaded).
@@ -50,6 +53,18 @@ public:
         const Simulation* s = controller_.simulation();
         return s ? s->state().t : 0.0;
     }
+    /// Largest |x_i - y_i| over all coordinates against another session of the same model, in
+    /// double precision (frames carry float32) [m]; +inf when either is empty or the sizes differ.
+    /// The speed-vs-accuracy sweep measures its errors with it.
+    double max_position_difference(const WorkerController& other) const {
+        const Simulation* a = controller_.simulation();
+        const Simulation* b = other.controller_.simulation();
+        if (!a || !b || a->state().x.size() != b->state().x.size()) return std::numeric_limits<double>::infinity();
+        double worst = 0;
+        for (std::size_t i = 0; i < a->state().x.size(); ++i)
+            worst = std::fmax(worst, std::fabs(a->state().x[i] - b->state().x[i]));
+        return worst;
+    }
 
 private:
     std::optional<LessonFiles> find(const std::string& id) const {
@@ -58,16 +73,17 @@ private:
         return it->second;
     }
 
-    static val strings(const std::vector<std::string>& v) {
+    /// The events as JSON text: the worker posts them to the page as they are.
+    static val texts(const std::vector<nlohmann::json>& v) {
         val a = val::array();
-        for (std::size_t i = 0; i < v.size(); ++i) a.set(i, val(v[i]));
+        for (std::size_t i = 0; i < v.size(); ++i) a.set(i, val(event_text(v[i])));
         return a;
     }
 
     static val to_js(const Reply& r) {
         val o = val::object();
-        o.set("reply", strings(r.reply));
-        o.set("broadcast", strings(r.broadcast));
+        o.set("reply", texts(r.reply));
+        o.set("broadcast", texts(r.broadcast));
         o.set("frame", val(r.frame));
         if (r.subscribe) {
             val s = val::object();
@@ -98,7 +114,8 @@ void register_protocol_bindings() {
         .function("status", &WorkerController::status)
         .function("loaded", &WorkerController::loaded)
         .function("hash", &WorkerController::hash)
-        .function("time", &WorkerController::time);
+        .function("time", &WorkerController::time)
+        .function("maxPositionDifference", &WorkerController::max_position_difference);
 }
 
 }  // namespace hooke::web

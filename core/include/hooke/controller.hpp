@@ -1,9 +1,10 @@
 #pragma once
 /// The session state machine of docs/protocol.md, shared by both transports: the server's WebSocket
-/// sessions and the browser's Web Worker (wasm). It owns a Simulation, takes JSON text messages and
-/// returns JSON text events plus what the transport must do (send a frame, change a subscription).
-/// No clocks, threads, sockets or files here: the transport passes its wall time to advance() and
-/// resolves lessons through a callback.
+/// sessions and the browser's Web Worker (wasm). It owns a Simulation, takes JSON messages and
+/// returns JSON events (nlohmann::json values, serialised once by the transport with event_text())
+/// plus what the transport must do (send a frame, change a subscription). No clocks, threads,
+/// sockets or files here: the transport passes its wall time to advance() and resolves lessons
+/// through a callback.
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -14,7 +15,7 @@
 #include <string_view>
 #include <vector>
 
-#include <nlohmann/json_fwd.hpp>
+#include <nlohmann/json.hpp>
 
 #include "hooke/observables.hpp"
 #include "hooke/simulation.hpp"
@@ -62,10 +63,41 @@ struct Subscription {
     bool strains = false;  ///< include spring strains in frames
 };
 
+/// Bit of a Role in MessageType::roles.
+constexpr unsigned role_bit(Role r) { return 1u << static_cast<unsigned>(r); }
+inline constexpr unsigned all_roles = role_bit(Role::solo) | role_bit(Role::teacher) | role_bit(Role::viewer);
+
+/// One row of the protocol's message table (docs/protocol.md "The message table"): what a client
+/// message of this type may carry, who may send it and where it runs.
+struct MessageType {
+    std::string_view type;                 ///< the message's "type"
+    std::vector<std::string_view> fields;  ///< fields allowed besides "type" and "req"
+    unsigned roles = all_roles;            ///< role_bit() of each role that may send it
+    bool transport = false;                ///< handled by the transport (class server), not the Controller
+    bool cheap = false;                    ///< bounded work, no scene parsing: a server may answer it inline
+    bool needs_session = true;             ///< false: answered without a simulation (hello, ping, subscribe)
+};
+
+/// A client message read once: parsed (parse_json_guarded, its size and depth limits) and checked
+/// against the message table (an object, "req" of at most 64 characters of JSON, a known string
+/// "type", only that type's fields, a role that may send it).
+struct Message {
+    nlohmann::json msg;                 ///< the parsed message (null when it was not JSON)
+    const MessageType* kind = nullptr;  ///< its row of the table; null when refused
+    nlohmann::json error;               ///< the "error" event when refused (null when accepted)
+    Role role = Role::solo;             ///< who sent it
+    bool ok() const { return kind != nullptr; }
+    /// The message's "req" when it is valid (echoed on the events that answer it), else null.
+    const nlohmann::json* req() const;
+};
+
+/// An event as the text a transport sends: compact JSON, invalid UTF-8 replaced (never throws).
+std::string event_text(const nlohmann::json& event);
+
 /// What handling a message (or advancing time) produced.
 struct Reply {
-    std::vector<std::string> reply;      ///< events (JSON text) for the sender only
-    std::vector<std::string> broadcast;  ///< events for every client of the session, sender included
+    std::vector<nlohmann::json> reply;      ///< events for the sender only
+    std::vector<nlohmann::json> broadcast;  ///< events for every client of the session, sender included
     bool frame = false;                  ///< the state changed: send every client a frame now
     std::optional<Subscription> subscribe;  ///< the sender asked for this subscription
     void merge(Reply&& other);
@@ -80,6 +112,10 @@ inline constexpr std::uint16_t flag_strains = 1;
 inline constexpr std::uint16_t flag_behind = 2;
 /// Names of the float64 diagnostics, in frame order (the first 17 are the `hooke run` CSV columns).
 const std::vector<std::string>& diagnostic_names();
+/// Their units, in the same order ("-" for pure numbers and counts).
+const std::vector<std::string>& diagnostic_units();
+/// Position of a named diagnostic in the frame (throws std::out_of_range for an unknown name).
+std::size_t diagnostic_index(std::string_view name);
 }  // namespace frame_format
 
 /// A decoded frame (tests, benchmarks, fuzzing; the browser decodes with DataView).
@@ -108,8 +144,18 @@ public:
     /// Handle one text message from a client with the given role. Never throws: every problem
     /// becomes an "error" event in Reply::reply and leaves the session unchanged.
     Reply handle(std::string_view text, Role role = Role::solo);
-    /// The same for a message already parsed by parse_json_guarded (the server parses once).
+    /// The same for a message already parsed by parse_json_guarded.
     Reply handle_parsed(nlohmann::json msg, Role role = Role::solo);
+    /// The same for a message already read by read_message()/check_message() (the server reads
+    /// once on its io thread): a refused one answers with its error event.
+    Reply handle(Message m);
+
+    /// Parse `text` (at most `max_bytes`, nesting at most json_max_depth) and check it.
+    static Message read_message(std::string_view text, Role role, std::size_t max_bytes);
+    /// Check an already parsed message against the message table.
+    static Message check_message(nlohmann::json msg, Role role);
+    /// The message table: every client message type of docs/protocol.md, in its order.
+    static const std::vector<MessageType>& message_types();
 
     /// Advance simulated time by rate * wall_seconds while playing (bounded catch-up).
     /// `max_steps` (0: limits().max_steps_per_advance) lets a transport share its time between
@@ -120,11 +166,12 @@ public:
     void encode_frame(std::vector<std::uint8_t>& out, double send_ms, bool strains);
     std::vector<std::uint8_t> frame(double send_ms, bool strains = false);
 
-    /// The "hello" event for a client of this role (servers send it when a connection opens).
-    std::string hello(Role role) const;
+    /// The "hello" event for a client of this role (servers send it when a connection opens): the
+    /// single source of the limits, the diagnostics layout (names, units) and the integrators.
+    nlohmann::json hello(Role role) const;
     /// The events describing the current session ("loaded", "status", "advisor") for a client that
-    /// joins late; empty when nothing is loaded.
-    std::vector<std::string> describe() const;
+    /// joins late; only "status" when nothing is loaded.
+    std::vector<nlohmann::json> describe() const;
 
     SessionStatus status() const { return status_; }
     bool loaded() const { return sim_ != nullptr; }
@@ -138,18 +185,37 @@ public:
     /// Lesson id of the current scene, or empty.
     const std::string& lesson() const { return lesson_id_; }
 
-    /// An "error" event (JSON text). `pointer` is a JSON pointer into the message.
-    static std::string error_event(std::string_view code, std::string_view pointer,
-                                   std::string_view message, const nlohmann::json* req = nullptr);
+    /// An "error" event. `pointer` is a JSON pointer into the message.
+    static nlohmann::json error_event(std::string_view code, std::string_view pointer,
+                                      std::string_view message, const nlohmann::json* req = nullptr);
 
 private:
-    Reply dispatch(const nlohmann::json& msg, Role role);
+    struct Route;  // a MessageType with its handler (controller.cpp)
+    static const std::vector<Route>& routes();
+    Reply dispatch(const Route& route, const nlohmann::json& msg, Role role);
+    Reply on_hello(const nlohmann::json& msg, Role role);
+    Reply on_load(const nlohmann::json& msg, Role role);
+    Reply on_play(const nlohmann::json& msg, Role role);
+    Reply on_pause(const nlohmann::json& msg, Role role);
+    Reply on_step(const nlohmann::json& msg, Role role);
+    Reply on_reset(const nlohmann::json& msg, Role role);
+    Reply on_set_rate(const nlohmann::json& msg, Role role);
+    Reply on_edit(const nlohmann::json& msg, Role role);
+    Reply on_set_shorthand(const nlohmann::json& msg, Role role);
+    Reply on_snapshot(const nlohmann::json& msg, Role role);
+    Reply on_restore(const nlohmann::json& msg, Role role);
+    Reply on_subscribe(const nlohmann::json& msg, Role role);
+    Reply on_get_scene(const nlohmann::json& msg, Role role);
+    Reply on_advise(const nlohmann::json& msg, Role role);
+    Reply on_ping(const nlohmann::json& msg, Role role);
+    Reply on_class_message(const nlohmann::json& msg, Role role);
+    void need_scene() const;
+    void need_stable() const;
     Reply do_load(const nlohmann::json& msg);
     Reply do_edit(const nlohmann::json& edits, const std::string& pointer, bool is_array);
-    Reply after_model_change(const char* reason, bool structural);
-    std::string status_event() const;
-    std::string loaded_event(const char* reason) const;
-    std::string advisor_event() const;
+    nlohmann::json status_event() const;
+    nlohmann::json loaded_event(const char* reason) const;
+    nlohmann::json advisor_event() const;
     void set_status(SessionStatus s, Reply& out);
     void refresh_advisor();
 

@@ -45,6 +45,14 @@ public:
 
 /// Names accepted by make_integrator(), e.g. "explicit_euler", "symplectic_euler", "verlet", "rk4".
 const std::vector<std::string>& integrator_names();
+/// What the registry knows of each integrator, in the order of integrator_names().
+struct IntegratorInfo {
+    std::string name;   ///< e.g. "rk4"
+    std::string label;  ///< e.g. "RK4"
+    bool adaptive;      ///< chooses its own step (dt is the largest step)
+    bool implicit;      ///< solves a linear system per step (unconditionally stable)
+};
+const std::vector<IntegratorInfo>& integrator_infos();
 bool is_integrator(std::string_view name);
 /// Create an integrator; options come from the scene's integrator block. Throws std::invalid_argument.
 std::unique_ptr<Integrator> make_integrator(std::string_view name, const IntegratorSpec& spec = {});
