@@ -38,6 +38,15 @@ nlohmann::json mat(const Mat3& m) {
 
 }  // namespace
 
+namespace {
+nlohmann::json warnings_json(const StabilityReport& r) {
+    nlohmann::json w = nlohmann::json::array();
+    for (const auto& x : r.warnings)
+        w.push_back({{"code", x.code}, {"message", x.message}, {"value", finite_or_null(x.value)}, {"limit", x.limit}});
+    return w;
+}
+}  // namespace
+
 int cmd_info(int argc, char** argv) {
     Args args(argc, argv, 2, {}, {"json"});
     const std::string path = args.positional(0, "SCENE");
@@ -64,13 +73,21 @@ int cmd_info(int argc, char** argv) {
         j["dt"] = sim.dt();
         j["omega_max"] = adv.omega_max;
         j["zeta"] = adv.zeta;
-        nlohmann::json sd = nlohmann::json::object(), ho = nlohmann::json::object();
+        j["omega_body"] = adv.omega_body;
+        j["omega_contact"] = adv.omega_contact;
+        j["omega_step"] = adv.omega_step;
+        j["max_strain"] = adv.max_strain;
+        j["pilot_strain"] = finite_or_null(adv.pilot_strain);
+        nlohmann::json sd = nlohmann::json::object(), ho = nlohmann::json::object(), basis = nlohmann::json::object();
         for (const auto& l : adv.limits) {
             sd[l.integrator] = finite_or_null(l.stable_dt);
             ho[l.integrator] = finite_or_null(l.h_omega);
+            basis[l.integrator] = l.basis;
         }
         j["stable_dt"] = sd;
         j["h_omega_limit"] = ho;
+        j["stable_dt_basis"] = basis;
+        j["warnings"] = warnings_json(adv);
         std::printf("%s\n", j.dump(2).c_str());
         return kExitOk;
     }
@@ -90,12 +107,16 @@ int cmd_info(int argc, char** argv) {
     std::printf("force terms    %s\n", terms.c_str());
     std::printf("integrator     %s, dt = %.4g s\n", sim.spec().integrator.name.c_str(), sim.dt());
     std::printf("omega_max      %.6g rad/s (damping ratio %.3g of that mode)\n", adv.omega_max, adv.zeta);
-    std::printf("%-18s %12s %14s %10s\n", "integrator", "h*omega lim", "stable dt [s]", "dt/stable");
+    std::printf("omega_body     %.6g rad/s (step limited by omega_max + omega_body = %.6g rad/s)\n", adv.omega_body,
+                adv.omega_step);
+    std::printf("max strain     %.3g now, %.3g in the pilot run\n", adv.max_strain, adv.pilot_strain);
+    std::printf("%-18s %12s %14s %10s %7s\n", "integrator", "h*omega lim", "stable dt [s]", "dt/stable", "basis");
     for (const auto& l : adv.limits) {
         const double ratio = sim.dt() / l.stable_dt;
-        std::printf("%-18s %12.4g %14.4g %10s\n", l.integrator.c_str(), l.h_omega, l.stable_dt,
-                    std::isfinite(ratio) ? (std::to_string(ratio).substr(0, 6)).c_str() : "-");
+        std::printf("%-18s %12.4g %14.4g %10s %7s\n", l.integrator.c_str(), l.h_omega, l.stable_dt,
+                    std::isfinite(ratio) ? (std::to_string(ratio).substr(0, 6)).c_str() : "-", l.basis.c_str());
     }
+    for (const auto& w : adv.warnings) std::printf("warning        %s: %s\n", w.code.c_str(), w.message.c_str());
     return kExitOk;
 }
 

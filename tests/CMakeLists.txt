@@ -74,7 +74,7 @@ foreach(area cli diagnostics forces golden integrators protocol rigid scenes ser
 endforeach()
 
 # Suites of the browser app and the Debian package.
-foreach(sub web package)
+foreach(sub web package extremes)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt AND NOT HOOKE_CORE_ONLY)
     add_subdirectory(${sub})
   endif()

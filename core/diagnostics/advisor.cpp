@@ -2,7 +2,13 @@
 // ratio of that mode, and the largest stable step of every integrator (PHYSICS.md section 3).
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <limits>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+
+#include "forces/forces.hpp"
 
 #include "hooke/diagnostics.hpp"
 #include "hooke/integrator.hpp"
@@ -12,10 +18,12 @@ namespace hooke {
 
 namespace {
 
-/// y = M^-1/2 (K or C) M^-1/2 z over the free particles, with the spring directions n at the current
-/// geometry: each spring contributes the block w n n^T (w = k for K, c for C).
-void apply_matrix(const Model& m, const std::vector<double>& n_dir, const std::vector<double>& inv_sqrt_m,
-                  const std::vector<double>& w, const std::vector<double>& z, std::vector<double>& y) {
+/// y = M^-1/2 (K or C) M^-1/2 z over the free particles at the current geometry. A spring's block
+/// is w [n n^T + g (I - n n^T)]: for K, w = k and g = 1 - L0/L (geometric stiffness: tension
+/// stiffens the transverse directions, compression softens them); for C, w = c and g = 0.
+void apply_matrix(const Model& m, const std::vector<double>& n_dir, const std::vector<double>& geo,
+                  const std::vector<double>& inv_sqrt_m, const std::vector<double>& w, const std::vector<double>& z,
+                  std::vector<double>& y) {
     std::fill(y.begin(), y.end(), 0.0);
     const std::size_t nf = m.n_free;
     for (std::size_t s = 0; s < m.n_springs(); ++s) {
@@ -26,11 +34,15 @@ void apply_matrix(const Model& m, const std::vector<double>& n_dir, const std::v
             for (int c = 0; c < 3; ++c) ui[c] = z[3 * i + c] * inv_sqrt_m[i];
         if (j < nf)
             for (int c = 0; c < 3; ++c) uj[c] = z[3 * j + c] * inv_sqrt_m[j];
-        const double stretch = w[s] * (n[0] * (uj[0] - ui[0]) + n[1] * (uj[1] - ui[1]) + n[2] * (uj[2] - ui[2]));
+        const double d[3] = {uj[0] - ui[0], uj[1] - ui[1], uj[2] - ui[2]};
+        const double dn = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+        const double g = geo.empty() ? 0.0 : geo[s];
+        double f[3];
+        for (int c = 0; c < 3; ++c) f[c] = w[s] * (dn * n[c] + g * (d[c] - dn * n[c]));
         if (i < nf)
-            for (int c = 0; c < 3; ++c) y[3 * i + c] -= stretch * n[c] * inv_sqrt_m[i];
+            for (int c = 0; c < 3; ++c) y[3 * i + c] -= f[c] * inv_sqrt_m[i];
         if (j < nf)
-            for (int c = 0; c < 3; ++c) y[3 * j + c] += stretch * n[c] * inv_sqrt_m[j];
+            for (int c = 0; c < 3; ++c) y[3 * j + c] += f[c] * inv_sqrt_m[j];
     }
 }
 
@@ -40,19 +52,20 @@ double dot(const std::vector<double>& a, const std::vector<double>& b) {
     return s;
 }
 
-}  // namespace
-
-const StabilityReport::Limit* StabilityReport::find(std::string_view integrator) const {
-    for (const auto& l : limits)
-        if (l.integrator == integrator) return &l;
-    return nullptr;
+enum class Basis { linear, pilot };
+/// How each integrator's limit is found (see diagnostics.hpp). A new method adds itself here.
+Basis method_basis(std::string_view name) {
+    if (name == "implicit_euler" || name == "implicit_midpoint") return Basis::pilot;
+    return Basis::linear;
 }
 
-StabilityReport advise(const Model& m, const State& s) {
-    StabilityReport r;
+/// The linearised part of the report: omega_max (warm-started power iteration), zeta, omega_body.
+void linearise(const Model& m, const State& s, const StabilityReport* previous, StabilityReport& r) {
     const std::size_t nf = m.n_free, ns = m.n_springs();
+    r.omega_body = body_rotation_rate(m, s);
+    if (ns > 0) spring_energy(m, s.x.data(), &r.max_strain);
     if (nf > 0 && ns > 0) {
-        std::vector<double> n_dir(3 * ns), inv_sqrt_m(nf);
+        std::vector<double> n_dir(3 * ns), geo(ns), inv_sqrt_m(nf);
         for (std::size_t p = 0; p < nf; ++p) inv_sqrt_m[p] = 1.0 / std::sqrt(m.mass[p]);
         for (std::size_t k = 0; k < ns; ++k) {
             const std::size_t i = 3 * std::size_t(m.spring_a[k]), j = 3 * std::size_t(m.spring_b[k]);
@@ -60,20 +73,28 @@ StabilityReport advise(const Model& m, const State& s) {
             sub(u, &s.x[j], &s.x[i]);
             const double len = norm(u);
             for (int c = 0; c < 3; ++c) n_dir[3 * k + c] = len > 0 ? u[c] / len : 0.0;
+            geo[k] = len > 0 ? 1.0 - m.spring_rest[k] / len : 0.0;
         }
         // Power iteration with a Rayleigh quotient on the symmetric M^-1/2 K M^-1/2 (same spectrum as
-        // M^-1 K). Deterministic start vector from a fixed linear congruential sequence.
+        // M^-1 K). Start: the previous report's mode when it fits this model (a run moves the state
+        // a little between calls, so a few iterations suffice), else a fixed linear congruential
+        // sequence (deterministic).
         std::vector<double> z(3 * nf), y(3 * nf);
-        std::uint64_t seed = 0x9e3779b97f4a7c15ull;
-        for (double& e : z) {
-            seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-            e = double(seed >> 11) / double(1ull << 53) - 0.5;
+        if (previous && previous->mode.size() == z.size()) {
+            z = previous->mode;
+        } else {
+            std::uint64_t seed = 0x9e3779b97f4a7c15ull;
+            for (double& e : z) {
+                seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+                e = double(seed >> 11) / double(1ull << 53) - 0.5;
+            }
         }
         double lambda = 0;
         const double zn0 = std::sqrt(dot(z, z));
-        for (double& e : z) e /= zn0;
-        for (int it = 0; it < 5000; ++it) {
-            apply_matrix(m, n_dir, inv_sqrt_m, m.spring_k, z, y);
+        if (zn0 > 0)
+            for (double& e : z) e /= zn0;
+        for (int it = 0; it < 5000 && zn0 > 0; ++it) {
+            apply_matrix(m, n_dir, geo, inv_sqrt_m, m.spring_k, z, y);
             const double next = dot(z, y);
             const double yn = std::sqrt(dot(y, y));
             if (yn == 0) break;
@@ -84,17 +105,286 @@ StabilityReport advise(const Model& m, const State& s) {
         }
         r.omega_max = std::sqrt(std::max(lambda, 0.0));
         if (m.terms.spring_damping && r.omega_max > 0) {
-            apply_matrix(m, n_dir, inv_sqrt_m, m.spring_c, z, y);
+            apply_matrix(m, n_dir, {}, inv_sqrt_m, m.spring_c, z, y);
             r.zeta = dot(z, y) / (2 * r.omega_max);  // gamma = z^T C~ z (|z| = 1), zeta = gamma / (2 omega)
         }
+        r.mode = std::move(z);
     }
+    if (previous) r.omega_contact = previous->omega_contact;  // measured by the last pilot
+    r.omega_step = std::hypot(r.omega_max, r.omega_contact) + r.omega_body;
+}
+
+/// Energy scale of a state for the pilots' 1 % criterion: the sum of the energies' magnitudes.
+double energy_scale(const Model& m, const State& s) {
+    const Diagnostics d = compute_diagnostics(m, s);
+    return std::max(d.kinetic + d.spring + std::fabs(d.gravity) + d.contact, 1e-300);
+}
+
+struct PilotRun {
+    bool ok = true;            // finite, converged, E + W within the margin
+    double max_strain = 0;     // [-]
+    double omega_contact = 0;  // largest contact frequency met, sqrt(2 K / (m d^3)) [rad/s]
+    State worst;               // the state of largest strain
+};
+
+/// Squared frequency of the stiffest plane contact at x: the barrier K (1/d + d/Delta^2 - 2/Delta)
+/// has curvature 2 K / d^3 (d clamped at the force's Delta 1e-3) on a particle of mass m.
+double contact_omega2(const Model& m, const double* x) {
+    double w2 = 0;
+    for (const Plane& pl : m.planes)
+        for (std::size_t p = 0; p < m.n_free; ++p) {
+            const double* xi = x + 3 * p;
+            const double d = (xi[0] - pl.point[0]) * pl.normal[0] + (xi[1] - pl.point[1]) * pl.normal[1] +
+                             (xi[2] - pl.point[2]) * pl.normal[2];
+            if (d >= pl.reach) continue;
+            const double dc = std::max(d, pl.reach * 1e-3);
+            w2 = std::max(w2, 2 * pl.strength / (dc * dc * dc * m.mass[p]));
+        }
+    return w2;
+}
+
+/// Time until the first free particle enters a plane's reach on its ballistic path (gravity and
+/// its velocity only) [s]; 0 when one is inside already, inf when none gets there.
+double time_to_contact(const Model& m, const State& s) {
+    double t = INFINITY;
+    for (const Plane& pl : m.planes) {
+        const double gn = -(m.gravity[0] * pl.normal[0] + m.gravity[1] * pl.normal[1] + m.gravity[2] * pl.normal[2]);
+        for (std::size_t p = 0; p < m.n_free; ++p) {
+            const double* xi = &s.x[3 * p];
+            const double* vi = &s.v[3 * p];
+            const double gap = (xi[0] - pl.point[0]) * pl.normal[0] + (xi[1] - pl.point[1]) * pl.normal[1] +
+                               (xi[2] - pl.point[2]) * pl.normal[2] - pl.reach;
+            if (gap <= 0) return 0;
+            const double vn = -(vi[0] * pl.normal[0] + vi[1] * pl.normal[1] + vi[2] * pl.normal[2]);  // approach
+            // gap = vn t + gn t^2 / 2
+            double tp = INFINITY;
+            if (gn > 0) tp = (-vn + std::sqrt(vn * vn + 2 * gn * gap)) / gn;
+            else if (vn > 0 && gn == 0) tp = gap / vn;
+            else if (vn > 0 && vn * vn + 2 * gn * gap >= 0) tp = (vn - std::sqrt(vn * vn + 2 * gn * gap)) / -gn;
+            t = std::min(t, tp);
+        }
+    }
+    return t;
+}
+
+/// `steps` steps of `name` at h from s0; E + W may exceed its start by `margin` [J]. A run that
+/// needs more than `max_work` force evaluations plus solver iterations (an implicit step retaken as
+/// thousands of sub-steps by its energy guard) fails too: such a step is not a practical one.
+PilotRun pilot_run(const Model& m, const State& s0, std::string_view name, double h, int steps, double margin,
+                   double max_work = INFINITY, bool two_sided = false) {
+    PilotRun p;
+    p.worst = s0;
+    spring_energy(m, s0.x.data(), &p.max_strain);
+    auto integ = make_integrator(name);
+    Workspace ws;
+    State s = s0;
+    const double e0 = mechanical_energy(m, s0.x.data(), s0.v.data()) + s0.dissipated;
+    const bool planes = m.terms.planes;
+    double work = 0, contact2 = planes ? contact_omega2(m, s.x.data()) : 0.0;
+    try {
+        for (int i = 1; i <= steps; ++i) {
+            const StepStats st = advance(m, s, ws, *integ, h);
+            work += st.force_evals + st.solver_iterations;
+            if (work > max_work) {
+                p.ok = false;
+                return p;
+            }
+            if (planes) contact2 = std::max(contact2, contact_omega2(m, s.x.data()));  // every step: impacts are short
+            if (i % 8 != 0 && i != steps) continue;
+            double strain = 0;
+            const double e = mechanical_energy(m, s.x.data(), s.v.data()) + s.dissipated;
+            spring_energy(m, s.x.data(), &strain);
+            if (!std::isfinite(e) || !std::isfinite(strain) || e - e0 > margin || (two_sided && e0 - e > margin)) {
+                p.ok = false;
+                return p;
+            }
+            if (strain > p.max_strain) {
+                p.max_strain = strain;
+                p.worst = s;
+            }
+        }
+    } catch (const std::runtime_error&) {  // Newton without convergence
+        p.ok = false;
+    }
+    p.omega_contact = std::sqrt(contact2);
+    return p;
+}
+
+/// Steps for a pilot at h: at least `base`, and long enough to pass the first contact (plus 20 %).
+int pilot_length(double base, double t_contact, double h, double cap) {
+    double n = base;
+    if (std::isfinite(t_contact)) n = std::max(n, 1.2 * t_contact / h + 64);
+    return int(std::min(n, cap));
+}
+
+constexpr double kStrainAtRest = 0.05;     // strain of the given state beyond which the body is not "rigid"
+constexpr double kStrainInRun = 0.10;      // strain reached in the pilot run
+constexpr double kSpinRatio = 10;          // omega_max / |omega_body| below this: soft relative to the spin
+constexpr double kPilotWork = 4e6;         // spring evaluations per pilot run at most
+constexpr int kCheckSteps = 3000;          // steps of the pilot that checks a linear advice (capped by work)
+constexpr double kBoundHOmega = 2;         // pilot-basis limit when no pilot was run
+constexpr std::size_t kPilotMaxDofs = 600; // implicit pilots only up to this many unknowns (else the bound)
+constexpr double kPilotStepWork = 40;      // force evaluations + solver iterations per implicit pilot step
+
+void warn(StabilityReport& r, const char* code, double value, double limit, const std::string& message) {
+    r.warnings.push_back(AdvisorWarning{code, message, value, limit});
+}
+
+std::string pct(double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g %%", 100 * x);
+    return b;
+}
+
+}  // namespace
+
+double body_rotation_rate(const Model& m, const State& s) {
+    const std::size_t nf = m.n_free;
+    if (nf < 2) return 0;
+    double mt = 0, c[3] = {0, 0, 0}, vc[3] = {0, 0, 0};
+    for (std::size_t p = 0; p < nf; ++p) {
+        mt += m.mass[p];
+        for (int k = 0; k < 3; ++k) {
+            c[k] += m.mass[p] * s.x[3 * p + k];
+            vc[k] += m.mass[p] * s.v[3 * p + k];
+        }
+    }
+    for (int k = 0; k < 3; ++k) {
+        c[k] /= mt;
+        vc[k] /= mt;
+    }
+    Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d L = Eigen::Vector3d::Zero();
+    for (std::size_t p = 0; p < nf; ++p) {
+        const Eigen::Vector3d r(s.x[3 * p] - c[0], s.x[3 * p + 1] - c[1], s.x[3 * p + 2] - c[2]);
+        const Eigen::Vector3d u(s.v[3 * p] - vc[0], s.v[3 * p + 1] - vc[1], s.v[3 * p + 2] - vc[2]);
+        I += m.mass[p] * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+        L += m.mass[p] * r.cross(u);
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
+    const double top = es.eigenvalues().cwiseAbs().maxCoeff();
+    if (!(top > 0)) return 0;
+    Eigen::Vector3d w = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+        const double lam = es.eigenvalues()[k];
+        if (lam > 1e-9 * top) {
+            const Eigen::Vector3d e = es.eigenvectors().col(k);
+            w += e * (e.dot(L) / lam);
+        }
+    }
+    return std::isfinite(w.norm()) ? w.norm() : 0.0;
+}
+
+const StabilityReport::Limit* StabilityReport::find(std::string_view integrator) const {
+    for (const auto& l : limits)
+        if (l.integrator == integrator) return &l;
+    return nullptr;
+}
+
+StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt) {
+    StabilityReport r;
+    linearise(m, s, opt.previous, r);
+    const bool pilots = opt.pilot && r.omega_step > 0 && m.n_free > 0;
+    const int pilot_steps =
+        int(std::clamp(kPilotWork / double(std::max<std::size_t>(m.n_springs() + m.n, 1)), 64.0, 2000.0));
+
+    // The state the run will reach: a Verlet pilot at half Verlet's linear limit from this state
+    // (gravity sag and the stretch of the spin develop within it). Where its most strained state
+    // is stiffer (geometric stiffness), the advice is for that state.
+    const double t_contact = m.terms.planes ? time_to_contact(m, s) : INFINITY;
+    const double step_cap = std::max(double(pilot_steps), kPilotWork * 4 / double(std::max<std::size_t>(m.n_springs() + m.n, 1)));
+    if (pilots) {
+        const double h = 0.5 * stability_limit("verlet", r.zeta) / r.omega_step;
+        const PilotRun run = pilot_run(m, s, "verlet", h, pilot_length(pilot_steps, t_contact, h, step_cap), INFINITY);
+        r.pilot_strain = run.ok ? run.max_strain : INFINITY;
+        r.omega_contact = run.omega_contact;
+        if (run.ok && run.max_strain > r.max_strain) {
+            StabilityReport deformed;
+            linearise(m, run.worst, &r, deformed);
+            if (deformed.omega_max > r.omega_max) {
+                r.omega_max = deformed.omega_max;
+                r.zeta = deformed.zeta;
+            }
+        }
+        r.omega_step = std::hypot(r.omega_max, r.omega_contact) + r.omega_body;
+        // Warnings: where the linearisation the advice rests on does not describe the run.
+        if (r.max_strain > kStrainAtRest)
+            warn(r, "strain_at_rest", r.max_strain, kStrainAtRest,
+                 "springs are strained by " + pct(r.max_strain) + " in the initial state (above " + pct(kStrainAtRest) +
+                     "): the body is not near its rest shape; set the rest lengths to the current lengths or raise k");
+        if (r.pilot_strain > kStrainInRun) {
+            // Which load: the same pilot without the initial velocities (gravity alone).
+            bool sag = false;
+            if (m.terms.gravity) {
+                State still = s;
+                std::fill(still.v.begin(), still.v.end(), 0.0);
+                const PilotRun g = pilot_run(m, still, "verlet", h, pilot_length(pilot_steps, t_contact, h, step_cap), INFINITY);
+                sag = !g.ok || g.max_strain > kStrainInRun;
+            }
+            const std::string found = std::isfinite(r.pilot_strain) ? pct(r.pilot_strain) : std::string("without bound");
+            if (sag)
+                warn(r, "collapse_under_gravity", r.pilot_strain, kStrainInRun,
+                     "the body sags under its own weight: springs stretch by " + found + " (above " + pct(kStrainInRun) +
+                         "); raise k or lower the mass, or expect a soft body rather than a rigid one");
+            else
+                warn(r, "strain_under_spin", r.pilot_strain, kStrainInRun,
+                     "the motion stretches the springs by " + found + " (above " + pct(kStrainInRun) +
+                         "); raise k, lower the spin or the mass, or use implicit_euler with a small dt");
+        }
+    }
+    if (r.omega_body > 0 && r.omega_max < kSpinRatio * r.omega_body) {
+        char b[320];
+        std::snprintf(b, sizeof b,
+                      "omega_max = %.3g rad/s is only %.2g times the rotation rate %.3g rad/s (below %g): the body is "
+                      "soft relative to its spin; raise k or lower the spin",
+                      r.omega_max, r.omega_max / r.omega_body, r.omega_body, kSpinRatio);
+        warn(r, "spin_near_omega_max", r.omega_max / r.omega_body, kSpinRatio, b);
+    }
+
+    const double scale = energy_scale(m, s);
     for (const auto& name : integrator_names()) {
         StabilityReport::Limit l;
         l.integrator = name;
         l.label = std::string(make_integrator(name)->label());
-        l.h_omega = stability_limit(name, r.zeta);
-        if (r.omega_max <= 0) l.stable_dt = std::numeric_limits<double>::infinity();
-        else l.stable_dt = l.h_omega / r.omega_max;
+        if (method_basis(name) == Basis::linear) {
+            l.basis = "linear";
+            l.h_omega = stability_limit(name, r.zeta);
+            // Check by a pilot of 3000 steps at half the linear advice, through the first contact:
+            // where E + W drifts by more than 1 % (undamped transverse modes under explicit Euler, impacts on
+            // a floor, the nonlinearity of a soft rotating body), the advice is halved until it
+            // holds (at most 8 times). Adaptive methods choose their own steps: not checked.
+            l.linear_dt = r.omega_step > 0 ? l.h_omega / r.omega_step : std::numeric_limits<double>::infinity();
+            if (pilots && l.h_omega > 0 && std::isfinite(l.h_omega) && !make_integrator(name)->adaptive()) {
+                for (int j = 0; j < 8; ++j) {
+                    const double h = 0.5 * l.h_omega / r.omega_step;
+                    const int steps = pilot_length(kCheckSteps, t_contact, h, step_cap);
+                    if (pilot_run(m, s, name, h, steps, 1e-2 * scale, INFINITY, true).ok) break;
+                    l.h_omega *= 0.5;
+                    l.basis = "pilot";
+                }
+            }
+        } else if (pilots && 3 * m.n_free <= kPilotMaxDofs) {
+            // Pilot ladder: h*omega_step = 1, 2, 4, ... 1024; the limit is the last rung whose run
+            // held (E + W within 1 % of the energy scale, Newton converged); the top rung is the
+            // most it reports (a step no run has tried is never advised).
+            l.basis = "pilot";
+            l.h_omega = 0;
+            for (double z = 1; z <= 1024; z *= 2) {
+                const double h = z / r.omega_step;
+                const int steps = pilot_length(std::max(32, pilot_steps / 8), t_contact, h, step_cap / 4);
+                if (!pilot_run(m, s, name, h, steps, 1e-2 * scale, kPilotStepWork * steps).ok) break;
+                l.h_omega = z;
+            }
+        } else if (const StabilityReport::Limit* old = opt.previous ? opt.previous->find(name) : nullptr;
+                   old && old->basis == "pilot") {
+            l.basis = "pilot";
+            l.h_omega = old->h_omega;
+        } else {
+            l.basis = "bound";
+            l.h_omega = kBoundHOmega;
+        }
+        if (r.omega_step <= 0) l.stable_dt = std::numeric_limits<double>::infinity();
+        else l.stable_dt = l.h_omega / r.omega_step;
         r.limits.push_back(l);
     }
     return r;
@@ -102,23 +392,23 @@ StabilityReport advise(const Model& m, const State& s) {
 
 std::string instability_message(double t, double h, const StabilityReport& r, std::string_view integrator) {
     const auto* l = r.find(integrator);
-    const double ho = h * r.omega_max;
+    const double ho = h * r.omega_step;
     char buf[512];
     const std::string label = l ? l->label : std::string(integrator);
     const std::string possessive = label + (label.back() == 's' ? "'" : "'s");
     if (!l) {
-        std::snprintf(buf, sizeof buf, "unstable at t = %.6g: h*omega_max = %.3g with %s", t, ho, label.c_str());
+        std::snprintf(buf, sizeof buf, "unstable at t = %.6g: h*omega_step = %.3g with %s", t, ho, label.c_str());
     } else if (l->h_omega == 0) {
         std::snprintf(buf, sizeof buf,
-                      "unstable at t = %.6g: %s is unstable at every dt on undamped springs (h*omega_max = %.3g); "
+                      "unstable at t = %.6g: %s is unstable at every dt on undamped springs (h*omega_step = %.3g); "
                       "use symplectic_euler, verlet or rk4",
                       t, label.c_str(), ho);
     } else if (ho > l->h_omega) {
-        std::snprintf(buf, sizeof buf, "unstable at t = %.6g: h*omega_max = %.3g exceeds %s limit %.3g; stable for dt <= %.2e",
+        std::snprintf(buf, sizeof buf, "unstable at t = %.6g: h*omega_step = %.3g exceeds %s limit %.3g; stable for dt <= %.2e",
                       t, ho, possessive.c_str(), l->h_omega, l->stable_dt);
     } else {
         std::snprintf(buf, sizeof buf,
-                      "unstable at t = %.6g: h*omega_max = %.3g is within %s limit %.3g, so the growth comes from "
+                      "unstable at t = %.6g: h*omega_step = %.3g is within %s limit %.3g, so the growth comes from "
                       "contact or large deformation; try dt <= %.2e",
                       t, ho, possessive.c_str(), l->h_omega, 0.5 * h);
     }

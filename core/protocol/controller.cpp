@@ -585,6 +585,11 @@ Reply Controller::advance(double wall_seconds, std::size_t max_steps) {
             out.broadcast.push_back(status_event());
         }
     }
+    // The advisor re-linearised during the run (the state moved far): the gauge follows.
+    if (sim_->advice_revision() != advice_seen_ && sim_->status() == RunStatus::ok) {
+        refresh_advisor();
+        out.broadcast.push_back(advisor_event());
+    }
     if (sim_->status() == RunStatus::unstable) {
         out.broadcast.push_back(blowup_event(*sim_->blowup()));
         set_status(SessionStatus::unstable, out);

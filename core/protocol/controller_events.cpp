@@ -105,8 +105,9 @@ void Controller::refresh_advisor() {
     report_ = StabilityReport{};
     if (!sim_) return;
     report_ = sim_->advisor();
+    advice_seen_ = sim_->advice_revision();
     const StabilityReport& r = report_;
-    omega_max_ = r.omega_max;
+    omega_max_ = r.omega_step;  // the frame's h*omega is on the step-limiting frequency
     if (const auto* lim = r.find(sim_->spec().integrator.name)) h_omega_limit_ = lim->h_omega;
 }
 
@@ -114,14 +115,21 @@ json Controller::advisor_event() const {
     const StabilityReport& r = report_;
     const std::string& name = sim_->spec().integrator.name;
     const double dt = sim_->dt();
-    const double h_omega = dt * r.omega_max;
+    const double h_omega = dt * r.omega_step;
     json stable = json::object();
     for (const auto& l : r.limits) stable[l.integrator] = finite_or_null(l.stable_dt);
     const auto* lim = r.find(name);
     const double limit = lim ? lim->h_omega : std::numeric_limits<double>::infinity();
     const double ratio = stability_ratio(h_omega, limit);
     const char* level = stability_level_name(stability_level(ratio));
-    return json{{"type", "advisor"}, {"omega_max", r.omega_max}, {"zeta", r.zeta}, {"dt", dt},
+    json warnings = json::array();
+    for (const auto& w : r.warnings)
+        warnings.push_back({{"code", w.code}, {"message", w.message}, {"value", finite_or_null(w.value)}, {"limit", w.limit}});
+    json basis = json::object();
+    for (const auto& l : r.limits) basis[l.integrator] = l.basis;
+    return json{{"type", "advisor"}, {"omega_max", r.omega_max}, {"omega_body", r.omega_body},
+                {"omega_contact", r.omega_contact}, {"omega_step", r.omega_step}, {"zeta", r.zeta}, {"dt", dt}, {"t", sim_->state().t},
+                {"warnings", warnings}, {"basis", lim ? json(lim->basis) : json(nullptr)}, {"stable_basis", basis},
                 {"integrator", name}, {"h_omega", h_omega}, {"limit", finite_or_null(limit)},
                 {"ratio", finite_or_null(ratio)},
                 {"stable_dt", lim ? finite_or_null(lim->stable_dt) : json(nullptr)},

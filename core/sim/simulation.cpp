@@ -16,6 +16,12 @@ namespace {
 constexpr std::uint64_t kCheckEvery = 16;
 /// E + W may exceed its reference by this fraction of the energy scale before we call it a blow-up.
 constexpr double kEnergyMargin = 1e-2;
+/// Steps between looks at whether the advice still describes the state (one strain and one
+/// rotation-rate pass: cheap next to the steps), and how far the state must have moved for a
+/// re-linearisation: strain changed by 1e-3 + 10 % of the last value, or the rotation rate by
+/// 5 % of the step frequency omega_max + |omega_body|.
+constexpr std::uint64_t kAdviceEvery = 256;
+constexpr double kAdviceStrainMove = 1e-3, kAdviceStrainRel = 0.1, kAdviceSpinMove = 0.05;
 
 bool all_finite(const State& s) {
     double acc = s.t + s.dissipated;
@@ -61,7 +67,38 @@ void Simulation::install(SceneSpec spec, State state, bool keep_energy_reference
     energy_scale_ = std::max({std::fabs(d.total), d.kinetic + d.spring + std::fabs(d.gravity) + d.contact, 1e-9});
     checkpoint_ = state_;
     steps_since_check_ = 0;
+    steps_since_advice_ = 0;
+    advice_.reset();
+    ++advice_revision_;
     ++revision_;
+}
+
+const StabilityReport& Simulation::advisor() const {
+    if (!advice_) {
+        AdviseOptions o;
+        o.pilot = true;
+        advice_ = advise(model_, state_, o);
+    }
+    return *advice_;
+}
+
+void Simulation::follow_advice() {
+    steps_since_advice_ = 0;
+    if (!advice_) return;  // nobody asked for advice on this install
+    const StabilityReport& a = *advice_;
+    double strain = 0;
+    spring_energy(model_, state_.x.data(), &strain);
+    const double spin = body_rotation_rate(model_, state_);
+    const bool moved = std::fabs(strain - a.max_strain) > kAdviceStrainMove + kAdviceStrainRel * a.max_strain ||
+                       std::fabs(spin - a.omega_body) > kAdviceSpinMove * a.omega_step;
+    if (!moved) return;
+    AdviseOptions o;
+    o.previous = &a;
+    StabilityReport next = advise(model_, state_, o);
+    next.warnings = a.warnings;  // the warnings are about the run as a whole (from the pilots)
+    next.pilot_strain = a.pilot_strain;
+    advice_ = std::move(next);
+    ++advice_revision_;
 }
 
 std::string Simulation::problem(const State& s, bool energy) const {
@@ -80,7 +117,10 @@ void Simulation::check_monitor(bool energy) {
     if (energy) steps_since_check_ = 0;
     const std::string reason = problem(state_, energy);
     if (reason.empty()) {
-        if (energy) checkpoint_ = state_;
+        if (energy) {
+            checkpoint_ = state_;
+            if ((steps_since_advice_ += since_checkpoint) >= kAdviceEvery) follow_advice();
+        }
         return;
     }
     BlowUp b;
@@ -108,7 +148,9 @@ StabilityReport Simulation::stop(BlowUp& b, const std::string& reason) {
     checkpoint_ = state_;
     steps_since_check_ = 0;
     b.t_good = state_.t;
-    StabilityReport report = advise(model_, state_);
+    AdviseOptions o;
+    o.previous = advice_ ? &*advice_ : nullptr;
+    StabilityReport report = advise(model_, state_, o);
     b.omega_max = report.omega_max;
     if (const auto* l = report.find(spec_.integrator.name)) b.stable_dt = l->stable_dt;
     b.reason = reason;

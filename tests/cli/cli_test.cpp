@@ -67,7 +67,7 @@ TEST_CASE("hooke run: the CSV header, rows every S, tracked particles") {
 TEST_CASE("hooke run on the stability lesson: exit 3, the advisor's message, rows up to the last good state") {
     const Result r = run("run " + lesson("08-stability") + " --duration 0.05 --every 0.001");
     CHECK(r.code == 3);
-    CHECK(r.err.find("exceeds RK4's limit 2.83; stable for dt <= 2.99e-04") != std::string::npos);
+    CHECK(r.err.find("exceeds RK4's limit 2.83; stable for dt <= 2.96e-04") != std::string::npos);
     CHECK(r.out.find("nan") == std::string::npos);
     CHECK(r.out.find("inf") == std::string::npos);
     CHECK(lines(r.out) > 3);

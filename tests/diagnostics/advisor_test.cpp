@@ -72,9 +72,10 @@ TEST_CASE("the stability lesson blows up, is caught at the last good state and e
     CHECK(b.t_detected < 0.01);  // PHYSICS.md: blows up within 0.01 s
     CHECK(b.t_good <= b.t_detected);
     CHECK(sim.state().t == b.t_good);
-    CHECK(b.stable_dt == doctest::Approx(2.83 / 9464).epsilon(0.01));
+    // omega_step = omega_max + the 100 rad/s spin (advisor: a mode in the rotating body is seen at omega + spin)
+    CHECK(b.stable_dt == doctest::Approx(2.83 / (9464 + 100)).epsilon(0.002));
     CHECK(b.message.find("unstable at t = ") == 0);
-    CHECK(b.message.find("exceeds RK4's limit 2.83; stable for dt <= 2.99e-04") != std::string::npos);
+    CHECK(b.message.find("exceeds RK4's limit 2.83; stable for dt <= 2.96e-04") != std::string::npos);
     for (double x : sim.state().x) REQUIRE(std::isfinite(x));
     for (double v : sim.state().v) REQUIRE(std::isfinite(v));
     const Diagnostics d = sim.diagnostics();

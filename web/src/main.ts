@@ -114,6 +114,16 @@ function onStatus(s: Status): void {
 
 function onAdvisor(a: AdvisorEvent): void {
   updateGauge(a.h_omega, a.limit ?? Infinity, a.ratio ?? Infinity, a.level);
+  // Warnings: the model is outside the regime where the advice is reliable; each says what to do.
+  const box = $('advisor-warnings');
+  box.replaceChildren(...(a.warnings ?? []).map((w) => {
+    const li = document.createElement('li');
+    li.className = 'advisor-warning';
+    li.dataset.code = w.code;
+    li.textContent = `⚠ ${w.message}`;
+    return li;
+  }));
+  box.hidden = !(a.warnings?.length);
 }
 
 /// The stability gauge: h·ω_max against the integrator's limit, ratio and level from the core.
@@ -122,7 +132,7 @@ function updateGauge(hOmega: number, limit: number, ratio: number, level: (typeo
   g.className = level === 'ok' ? '' : level;
   $('gauge-fill').style.width = `${Math.min(100, ratio * 100)}%`;
   const lim = Number.isFinite(limit) ? limit.toFixed(2) : '∞ (unconditionally stable)';
-  $('gauge-text').textContent = `dt·ω_max = ${hOmega.toFixed(3)} of limit ${lim}: ${Number.isFinite(ratio) ? `${(ratio * 100).toFixed(0)} %` : "no step is stable"}${level === 'unstable' ? ' — UNSTABLE: above the limit' : level === 'warning' ? ' — WARNING: close to the stability limit' : ''}`;
+  $('gauge-text').textContent = `dt·(ω_max + |ω_body|) = ${hOmega.toFixed(3)} of limit ${lim}: ${Number.isFinite(ratio) ? `${(ratio * 100).toFixed(0)} %` : "no step is stable"}${level === 'unstable' ? ' — UNSTABLE: above the limit' : level === 'warning' ? ' — WARNING: close to the stability limit' : ''}`;
 }
 
 function syncInputs(): void {

@@ -78,8 +78,12 @@ export interface Loaded {
 }
 
 export interface StatusEvent { type: 'status'; status: Status; t: number; rate: number; dt: number; integrator: string; behind: boolean }
+/// The advisor's warning that its advice may not hold (docs/protocol.md, "advisor").
+export interface AdvisorWarning { code: string; message: string; value: number | null; limit: number }
 export interface AdvisorEvent {
-  type: 'advisor'; omega_max: number; zeta: number; dt: number; integrator: string; h_omega: number;
+  type: 'advisor'; omega_max: number; omega_body: number; omega_step: number; zeta: number; dt: number; t: number;
+  integrator: string; h_omega: number; basis: string | null; stable_basis: Record<string, string>;
+  warnings: AdvisorWarning[];
   limit: number | null; ratio: number; stable_dt: number | null; stable: Record<string, number | null>;
   level: 'ok' | 'warning' | 'unstable';
 }

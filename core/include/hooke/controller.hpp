@@ -237,6 +237,7 @@ private:
     double omega_max_ = 0;        ///< cached from the advisor at load/edit [rad/s]
     double h_omega_limit_ = 0;    ///< the integrator's h*omega limit (inf: unconditional)
     TopTrace top_trace_;          ///< the top's tilt and precession angle, frame by frame
+    std::uint64_t advice_seen_ = 0;  ///< the Simulation's advice_revision() that report_ holds
     StabilityReport report_;      ///< the advisor's last report (it costs milliseconds: once per change)
     std::map<std::string, Snapshot> snapshots_;
     std::deque<std::string> snapshot_order_;

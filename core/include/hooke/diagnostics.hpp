@@ -41,21 +41,78 @@ double spring_strain(const Model& model, const double* x, std::size_t s);
 /// Inertia tensor of the particles about a point [kg m^2].
 Mat3 inertia_about(const Model& model, const State& state, const Vec3& point);
 
-/// The stability advisor's findings for one model (springs at the current geometry).
+/// Why the advisor's prediction may not hold for a scene, with what to do about it.
+struct AdvisorWarning {
+    std::string code;     ///< "strain_at_rest", "collapse_under_gravity", "strain_under_spin", "spin_near_omega_max"
+    std::string message;  ///< one sentence: what was found and what to do
+    double value = 0;     ///< the measured quantity (strain, or omega_max / |omega_body|) [-]
+    double limit = 0;     ///< the threshold it crossed [-]
+};
+
+/// The stability advisor's findings for one model at one state.
+///
+/// The advisor linearises about the state it is given: the spring stiffness blocks are the full
+/// Jacobian k [n n^T + (1 - L0/L) (I - n n^T)] at the current lengths (geometric stiffness of
+/// stretched or compressed springs), and the body's rotation rate |omega_body| (from L = I omega
+/// about the centre of mass) adds to omega_max: a mode of frequency omega in the rotating body is
+/// seen by the integrator at up to omega + |omega_body|, so every step limit is on
+/// h * omega_step with omega_step = hypot(omega_max, omega_contact) + |omega_body|, omega_contact
+/// being the stiffest floor contact the pilot run met (the barrier's curvature at its closest
+/// approach; the pilot runs past the first ballistic contact).
+///
+/// How each method's limit is found (the interface a new integrator plugs into):
+///  - `linear`: a method with a one-step map on the scalar damped mode, written out under its name
+///    in stability_limits.cpp (amplification()); the limit is the first h*omega where that map's
+///    spectral radius exceeds 1 (stability_limit()). Explicit methods. With a pilot, a fixed-step
+///    method is then run for 3000 steps at half that advice from the state (and through the first
+///    floor contact); if E + W drifts by more than 1 % of the energy scale the advice is halved until it holds (basis
+///    becomes `pilot`): impacts, undamped transverse modes under explicit Euler and soft rotating
+///    bodies limit the step below the linear map's limit.
+///  - `pilot`: methods whose stability on the real model is not that of their linear map (the
+///    implicit methods: Newton convergence and energy on the nonlinear rotating system; methods
+///    with constraint projections such as rattle or xpbd belong here too). With a pilot
+///    (AdviseOptions::pilot) the method itself is run from the state at h*omega_step = 1, 2, 4, ...
+///    and the limit is the largest step whose pilot run keeps E + W within 1 % of its start and
+///    converges; without a pilot (during a run) the last pilot's h_omega is kept, or the bound
+///    h*omega_step = 2 is reported. A new method registers its basis in method_basis() in advisor.cpp.
+/// The ladder's top rung, h*omega_step = 1024, is the most a pilot reports: no method is advised as
+/// stable for "any step" (infinite stable_dt is left for a model without springs).
 struct StabilityReport {
     double omega_max = 0;       ///< largest eigenfrequency of M^-1 K over the free particles [rad/s]
+    double omega_body = 0;      ///< |omega| of the body's rotation about its centre of mass [rad/s]
+    double omega_contact = 0;   ///< stiffest plane contact met in the pilot run, sqrt(2 K / (m d^3)) [rad/s]
+    double omega_step = 0;      ///< hypot(omega_max, omega_contact) + omega_body: limits the step [rad/s]
     double zeta = 0;            ///< damping ratio of that mode [-]
+    double max_strain = 0;      ///< max |L - L0| / L0 at the state [-]
+    double pilot_strain = 0;    ///< max strain over the pilot run (0: no pilot) [-]
     struct Limit {
         std::string integrator; ///< name
         std::string label;      ///< e.g. "RK4"
-        double h_omega = 0;     ///< stability limit on h * omega_max for that mode (inf: unconditional, 0: never)
+        double h_omega = 0;     ///< stability limit on h * omega_step (inf: unconditional, 0: never)
         double stable_dt = 0;   ///< largest stable step [s] (inf: any step, 0: none)
+        std::string basis;      ///< "linear", "pilot" or "bound" (see above)
+        double linear_dt = 0;   ///< the linear map's limit / omega_step (linear-map methods; 0 otherwise) [s]
     };
     std::vector<Limit> limits;  ///< one per integrator name
+    std::vector<AdvisorWarning> warnings;  ///< model outside the regime where the advice is reliable
+    std::vector<double> mode;   ///< the fastest mode (3 n_free, unit), to warm-start the next call
     const Limit* find(std::string_view integrator) const;
 };
 
-StabilityReport advise(const Model& model, const State& state);
+struct AdviseOptions {
+    /// Run the pilots: a short Verlet run for the warnings (strain under gravity and spin) and the
+    /// implicit methods' pilot ladders. Costs up to a few thousand force evaluations per method.
+    bool pilot = false;
+    /// An earlier report for the same model: its mode warm-starts the power iteration and (without
+    /// a pilot) its pilot limits are kept.
+    const StabilityReport* previous = nullptr;
+};
+
+StabilityReport advise(const Model& model, const State& state, const AdviseOptions& options = {});
+
+/// |omega| of the free particles' rotation about their centre of mass, omega = I^-1 L (pseudo-
+/// inverse: a collinear body has no rotation about its axis) [rad/s].
+double body_rotation_rate(const Model& model, const State& state);
 
 /// How close a step is to its integrator's stability limit: h_omega / limit (0 when the limit is
 /// infinite: unconditionally stable; inf when no step is stable).

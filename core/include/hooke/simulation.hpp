@@ -73,7 +73,13 @@ public:
     std::uint64_t solver_iterations() const { return solver_iterations_; }
 
     Diagnostics diagnostics() const { return compute_diagnostics(model_, state_); }
-    StabilityReport advisor() const { return advise(model_, state_); }
+    /// The advisor's report: with its pilots (warnings, implicit limits) for the state the model
+    /// was installed in, computed on the first call after a load, edit or reset; during a run it is
+    /// re-linearised (warm-started, no pilots, warnings kept) whenever the state has moved far
+    /// from where it last looked (strain or rotation rate), and advice_revision() then moves on.
+    const StabilityReport& advisor() const;
+    /// Counts the advisor's re-evaluations (a front end refreshes its gauge when it changes).
+    std::uint64_t advice_revision() const { return advice_revision_; }
     std::uint64_t hash() const { return state_hash(state_); }
     /// E0 plus work injected by edits: the monitor's reference for E + W [J].
     double energy_reference() const { return energy_reference_; }
@@ -130,6 +136,8 @@ private:
     StabilityReport stop(BlowUp& b, const std::string& reason);
     /// The stepping loop of step() (may throw from the integrator).
     void step_unguarded(std::size_t n);
+    /// Re-linearise the advice at the current state when it has moved far from the last look.
+    void follow_advice();
 
     // Configuration: what is simulated (set by install(), changed by edits and restore).
     SceneSpec spec_;                          ///< the scene as loaded, with every edit applied
@@ -147,6 +155,9 @@ private:
     std::uint64_t revision_ = 0;   ///< counts installs (load, edit, restore)
     std::uint64_t steps_ = 0, force_evals_ = 0, rejected_ = 0, solver_iterations_ = 0;  ///< totals of the run
     std::uint64_t steps_since_check_ = 0;  ///< steps since the monitor's last check
+    mutable std::optional<StabilityReport> advice_;  ///< the advisor's report, empty until asked for after an install
+    mutable std::uint64_t advice_revision_ = 0;      ///< counts the reports advice_ has held
+    std::uint64_t steps_since_advice_ = 0;           ///< steps since the advice was last re-linearised
 };
 
 }  // namespace hooke
