@@ -242,7 +242,9 @@ TEST_CASE("the monitor catches every explicit blow-up of the grid and no NaN rea
         for (double m : {1e-4, 1e3}) {
             for (const char* name : {"symplectic_euler", "verlet", "rk4"}) {
                 Simulation sim(top_scene(k, m));
-                const double stable = sim.advisor().find(name)->stable_dt;
+                // The springs' own limit at t0 (no spin, no pilot): 1.5 times it is unstable from the start.
+                const StabilityReport adv = advise(sim.model(), sim.state());
+                const double stable = adv.find(name)->h_omega / adv.omega_max;
                 sim.set_integrator(name);
                 sim.set_dt(1.5 * stable);
                 const double t_end = 3000 * 1.5 * stable;  // 3000 steps
