@@ -375,6 +375,9 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
                 if (!pilot_run(m, s, name, h, steps, 1e-2 * scale, kPilotStepWork * steps).ok) break;
                 l.h_omega = z;
             }
+            // A pilot is short next to a run (the irregular object with k = 1e9, M = 1e3 held 16
+            // through its pilot and blew up at its second impact at 8): advise half the last rung.
+            l.h_omega *= 0.5;
         } else if (const StabilityReport::Limit* old = opt.previous ? opt.previous->find(name) : nullptr;
                    old && old->basis == "pilot") {
             l.basis = "pilot";

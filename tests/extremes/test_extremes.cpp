@@ -197,7 +197,12 @@ void check_scene(const Scene& sc, Tally& t) {
                                                 o.message.find("try dt <=") != std::string::npos);
             CAPTURE(o.message);
             CAPTURE(o.drift);
-            if (!warned) CHECK(caught);  // a warned scene's advice is not claimed to be sharp
+            // Explicit Euler at twice its damped limit h omega = 2 zeta grows by 1 + 8 zeta^2 in energy
+            // per step (|1 + h lambda|^2 = 1 - 2 h zeta omega + (h omega)^2): from round-off (1e-32 of
+            // the energy) to the monitor's 1 % takes ln(1e30) / (8 zeta^2) steps, more than 3000
+            // below zeta = 0.054 (stiff springs with small dashpots): not asserted there.
+            const bool visible = name != "explicit_euler" || 3000 * 8 * adv.zeta * adv.zeta > std::log(1e30);
+            if (!warned && visible) CHECK(caught);  // a warned scene's advice is not claimed to be sharp
             t.caught += caught ? 1 : 0;
             t.twice += 1;
             twice = caught ? "stopped" : (o.finished ? "ran" : "stopped?");

@@ -73,9 +73,9 @@ struct AdvisorWarning {
 ///    with constraint projections such as rattle or xpbd belong here too). With a pilot
 ///    (AdviseOptions::pilot) the method itself is run from the state at h*omega_step = 1, 2, 4, ...
 ///    and the limit is the largest step whose pilot run keeps E + W within 1 % of its start and
-///    converges; without a pilot (during a run) the last pilot's h_omega is kept, or the bound
-///    h*omega_step = 2 is reported. A new method registers its basis in method_basis() in advisor.cpp.
-/// The ladder's top rung, h*omega_step = 1024, is the most a pilot reports: no method is advised as
+///    converges, halved (a pilot is short next to a run); without a pilot (during a run) the last
+///    pilot's h_omega is kept, or the bound h*omega_step = 2 is reported. A new method registers its basis in method_basis() in advisor.cpp.
+/// The ladder's top rung, h*omega_step = 1024 (512 after halving), is the most a pilot reports: no method is advised as
 /// stable for "any step" (infinite stable_dt is left for a model without springs).
 struct StabilityReport {
     double omega_max = 0;       ///< largest eigenfrequency of M^-1 K over the free particles [rad/s]
