@@ -347,9 +347,9 @@ const WATCH = {
   '06-free-top': [{ quote: 'The tilt stays near 20 degrees', plot: 'Tilt of the axis', series: 'tilt [deg]', last: '20' }],
   '08-stability': [
     { quote: 'stops by itself at t = 0.008 s', el: '#blowup-msg', text: '0.008' },
-    { quote: 'h*omega_max = 4.73', el: '#blowup-msg', text: '4.73' },
+    { quote: 'h*omega_step = 4.78', el: '#blowup-msg', text: '4.78' },
     { quote: "exceeds RK4's limit 2.83", el: '#blowup-msg', text: '2.83' },
-    { quote: 'stable for dt <= 2.99e-04', el: '#blowup-msg', text: '2.99e-04' },
+    { quote: 'stable for dt <= 2.96e-04', el: '#blowup-msg', text: '2.96e-04' },
   ],
 };
 const halfUnit = (s) => { const d = s.includes('.') ? s.split('.')[1].length : 0; return 0.5 * 10 ** -d; };
