@@ -58,6 +58,9 @@ Basis method_basis(std::string_view name) {
     if (name == "implicit_euler" || name == "implicit_midpoint") return Basis::pilot;
     return Basis::linear;
 }
+/// Methods that damp by design (their E + W may fall, only a rise breaks a pilot); every other
+/// method's pilot fails on a loss of E + W as on a gain. A new dissipative method adds itself here.
+bool dissipative(std::string_view name) { return name == "implicit_euler"; }
 
 /// The linearised part of the report: omega_max (warm-started power iteration), zeta, omega_body.
 void linearise(const Model& m, const State& s, const StabilityReport* previous, StabilityReport& r) {
@@ -221,7 +224,7 @@ constexpr double kStrainAtRest = 0.05;     // strain of the given state beyond w
 constexpr double kStrainInRun = 0.10;      // strain reached in the pilot run
 constexpr double kSpinRatio = 10;          // omega_max / |omega_body| below this: soft relative to the spin
 constexpr double kPilotWork = 4e6;         // spring evaluations per pilot run at most
-constexpr int kCheckSteps = 3000;          // steps of the pilot that checks a linear advice (capped by work)
+constexpr int kCheckSteps = 3000;          // steps of the pilot that checks a fixed-step advice (capped by work)
 constexpr double kBoundHOmega = 2;         // pilot-basis limit when no pilot was run
 constexpr std::size_t kPilotMaxDofs = 600; // implicit pilots only up to this many unknowns (else the bound)
 constexpr double kPilotStepWork = 40;      // force evaluations + solver iterations per implicit pilot step
@@ -362,22 +365,36 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
                     l.h_omega *= 0.5;
                     l.basis = "pilot";
                 }
+            } else if (const StabilityReport::Limit* old = opt.previous ? opt.previous->find(name) : nullptr;
+                       !pilots && old && old->basis == "pilot" && old->h_omega < l.h_omega) {
+                // Re-linearised during a run: the last pilot's lowered limit on h*omega_step holds.
+                l.h_omega = old->h_omega;
+                l.basis = "pilot";
             }
         } else if (pilots && 3 * m.n_free <= kPilotMaxDofs) {
             // Pilot ladder: h*omega_step = 1, 2, 4, ... 1024; the limit is the last rung whose run
             // held (E + W within 1 % of the energy scale, Newton converged); the top rung is the
             // most it reports (a step no run has tried is never advised).
+            const bool two_sided = !dissipative(name);
             l.basis = "pilot";
             l.h_omega = 0;
             for (double z = 1; z <= 1024; z *= 2) {
                 const double h = z / r.omega_step;
                 const int steps = pilot_length(std::max(32, pilot_steps / 8), t_contact, h, step_cap / 4);
-                if (!pilot_run(m, s, name, h, steps, 1e-2 * scale, kPilotStepWork * steps).ok) break;
+                if (!pilot_run(m, s, name, h, steps, 1e-2 * scale, kPilotStepWork * steps, two_sided).ok) break;
                 l.h_omega = z;
             }
-            // A pilot is short next to a run (the irregular object with k = 1e9, M = 1e3 held 16
-            // through its pilot and blew up at its second impact at 8): advise half the last rung.
-            l.h_omega *= 0.5;
+            // A rung's pilot covers a few hundred steps, a third or less of the time that the run
+            // the advice is for (3000 steps at half the advice) covers: later impacts, the slow
+            // growth of a soft rotating body. The advice is checked as a linear method's is, by a
+            // pilot of 3000 steps at half of it through the first contact, and halved until that
+            // holds (at most 8 times).
+            for (int j = 0; j < 8 && l.h_omega > 0; ++j) {
+                const double h = 0.5 * l.h_omega / r.omega_step;
+                const int steps = pilot_length(kCheckSteps, t_contact, h, step_cap);
+                if (pilot_run(m, s, name, h, steps, 1e-2 * scale, kPilotStepWork * steps, two_sided).ok) break;
+                l.h_omega *= 0.5;
+            }
         } else if (const StabilityReport::Limit* old = opt.previous ? opt.previous->find(name) : nullptr;
                    old && old->basis == "pilot") {
             l.basis = "pilot";
