@@ -4,7 +4,8 @@
 // start's energy scale (implicit Euler: not above it) unless the advisor warned for that scene;
 // the conditionally stable fixed-step methods run at twice the advised step and the monitor must
 // stop them with advice. HOOKE_EXTREMES_TABLE=1 prints one row per run (docs/accuracy.md), and
-// HOOKE_EXTREMES_THRESHOLD=1 adds the measured threshold of each explicit method (bisection).
+// HOOKE_EXTREMES_THRESHOLD=1 adds the measured threshold of every integrator (bisection), and
+// HOOKE_EXTREMES_SHARD=I/N runs every N-th scene of the grid (scripts/extremes-table.sh).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -128,19 +129,22 @@ Outcome run(const SceneSpec& spec, const std::string& integrator, double dt, int
 bool conditionally_stable(const std::string& name) {
     return name == "explicit_euler" || name == "symplectic_euler" || name == "verlet" || name == "rk4";
 }
-bool adaptive(const std::string& name) { return name == "rk45" || name == "dop853"; }
 
-/// Largest dt (bisection between 0.25 and 4 times the advice, 7 halvings) at which `steps` steps
-/// keep E + W within 5 % of the scale without the monitor stopping the run.
+/// The grid's criterion for a run: it finished without the monitor stopping it, stayed finite,
+/// and E + W stayed within 5 % of the start's energy scale (implicit Euler dissipates: only a rise
+/// counts).
+bool holds(const std::string& name, const Outcome& o) {
+    return o.finished && o.finite && (name == "implicit_euler" ? o.drift <= 0.05 : std::fabs(o.drift) <= 0.05);
+}
+
+/// The measured stability threshold: the step, relative to the advice, at which `steps` steps
+/// first break holds(). Bisection on log dt between half the advice (known to hold) and 4 times
+/// the advice, 4 halvings (the bracket is 8^(1/16), +-7 %); +inf when 4 times the advice holds.
 double measured_threshold(const SceneSpec& spec, const std::string& name, double advised, int steps) {
-    auto ok = [&](double dt) {
-        const Outcome o = run(spec, name, dt, steps);
-        return o.finished && o.finite && std::fabs(o.drift) <= 0.05;
-    };
-    double lo = 0.25 * advised, hi = 4 * advised;
-    if (!ok(lo)) return 0;
+    auto ok = [&](double dt) { return holds(name, run(spec, name, dt, steps)); };
+    double lo = 0.5 * advised, hi = 4 * advised;
     if (ok(hi)) return INFINITY;
-    for (int i = 0; i < 7; ++i) {
+    for (int i = 0; i < 4; ++i) {
         const double mid = std::sqrt(lo * hi);
         (ok(mid) ? lo : hi) = mid;
     }
@@ -151,7 +155,8 @@ struct Tally {
     int runs = 0, warned_scenes = 0, scenes = 0, broken_unwarned = 0, broken_warned = 0, caught = 0, twice = 0;
 };
 
-void check_scene(const Scene& sc, Tally& t) {
+/// `index` tags the scene's table rows (`@NNN`) so that sharded runs can be merged in order.
+void check_scene(const Scene& sc, Tally& t, int index = -1) {
     Simulation probe(sc.spec);
     const StabilityReport adv = probe.advisor();
     const bool warned = !adv.warnings.empty();
@@ -171,15 +176,14 @@ void check_scene(const Scene& sc, Tally& t) {
         // The advice is always a finite, positive step, or "none" (explicit Euler, undamped).
         CHECK(std::isfinite(lim->stable_dt));
         if (!(lim->stable_dt > 0) || !std::isfinite(lim->stable_dt)) {
-            if (table) std::printf("| %s | %s | %s | - | none | | | | |\n", sc.name.c_str(), name.c_str(), codes.c_str());
+            if (table) std::printf("@%03d | %s | %s | %s | - | none | | | | |\n", index, sc.name.c_str(), name.c_str(), codes.c_str());
             continue;
         }
         const Outcome half = run(sc.spec, name, 0.5 * lim->stable_dt, 3000);
         ++t.runs;
         CHECK(half.finite);  // no NaN ever reaches the caller
         // implicit Euler dissipates: "bounded" is E + W not above its start.
-        const bool held = half.finished && half.finite &&
-                          (name == "implicit_euler" ? half.drift <= 0.05 : std::fabs(half.drift) <= 0.05);
+        const bool held = holds(name, half);
         if (!held) ++(warned ? t.broken_warned : t.broken_unwarned);
         if (!warned) {
             CAPTURE(half.drift);
@@ -209,15 +213,20 @@ void check_scene(const Scene& sc, Tally& t) {
         }
         if (table) {
             std::string measured;
-            if (thresholds && !adaptive(name)) {
-                const double m = measured_threshold(sc.spec, name, lim->stable_dt, 3000);
+            if (thresholds) {
                 char b[64];
-                std::snprintf(b, sizeof b, "%.3g (%.2f)", m, m / lim->stable_dt);
+                if (!held) {
+                    std::snprintf(b, sizeof b, "< %.3g (< 0.5x)", 0.5 * lim->stable_dt);
+                } else {
+                    const double m = measured_threshold(sc.spec, name, lim->stable_dt, 3000);
+                    if (std::isfinite(m)) std::snprintf(b, sizeof b, "%.3g (%.2fx)", m, m / lim->stable_dt);
+                    else std::snprintf(b, sizeof b, "> %.3g (> 4x)", 4 * lim->stable_dt);
+                }
                 measured = b;
             }
             char linear[32] = "-";
             if (lim->linear_dt > 0) std::snprintf(linear, sizeof linear, "%.3g", lim->linear_dt);
-            std::printf("| %s | %s | %s | %s | %.3g | %s | %s | %+.2g | %s |\n", sc.name.c_str(), name.c_str(),
+            std::printf("@%03d | %s | %s | %s | %s | %.3g | %s | %s | %+.2g | %s |\n", index, sc.name.c_str(), name.c_str(),
                         codes.c_str(), linear, lim->stable_dt, lim->basis.c_str(), measured.c_str(), half.drift,
                         twice.c_str());
         }
@@ -246,12 +255,22 @@ TEST_CASE("extremes full_grid: tops, cubes, ropes, irregular bodies; k 1e3..1e9,
     Tally t;
     // The corners of k x M and its centre (the lessons' k = 1e6, M = 1 for the top).
     const std::pair<double, double> km[] = {{1e3, 1e-3}, {1e3, 1e3}, {1e9, 1e-3}, {1e9, 1e3}, {1e6, 1.0}};
+    std::vector<Scene> scenes;
     for (const auto& [k, m] : km) {
-        for (double spin : {0.0, 100.0, 1000.0}) check_scene(top(k, m, spin), t);
-        for (double spin : {0.0, 100.0}) check_scene(cube(k, m, spin), t);
-        check_scene(rope(k, m), t);
-        check_scene(irregular(k, m, 0), t);
+        for (double spin : {0.0, 100.0, 1000.0}) scenes.push_back(top(k, m, spin));
+        for (double spin : {0.0, 100.0}) scenes.push_back(cube(k, m, spin));
+        scenes.push_back(rope(k, m));
+        scenes.push_back(irregular(k, m, 0));
     }
+    // HOOKE_EXTREMES_SHARD=I/N runs the scenes whose index is I modulo N (scripts/extremes-table.sh
+    // runs the shards in parallel); by default all of them.
+    unsigned shard = 0, shards = 1;
+    if (const char* e = std::getenv("HOOKE_EXTREMES_SHARD")) {
+        REQUIRE(std::sscanf(e, "%u/%u", &shard, &shards) == 2);
+        REQUIRE(shard < shards);
+    }
+    for (std::size_t i = 0; i < scenes.size(); ++i)
+        if (i % shards == shard) check_scene(scenes[i], t, int(i));
     report("full grid", t);
     CHECK(t.broken_unwarned == 0);
 }
