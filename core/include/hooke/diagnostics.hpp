@@ -72,10 +72,15 @@ struct AdvisorWarning {
 ///    implicit methods: Newton convergence and energy on the nonlinear rotating system; methods
 ///    with constraint projections such as rattle or xpbd belong here too). With a pilot
 ///    (AdviseOptions::pilot) the method itself is run from the state at h*omega_step = 1, 2, 4, ...
-///    and the limit is the largest step whose pilot run keeps E + W within 1 % of its start and
-///    converges, halved (a pilot is short next to a run); without a pilot (during a run) the last
-///    pilot's h_omega is kept, or the bound h*omega_step = 2 is reported. A new method registers its basis in method_basis() in advisor.cpp.
-/// The ladder's top rung, h*omega_step = 1024 (512 after halving), is the most a pilot reports: no method is advised as
+///    (a few hundred steps each, through the first floor contact) and the limit is the largest
+///    step whose pilot run keeps E + W within 1 % of its start and converges; that limit is then
+///    checked as a linear one is, by 3000 steps at half of it, and halved until it holds. Without
+///    a pilot (during a run) the last pilot's h_omega is kept, or the bound h*omega_step = 2 is
+///    reported. A new method registers its basis in method_basis() in advisor.cpp.
+/// Every pilot fails on a loss of E + W as on a gain, except for the methods that damp by design
+/// (implicit Euler), which fail only on a gain: a new dissipative method registers itself in
+/// dissipative() in advisor.cpp.
+/// The ladder's top rung, h*omega_step = 1024, is the most a pilot reports: no method is advised as
 /// stable for "any step" (infinite stable_dt is left for a model without springs).
 struct StabilityReport {
     double omega_max = 0;       ///< largest eigenfrequency of M^-1 K over the free particles [rad/s]
