@@ -92,19 +92,38 @@ void linearise(const Model& m, const State& s, const StabilityReport* previous, 
                 e = double(seed >> 11) / double(1ull << 53) - 0.5;
             }
         }
-        double lambda = 0;
-        const double zn0 = std::sqrt(dot(z, z));
-        if (zn0 > 0)
-            for (double& e : z) e /= zn0;
-        for (int it = 0; it < 5000 && zn0 > 0; ++it) {
-            apply_matrix(m, n_dir, geo, inv_sqrt_m, m.spring_k, z, y);
-            const double next = dot(z, y);
-            const double yn = std::sqrt(dot(y, y));
-            if (yn == 0) break;
-            for (std::size_t i = 0; i < z.size(); ++i) z[i] = y[i] / yn;
-            const bool done = it > 10 && std::fabs(next - lambda) <= 1e-10 * std::fabs(next);
-            lambda = next;
-            if (done) break;
+        // y = (A + shift I) z; returns the converged Rayleigh quotient of A + shift I.
+        auto iterate = [&](double shift) {
+            double lambda = 0;
+            const double zn0 = std::sqrt(dot(z, z));
+            if (zn0 > 0)
+                for (double& e : z) e /= zn0;
+            for (int it = 0; it < 5000 && zn0 > 0; ++it) {
+                apply_matrix(m, n_dir, geo, inv_sqrt_m, m.spring_k, z, y);
+                if (shift != 0)
+                    for (std::size_t i = 0; i < z.size(); ++i) y[i] += shift * z[i];
+                const double next = dot(z, y);
+                const double yn = std::sqrt(dot(y, y));
+                if (yn == 0) break;
+                for (std::size_t i = 0; i < z.size(); ++i) z[i] = y[i] / yn;
+                const bool done = it > 10 && std::fabs(next - lambda) <= 1e-10 * std::fabs(next);
+                lambda = next;
+                if (done) break;
+            }
+            return lambda;
+        };
+        double lambda = iterate(0);
+        if (lambda < 0) {
+            // Compressed springs soften their transverse directions (negative geometric stiffness):
+            // the eigenvalue of largest magnitude was a buckling mode. Shifted by its magnitude the
+            // spectrum is non-negative and the iteration finds the largest (vibrating) eigenvalue.
+            const double shift = -lambda;
+            std::uint64_t seed = 0x9e3779b97f4a7c15ull;
+            for (double& e : z) {
+                seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+                e = double(seed >> 11) / double(1ull << 53) - 0.5;
+            }
+            lambda = iterate(shift) - shift;
         }
         r.omega_max = std::sqrt(std::max(lambda, 0.0));
         if (m.terms.spring_damping && r.omega_max > 0) {
@@ -373,16 +392,24 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
             }
         } else if (pilots && 3 * m.n_free <= kPilotMaxDofs) {
             // Pilot ladder: h*omega_step = 1, 2, 4, ... 1024; the limit is the last rung whose run
-            // held (E + W within 1 % of the energy scale, Newton converged); the top rung is the
-            // most it reports (a step no run has tried is never advised).
+            // held (E + W within 1 % of the energy scale, Newton converged within kPilotStepWork
+            // per step); the top rung is the most it reports (a step no run has tried is never
+            // advised). Where the first rung fails, the ladder goes down, 1/2 ... 1/16 (Newton
+            // that needs more iterations than a practical step allows: k = 1e9 on 1e-3 kg).
             const bool two_sided = !dissipative(name);
-            l.basis = "pilot";
-            l.h_omega = 0;
-            for (double z = 1; z <= 1024; z *= 2) {
+            auto rung = [&](double z) {
                 const double h = z / r.omega_step;
                 const int steps = pilot_length(std::max(32, pilot_steps / 8), t_contact, h, step_cap / 4);
-                if (!pilot_run(m, s, name, h, steps, 1e-2 * scale, kPilotStepWork * steps, two_sided).ok) break;
-                l.h_omega = z;
+                return pilot_run(m, s, name, h, steps, 1e-2 * scale, kPilotStepWork * steps, two_sided).ok;
+            };
+            l.basis = "pilot";
+            l.h_omega = 0;
+            if (rung(1)) {
+                l.h_omega = 1;
+                for (double z = 2; z <= 1024 && rung(z); z *= 2) l.h_omega = z;
+            } else {
+                for (double z = 0.5; z >= 1.0 / 16 && l.h_omega == 0; z *= 0.5)
+                    if (rung(z)) l.h_omega = z;
             }
             // A rung's pilot covers a few hundred steps, a third or less of the time that the run
             // the advice is for (3000 steps at half the advice) covers: later impacts, the slow

@@ -104,3 +104,27 @@ TEST_CASE("an integrator that cannot take a step stops the run with its reason i
     CHECK(sim.blowup()->message.find("step failed at t = 0: step size underflow at t = 0") == 0);
     CHECK(sim.hash() == h0);  // still the last good state
 }
+
+TEST_CASE("advisor: omega_max of a compressed spring is its axial mode, not the buckling mode") {
+    // Two free 1 kg particles on a 1 m spring of rest length 4 m (k = 100 N/m, no gravity). In the
+    // relative coordinate M^-1/2 K M^-1/2 has the axial eigenvalue 2k/m = 200 and, from the
+    // geometric stiffness k (1 - L0/L) = -3k, the transverse pair 2k (1 - L0/L)/m = -600 (the
+    // largest in magnitude). omega_max is the largest eigenfrequency, sqrt(200) rad/s.
+    SceneSpec spec;
+    spec.gravity = {0, 0, 0};
+    ParticleSpec a, b;
+    a.id = "a";
+    b.id = "b";
+    a.m = b.m = 1;
+    b.x = {1, 0, 0};
+    spec.particles = {a, b};
+    SpringSpec s;
+    s.a = 0;
+    s.b = 1;
+    s.k = 100;
+    s.rest = 4.0;
+    spec.springs = {s};
+    const StabilityReport r = Simulation(spec).advisor();
+    CHECK(r.omega_max == doctest::Approx(std::sqrt(200.0)).epsilon(1e-6));
+    CHECK(r.max_strain == doctest::Approx(0.75));
+}

@@ -173,8 +173,10 @@ void check_scene(const Scene& sc, Tally& t, int index = -1) {
         CAPTURE(name);
         CAPTURE(lim->stable_dt);
         CAPTURE(codes);
-        // The advice is always a finite, positive step, or "none" (explicit Euler, undamped).
+        // The advice is always a finite step; in a scene without a warning it is positive for
+        // every method but explicit Euler (no step is stable on undamped springs).
         CHECK(std::isfinite(lim->stable_dt));
+        if (!warned && name != "explicit_euler") CHECK(lim->stable_dt > 0);
         if (!(lim->stable_dt > 0) || !std::isfinite(lim->stable_dt)) {
             if (table) std::printf("@%03d | %s | %s | %s | - | none | | | | |\n", index, sc.name.c_str(), name.c_str(), codes.c_str());
             continue;

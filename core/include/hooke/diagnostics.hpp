@@ -72,8 +72,9 @@ struct AdvisorWarning {
 ///    implicit methods: Newton convergence and energy on the nonlinear rotating system; methods
 ///    with constraint projections such as rattle or xpbd belong here too). With a pilot
 ///    (AdviseOptions::pilot) the method itself is run from the state at h*omega_step = 1, 2, 4, ...
-///    (a few hundred steps each, through the first floor contact) and the limit is the largest
-///    step whose pilot run keeps E + W within 1 % of its start and converges; that limit is then
+///    (down to 1/2 ... 1/16 where 1 fails; a few hundred steps each, through the first floor
+///    contact) and the limit is the largest step whose pilot run keeps E + W within 1 % of its
+///    start and converges within a practical number of Newton iterations; that limit is then
 ///    checked as a linear one is, by 3000 steps at half of it, and halved until it holds. Without
 ///    a pilot (during a run) the last pilot's h_omega is kept, or the bound h*omega_step = 2 is
 ///    reported. A new method registers its basis in method_basis() in advisor.cpp.
