@@ -112,12 +112,8 @@ TEST_CASE("advisor: omega_max of a compressed spring is its axial mode, not the 
     // largest in magnitude). omega_max is the largest eigenfrequency, sqrt(200) rad/s.
     SceneSpec spec;
     spec.gravity = {0, 0, 0};
-    ParticleSpec a, b;
-    a.id = "a";
-    b.id = "b";
-    a.m = b.m = 1;
-    b.x = {1, 0, 0};
-    spec.particles = {a, b};
+    spec.particles = {ParticleSpec{"a", {0, 0, 0}, {0, 0, 0}, 1.0, false},
+                      ParticleSpec{"b", {1, 0, 0}, {0, 0, 0}, 1.0, false}};
     SpringSpec s;
     s.a = 0;
     s.b = 1;
