@@ -1,14 +1,14 @@
 #!/bin/sh
 # Regenerates the grid table of docs/accuracy.md ("Stability at the extremes"): the full extremes
-# grid of tests/extremes with every point's measured threshold (bisection on dt for the step at
+# grid of tests/diagnostics/extremes_test.cpp with every point's measured threshold (bisection on dt for the step at
 # which 3000 steps first break the grid's criterion), run in JOBS parallel shards and merged in
 # the grid's order. Exits 1 (table left as it was) when a shard's assertions fail.
-#   scripts/extremes-table.sh [BUILD_DIR]   (default: build; needs its tests/extremes/test_extremes)
+#   scripts/extremes-table.sh [BUILD_DIR]   (default: build; needs its tests/test_extremes)
 # Environment: JOBS (shards run at once, default 2).
 set -eu
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${1:-$ROOT/build}
-BIN=$BUILD/tests/extremes/test_extremes
+BIN=$BUILD/tests/test_extremes
 JOBS=${JOBS:-2}
 [ -x "$BIN" ] || { echo "extremes-table.sh: $BIN not built (cmake --build $BUILD --target test_extremes)" >&2; exit 2; }
 tmp=$(mktemp -d)
@@ -18,7 +18,7 @@ i=0
 pids=""
 while [ "$i" -lt "$JOBS" ]; do
     HOOKE_SOURCE_DIR=$ROOT HOOKE_EXTREMES_TABLE=1 HOOKE_EXTREMES_THRESHOLD=1 HOOKE_EXTREMES_SHARD=$i/$JOBS \
-        "$BIN" --force-colors=false --test-case='*full_grid*' > "$tmp/shard$i.out" 2>&1 &
+        "$BIN" --force-colors=false --no-skip --test-case='*full_grid*' > "$tmp/shard$i.out" 2>&1 &
     pids="$pids $!"
     i=$((i + 1))
 done

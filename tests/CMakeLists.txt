@@ -12,6 +12,8 @@
 #   test_controller  fast      the protocol Controller in process
 #   test_golden      golden    every lesson's expected.json, determinism, force paths, legacy scenes
 #   test_accuracy    accuracy  ODE solvers, integrators, Jacobians, rigid reference, stability
+#   test_extremes    accuracy  the advisor's advice and warnings at the extremes (test_extremes_grid:
+#                              its full grid, accuracy;slow)
 #   test_server      server    hooke-server over loopback (HTTP and WebSocket)
 #   test_attacks     server;attack  the threat model's attacks over loopback
 # Each folder's CMakeLists.txt adds its files to the suite they belong to (hooke_test_sources).
@@ -56,6 +58,14 @@ hooke_add_suite(test_controller LABELS fast LIBS hooke_core)
 hooke_add_suite(test_golden LABELS golden LIBS hooke_core)
 if(NOT HOOKE_CORE_ONLY)
   hooke_add_suite(test_accuracy LABELS accuracy TIMEOUT 600 LIBS hooke_core)
+  # The advisor at the extremes (tests/diagnostics/extremes_test.cpp); its full grid (a skipped
+  # test case, minutes) is the ctest test test_extremes_grid, not run under the sanitizers.
+  hooke_add_suite(test_extremes LABELS accuracy TIMEOUT 300 LIBS hooke_core)
+  if(NOT HOOKE_SANITIZE)
+    add_test(NAME test_extremes_grid COMMAND test_extremes --force-colors=false --no-skip --test-case=*full_grid*)
+    set_tests_properties(test_extremes_grid PROPERTIES LABELS "accuracy;slow" TIMEOUT 900
+                         ENVIRONMENT "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endif()
 endif()
 if(TARGET hooke_server_lib)
   # Both start the hooke-server binary on free loopback ports.
@@ -74,7 +84,7 @@ foreach(area cli diagnostics forces golden integrators protocol rigid scenes ser
 endforeach()
 
 # Suites of the browser app and the Debian package.
-foreach(sub web package extremes)
+foreach(sub web package)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt AND NOT HOOKE_CORE_ONLY)
     add_subdirectory(${sub})
   endif()

@@ -1,3 +1,4 @@
 hooke_test_sources(test_physics advisor_test.cpp)
 hooke_test_sources(test_accuracy stability_test.cpp)
 hooke_test_sources(test_unit observables_test.cpp)
+hooke_test_sources(test_extremes extremes_test.cpp)

@@ -253,7 +253,9 @@ TEST_CASE("extremes fast subset: the lessons' bodies at their own parameters and
     CHECK(t.warned_scenes == 2);
 }
 
-TEST_CASE("extremes full_grid: tops, cubes, ropes, irregular bodies; k 1e3..1e9, M 1e-3..1e3, spin 0..1000") {
+// Skipped by default (minutes): ctest runs it as test_extremes_grid (--no-skip).
+TEST_CASE("extremes full_grid: tops, cubes, ropes, irregular bodies; k 1e3..1e9, M 1e-3..1e3, spin 0..1000" *
+          doctest::skip()) {
     Tally t;
     // The corners of k x M and its centre (the lessons' k = 1e6, M = 1 for the top).
     const std::pair<double, double> km[] = {{1e3, 1e-3}, {1e3, 1e3}, {1e9, 1e-3}, {1e9, 1e3}, {1e6, 1.0}};
