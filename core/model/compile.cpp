@@ -98,6 +98,10 @@ Model compile(const SceneSpec& spec, const Limits& limits) {
             m.spring_rest[s] = norm(sub(spec.particles[sp.b].x, spec.particles[sp.a].x));
         }
         if (sp.c > 0) m.terms.spring_damping = true;
+        if (sp.rigid >= 0) {
+            m.spring_rigid.resize(ns, RigidMark(-1));
+            m.spring_rigid[s] = sp.rigid;
+        }
     }
 
     for (const auto& ps : spec.planes) {

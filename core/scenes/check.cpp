@@ -122,6 +122,29 @@ std::vector<Issue> check_spec(const SceneSpec& spec, const Limits& limits) {
             r.fail(ptr, "no particle with id '" + id + "'");
         }
     }
+
+    // A constraint between two pinned particles has nothing to move: reject it where it is chosen.
+    std::vector<double> k(spec.springs.size());
+    std::vector<RigidMark> marks(spec.springs.size());
+    for (std::size_t s = 0; s < spec.springs.size(); ++s) {
+        k[s] = spec.springs[s].k;
+        marks[s] = spec.springs[s].rigid;
+    }
+    const bool constraint_method = is_constraint_method(spec.integrator.name);
+    const auto chosen = select_constraints(spec.integrator.constraints, k, marks);
+    for (std::size_t s = 0; s < spec.springs.size(); ++s) {
+        const auto& sp = spec.springs[s];
+        if (sp.a >= n || sp.b >= n || !spec.particles[sp.a].pinned || !spec.particles[sp.b].pinned) continue;
+        const std::string ends = "'" + spec.particles[sp.a].id + "' and '" + spec.particles[sp.b].id + "'";
+        if (sp.rigid == 1)
+            r.fail("/springs/" + std::to_string(s) + "/rigid",
+                   "a rigid spring between two pinned particles (" + ends + ") cannot be a constraint");
+        else if (constraint_method && chosen[s])
+            r.fail("/springs/" + std::to_string(s),
+                   "joins two pinned particles (" + ends + "): " + spec.integrator.name +
+                       " cannot make it a constraint; set \"rigid\": false on it or choose springs with "
+                       "/integrator/options/constraints");
+    }
     return r.issues;
 }
 

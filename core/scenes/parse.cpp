@@ -1,4 +1,5 @@
 // Scene JSON -> SceneSpec (docs/scene-format.md). Every problem is collected with its JSON pointer.
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -175,7 +176,7 @@ void read_springs(JsonReader& r, const json& doc, const Defaults& d, SceneSpec& 
             r.fail(ptr, "must be an object");
             continue;
         }
-        r.only(sj, ptr, {"id", "a", "b", "k", "c", "rest"});
+        r.only(sj, ptr, {"id", "a", "b", "k", "c", "rest", "rigid"});
         SpringSpec sp;
         if (r.string(sj, ptr, "id", sp.id) && sp.id.empty()) r.fail(ptr + "/id", "must not be empty");
         sp.k = d.k;
@@ -187,6 +188,8 @@ void read_springs(JsonReader& r, const json& doc, const Defaults& d, SceneSpec& 
         r.number(sj, ptr, "c", sp.c);
         double rest = 0;
         if (r.number(sj, ptr, "rest", rest)) sp.rest = rest;
+        bool rigid = false;
+        if (r.boolean(sj, ptr, "rigid", rigid)) sp.rigid = rigid ? 1 : 0;
         if (ok) spec.springs.push_back(sp);
         else spec.springs.push_back(SpringSpec{0, 0, 1, 0, std::nullopt, sp.id});  // keep indices aligned
     }
@@ -219,6 +222,39 @@ void read_planes(JsonReader& r, const json& doc, SceneSpec& spec) {
     }
 }
 
+/// integrator.options.constraints: "all" | "none" | "marked" | {"k_min": K > 0}.
+void read_constraints(JsonReader& r, const json& c, ConstraintSelection& out) {
+    const std::string ptr = "/integrator/options/constraints";
+    const std::string expected = "must be \"all\", \"none\", \"marked\" or {\"k_min\": K} (K > 0 in N/m)";
+    using Mode = ConstraintSelection::Mode;
+    if (c.is_string()) {
+        const std::string v = c.get<std::string>();
+        if (v == "all") out.mode = Mode::all;
+        else if (v == "none") out.mode = Mode::none;
+        else if (v == "marked") out.mode = Mode::marked;
+        else r.fail(ptr, expected + ", got \"" + v + "\"");
+        return;
+    }
+    if (!c.is_object()) {
+        r.fail(ptr, expected);
+        return;
+    }
+    r.only(c, ptr, {"k_min"});
+    if (!c.contains("k_min")) {
+        r.fail(ptr + "/k_min", "missing (the least stiffness [N/m] of a spring made a constraint)");
+        return;
+    }
+    double k = 0;
+    if (r.number(c, ptr, "k_min", k)) {
+        if (std::isfinite(k) && k > 0) {
+            out.mode = Mode::k_min;
+            out.k_min = k;
+        } else {
+            r.fail(ptr + "/k_min", "must be a finite number > 0 [N/m], got " + detail::fmt_num(k));
+        }
+    }
+}
+
 void read_integrator(JsonReader& r, const json& doc, SceneSpec& spec) {
     auto it = doc.find("integrator");
     if (it == doc.end()) return;
@@ -236,6 +272,10 @@ void read_integrator(JsonReader& r, const json& doc, SceneSpec& spec) {
         return;
     }
     for (auto e = o->begin(); e != o->end(); ++e) {
+        if (e.key() == "constraints") {
+            read_constraints(r, e.value(), spec.integrator.constraints);
+            continue;
+        }
         double x = 0;
         if (r.number(*o, "/integrator/options", e.key().c_str(), x)) spec.integrator.options[e.key()] = x;
     }

@@ -61,6 +61,7 @@ json scene_to_json(const SceneSpec& spec) {
             sj["c"] = s.c;
         }
         if (s.rest) sj["rest"] = *s.rest;
+        if (s.rigid >= 0) sj["rigid"] = s.rigid == 1;
         springs.push_back(std::move(sj));
     }
     doc["springs"] = std::move(springs);
@@ -73,6 +74,8 @@ json scene_to_json(const SceneSpec& spec) {
     if (!spec.roles.empty()) doc["roles"] = spec.roles;
     json integ = {{"name", spec.integrator.name}, {"dt", spec.integrator.dt}};
     if (!spec.integrator.options.empty()) integ["options"] = spec.integrator.options;
+    if (spec.integrator.constraints.mode != ConstraintSelection::Mode::unset)
+        integ["options"]["constraints"] = json::parse(constraint_selection_text(spec.integrator.constraints));
     doc["integrator"] = std::move(integ);
     return doc;
 }

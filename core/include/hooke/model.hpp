@@ -56,6 +56,7 @@ struct Model {
     std::vector<double> spring_k;         ///< stiffness k [N/m] (n_springs)
     std::vector<double> spring_c;         ///< dashpot c [kg/s] (n_springs)
     std::vector<double> spring_rest;      ///< rest length L0 [m] (n_springs)
+    std::vector<RigidMark> spring_rigid;  ///< each spring's "rigid" mark (n_springs; empty: none marked)
 
     /// Springs per particle (built by compile(); absent in hand-made models, which then always
     /// evaluate on one thread). Shared between copies: the spring ends never change after compile().

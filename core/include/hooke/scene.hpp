@@ -12,6 +12,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "hooke/constraints.hpp"
 #include "hooke/vec3.hpp"
 
 namespace hooke {
@@ -55,6 +56,7 @@ struct SpringSpec {
     double c = 0;                    ///< dashpot [kg/s], >= 0
     std::optional<double> rest;      ///< rest length [m]; default: initial distance of a and b
     std::string id;                  ///< unique among springs; parse_scene() gives "s<index>" when absent
+    RigidMark rigid = -1;            ///< "rigid": -1 absent, 1 true, 0 false (hooke/constraints.hpp)
 };
 
 struct PlaneSpec {
@@ -70,6 +72,7 @@ struct IntegratorSpec {
     std::string name = "rk4";              ///< see integrator_names()
     double dt = 2.5e-4;                    ///< step (initial step for adaptive methods) [s], > 0
     std::map<std::string, double> options; ///< method options (rtol, atol, min_step, max_step, ...)
+    ConstraintSelection constraints{};     ///< options.constraints: springs a constraint method makes rigid
 };
 
 /// Particle roles (docs/scene-format.md, "Roles"): role name -> particle id. The known roles are
