@@ -1,4 +1,5 @@
 // hooke info | run | validate | hash: commands that load one scene file.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -55,6 +56,17 @@ int cmd_info(int argc, char** argv) {
     const Diagnostics d = sim.diagnostics();
     const StabilityReport adv = sim.advisor();
     const theory::RigidParams rp = theory::rigid_params(m, sim.state());
+    // What a constraint method (rattle, rattle4, xpbd) would make of the springs.
+    const auto chosen = select_constraints(m.integrator.constraints, m.spring_k, m.spring_rigid);
+    std::size_t n_rigid = 0, n_dashpots = 0;
+    for (std::size_t k = 0; k < chosen.size(); ++k) {
+        n_rigid += chosen[k];
+        if (chosen[k] && m.spring_c[k] > 0) ++n_dashpots;
+    }
+    const std::string dashpot_note =
+        n_dashpots == 0 ? std::string()
+                        : std::to_string(n_dashpots) + " of the springs made constraints have dashpots (c > 0): a rigid "
+                          "spring does not change length, so its dashpot does no work and is ignored";
     if (args.flag("json")) {
         nlohmann::json j;
         j["name"] = sim.spec().name;
@@ -88,6 +100,11 @@ int cmd_info(int argc, char** argv) {
         j["h_omega_limit"] = ho;
         j["stable_dt_basis"] = basis;
         j["warnings"] = warnings_json(adv);
+        nlohmann::json notes = nlohmann::json::object();
+        for (const auto& l : adv.limits)
+            if (!l.note.empty()) notes[l.integrator] = l.note;
+        j["limit_notes"] = notes;
+        j["constraints"] = {{"springs", n_rigid}, {"ignored_dashpots", n_dashpots}, {"note", dashpot_note}};
         std::printf("%s\n", j.dump(2).c_str());
         return kExitOk;
     }
@@ -117,6 +134,10 @@ int cmd_info(int argc, char** argv) {
                     std::isfinite(ratio) ? (std::to_string(ratio).substr(0, 6)).c_str() : "-", l.basis.c_str());
     }
     for (const auto& w : adv.warnings) std::printf("warning        %s: %s\n", w.code.c_str(), w.message.c_str());
+    for (const auto& l : adv.limits)
+        if (!l.note.empty()) std::printf("note: %s\n", l.note.c_str());
+    std::printf("constraints    rattle, rattle4: %zu of %zu springs rigid\n", n_rigid, m.n_springs());
+    if (!dashpot_note.empty()) std::printf("note: %s\n", dashpot_note.c_str());
     return kExitOk;
 }
 
@@ -139,6 +160,13 @@ int cmd_run(int argc, char** argv) {
         if (!out) throw std::runtime_error("cannot write " + *file);
     } else {
         std::fwrite(r.csv.data(), 1, r.csv.size(), stdout);
+    }
+    if (is_constraint_method(sim.spec().integrator.name)) {
+        // The projections' work and how well the constraints held, on stderr (stdout is the CSV).
+        const double steps = double(std::max<std::uint64_t>(sim.steps_taken(), 1));
+        std::fprintf(stderr, "%s: %llu steps, %.3g projection sweeps per step, max constraint residual %.3g\n",
+                     sim.spec().integrator.name.c_str(), static_cast<unsigned long long>(sim.steps_taken()),
+                     double(sim.solver_iterations()) / steps, sim.max_constraint_residual());
     }
     if (r.status == "unstable") {
         std::fprintf(stderr, "%s\n", r.message.c_str());

@@ -13,6 +13,7 @@
 #include "hooke/diagnostics.hpp"
 #include "hooke/integrator.hpp"
 #include "hooke/vec3.hpp"
+#include "diagnostics/constraint_advice.hpp"
 
 namespace hooke {
 
@@ -368,6 +369,14 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
         StabilityReport::Limit l;
         l.integrator = name;
         l.label = std::string(make_integrator(name)->label());
+        if (is_constraint_method(name)) {
+            // The constraint methods: the limit is set by the motion the constraints leave (soft
+            // springs, contact, the body's rotation), not by the rigid springs' omega_max.
+            detail::constraint_limit(m, s, r.omega_max, l);
+            l.basis = "constraints";
+            r.limits.push_back(l);
+            continue;
+        }
         if (method_basis(name) == Basis::linear) {
             l.basis = "linear";
             l.h_omega = stability_limit(name, r.zeta);
@@ -440,10 +449,13 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
 std::string instability_message(double t, double h, const StabilityReport& r, std::string_view integrator) {
     const auto* l = r.find(integrator);
     const double ho = h * r.omega_step;
-    char buf[512];
+    char buf[768];
     const std::string label = l ? l->label : std::string(integrator);
     const std::string possessive = label + (label.back() == 's' ? "'" : "'s");
-    if (!l) {
+    if (l && !l->note.empty()) {
+        std::snprintf(buf, sizeof buf, "unstable at t = %.6g: dt = %.3g against %s stable dt %.2e; %s", t, h,
+                      possessive.c_str(), l->stable_dt, l->note.c_str());
+    } else if (!l) {
         std::snprintf(buf, sizeof buf, "unstable at t = %.6g: h*omega_step = %.3g with %s", t, ho, label.c_str());
     } else if (l->h_omega == 0) {
         std::snprintf(buf, sizeof buf,

@@ -52,6 +52,15 @@ Mat amplification(std::string_view method, double z, double zeta) {
         }
         return A;
     }
+    // rattle on the force elements left after the constraints is velocity Verlet (the projections
+    // act on the constraint springs only); rattle4 is its triple jump z w1, z w0, z w1 with the cached
+    // acceleration carried through (core/integrators/rattle.cpp).
+    if (method == "rattle") return amplification("verlet", z, zeta);
+    if (method == "rattle4") {
+        const double w1 = 1.0 / (2.0 - std::cbrt(2.0)), w0 = 1.0 - 2.0 * w1;
+        return amplification("verlet", w1 * z, zeta) * amplification("verlet", w0 * z, zeta) *
+               amplification("verlet", w1 * z, zeta);
+    }
     // Runge-Kutta methods: R(zJ) with J = [[0, 1], [-1, -g]] and R the stability polynomial.
     std::vector<double> coeffs;  // R(w) = sum coeffs[k] w^k
     if (method == "rk4") coeffs = {1, 1, 1.0 / 2, 1.0 / 6, 1.0 / 24};

@@ -2,6 +2,7 @@
 #include <stdexcept>
 
 #include "integrators/methods.hpp"
+#include "integrators/constraint_methods.hpp"
 
 namespace hooke {
 
@@ -22,6 +23,8 @@ const std::vector<Entry>& entries() {
         {"dop853", make_dop853, false},
         {"implicit_euler", make_implicit_euler, true},
         {"implicit_midpoint", make_implicit_midpoint, true},
+        {"rattle", make_rattle, false},
+        {"rattle4", make_rattle4, false},
     };
     return table;
 }

@@ -1,6 +1,7 @@
 // Simulation: model + state + integrator + the blow-up monitor (PHYSICS.md section 3).
 #include "hooke/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -194,6 +195,7 @@ void Simulation::step_unguarded(std::size_t n) {
         force_evals_ += std::uint64_t(st.force_evals);
         rejected_ += std::uint64_t(st.rejected);
         solver_iterations_ += std::uint64_t(st.solver_iterations);
+        max_constraint_residual_ = std::max(max_constraint_residual_, st.constraint_residual);
         if (++steps_since_check_ >= kCheckEvery) {
             check_monitor(true);
             if (blowup_) return;
@@ -225,6 +227,7 @@ void Simulation::reset() {
     install(spec_, std::move(s), false);
     blowup_.reset();
     steps_ = force_evals_ = rejected_ = solver_iterations_ = 0;
+    max_constraint_residual_ = 0;
 }
 
 void Simulation::load(SceneSpec spec) {
@@ -232,6 +235,7 @@ void Simulation::load(SceneSpec spec) {
     install(std::move(spec), std::move(s), false);
     blowup_.reset();
     steps_ = force_evals_ = rejected_ = solver_iterations_ = 0;
+    max_constraint_residual_ = 0;
 }
 
 }  // namespace hooke

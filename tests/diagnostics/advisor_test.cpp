@@ -96,7 +96,7 @@ TEST_CASE("an integrator that cannot take a step stops the run with its reason i
     CubeParams p;
     p.k = 1e9;
     SceneSpec spec = make_cube(p);
-    spec.integrator = {"rk45", 1e-3, {{"rtol", 1e-10}, {"atol", 1e-12}, {"min_step", 1e-4}}};
+    spec.integrator = {"rk45", 1e-3, {{"rtol", 1e-10}, {"atol", 1e-12}, {"min_step", 1e-4}}, {}};
     Simulation sim(spec);
     const std::uint64_t h0 = sim.hash();
     CHECK(sim.step(10) == RunStatus::unstable);

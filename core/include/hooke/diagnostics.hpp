@@ -98,6 +98,7 @@ struct StabilityReport {
         double stable_dt = 0;   ///< largest stable step [s] (inf: any step, 0: none)
         std::string basis;      ///< "linear", "pilot" or "bound" (see above)
         double linear_dt = 0;   ///< the linear map's limit / omega_step (linear-map methods; 0 otherwise) [s]
+        std::string note;       ///< what sets the limit, where it is not omega_max (constraint methods)
     };
     std::vector<Limit> limits;  ///< one per integrator name
     std::vector<AdvisorWarning> warnings;  ///< model outside the regime where the advice is reliable

@@ -27,6 +27,7 @@ struct StepStats {
     int solver_iterations = 0;    ///< linear/Newton iterations (implicit methods)
     double h = 0;                 ///< step actually taken [s]
     double error_estimate = 0;    ///< scaled local error (adaptive methods)
+    double constraint_residual = 0;  ///< largest relative constraint residual left (rattle, rattle4)
 };
 
 class Integrator {

@@ -71,6 +71,8 @@ public:
     std::uint64_t force_evals() const { return force_evals_; }
     std::uint64_t rejected_steps() const { return rejected_; }
     std::uint64_t solver_iterations() const { return solver_iterations_; }
+    /// Largest relative constraint residual left after a step (rattle, rattle4; 0 for the others).
+    double max_constraint_residual() const { return max_constraint_residual_; }
 
     Diagnostics diagnostics() const { return compute_diagnostics(model_, state_); }
     /// The advisor's report: with its pilots (warnings, implicit limits) for the state the model
@@ -154,6 +156,7 @@ private:
     std::optional<BlowUp> blowup_; ///< set while the run is stopped by a blow-up
     std::uint64_t revision_ = 0;   ///< counts installs (load, edit, restore)
     std::uint64_t steps_ = 0, force_evals_ = 0, rejected_ = 0, solver_iterations_ = 0;  ///< totals of the run
+    double max_constraint_residual_ = 0;  ///< largest constraint residual of the run (constraint methods) [m]
     std::uint64_t steps_since_check_ = 0;  ///< steps since the monitor's last check
     mutable std::optional<StabilityReport> advice_;  ///< the advisor's report, empty until asked for after an install
     mutable std::uint64_t advice_revision_ = 0;      ///< counts the reports advice_ has held

@@ -1,0 +1,471 @@
+// rattle: springs chosen as constraints (hooke/constraints.hpp) become holonomic distance
+// constraints |x_a - x_b| = d; the other springs, gravity and the planes stay force elements.
+// Velocity Verlet with SHAKE position projection and RATTLE velocity projection (Andersen 1983;
+// Leimkuhler & Reich, "Simulating Hamiltonian Dynamics", ch. 7):
+//   v+ = v + h/2 (a - M^-1 G(x)^T l),   x' = x + h v+,   g(x') = 0              (SHAKE, for l)
+//   v' = v+ + h/2 (a' - M^-1 G(x')^T m),                  G(x') v' = 0           (RATTLE, for m)
+// with a = M^-1 f(x) of the force elements only. Second order, symplectic, time-reversible;
+// conserves linear and angular momentum (the constraint forces are central pair forces).
+// rattle4 composes it as Yoshida's triple jump (h w1, h w0, h w1; w1 = 1/(2 - 2^(1/3)),
+// w0 = 1 - 2 w1): fourth order, still symmetric and symplectic.
+//
+// The constraint lengths d are the distances at the first step (the body as it starts: a top
+// started stretched by its spin stays at that shape), or the rest lengths L0 with the option
+// rest_lengths = 1. The lesson bodies are over-constrained (the cube: 28 constraints for 18
+// degrees of freedom), so G M^-1 G^T is singular. Up to kDenseMax constraints both projections
+// are Newton iterations on the normal equations with that matrix, regularised,
+// (G M^-1 G^T + mu I) dl = -g, mu = 1e-9 of its largest diagonal entry, factorised by Cholesky
+// once per step: SHAKE uses G at the start of the step (a quasi-Newton iteration; the matrix is
+// the previous step's RATTLE matrix, reused), RATTLE the one at the end (a linear problem: one
+// solve and a refinement). The regularisation only slows the iteration by mu over the smallest
+// non-zero eigenvalue, and its null-space part of dl does not move the particles (G^T dl = 0).
+// Above kDenseMax constraints both are Gauss-Seidel sweeps over the constraints (SHAKE and
+// RATTLE as first written, no factorisation). Both stop when every constraint holds to the
+// relative tolerance `tol` (|d'^2 - d^2| / (2 d^2) for positions, |n . (v_b - v_a)| / v_scale
+// for velocities, v_scale the largest particle speed) and fail the step, as a clear stop, after
+// `max_iterations` iterations (or sweeps). StepStats::solver_iterations counts them for both
+// projections, constraint_residual the largest relative residual left after the step.
+//
+// Dashpots on constraint springs do no work (the velocity constraint makes (v_b - v_a) . n zero)
+// and are left out. Planes stay penalty forces (with their barrier), so a floor contact limits
+// the step as it does for verlet.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+
+#include "forces/forces.hpp"
+#include "integrators/constraint_methods.hpp"
+
+namespace hooke {
+
+namespace {
+
+class Rattle final : public Integrator {
+public:
+    Rattle(const IntegratorSpec& spec, bool fourth) : fourth_(fourth) {
+        for (const auto& [key, value] : spec.options) {
+            if (key == "tol") {
+                if (!(value > 0) || !(value < 1e-2))
+                    throw std::invalid_argument(std::string(name()) + ": tol must be in (0, 1e-2), got " + fmt(value));
+                tol_ = value;
+            } else if (key == "max_iterations") {
+                if (!(value >= 1) || value != std::floor(value) || value > 1e6)
+                    throw std::invalid_argument(std::string(name()) + ": max_iterations must be an integer in [1, 1e6], got " +
+                                                fmt(value));
+                max_iter_ = int(value);
+            } else if (key == "rest_lengths") {
+                if (value != 0 && value != 1)
+                    throw std::invalid_argument(std::string(name()) + ": rest_lengths must be 0 or 1, got " + fmt(value));
+                rest_lengths_ = value == 1;
+            }
+            // Other keys belong to other methods (a scene keeps its options across set_integrator).
+        }
+    }
+    std::string_view name() const override { return fourth_ ? "rattle4" : "rattle"; }
+    std::string_view label() const override { return fourth_ ? "RATTLE 4th order" : "RATTLE"; }
+    int evals_per_step() const override { return fourth_ ? 3 : 1; }
+
+    StepStats step(const Model& m, State& s, Workspace& ws, double h) override {
+        if (&m != model_ || m.n != n_ || m.n_springs() != n_springs_) setup(m, s);
+        ws.reserve(m, 2);
+        StepStats st;
+        st.h = h;
+        st.force_evals = 0;
+        residual_ = 0;
+        if (!fourth_) {
+            substep(s, ws, h, st);
+        } else {
+            const double w1 = 1.0 / (2.0 - std::cbrt(2.0)), w0 = 1.0 - 2.0 * w1;
+            substep(s, ws, w1 * h, st);
+            substep(s, ws, w0 * h, st);
+            substep(s, ws, w1 * h, st);
+        }
+        st.constraint_residual = residual_;
+        return st;
+    }
+
+private:
+    struct Constraint {
+        std::uint32_t a, b;  // model indices
+        double wa, wb;       // inverse masses (0 for pinned)
+        double d2;           // squared length [m^2]
+    };
+
+    static std::string fmt(double x) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%.6g", x);
+        return b;
+    }
+
+    void setup(const Model& m, const State& s) {
+        model_ = &m;
+        n_ = m.n;
+        n_springs_ = m.n_springs();
+        const auto chosen = select_constraints(m.integrator.constraints, m.spring_k, m.spring_rigid);
+        soft_ = m;
+        soft_.spring_a.clear();
+        soft_.spring_b.clear();
+        soft_.spring_k.clear();
+        soft_.spring_c.clear();
+        soft_.spring_rest.clear();
+        soft_.spring_rigid.clear();
+        soft_.terms.spring_damping = false;
+        cons_.clear();
+        for (std::size_t k = 0; k < m.n_springs(); ++k) {
+            const std::uint32_t a = m.spring_a[k], b = m.spring_b[k];
+            if (!chosen[k]) {
+                soft_.spring_a.push_back(a);
+                soft_.spring_b.push_back(b);
+                soft_.spring_k.push_back(m.spring_k[k]);
+                soft_.spring_c.push_back(m.spring_c[k]);
+                soft_.spring_rest.push_back(m.spring_rest[k]);
+                if (m.spring_c[k] > 0) soft_.terms.spring_damping = true;
+                continue;
+            }
+            Constraint c{a, b, m.inv_mass[a], m.inv_mass[b], 0};
+            if (c.wa + c.wb == 0) continue;  // both pinned: rejected by the scene check; nothing to move
+            if (rest_lengths_) {
+                c.d2 = m.spring_rest[k] * m.spring_rest[k];
+            } else {
+                const double* xa = &s.x[3 * std::size_t(a)];
+                const double* xb = &s.x[3 * std::size_t(b)];
+                const double dx = xb[0] - xa[0], dy = xb[1] - xa[1], dz = xb[2] - xa[2];
+                c.d2 = dx * dx + dy * dy + dz * dz;
+            }
+            cons_.push_back(c);
+        }
+        soft_.incidence = std::make_shared<const SpringIncidence>(spring_incidence(soft_));
+        // Per free particle, the constraints that move it and the sign of their pull on it.
+        touch_offsets_.assign(m.n + 1, 0);
+        for (const auto& c : cons_) {
+            ++touch_offsets_[c.a + 1];
+            ++touch_offsets_[c.b + 1];
+        }
+        for (std::size_t p = 0; p < m.n; ++p) touch_offsets_[p + 1] += touch_offsets_[p];
+        touch_.assign(2 * cons_.size(), {0, 0.0});
+        std::vector<std::uint32_t> fill(touch_offsets_.begin(), touch_offsets_.end() - 1);
+        for (std::size_t k = 0; k < cons_.size(); ++k) {
+            touch_[fill[cons_[k].a]++] = {std::uint32_t(k), -cons_[k].wa};
+            touch_[fill[cons_[k].b]++] = {std::uint32_t(k), cons_[k].wb};
+        }
+        const auto nc = Eigen::Index(cons_.size());
+        dense_ = cons_.size() <= kDenseMax;
+        if (dense_) {
+            mat_.setZero(nc, nc);
+            rhs_.setZero(nc);
+            sol_.setZero(nc);
+            dirs_.assign(3 * cons_.size(), 0.0);
+        }
+        factored_ = false;
+        v_dependent_ = soft_.terms.spring_damping || m.terms.plane_friction || m.terms.plane_damping;
+        x0_.assign(3 * m.n, 0.0);
+        cache_ok_ = false;
+    }
+
+    /// One velocity-Verlet step with SHAKE and RATTLE projections.
+    void substep(State& s, Workspace& ws, double h, StepStats& st) {
+        const Model& m = soft_;
+        double* a = ws[0];
+        double* x = s.x.data();
+        double* v = s.v.data();
+        const std::size_t e = 3 * m.n_free;
+        // The cached acceleration is the force at the start of this step unless an edit, a restore
+        // or the barrier moved the state (cache_valid) or h changed under friction (its cap is h's).
+        const bool h_matters = m.terms.plane_friction && h != cached_h_;
+        const bool reuse_ok = ws.cache_valid && cache_ok_;  // x is where the last substep left it
+        if (!ws.cache_valid || !cache_ok_ || h_matters) {
+            power_ = eval_accel(m, x, v, h, a);
+            ++st.force_evals;
+            ws.cache_valid = true;
+        }
+        const double hh = 0.5 * h;
+        std::copy(x, x + 3 * m.n, x0_.data());
+        for (std::size_t i = 0; i < e; ++i) {
+            v[i] += hh * a[i];
+            x[i] += h * v[i];
+        }
+        if (dense_) {
+            // The matrix of the start-of-step directions: the last RATTLE's, unless x moved since.
+            if (!factored_ || !reuse_ok) factor(x0_.data());
+            st.solver_iterations += shake_newton(x, v, h);
+        } else {
+            st.solver_iterations += shake(x, v, h);
+        }
+        const double* v_end = v;
+        if (v_dependent_) {
+            double* vp = ws[1];
+            for (std::size_t i = 0; i < e; ++i) vp[i] = v[i] + hh * a[i];
+            for (std::size_t i = e; i < 3 * m.n; ++i) vp[i] = 0.0;
+            v_end = vp;
+        }
+        const double p0 = power_;
+        power_ = eval_accel(m, x, v_end, h, a);
+        ++st.force_evals;
+        for (std::size_t i = 0; i < e; ++i) v[i] += hh * a[i];
+        if (dense_) {
+            factor(x);
+            st.solver_iterations += rattle_newton(v);
+        } else {
+            st.solver_iterations += rattle(x, v);
+        }
+        s.dissipated += hh * (p0 + power_);
+        s.t += h;
+        cache_ok_ = true;
+        cached_h_ = h;
+    }
+
+    /// SHAKE: move x (and v by the same displacement / h) along the start-of-step directions until
+    /// every |x_b - x_a|^2 = d^2 to the tolerance. Returns the sweeps taken.
+    int shake(double* x, double* v, double h) {
+        const double inv_h = 1.0 / h;
+        for (int it = 1; it <= max_iter_; ++it) {
+            double worst = 0;
+            for (const auto& c : cons_) {
+                double* xa = &x[3 * std::size_t(c.a)];
+                double* xb = &x[3 * std::size_t(c.b)];
+                const double* ra = &x0_[3 * std::size_t(c.a)];
+                const double* rb = &x0_[3 * std::size_t(c.b)];
+                const double r[3] = {xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]};
+                const double r0[3] = {rb[0] - ra[0], rb[1] - ra[1], rb[2] - ra[2]};
+                const double diff = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] - c.d2;
+                worst = std::max(worst, std::fabs(diff) / (2 * c.d2));
+                const double rr0 = r[0] * r0[0] + r[1] * r0[1] + r[2] * r0[2];
+                if (!(std::fabs(rr0) > 1e-6 * c.d2)) fail("SHAKE", it, "a constraint turned by 90 degrees or more in one step");
+                // Newton on |r + g (wa + wb) r0|^2 = d^2 linearised: g = -diff / (2 (wa + wb) r . r0).
+                const double g = -diff / (2 * (c.wa + c.wb) * rr0);
+                for (int k = 0; k < 3; ++k) {
+                    const double da = -g * c.wa * r0[k], db = g * c.wb * r0[k];
+                    xa[k] += da;
+                    xb[k] += db;
+                    v[3 * std::size_t(c.a) + k] += da * inv_h;
+                    v[3 * std::size_t(c.b) + k] += db * inv_h;
+                }
+            }
+            if (!std::isfinite(worst)) fail("SHAKE", it, "the state is not finite");
+            // `worst` is the residual before this sweep's corrections: a sweep that started within
+            // the tolerance leaves it within (its corrections are of that size).
+            if (worst <= tol_) {
+                residual_ = std::max(residual_, worst);
+                return it;
+            }
+        }
+        fail("SHAKE", max_iter_, "no convergence");
+    }
+
+    /// RATTLE: remove each constraint's relative velocity along it, (v_b - v_a) . r = 0, by sweeps.
+    int rattle(const double* x, double* v) {
+        double vmax2 = 0;
+        for (std::size_t i = 0; i < n_; ++i) {
+            const double* vi = &v[3 * i];
+            vmax2 = std::max(vmax2, vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
+        }
+        const double vscale = std::sqrt(vmax2);
+        for (int it = 1; it <= max_iter_; ++it) {
+            double worst = 0;
+            for (const auto& c : cons_) {
+                const double* xa = &x[3 * std::size_t(c.a)];
+                const double* xb = &x[3 * std::size_t(c.b)];
+                double* va = &v[3 * std::size_t(c.a)];
+                double* vb = &v[3 * std::size_t(c.b)];
+                const double r[3] = {xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]};
+                const double rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+                const double rv = r[0] * (vb[0] - va[0]) + r[1] * (vb[1] - va[1]) + r[2] * (vb[2] - va[2]);
+                worst = std::max(worst, std::fabs(rv) / std::sqrt(rr));
+                const double k = rv / (rr * (c.wa + c.wb));
+                for (int q = 0; q < 3; ++q) {
+                    va[q] += k * c.wa * r[q];
+                    vb[q] -= k * c.wb * r[q];
+                }
+            }
+            if (!std::isfinite(worst)) fail("RATTLE", it, "the state is not finite");
+            if (worst <= tol_ * vscale) {
+                residual_ = std::max(residual_, vscale > 0 ? worst / vscale : 0.0);
+                return it;
+            }
+        }
+        fail("RATTLE", max_iter_, "no convergence");
+    }
+
+    /// mat_ = G M^-1 G^T + mu I at positions x (rows: r_c . r_e summed over shared particles with
+    /// their signed inverse masses), factorised; dirs_ = the constraint vectors r_c at x.
+    void factor(const double* x) {
+        const std::size_t nc = cons_.size();
+        for (std::size_t k = 0; k < nc; ++k) {
+            const double* xa = &x[3 * std::size_t(cons_[k].a)];
+            const double* xb = &x[3 * std::size_t(cons_[k].b)];
+            for (int q = 0; q < 3; ++q) dirs_[3 * k + q] = xb[q] - xa[q];
+        }
+        mat_.setZero();
+        for (std::size_t p = 0; p + 1 < touch_offsets_.size(); ++p) {
+            for (std::uint32_t i = touch_offsets_[p]; i < touch_offsets_[p + 1]; ++i) {
+                const auto [c, sc] = touch_[i];
+                for (std::uint32_t j = touch_offsets_[p]; j < touch_offsets_[p + 1]; ++j) {
+                    const auto [e, se] = touch_[j];
+                    const double* rc = &dirs_[3 * c];
+                    const double* re = &dirs_[3 * e];
+                    // s_c s_e w_p from the signed weights s_c w_p and s_e w_p (0 at a pinned particle).
+                    const double w = sc == 0 ? 0.0 : (sc > 0 ? se : -se);
+                    mat_(c, e) += w * (rc[0] * re[0] + rc[1] * re[1] + rc[2] * re[2]);
+                }
+            }
+        }
+        double dmax = 0;
+        for (Eigen::Index k = 0; k < mat_.rows(); ++k) dmax = std::max(dmax, mat_(k, k));
+        mat_.diagonal().array() += 1e-9 * dmax;
+        llt_.compute(mat_);
+        if (llt_.info() != Eigen::Success) fail("SHAKE", 0, "the constraint matrix could not be factorised");
+        factored_ = true;
+    }
+
+    /// SHAKE by quasi-Newton: x += M^-1 G0^T dl with (G0 M^-1 G0^T + mu I) dl = -g(x), g_c =
+    /// (|r_c|^2 - d_c^2) / 2; v follows by the same displacement / h.
+    int shake_newton(double* x, double* v, double h) {
+        const std::size_t nc = cons_.size();
+        const double inv_h = 1.0 / h;
+        double last = std::numeric_limits<double>::infinity();
+        bool exact = false;
+        for (int it = 1; it <= max_iter_; ++it) {
+            double worst = 0;
+            for (std::size_t k = 0; k < nc; ++k) {
+                const double* xa = &x[3 * std::size_t(cons_[k].a)];
+                const double* xb = &x[3 * std::size_t(cons_[k].b)];
+                const double r[3] = {xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]};
+                const double diff = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] - cons_[k].d2;
+                worst = std::max(worst, std::fabs(diff) / (2 * cons_[k].d2));
+                rhs_(Eigen::Index(k)) = -0.5 * diff;
+            }
+            if (!std::isfinite(worst)) fail("SHAKE", it, "the state is not finite");
+            if (worst <= tol_) {
+                residual_ = std::max(residual_, worst);
+                return it;
+            }
+            // The start-of-step matrix converges by about the constraints' turn per step each
+            // iteration; when that is slow (a large rotation per step), Newton with the exact
+            // Jacobian G(x) M^-1 G0^T, by a rank-revealing LU (it is singular when the
+            // constraints are redundant), for the rest.
+            if (!exact && it >= 2 && worst > 0.25 * last) exact = true;
+            last = worst;
+            if (exact) {
+                jacobian(x);
+                sol_ = lu_.compute(jac_).solve(rhs_);
+            } else {
+                sol_ = llt_.solve(rhs_);
+            }
+            apply(sol_, x, inv_h, v);
+        }
+        fail("SHAKE", max_iter_, "no convergence");
+    }
+
+    /// jac_ = G(x) M^-1 G0^T: rows the constraint vectors r_c at x, columns the directions r0_e the
+    /// corrections move along (dirs_).
+    void jacobian(const double* x) {
+        const std::size_t nc = cons_.size();
+        if (jac_.rows() != Eigen::Index(nc)) jac_.setZero(Eigen::Index(nc), Eigen::Index(nc));
+        jac_.setZero();
+        for (std::size_t p = 0; p + 1 < touch_offsets_.size(); ++p) {
+            for (std::uint32_t i = touch_offsets_[p]; i < touch_offsets_[p + 1]; ++i) {
+                const auto [c, sc] = touch_[i];
+                const double* xa = &x[3 * std::size_t(cons_[c].a)];
+                const double* xb = &x[3 * std::size_t(cons_[c].b)];
+                const double rc[3] = {xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]};
+                for (std::uint32_t j = touch_offsets_[p]; j < touch_offsets_[p + 1]; ++j) {
+                    const auto [e, se] = touch_[j];
+                    const double* re = &dirs_[3 * e];
+                    const double w = sc == 0 ? 0.0 : (sc > 0 ? se : -se);
+                    jac_(c, e) += w * (rc[0] * re[0] + rc[1] * re[1] + rc[2] * re[2]);
+                }
+            }
+        }
+    }
+
+    /// RATTLE by Newton (linear): v += M^-1 G^T dm with (G M^-1 G^T + mu I) dm = -G v.
+    int rattle_newton(double* v) {
+        const std::size_t nc = cons_.size();
+        double vmax2 = 0;
+        for (std::size_t i = 0; i < n_; ++i) {
+            const double* vi = &v[3 * i];
+            vmax2 = std::max(vmax2, vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
+        }
+        const double vscale = std::sqrt(vmax2);
+        for (int it = 1; it <= max_iter_; ++it) {
+            double worst = 0;
+            for (std::size_t k = 0; k < nc; ++k) {
+                const double* va = &v[3 * std::size_t(cons_[k].a)];
+                const double* vb = &v[3 * std::size_t(cons_[k].b)];
+                const double* r = &dirs_[3 * k];
+                const double rv = r[0] * (vb[0] - va[0]) + r[1] * (vb[1] - va[1]) + r[2] * (vb[2] - va[2]);
+                worst = std::max(worst, std::fabs(rv) / std::sqrt(cons_[k].d2));
+                rhs_(Eigen::Index(k)) = -rv;
+            }
+            if (!std::isfinite(worst)) fail("RATTLE", it, "the state is not finite");
+            if (worst <= tol_ * vscale) {
+                residual_ = std::max(residual_, vscale > 0 ? worst / vscale : 0.0);
+                return it;
+            }
+            sol_ = llt_.solve(rhs_);
+            apply(sol_, v, 0.0, nullptr);
+        }
+        fail("RATTLE", max_iter_, "no convergence");
+    }
+
+    /// y_p += sum_c l_c s_{c,p} w_p r_c over the constraints c touching p (r_c = dirs_); when `v` is
+    /// given it gets the same change times `scale`.
+    void apply(const Eigen::VectorXd& l, double* y, double scale, double* v) const {
+        for (std::size_t p = 0; p + 1 < touch_offsets_.size(); ++p) {
+            double d[3] = {0, 0, 0};
+            for (std::uint32_t i = touch_offsets_[p]; i < touch_offsets_[p + 1]; ++i) {
+                const auto [c, sw] = touch_[i];
+                const double f = l(Eigen::Index(c)) * sw;
+                for (int q = 0; q < 3; ++q) d[q] += f * dirs_[3 * c + q];
+            }
+            for (int q = 0; q < 3; ++q) {
+                y[3 * p + q] += d[q];
+                if (v) v[3 * p + q] += scale * d[q];
+            }
+        }
+    }
+
+    [[noreturn]] void fail(const char* stage, int it, const char* why) const {
+        char buf[320];
+        std::snprintf(buf, sizeof buf,
+                      "%s: %s projection stopped after %d sweeps over %zu constraints (%s; tol %.3g); "
+                      "take a smaller dt, raise max_iterations, or make fewer springs rigid",
+                      std::string(name()).c_str(), stage, it, cons_.size(), why, tol_);
+        throw std::runtime_error(buf);
+    }
+
+    bool fourth_;
+    double tol_ = 1e-12;
+    int max_iter_ = 1000;
+    bool rest_lengths_ = false;
+
+    const Model* model_ = nullptr;
+    std::size_t n_ = 0, n_springs_ = 0;
+    Model soft_;                    // the model with the constraint springs removed
+    std::vector<Constraint> cons_;
+    static constexpr std::size_t kDenseMax = 512;  // the dense normal equations up to this many constraints
+    bool dense_ = false, factored_ = false;
+    std::vector<std::uint32_t> touch_offsets_;                // per particle, into touch_ (n + 1)
+    std::vector<std::pair<std::uint32_t, double>> touch_;     // (constraint, signed inverse mass)
+    std::vector<double> dirs_;                                // r_c of the factorised matrix (3 per constraint)
+    Eigen::MatrixXd mat_;
+    Eigen::LLT<Eigen::MatrixXd> llt_;
+    Eigen::MatrixXd jac_;
+    Eigen::FullPivLU<Eigen::MatrixXd> lu_;
+    Eigen::VectorXd rhs_, sol_;
+    std::vector<double> x0_;        // positions at the start of the substep
+    bool v_dependent_ = false;
+    bool cache_ok_ = false;
+    double power_ = 0, cached_h_ = 0, residual_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Integrator> make_rattle(const IntegratorSpec& spec) { return std::make_unique<Rattle>(spec, false); }
+std::unique_ptr<Integrator> make_rattle4(const IntegratorSpec& spec) { return std::make_unique<Rattle>(spec, true); }
+
+}  // namespace hooke
