@@ -26,6 +26,12 @@ for dir in "$ROOT"/lessons/*/; do
     # The stability lesson blows up on purpose at its own dt; the study still runs every dt.
     "$HOOKE" study "$dir/scene.json" --duration "$DURATION" --repeats "$REPEATS" --out "$OUT/$id" \
         > "$OUT/$id/summary.txt" || echo "accuracy.sh: study of $id failed" >&2
+    # The constraint integrators at the large steps they are for (every spring rigid): their error
+    # against the rigid reference is the column to read (against the flexible reference it is the
+    # flexibility itself).
+    "$HOOKE" study "$dir/scene.json" --integrators rattle,rattle4 --dts 4e-2,2e-2,1e-2,5e-3,2.5e-3 \
+        --duration "$DURATION" --repeats "$REPEATS" --ks 1e6 --no-plots --out "$OUT/$id/constraints" > /dev/null \
+        || echo "accuracy.sh: constraint study of $id failed" >&2
     # The tops (started in equilibrium): RK4 alone down to dt/16, where its error reaches 1e-7 m.
     case "$id" in *top*)
         dt=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['integrator']['dt'])" "$dir/scene.json")
@@ -122,6 +128,16 @@ for lesson in sorted(os.listdir(os.path.join(root, "lessons"))):
                   "| dt [s] | max error [m] | abs(E+W-E0) [J] | force evals |", "|---|---|---|---|"]
         for r in fine:
             lines.append(f"| {r['dt']} | {r['max_error']} | {r['energy_drift']} | {r['force_evals']} |")
+    cons = rows(os.path.join(d, "constraints", "study.csv"))
+    if cons:
+        lines += ["", "Constraint integrators (every spring a rigid distance constraint) at large steps; "
+                  "*vs rigid* is their error, *max error* the distance to the flexible model:", "",
+                  "| integrator | dt [s] | stable | max error [m] | vs rigid [m] | abs(E+W-E0) [J] | L_z drift | "
+                  "force evals | solver iterations | wall [s] |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in cons:
+            lines.append("| " + " | ".join([r["integrator"], r["dt"], "yes" if r["stable"] == "1" else "**no**",
+                                              r["max_error"], r["rigid_error"], r["energy_drift"], r["lz_drift"],
+                                              r["force_evals"], r["solver_iterations"], r["wall_s"]]) + " |")
     lines.append("")
     for plot in ("work_precision", "convergence", "rigidity", "spin_loss"):
         if os.path.exists(os.path.join(d, plot + ".png")):

@@ -19,6 +19,9 @@
 // the previous step's RATTLE matrix, reused), RATTLE the one at the end (a linear problem: one
 // solve and a refinement). The regularisation only slows the iteration by mu over the smallest
 // non-zero eigenvalue, and its null-space part of dl does not move the particles (G^T dl = 0).
+// When the quasi-Newton iteration converges slowly (the residual falls by less than 4x per
+// iteration: the body turns far in one step), SHAKE goes on with Newton's exact Jacobian
+// G(x) M^-1 G0^T, factorised by a rank-revealing LU (Eigen::FullPivLU) at every iteration.
 // Above kDenseMax constraints both are Gauss-Seidel sweeps over the constraints (SHAKE and
 // RATTLE as first written, no factorisation). Both stop when every constraint holds to the
 // relative tolerance `tol` (|d'^2 - d^2| / (2 d^2) for positions, |n . (v_b - v_a)| / v_scale
