@@ -30,7 +30,7 @@ for dir in "$ROOT"/lessons/*/; do
     # against the rigid reference is the column to read (against the flexible reference it is the
     # flexibility itself).
     "$HOOKE" study "$dir/scene.json" --integrators rattle,rattle4 --dts 4e-2,2e-2,1e-2,5e-3,2.5e-3 \
-        --duration "$DURATION" --repeats "$REPEATS" --ks 1e6 --no-plots --out "$OUT/$id/constraints" > /dev/null \
+        --duration "$DURATION" --samples 25 --repeats "$REPEATS" --ks 1e6 --no-plots --out "$OUT/$id/constraints" > /dev/null \
         || echo "accuracy.sh: constraint study of $id failed" >&2
     # The tops (started in equilibrium): RK4 alone down to dt/16, where its error reaches 1e-7 m.
     case "$id" in *top*)
