@@ -216,3 +216,26 @@ TEST_CASE("every command takes --help, --key=value, and names an unknown option"
     CHECK(unknown_param.err.find("unknown option --bogus (top takes --mass") != std::string::npos);
     CHECK(run("generate top --tilt -5").code == 0);  // a negative value is a value, not an option
 }
+
+TEST_CASE("hooke run --integrator rattle works on a lesson and reports its projections; hooke info notes the ignored dashpots") {
+    const Result r = run("run " + lesson("01-cube-pendulum") + " --integrator rattle --dt 1e-2 --duration 0.5 --every 0.1");
+    REQUIRE(r.code == 0);
+    CHECK(lines(r.out) == 1 + 6);  // header, t = 0, then 5 samples
+    // "rattle: 50 steps, N projection sweeps per step, max constraint residual R" with R <= tol 1e-12
+    const auto at = r.err.find("max constraint residual ");
+    REQUIRE(at != std::string::npos);
+    CHECK(r.err.find("rattle: 50 steps") != std::string::npos);
+    CHECK(std::stod(r.err.substr(at + 24)) <= 1e-12);
+    const Result i = run("info " + lesson("01-cube-pendulum"));
+    REQUIRE(i.code == 0);
+    CHECK(i.out.find("28 of 28 springs rigid") != std::string::npos);
+    CHECK(i.out.find("28 of the springs made constraints have dashpots (c > 0)") != std::string::npos);
+    CHECK(i.out.find("not the rigid springs' omega_max = 2444 rad/s") != std::string::npos);
+    // A projection that cannot converge: exit 3 and the reason on stderr.
+    const Result bad = run("run " + write("rattle-bad.json", R"({"particles": [{"id": "a", "x": [0,0,0], "pinned": true},
+        {"id": "b", "x": [1,0,0], "v": [0, 300, 0]}, {"id": "c", "x": [1,1,0], "v": [0, 0, 300]}],
+        "springs": [{"a": "a", "b": "b", "k": 1e5}, {"a": "b", "b": "c", "k": 1e5}, {"a": "a", "b": "c", "k": 1e5}],
+        "integrator": {"name": "rattle", "dt": 0.01}})").string() + " --duration 0.1");
+    CHECK(bad.code == 3);
+    CHECK(bad.err.find("rattle: SHAKE projection stopped") != std::string::npos);
+}
