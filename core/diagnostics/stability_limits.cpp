@@ -112,7 +112,10 @@ double stability_limit(std::string_view method, double zeta) {
 
 namespace {
 double compute_limit(std::string_view method, double zeta) {
-    if (method == "implicit_euler" || method == "implicit_midpoint") return std::numeric_limits<double>::infinity();
+    // Implicit methods, and xpbd (its substep is a linearised implicit Euler step of the springs):
+    // not limited by omega_max.
+    if (method == "implicit_euler" || method == "implicit_midpoint" || method == "xpbd")
+        return std::numeric_limits<double>::infinity();
     if (amplification(method, 0.1, zeta).size() == 0) return std::numeric_limits<double>::quiet_NaN();
     // Growth per step beyond round-off: explicit Euler's undamped growth is z^2/2, far above this
     // threshold at any z, while a boundary crossing (finite slope in z) moves by < 1e-6 relative.

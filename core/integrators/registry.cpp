@@ -3,6 +3,7 @@
 
 #include "integrators/methods.hpp"
 #include "integrators/constraint_methods.hpp"
+#include "integrators/xpbd.hpp"
 
 namespace hooke {
 
@@ -25,6 +26,7 @@ const std::vector<Entry>& entries() {
         {"implicit_midpoint", make_implicit_midpoint, true},
         {"rattle", make_rattle, false},
         {"rattle4", make_rattle4, false},
+        {"xpbd", make_xpbd, true},
     };
     return table;
 }

@@ -42,6 +42,9 @@ public:
     /// Advance `state` by one accepted step of (at most, for adaptive methods) h.
     /// Updates t, x, v and W. Does not apply the plane barrier (advance() does).
     virtual StepStats step(const Model& model, State& state, Workspace& ws, double h) = 0;
+    /// Throws SceneError (pointers into the scene) when this method cannot run `model`, e.g. a
+    /// constraint between two pinned particles. Called once per compiled model.
+    virtual void check_model(const Model& model) const { (void)model; }
 };
 
 /// Names accepted by make_integrator(), e.g. "explicit_euler", "symplectic_euler", "verlet", "rk4".

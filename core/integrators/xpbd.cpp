@@ -1,0 +1,226 @@
+// XPBD: every spring a compliant distance constraint C = |x_b - x_a| - L0 with compliance
+// alpha = 1/k and the spring's dashpot as constraint damping, solved by Gauss-Seidel over the
+// springs in scene order, in small substeps (Macklin, Mueller, Chentanez 2016, "XPBD"; Macklin et
+// al. 2019, "Small steps in physics simulation"). Planes are inequality constraints d >= Delta
+// with Coulomb friction (static in the position solve, dynamic in the velocity update).
+//
+// One substep of h_s = h / substeps:
+//   v += h_s g;  x_prev = x;  x += h_s v;                          (predict)
+//   lambda_j = 0;  repeat `iterations` times, springs in order, then planes:
+//     a~ = alpha / h_s^2, gamma = a~ c h_s,
+//     dlambda = (-C - a~ lambda - gamma grad C . (x - x_prev)) / ((1 + gamma) (w_a + w_b) + a~),
+//     x_a -= w_a dlambda n, x_b += w_b dlambda n;  lambda += dlambda
+//     plane: d < Delta -> x += (Delta - d) nu (the push accumulates per particle)
+//   static friction: a particle in contact whose tangential displacement in the substep is within
+//     mu times its normal push is put back tangentially (it sticks);
+//   v = (x - x_prev) / h_s;  contacts: inward normal velocity removed (no restitution), dynamic
+//     friction removes min(mu push / h_s, |v_t|) of the tangential velocity.
+// With one iteration a substep is a linearised implicit Euler step of the springs, so the method
+// is first order in h_s and damps the spring vibrations numerically (unconditionally stable: no
+// omega_max limit). W accumulates the dashpots' c (dC/dt)^2 h_s and the kinetic energy that the
+// contact velocity update removes (the stopped approach, dynamic friction); the numerical damping
+// and the energy of an impact absorbed by the position projection are not in W, so a falling
+// E + W is integration error.
+// Only + - * / and sqrt in the step (bit-identical native and wasm).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hooke/scene.hpp"
+#include "integrators/xpbd.hpp"
+
+namespace hooke {
+
+namespace {
+
+std::string known_options() { return "substeps, iterations, tolerance"; }
+
+bool whole(double v) { return v == std::floor(v) && v < 1e9; }
+
+class Xpbd final : public Integrator {
+public:
+    explicit Xpbd(const IntegratorSpec& spec) {
+        for (const auto& [key, value] : spec.options) {
+            if (key == "substeps") {
+                if (!(value >= 1) || !whole(value))
+                    throw std::invalid_argument("xpbd: option 'substeps' must be a whole number >= 1, got " + fmt(value));
+                substeps_ = int(value);
+            } else if (key == "iterations") {
+                if (!(value >= 1) || !whole(value))
+                    throw std::invalid_argument("xpbd: option 'iterations' must be a whole number >= 1, got " + fmt(value));
+                iterations_ = int(value);
+            } else if (key == "tolerance") {
+                if (!(value >= 0) || !std::isfinite(value))
+                    throw std::invalid_argument("xpbd: option 'tolerance' must be >= 0 [m], got " + fmt(value));
+                tolerance_ = value;
+            } else {
+                throw std::invalid_argument("xpbd: unknown option '" + key + "' (known: " + known_options() + ")");
+            }
+        }
+    }
+
+    std::string_view name() const override { return "xpbd"; }
+    std::string_view label() const override { return "XPBD"; }
+    int evals_per_step() const override { return tolerance_ > 0 ? 0 : substeps_ * iterations_; }
+
+    StepStats step(const Model& m, State& s, Workspace&, double h) override {
+        const std::size_t nf = m.n_free, ns = m.n_springs();
+        x_prev_.resize(3 * m.n);
+        lambda_.resize(ns);
+        push_.resize(m.n);
+        plane_of_.resize(m.n);
+        double* x = s.x.data();
+        double* v = s.v.data();
+        const double hs = h / substeps_;
+        const double g[3] = {m.gravity[0], m.gravity[1], m.gravity[2]};
+        int sweeps = 0;
+        for (int sub = 0; sub < substeps_; ++sub) {
+            std::copy(s.x.begin(), s.x.end(), x_prev_.begin());
+            for (std::size_t i = 0; i < nf; ++i)
+                for (int d = 0; d < 3; ++d) {
+                    v[3 * i + d] += hs * g[d];
+                    x[3 * i + d] += hs * v[3 * i + d];
+                }
+            std::fill(lambda_.begin(), lambda_.end(), 0.0);
+            std::fill(push_.begin(), push_.end(), 0.0);
+            const double inv_hs2 = 1.0 / (hs * hs);
+            for (int it = 0; it < iterations_; ++it) {
+                ++sweeps;
+                double worst = 0;
+                for (std::size_t j = 0; j < ns; ++j) {
+                    const std::size_t a = m.spring_a[j], b = m.spring_b[j];
+                    const double wa = m.inv_mass[a], wb = m.inv_mass[b];
+                    const double w = wa + wb;
+                    if (w == 0) continue;  // both ends pinned: rejected by check_model()
+                    const double u0 = x[3 * b] - x[3 * a], u1 = x[3 * b + 1] - x[3 * a + 1], u2 = x[3 * b + 2] - x[3 * a + 2];
+                    const double len = std::sqrt(u0 * u0 + u1 * u1 + u2 * u2);
+                    if (len == 0) continue;  // no direction: the next substep moves them apart
+                    const double n0 = u0 / len, n1 = u1 / len, n2 = u2 / len;
+                    const double c_val = len - m.spring_rest[j];
+                    const double alpha = inv_hs2 / m.spring_k[j];
+                    const double gamma = alpha * m.spring_c[j] * hs;
+                    double rate = 0;  // grad C . (x - x_prev)
+                    if (gamma != 0)
+                        rate = n0 * ((x[3 * b] - x_prev_[3 * b]) - (x[3 * a] - x_prev_[3 * a])) +
+                               n1 * ((x[3 * b + 1] - x_prev_[3 * b + 1]) - (x[3 * a + 1] - x_prev_[3 * a + 1])) +
+                               n2 * ((x[3 * b + 2] - x_prev_[3 * b + 2]) - (x[3 * a + 2] - x_prev_[3 * a + 2]));
+                    const double dl = (-c_val - alpha * lambda_[j] - gamma * rate) / ((1 + gamma) * w + alpha);
+                    lambda_[j] += dl;
+                    x[3 * a] -= wa * dl * n0;
+                    x[3 * a + 1] -= wa * dl * n1;
+                    x[3 * a + 2] -= wa * dl * n2;
+                    x[3 * b] += wb * dl * n0;
+                    x[3 * b + 1] += wb * dl * n1;
+                    x[3 * b + 2] += wb * dl * n2;
+                    worst = std::max(worst, std::fabs(dl) * w);
+                }
+                for (std::size_t p = 0; p < m.planes.size(); ++p) {
+                    const Plane& pl = m.planes[p];
+                    for (std::size_t i = 0; i < nf; ++i) {
+                        const double d = pl.normal[0] * (x[3 * i] - pl.point[0]) + pl.normal[1] * (x[3 * i + 1] - pl.point[1]) +
+                                         pl.normal[2] * (x[3 * i + 2] - pl.point[2]);
+                        if (d >= pl.reach) continue;
+                        const double pen = pl.reach - d;
+                        for (int k = 0; k < 3; ++k) x[3 * i + k] += pen * pl.normal[k];
+                        push_[i] += pen;
+                        plane_of_[i] = std::uint32_t(p);
+                        worst = std::max(worst, pen);
+                    }
+                }
+                if (tolerance_ > 0 && worst <= tolerance_) break;
+            }
+            // Contacts: static friction on the substep's displacement, then the velocities.
+            const double hs_inv = 1.0 / hs;
+            for (std::size_t i = 0; i < nf; ++i) {
+                if (push_[i] == 0) continue;
+                const Plane& pl = m.planes[plane_of_[i]];
+                double dx[3];
+                for (int k = 0; k < 3; ++k) dx[k] = x[3 * i + k] - x_prev_[3 * i + k];
+                const double dn = dx[0] * pl.normal[0] + dx[1] * pl.normal[1] + dx[2] * pl.normal[2];
+                double t[3];
+                for (int k = 0; k < 3; ++k) t[k] = dx[k] - dn * pl.normal[k];
+                const double tt = t[0] * t[0] + t[1] * t[1] + t[2] * t[2];
+                const double cap = pl.friction * push_[i];
+                if (tt <= cap * cap)
+                    for (int k = 0; k < 3; ++k) x[3 * i + k] -= t[k];
+            }
+            for (std::size_t e = 0; e < 3 * nf; ++e) v[e] = (x[e] - x_prev_[e]) * hs_inv;
+            double removed = 0;
+            for (std::size_t i = 0; i < nf; ++i) {
+                if (push_[i] == 0) continue;
+                const Plane& pl = m.planes[plane_of_[i]];
+                double* vi = v + 3 * i;
+                const double ke0 = vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2];
+                double vn = vi[0] * pl.normal[0] + vi[1] * pl.normal[1] + vi[2] * pl.normal[2];
+                if (vn < 0) {
+                    for (int k = 0; k < 3; ++k) vi[k] -= vn * pl.normal[k];
+                    vn = 0;
+                }
+                double vt[3];
+                for (int k = 0; k < 3; ++k) vt[k] = vi[k] - vn * pl.normal[k];
+                const double vt_len = std::sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
+                if (vt_len > 0 && pl.friction > 0) {
+                    const double cut = std::min(pl.friction * push_[i] * hs_inv, vt_len);
+                    for (int k = 0; k < 3; ++k) vi[k] -= cut * vt[k] / vt_len;
+                }
+                const double ke1 = vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2];
+                removed += 0.5 * m.mass[i] * (ke0 - ke1);  // the stopped approach and friction's share
+            }
+            if (m.terms.spring_damping) {
+                for (std::size_t j = 0; j < ns; ++j) {
+                    const double c = m.spring_c[j];
+                    if (c == 0) continue;
+                    const std::size_t a = m.spring_a[j], b = m.spring_b[j];
+                    double u[3], dv[3];
+                    for (int k = 0; k < 3; ++k) {
+                        u[k] = x[3 * b + k] - x[3 * a + k];
+                        dv[k] = v[3 * b + k] - v[3 * a + k];
+                    }
+                    const double len = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+                    if (len == 0) continue;
+                    const double rate = (u[0] * dv[0] + u[1] * dv[1] + u[2] * dv[2]) / len;
+                    removed += hs * c * rate * rate;
+                }
+            }
+            s.dissipated += removed;
+        }
+        s.t += h;
+        StepStats st;
+        st.force_evals = sweeps;
+        st.solver_iterations = sweeps;
+        st.h = h;
+        return st;
+    }
+
+    void check_model(const Model& m) const override {
+        std::vector<Issue> issues;
+        for (std::size_t j = 0; j < m.n_springs(); ++j)
+            if (m.inv_mass[m.spring_a[j]] == 0 && m.inv_mass[m.spring_b[j]] == 0)
+                issues.push_back({"/springs/" + std::to_string(j),
+                                  "xpbd makes every spring a constraint, and this one joins two pinned particles "
+                                  "(nothing can move to satisfy it); remove the spring or unpin an end"});
+        if (!issues.empty()) throw SceneError(std::move(issues));
+    }
+
+private:
+    static std::string fmt(double v) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.6g", v);
+        return buf;
+    }
+    int substeps_ = 1;
+    int iterations_ = 1;
+    double tolerance_ = 0;
+    std::vector<double> x_prev_, lambda_, push_;
+    std::vector<std::uint32_t> plane_of_;
+};
+
+}  // namespace
+
+std::unique_ptr<Integrator> make_xpbd(const IntegratorSpec& spec) { return std::make_unique<Xpbd>(spec); }
+
+}  // namespace hooke
