@@ -1,5 +1,6 @@
 // Benchmark (not a test): wasm vs native steps/s, and the largest lattice the wasm core keeps in
-// real time at dt = 5e-4 s (2,000 steps per wall second) with RK4 and with Verlet.
+// real time at dt = 5e-4 s (2,000 steps per wall second) with RK4 and with Verlet, and with xpbd
+// at one step of 1/60 s per frame (60 frames per wall second; --xpbd-substeps S, default 8).
 // Also ns per spring evaluation on the scalar reference kernel vs the SIMD128 kernel (the module's
 // setForcePath; both give bit-identical states). Prints tables. Node runs the same V8 engine as Chromium's workers, so the wasm figures stand for a
 // browser worker (the page's worker also spends a little time encoding frames at 30 Hz).
@@ -21,7 +22,7 @@ const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'hooke-wasm-bench-'));
 
 /// A cubic lattice of (n+1)^3 particles, spacing a: edges, face diagonals and body diagonals, the
 /// top face pinned (a block hanging from a ceiling). n = 7 gives 512 particles and 5,068 springs.
-function lattice(n, integrator, dt, a = 0.1, k = 1e4, c = 0.1) {
+function lattice(n, integrator, dt, a = 0.1, k = 1e4, c = 0.1, options = undefined) {
   const id = (i, j, l) => `p${i}_${j}_${l}`;
   const particles = [], springs = [];
   for (let i = 0; i <= n; i++) for (let j = 0; j <= n; j++) for (let l = 0; l <= n; l++)
@@ -37,7 +38,7 @@ function lattice(n, integrator, dt, a = 0.1, k = 1e4, c = 0.1) {
   for (let i = 0; i <= n; i++) for (let j = 0; j <= n; j++) for (let l = 0; l <= n; l++)
     for (const [di, dj, dl] of offsets) // 13 neighbours: 3 edges, 6 face and 4 body diagonals
       if (inside(i + di, j + dj, l + dl)) springs.push({ a: id(i, j, l), b: id(i + di, j + dj, l + dl), k, c });
-  return { name: `lattice ${n}`, particles, springs, integrator: { name: integrator, dt } };
+  return { name: `lattice ${n}`, particles, springs, integrator: { name: integrator, dt, ...(options ? { options } : {}) } };
 }
 
 function top(integrator, dt, mod) {
@@ -155,5 +156,20 @@ function nativeStepsPerSecond(scene, steps) {
     }
   }
   if (mod.setForcePath) mod.setForcePath('auto');
+
+  // xpbd: one step of dt = 1/60 s per frame (its substeps inside), so real time is 60 steps/s.
+  const substeps = Number(arg('--xpbd-substeps', '8'));
+  console.log(`\n## largest lattice xpbd keeps in real time: dt = 1/60 s, ${substeps} substeps of one iteration (needs 60 steps/s), wasm and native`);
+  console.log('| n | particles | springs | wasm frames/s | wasm real-time factor | native frames/s |');
+  console.log('|---|---|---|---|---|---|');
+  let bestX = null;
+  for (let n = 8; n <= 40; n += 2) {
+    const scene = lattice(n, 'xpbd', 1 / 60, 0.1, 1e4, 0.1, { substeps });
+    const w = wasmStepsPerSecond(mod, scene, 1200);
+    const nat = cli ? nativeStepsPerSecond(scene, Math.max(30, Math.round(w.sps * 2))) : NaN;
+    console.log(`| ${n} | ${w.n} | ${w.springs} | ${w.sps.toFixed(1)} | ${(w.sps / 60).toFixed(2)} | ${cli ? nat.toFixed(1) : '-'} |`);
+    if (w.sps >= 60) bestX = { n, particles: w.n, springs: w.springs, sps: w.sps }; else break;
+  }
+  console.log(bestX ? `| **${bestX.n}: largest in real time (wasm)** | ${bestX.particles} | **${bestX.springs}** | ${bestX.sps.toFixed(1)} | | |` : '| none of the sizes tried keeps real time | | | | | |');
   fs.rmSync(tmp, { recursive: true, force: true });
 })();

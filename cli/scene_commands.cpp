@@ -18,6 +18,38 @@ namespace {
 
 Simulation load(const std::string& path) { return Simulation::from_json_text(read_file(path)); }
 
+/// The scene, with `--accuracy TARGET [--horizon T]` turning its integrator into "auto".
+Simulation load_with_accuracy(const std::string& path, const Args& args) {
+    const auto target = args.number("accuracy");
+    if (!target) {
+        if (args.value("horizon")) throw UsageError("--horizon: only with --accuracy");
+        return load(path);
+    }
+    if (args.value("integrator")) throw UsageError("--accuracy picks the integrator: drop --integrator");
+    SceneSpec spec = parse_scene(read_file(path));
+    if (auto dt = args.number("dt")) spec.integrator.dt = *dt;
+    spec.integrator.name = "auto";
+    spec.integrator.options = {{"target", *target}};
+    if (auto h = args.number("horizon")) spec.integrator.options["horizon"] = *h;
+    return Simulation(std::move(spec));
+}
+
+nlohmann::json auto_json(const AutoChoice& c) {
+    nlohmann::json j;
+    j["integrator"] = c.spec.name;
+    j["dt"] = c.spec.dt;
+    j["options"] = c.spec.options;
+    j["target"] = c.target;
+    j["horizon"] = c.horizon;
+    j["met"] = c.met;
+    j["predicted_error"] = c.predicted_error;
+    j["evals_per_second"] = c.work_per_second;
+    j["wall_per_second"] = c.wall_per_second;
+    j["pilots"] = c.pilots.size();
+    j["summary"] = c.summary();
+    return j;
+}
+
 /// Apply --integrator and --dt overrides (validated like live edits).
 void apply_overrides(Simulation& sim, const Args& args) {
     if (auto name = args.value("integrator")) {
@@ -49,9 +81,9 @@ nlohmann::json warnings_json(const StabilityReport& r) {
 }  // namespace
 
 int cmd_info(int argc, char** argv) {
-    Args args(argc, argv, 2, {}, {"json"});
+    Args args(argc, argv, 2, {"accuracy", "horizon"}, {"json"});
     const std::string path = args.positional(0, "SCENE");
-    Simulation sim = load(path);
+    Simulation sim = load_with_accuracy(path, args);
     const Model& m = sim.model();
     const Diagnostics d = sim.diagnostics();
     const StabilityReport adv = sim.advisor();
@@ -105,6 +137,7 @@ int cmd_info(int argc, char** argv) {
             if (!l.note.empty()) notes[l.integrator] = l.note;
         j["limit_notes"] = notes;
         j["constraints"] = {{"springs", n_rigid}, {"ignored_dashpots", n_dashpots}, {"note", dashpot_note}};
+        if (sim.auto_choice()) j["auto"] = auto_json(*sim.auto_choice());
         std::printf("%s\n", j.dump(2).c_str());
         return kExitOk;
     }
@@ -123,6 +156,7 @@ int cmd_info(int argc, char** argv) {
     for (const auto& t : m.active_terms()) terms += (terms.empty() ? "" : ", ") + t;
     std::printf("force terms    %s\n", terms.c_str());
     std::printf("integrator     %s, dt = %.4g s\n", sim.spec().integrator.name.c_str(), sim.dt());
+    if (sim.auto_choice()) std::printf("%s\n", sim.auto_choice()->summary().c_str());
     std::printf("omega_max      %.6g rad/s (damping ratio %.3g of that mode)\n", adv.omega_max, adv.zeta);
     std::printf("omega_body     %.6g rad/s (step limited by omega_max + omega_body = %.6g rad/s)\n", adv.omega_body,
                 adv.omega_step);
@@ -142,10 +176,11 @@ int cmd_info(int argc, char** argv) {
 }
 
 int cmd_run(int argc, char** argv) {
-    Args args(argc, argv, 2, {"integrator", "dt", "duration", "every", "csv"}, {}, {"track"});
+    Args args(argc, argv, 2, {"integrator", "dt", "duration", "every", "csv", "accuracy", "horizon"}, {}, {"track"});
     const std::string path = args.positional(0, "SCENE");
-    Simulation sim = load(path);
-    apply_overrides(sim, args);
+    Simulation sim = load_with_accuracy(path, args);
+    if (sim.auto_choice()) std::fprintf(stderr, "%s\n", sim.auto_choice()->summary().c_str());
+    else apply_overrides(sim, args);
     RunCsvOptions opt;
     opt.duration = args.number("duration").value_or(1.0);
     opt.every = args.number("every").value_or(0.01);

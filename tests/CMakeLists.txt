@@ -89,3 +89,17 @@ foreach(sub web package)
     add_subdirectory(${sub})
   endif()
 endforeach()
+
+# Suites of one file each (tests/<area>/<name>_test.cpp), so suites that land beside them keep
+# their own targets.
+foreach(entry integrators/xpbd study/auto_select)
+  get_filename_component(name ${entry} NAME)
+  add_executable(test_${name} ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp
+                 ${CMAKE_CURRENT_SOURCE_DIR}/${entry}_test.cpp)
+  target_include_directories(test_${name} PRIVATE ${DOCTEST_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(test_${name} PRIVATE hooke_core)
+  target_compile_options(test_${name} PRIVATE ${HOOKE_WARNINGS})
+  add_test(NAME test_${name} COMMAND test_${name} --force-colors=false)
+  set_tests_properties(test_${name} PROPERTIES ENVIRONMENT "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endforeach()
+set_tests_properties(test_auto_select PROPERTIES TIMEOUT 900 LABELS slow)

@@ -127,13 +127,19 @@ json Controller::advisor_event() const {
         warnings.push_back({{"code", w.code}, {"message", w.message}, {"value", finite_or_null(w.value)}, {"limit", w.limit}});
     json basis = json::object();
     for (const auto& l : r.limits) basis[l.integrator] = l.basis;
-    return json{{"type", "advisor"}, {"omega_max", r.omega_max}, {"omega_body", r.omega_body},
+    json e = {{"type", "advisor"}, {"omega_max", r.omega_max}, {"omega_body", r.omega_body},
                 {"omega_contact", r.omega_contact}, {"omega_step", r.omega_step}, {"zeta", r.zeta}, {"dt", dt}, {"t", sim_->state().t},
                 {"warnings", warnings}, {"basis", lim ? json(lim->basis) : json(nullptr)}, {"stable_basis", basis},
                 {"integrator", name}, {"h_omega", h_omega}, {"limit", finite_or_null(limit)},
                 {"ratio", finite_or_null(ratio)},
                 {"stable_dt", lim ? finite_or_null(lim->stable_dt) : json(nullptr)},
                 {"stable", stable}, {"level", level}};
+    // The accuracy dial's choice, while the scene still runs what it chose.
+    if (const auto& a = sim_->auto_choice(); a && a->spec.name == name && a->spec.dt == dt)
+        e["auto"] = {{"target", a->target}, {"horizon", a->horizon}, {"met", a->met},
+                     {"predicted_error", a->predicted_error}, {"evals_per_second", a->work_per_second},
+                     {"summary", a->summary()}};
+    return e;
 }
 
 json Controller::loaded_event(const char* reason) const {

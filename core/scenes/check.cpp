@@ -101,9 +101,10 @@ std::vector<Issue> check_spec(const SceneSpec& spec, const Limits& limits) {
         }
     }
 
-    if (!is_integrator(spec.integrator.name)) {
+    if (!is_integrator(spec.integrator.name) && spec.integrator.name != "auto") {
         std::string known;
         for (const auto& name : integrator_names()) known += (known.empty() ? "" : ", ") + name;
+        known += ", auto";
         r.fail("/integrator/name", "unknown integrator '" + spec.integrator.name + "' (known: " + known + ")");
     }
     if (!std::isfinite(spec.integrator.dt)) r.fail("/integrator/dt", "must be a finite number");

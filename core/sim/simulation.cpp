@@ -33,7 +33,24 @@ bool all_finite(const State& s) {
 
 }  // namespace
 
+namespace {
+/// A scene asking for "auto" becomes the scene with the dial's choice (hooke/auto_select.hpp).
+SceneSpec resolve_scene(SceneSpec spec, const Limits& limits, std::optional<AutoChoice>& choice) {
+    if (spec.integrator.name != "auto") return spec;
+    (void)compile(spec, limits);  // scene errors first, with their own pointers
+    AutoChoice c;
+    try {
+        spec = resolve_auto(std::move(spec), &c);
+    } catch (const std::invalid_argument& e) {
+        throw SceneError("/integrator/options", e.what());
+    }
+    choice = std::move(c);
+    return spec;
+}
+}  // namespace
+
 Simulation::Simulation(SceneSpec spec, Limits limits) : limits_(limits) {
+    spec = resolve_scene(std::move(spec), limits_, auto_choice_);
     State s = initial_state(spec, compile(spec, limits_));
     install(std::move(spec), std::move(s), false);
 }
@@ -55,6 +72,7 @@ void Simulation::install(SceneSpec spec, State state, bool keep_energy_reference
     } catch (const std::invalid_argument& e) {  // a bad method option, e.g. rtol <= 0
         throw SceneError("/integrator/options", e.what());
     }
+    integrator->check_model(model);
     double drift = 0;
     if (keep_energy_reference && !state_.x.empty()) drift = diagnostics().total - energy_reference_;
     spec_ = std::move(spec);
@@ -231,8 +249,11 @@ void Simulation::reset() {
 }
 
 void Simulation::load(SceneSpec spec) {
+    std::optional<AutoChoice> choice;
+    spec = resolve_scene(std::move(spec), limits_, choice);
     State s = initial_state(spec, compile(spec, limits_));
-    install(std::move(spec), std::move(s), false);
+    install(std::move(spec), std::move(s), false);  // throws before anything changes
+    auto_choice_ = std::move(choice);
     blowup_.reset();
     steps_ = force_evals_ = rejected_ = solver_iterations_ = 0;
     max_constraint_residual_ = 0;

@@ -124,6 +124,17 @@ function onAdvisor(a: AdvisorEvent): void {
     return li;
   }));
   box.hidden = !(a.warnings?.length);
+  $('accuracy-choice').textContent = a.auto ? a.auto.summary : '';
+}
+
+/// The accuracy dial: reload the current scene with integrator "auto" and this target [m].
+async function setAccuracy(target: number): Promise<void> {
+  if (!(target > 0)) return;
+  const scene = await client.scene();
+  const integ = (scene.integrator ?? {}) as { dt?: number };
+  scene.integrator = { name: 'auto', dt: integ.dt ?? 2.5e-4, options: { target } };
+  $('accuracy-choice').textContent = 'running pilots…';
+  client.send({ type: 'load', scene });
 }
 
 /// The stability gauge: h·ω_max against the integrator's limit, ratio and level from the core.
@@ -275,6 +286,8 @@ function wireControls(): void {
   $('rate').onchange = () => both({ type: 'set_rate', rate: Number($<HTMLInputElement>('rate').value) });
   $('dt').onchange = () => { const m = client.model; const dt = Number($<HTMLInputElement>('dt').value); sendEdit([{ op: 'set_dt', dt }], m ? [{ op: 'set_dt', dt: m.dt }] : null); };
   $('integrator').onchange = () => { const m = client.model; const name = $<HTMLSelectElement>('integrator').value; client.send({ type: 'set_integrator', name }); if (m) history.record([{ op: 'set_integrator', name }], [{ op: 'set_integrator', name: m.integrator }]); };
+  $('accuracy').onchange = () => { const v = $<HTMLSelectElement>('accuracy').value; if (v) { $<HTMLInputElement>('accuracy-target').value = v; void setAccuracy(Number(v)); } };
+  $('accuracy-target').onchange = () => void setAccuracy(Number($<HTMLInputElement>('accuracy-target').value));
   $('undo').onclick = () => { const e = history.undo(); if (e) { client.edit(e); compare?.edit(e.filter((x) => x.op !== 'set_integrator')); } };
   $('redo').onclick = () => { const e = history.redo(); if (e) { client.edit(e); compare?.edit(e.filter((x) => x.op !== 'set_integrator')); } };
   $('use-stable').onclick = () => {

@@ -86,6 +86,8 @@ export interface AdvisorEvent {
   warnings: AdvisorWarning[];
   limit: number | null; ratio: number; stable_dt: number | null; stable: Record<string, number | null>;
   level: 'ok' | 'warning' | 'unstable';
+  /// The accuracy dial's choice (scene loaded with integrator "auto").
+  auto?: { target: number; horizon: number; met: boolean; predicted_error: number; evals_per_second: number; summary: string };
 }
 export interface BlowupEvent { type: 'blowup'; t_detected: number; t_good: number; h: number; omega_max: number; stable_dt: number | null; reason: string; message: string }
 export interface ErrorEvent { type: 'error'; code: string; message: string; pointer?: string; req?: unknown; issues?: { pointer: string; message: string }[] }

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "hooke/auto_select.hpp"
 #include "hooke/diagnostics.hpp"
 #include "hooke/integrator.hpp"
 #include "hooke/model.hpp"
@@ -41,6 +42,8 @@ struct Snapshot {
 
 class Simulation {
 public:
+    /// A scene whose integrator is "auto" runs with the integrator the accuracy dial picks
+    /// (hooke/auto_select.hpp); spec() then names the chosen one and auto_choice() says why.
     explicit Simulation(SceneSpec spec, Limits limits = {});
     /// Parse + compile; throws SceneError.
     static Simulation from_json_text(std::string_view text, Limits limits = {});
@@ -125,6 +128,9 @@ public:
     /// that an edit named and that still exists.
     nlohmann::json edited_values(const nlohmann::json& edits) const;
 
+    /// The accuracy dial's choice when the scene asked for "auto" (nullopt otherwise).
+    const std::optional<AutoChoice>& auto_choice() const { return auto_choice_; }
+
 private:
     void install(SceneSpec spec, State state, bool keep_energy_reference);
     void edit_spec(const std::function<void(SceneSpec&)>& change, const char* what);
@@ -154,6 +160,7 @@ private:
     double energy_reference_ = 0;  ///< E + W at install, moved by the work edits inject [J]
     double energy_scale_ = 1;      ///< the size of the energies; the monitor's margin is relative to it [J]
     std::optional<BlowUp> blowup_; ///< set while the run is stopped by a blow-up
+    std::optional<AutoChoice> auto_choice_;  ///< the accuracy dial's choice, when the scene asked for "auto"
     std::uint64_t revision_ = 0;   ///< counts installs (load, edit, restore)
     std::uint64_t steps_ = 0, force_evals_ = 0, rejected_ = 0, solver_iterations_ = 0;  ///< totals of the run
     double max_constraint_residual_ = 0;  ///< largest constraint residual of the run (constraint methods) [m]

@@ -1,0 +1,113 @@
+// The largest lattice xpbd keeps in real time natively (60 frames per wall second, one step of
+// dt = 1/60 s per frame, `substeps` substeps of one iteration each), beside RK4 at dt = 5e-4 s
+// (2,000 steps per wall second), and each one's position error against the DOP853 reference of
+// the same spring model. A table, never pass/fail.
+//   build/bench_xpbd_lattice [SUBSTEPS] [HORIZON_S]     (defaults 8 and 0.25)
+// The lattice is bench/wasm_bench.cjs's: (n+1)^3 particles of 0.1 kg, spacing 0.1 m, 13
+// neighbours (edges, face and body diagonals), k = 1e4, c = 0.1, top face pinned, gravity.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "hooke/auto_select.hpp"
+#include "hooke/integrator.hpp"
+#include "hooke/model.hpp"
+
+using namespace hooke;
+
+namespace {
+SceneSpec lattice(int n) {
+    SceneSpec s;
+    s.name = "lattice " + std::to_string(n);
+    const double a = 0.1;
+    auto id = [n](int i, int j, int l) { return std::size_t((i * (n + 1) + j) * (n + 1) + l); };
+    for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j)
+            for (int l = 0; l <= n; ++l)
+                s.particles.push_back({"p" + std::to_string(id(i, j, l)), {i * a, j * a, l * a}, {0, 0, 0}, 0.1, l == n});
+    for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j)
+            for (int l = 0; l <= n; ++l)
+                for (int di = -1; di <= 1; ++di)
+                    for (int dj = -1; dj <= 1; ++dj)
+                        for (int dl = -1; dl <= 1; ++dl) {
+                            const int first = di != 0 ? di : (dj != 0 ? dj : dl);
+                            if (first != 1) continue;
+                            const int I = i + di, J = j + dj, L = l + dl;
+                            if (I < 0 || J < 0 || L < 0 || I > n || J > n || L > n) continue;
+                            s.springs.push_back({id(i, j, l), id(I, J, L), 1e4, 0.1, std::nullopt});
+                        }
+    return s;
+}
+
+/// Steps per wall second: the fastest of a few batches lasting about 0.2 s (shared machine).
+double steps_per_second(const SceneSpec& spec, const IntegratorSpec& is) {
+    const Model m = compile(spec);
+    State s = initial_state(spec, m);
+    auto integ = make_integrator(is.name, is);
+    Workspace ws;
+    advance(m, s, ws, *integ, is.dt);
+    double best = 0;
+    for (int r = 0; r < 3; ++r) {
+        int steps = 0;
+        const auto t0 = std::chrono::steady_clock::now();
+        double el = 0;
+        while (el < 0.2) {
+            advance(m, s, ws, *integ, is.dt);
+            ++steps;
+            el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        }
+        best = std::max(best, steps / el);
+    }
+    return best;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+    const int substeps = argc > 1 ? std::atoi(argv[1]) : 8;
+    const double horizon = argc > 2 ? std::atof(argv[2]) : 0.25;
+    IntegratorSpec xp;
+    xp.name = "xpbd";
+    xp.dt = 1.0 / 60;
+    xp.options = {{"substeps", double(substeps)}};
+    IntegratorSpec rk;
+    rk.name = "rk4";
+    rk.dt = 5e-4;
+    std::printf("## Largest lattice in real time, native, one thread: xpbd (dt = 1/60 s, %d substeps) and RK4 (dt = 5e-4 s)\n\n", substeps);
+    std::printf("| method | n | particles | springs | steps/s | real-time factor |\n|---|---|---|---|---|---|\n");
+    int best_x = 0, best_r = 0;
+    for (const auto& [is, need] : {std::pair{xp, 60.0}, std::pair{rk, 2000.0}}) {
+        int& best = is.name == "xpbd" ? best_x : best_r;
+        for (int n = 4; n <= 40; n += (n < 16 ? 2 : 4)) {
+            const SceneSpec spec = lattice(n);
+            const double sps = steps_per_second(spec, is);
+            std::printf("| %s | %d | %zu | %zu | %.1f | %.2f |\n", is.name.c_str(), n, spec.particles.size(),
+                        spec.springs.size(), sps, sps / need);
+            std::fflush(stdout);
+            if (sps < need) break;
+            best = n;
+        }
+    }
+    std::printf("\n## Error against the DOP853 reference (rtol = atol = 1e-12) over %.3g s, largest real-time lattices\n\n", horizon);
+    std::printf("| method | n | springs | max particle error [m] | work per simulated s |\n|---|---|---|---|---|\n");
+    AutoOptions o;
+    o.horizon = horizon;
+    o.samples = 5;
+    o.target = 1;
+    for (int n : {best_r, best_x}) {
+        if (n == 0) continue;
+        const SceneSpec spec = lattice(n);
+        AutoReference ref(spec, o);
+        for (const IntegratorSpec& is : {xp, rk}) {
+            IntegratorSpec run = is;
+            // xpbd's frames of 1/60 s do not divide the horizon: the study's runner shortens the
+            // last step before each sample, which is fine for a fixed-step error measurement.
+            const AutoPilot p = ref.measure(run);
+            std::printf("| %s | %d | %zu | %.3g | %.3g |\n", is.name.c_str(), n, spec.springs.size(), p.error, p.work_per_second);
+            std::fflush(stdout);
+        }
+    }
+    return 0;
+}
