@@ -67,15 +67,32 @@ public:
     std::string_view label() const override { return "XPBD"; }
     int evals_per_step() const override { return tolerance_ > 0 ? 0 : substeps_ * iterations_; }
 
-    StepStats step(const Model& m, State& s, Workspace&, double h) override {
+    StepStats step(const Model& m, State& s, Workspace& ws, double h) override {
         const std::size_t nf = m.n_free, ns = m.n_springs();
         x_prev_.resize(3 * m.n);
         lambda_.resize(ns);
         push_.resize(m.n);
         plane_of_.resize(m.n);
+        const double hs = h / substeps_;
+        // Per-spring constants of this substep length: a~ = 1/(k h_s^2), gamma = a~ c h_s and the
+        // denominator (1 + gamma)(w_a + w_b) + a~. The workspace flag drops them after an edit.
+        if (!ws.cache_valid || cached_model_ != &m || cached_hs_ != hs || alpha_.size() != ns) {
+            alpha_.resize(ns);
+            gamma_.resize(ns);
+            denom_.resize(ns);
+            const double inv_hs2 = 1.0 / (hs * hs);
+            for (std::size_t j = 0; j < ns; ++j) {
+                alpha_[j] = inv_hs2 / m.spring_k[j];
+                gamma_[j] = alpha_[j] * m.spring_c[j] * hs;
+                const double w = m.inv_mass[m.spring_a[j]] + m.inv_mass[m.spring_b[j]];
+                denom_[j] = (1 + gamma_[j]) * w + alpha_[j];
+            }
+            cached_model_ = &m;
+            cached_hs_ = hs;
+            ws.cache_valid = true;
+        }
         double* x = s.x.data();
         double* v = s.v.data();
-        const double hs = h / substeps_;
         const double g[3] = {m.gravity[0], m.gravity[1], m.gravity[2]};
         int sweeps = 0;
         for (int sub = 0; sub < substeps_; ++sub) {
@@ -87,7 +104,6 @@ public:
                 }
             std::fill(lambda_.begin(), lambda_.end(), 0.0);
             std::fill(push_.begin(), push_.end(), 0.0);
-            const double inv_hs2 = 1.0 / (hs * hs);
             for (int it = 0; it < iterations_; ++it) {
                 ++sweeps;
                 double worst = 0;
@@ -99,16 +115,16 @@ public:
                     const double u0 = x[3 * b] - x[3 * a], u1 = x[3 * b + 1] - x[3 * a + 1], u2 = x[3 * b + 2] - x[3 * a + 2];
                     const double len = std::sqrt(u0 * u0 + u1 * u1 + u2 * u2);
                     if (len == 0) continue;  // no direction: the next substep moves them apart
-                    const double n0 = u0 / len, n1 = u1 / len, n2 = u2 / len;
+                    const double inv_len = 1.0 / len;
+                    const double n0 = u0 * inv_len, n1 = u1 * inv_len, n2 = u2 * inv_len;
                     const double c_val = len - m.spring_rest[j];
-                    const double alpha = inv_hs2 / m.spring_k[j];
-                    const double gamma = alpha * m.spring_c[j] * hs;
+                    const double alpha = alpha_[j], gamma = gamma_[j];
                     double rate = 0;  // grad C . (x - x_prev)
                     if (gamma != 0)
                         rate = n0 * ((x[3 * b] - x_prev_[3 * b]) - (x[3 * a] - x_prev_[3 * a])) +
                                n1 * ((x[3 * b + 1] - x_prev_[3 * b + 1]) - (x[3 * a + 1] - x_prev_[3 * a + 1])) +
                                n2 * ((x[3 * b + 2] - x_prev_[3 * b + 2]) - (x[3 * a + 2] - x_prev_[3 * a + 2]));
-                    const double dl = (-c_val - alpha * lambda_[j] - gamma * rate) / ((1 + gamma) * w + alpha);
+                    const double dl = (-c_val - alpha * lambda_[j] - gamma * rate) / denom_[j];
                     lambda_[j] += dl;
                     x[3 * a] -= wa * dl * n0;
                     x[3 * a + 1] -= wa * dl * n1;
@@ -215,7 +231,9 @@ private:
     int substeps_ = 1;
     int iterations_ = 1;
     double tolerance_ = 0;
-    std::vector<double> x_prev_, lambda_, push_;
+    std::vector<double> x_prev_, lambda_, push_, alpha_, gamma_, denom_;
+    const Model* cached_model_ = nullptr;
+    double cached_hs_ = 0;
     std::vector<std::uint32_t> plane_of_;
 };
 
