@@ -1,12 +1,13 @@
 // XPBD: every spring a compliant distance constraint C = |x_b - x_a| - L0 with compliance
 // alpha = 1/k and the spring's dashpot as constraint damping, solved by Gauss-Seidel over the
-// springs in scene order, in small substeps (Macklin, Mueller, Chentanez 2016, "XPBD"; Macklin et
+// springs in a fixed order (grouped by a colouring of the spring graph, order_springs()), in
+// small substeps (Macklin, Mueller, Chentanez 2016, "XPBD"; Macklin et
 // al. 2019, "Small steps in physics simulation"). Planes are inequality constraints d >= Delta
 // with Coulomb friction (static in the position solve, dynamic in the velocity update).
 //
 // One substep of h_s = h / substeps:
 //   v += h_s g;  x_prev = x;  x += h_s v;                          (predict)
-//   lambda_j = 0;  repeat `iterations` times, springs in order, then planes:
+//   lambda_j = 0;  repeat `iterations` times, springs in that order, then planes:
 //     a~ = alpha / h_s^2, gamma = a~ c h_s,
 //     dlambda = (-C - a~ lambda - gamma grad C . (x - x_prev)) / ((1 + gamma) (w_a + w_b) + a~),
 //     x_a -= w_a dlambda n, x_b += w_b dlambda n;  lambda += dlambda
@@ -87,6 +88,7 @@ public:
                 const double w = m.inv_mass[m.spring_a[j]] + m.inv_mass[m.spring_b[j]];
                 denom_[j] = (1 + gamma_[j]) * w + alpha_[j];
             }
+            order_springs(m);
             cached_model_ = &m;
             cached_hs_ = hs;
             ws.cache_valid = true;
@@ -107,7 +109,8 @@ public:
             for (int it = 0; it < iterations_; ++it) {
                 ++sweeps;
                 double worst = 0;
-                for (std::size_t j = 0; j < ns; ++j) {
+                for (std::size_t q = 0; q < ns; ++q) {
+                    const std::size_t j = order_[q];
                     const std::size_t a = m.spring_a[j], b = m.spring_b[j];
                     const double wa = m.inv_mass[a], wb = m.inv_mass[b];
                     const double w = wa + wb;
@@ -223,6 +226,30 @@ public:
     }
 
 private:
+    /// The Gauss-Seidel order: springs grouped by a greedy edge colouring in spring order (colour
+    /// c = the first colour neither end has used yet), each group in spring order. Springs of one
+    /// group share no particle, so consecutive updates do not wait on each other; the order is a
+    /// function of the spring list alone (deterministic, the same on every platform).
+    void order_springs(const Model& m) {
+        const std::size_t ns = m.n_springs();
+        constexpr unsigned kColours = 64;  // the last one takes whatever finds the others used
+        std::vector<std::uint64_t> used(m.n, 0);
+        std::vector<std::uint32_t> colour(ns);
+        std::vector<std::size_t> count(kColours + 1, 0);
+        for (std::size_t j = 0; j < ns; ++j) {
+            const std::uint64_t taken = used[m.spring_a[j]] | used[m.spring_b[j]];
+            unsigned c = 0;
+            while (c < kColours - 1 && (taken >> c & 1u)) ++c;
+            colour[j] = c;
+            used[m.spring_a[j]] |= std::uint64_t(1) << c;
+            used[m.spring_b[j]] |= std::uint64_t(1) << c;
+            ++count[c + 1];
+        }
+        for (unsigned c = 1; c <= kColours; ++c) count[c] += count[c - 1];
+        order_.resize(ns);
+        for (std::size_t j = 0; j < ns; ++j) order_[count[colour[j]]++] = std::uint32_t(j);
+    }
+
     static std::string fmt(double v) {
         char buf[32];
         std::snprintf(buf, sizeof buf, "%.6g", v);
@@ -234,7 +261,7 @@ private:
     std::vector<double> x_prev_, lambda_, push_, alpha_, gamma_, denom_;
     const Model* cached_model_ = nullptr;
     double cached_hs_ = 0;
-    std::vector<std::uint32_t> plane_of_;
+    std::vector<std::uint32_t> plane_of_, order_;
 };
 
 }  // namespace
