@@ -30,7 +30,11 @@ SceneSpec lattice(int n) {
     for (int i = 0; i <= n; ++i)
         for (int j = 0; j <= n; ++j)
             for (int l = 0; l <= n; ++l)
-                s.particles.push_back({"p" + std::to_string(id(i, j, l)), {i * a, j * a, l * a}, {0, 0, 0}, 0.1, l == n});
+                {
+                    char name[24];
+                    std::snprintf(name, sizeof name, "p%zu", id(i, j, l));
+                    s.particles.push_back({name, {i * a, j * a, l * a}, {0, 0, 0}, 0.1, l == n});
+                }
     for (int i = 0; i <= n; ++i)
         for (int j = 0; j <= n; ++j)
             for (int l = 0; l <= n; ++l)
