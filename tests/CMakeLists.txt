@@ -14,6 +14,7 @@
 #   test_accuracy    accuracy  ODE solvers, integrators, Jacobians, rigid reference, stability
 #   test_extremes    accuracy  the advisor's advice and warnings at the extremes (test_extremes_grid:
 #                              its full grid, accuracy;slow)
+#   test_auto        accuracy;slow  the accuracy dial (integrator "auto") on every lesson
 #   test_server      server    hooke-server over loopback (HTTP and WebSocket)
 #   test_attacks     server;attack  the threat model's attacks over loopback
 # Each folder's CMakeLists.txt adds its files to the suite they belong to (hooke_test_sources).
@@ -66,6 +67,8 @@ if(NOT HOOKE_CORE_ONLY)
     set_tests_properties(test_extremes_grid PROPERTIES LABELS "accuracy;slow" TIMEOUT 900
                          ENVIRONMENT "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endif()
+  # The accuracy dial on every lesson against the study's grid: minutes on a shared machine.
+  hooke_add_suite(test_auto LABELS "accuracy;slow" TIMEOUT 900 LIBS hooke_core)
 endif()
 if(TARGET hooke_server_lib)
   # Both start the hooke-server binary on free loopback ports.
@@ -79,7 +82,7 @@ if(TARGET hooke_server_lib)
   endforeach()
 endif()
 
-foreach(area cli diagnostics forces golden integrators protocol rigid scenes server sim)
+foreach(area cli diagnostics forces golden integrators protocol rigid scenes server sim study)
   add_subdirectory(${area})
 endforeach()
 
@@ -89,17 +92,3 @@ foreach(sub web package)
     add_subdirectory(${sub})
   endif()
 endforeach()
-
-# Suites of one file each (tests/<area>/<name>_test.cpp), so suites that land beside them keep
-# their own targets.
-foreach(entry integrators/xpbd study/auto_select)
-  get_filename_component(name ${entry} NAME)
-  add_executable(test_${name} ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp
-                 ${CMAKE_CURRENT_SOURCE_DIR}/${entry}_test.cpp)
-  target_include_directories(test_${name} PRIVATE ${DOCTEST_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(test_${name} PRIVATE hooke_core)
-  target_compile_options(test_${name} PRIVATE ${HOOKE_WARNINGS})
-  add_test(NAME test_${name} COMMAND test_${name} --force-colors=false)
-  set_tests_properties(test_${name} PROPERTIES ENVIRONMENT "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
-endforeach()
-set_tests_properties(test_auto_select PROPERTIES TIMEOUT 900 LABELS slow)

@@ -1,0 +1,1 @@
+hooke_test_sources(test_auto auto_select_test.cpp)
