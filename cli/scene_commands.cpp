@@ -219,6 +219,17 @@ int cmd_validate(int argc, char** argv) {
         return kExitBadInput;
     }
     const SceneSpec spec = parse_scene(read_file(path));
+    // What only the integrator can say: its options, and whether it can run this model.
+    try {
+        if (spec.integrator.name == "auto") (void)auto_options(spec.integrator);
+        else make_integrator(spec.integrator.name, spec.integrator)->check_model(compile(spec));
+    } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "/integrator/options: %s\n", e.what());
+        return kExitBadInput;
+    } catch (const SceneError& e) {
+        for (const auto& i : e.issues()) std::fprintf(stderr, "%s\n", i.to_string().c_str());
+        return kExitBadInput;
+    }
     std::printf("ok: %zu particles, %zu springs, %zu planes\n", spec.particles.size(), spec.springs.size(), spec.planes.size());
     return kExitOk;
 }
