@@ -1,4 +1,5 @@
 // hooke generate KIND [--key value ...]: a preset scene as JSON on stdout.
+// hooke generate --lesson DIR: the scene of DIR/lesson.json's "generator", named by its title.
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -6,11 +7,24 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "hooke/generators.hpp"
+#include "hooke/lesson.hpp"
 #include "hooke/model.hpp"
 
 namespace hooke::cli {
 
 int cmd_generate(int argc, char** argv) {
+    if (argc > 2 && std::string(argv[2]).rfind("--lesson", 0) == 0) {
+        Args args(argc, argv, 2, {"lesson"});
+        if (!args.positional().empty())
+            throw UsageError("--lesson DIR takes no preset and no other parameters (they are in its lesson.json)");
+        const std::string dir = *args.value("lesson");
+        const LessonMeta meta = load_lesson(dir);
+        SceneSpec spec = generate(meta.preset, generator_params(meta));
+        spec.name = meta.title;
+        compile(spec);
+        std::printf("%s\n", scene_to_json_text(spec).c_str());
+        return kExitOk;
+    }
     // The options are the kind's parameters (argv[2] names the kind) plus the scene's texts.
     const std::string kind = argc > 2 && argv[2][0] != '-' ? argv[2] : "";
     const std::vector<std::string> params_of_kind = generate_parameters(kind);

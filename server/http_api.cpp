@@ -244,7 +244,8 @@ void HttpApi::routes() {
 
     s.Get("/api/lessons", [this](const httplib::Request&, httplib::Response& res) {
         json out = json::array();
-        for (const LessonInfo& l : lessons_.list()) out.push_back({{"id", l.id}, {"title", l.title}});
+        // each lesson's lesson.json, in course order (the page groups them by "topic")
+        for (const LessonMeta& l : lessons_.list()) out.push_back(l.raw);
         send_json(res, 200, out);
     });
 
@@ -256,10 +257,10 @@ void HttpApi::routes() {
         json expected = files->expected_json.empty() ? json(nullptr) : json::parse(files->expected_json, nullptr, false);
         if (scene.is_discarded()) return send_error(res, 500, "invalid", "lesson scene.json is not valid JSON");
         if (expected.is_discarded()) expected = nullptr;
-        const std::string title = markdown_title(files->lesson_md);
+        const LessonMeta meta = parse_lesson(files->lesson_json, id);  // get() checked it
         send_json(res, 200,
-                  {{"id", id}, {"title", title.empty() ? id : title}, {"scene", scene},
-                   {"lesson", files->lesson_md}, {"expected", expected}});
+                  {{"id", id}, {"title", meta.title}, {"scene", scene}, {"lesson", files->lesson_md},
+                   {"teacher", lessons_.teacher_md(id)}, {"meta", meta.raw}, {"expected", expected}});
     });
 
     s.Post("/api/scenes/validate", [this](const httplib::Request& req, httplib::Response& res) {

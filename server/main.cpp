@@ -87,6 +87,11 @@ int main(int argc, char** argv) {
             throw std::runtime_error("--web-root: not a folder: " + opt.web_root);
         SceneStore store(opt.data_dir);
         LessonLibrary lessons(opt.lessons_dir);
+        {
+            std::vector<LessonError> bad;
+            lessons.list(&bad);
+            for (const auto& e : bad) log_line("lessons", std::string("left out: ") + e.what());
+        }
         bool key_generated = false;
         opt.teacher_key = resolve_teacher_key(opt, key_generated);
         ClassRegistry classes(opt.max_classes, opt.class_hours, opt.class_idle_minutes);

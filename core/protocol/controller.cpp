@@ -8,6 +8,7 @@
 
 #include "hooke/controller.hpp"
 #include "hooke/json_guard.hpp"
+#include "hooke/lesson.hpp"
 #include "protocol/fields.hpp"
 
 namespace hooke {
@@ -44,15 +45,14 @@ void check_scene_size(const json& doc, const std::string& prefix, const Limits& 
     count("planes", lim.max_planes);
 }
 
-std::string title_of(const std::string& md) {
-    std::size_t pos = 0;
-    while (pos < md.size()) {
-        std::size_t end = md.find('\n', pos);
-        if (end == std::string::npos) end = md.size();
-        if (md.compare(pos, 2, "# ") == 0) return md.substr(pos + 2, end - pos - 2);
-        pos = end + 1;
+/// The title of lesson.json (the lesson's id when it has none or it is not valid).
+std::string lesson_title(const LessonFiles& f) {
+    if (f.lesson_json.empty()) return f.id;
+    try {
+        return parse_lesson(f.lesson_json, f.id).title;
+    } catch (const LessonError&) {
+        return f.id;
     }
-    return {};
 }
 
 json blowup_event(const BlowUp& b) {
@@ -429,7 +429,7 @@ Reply Controller::do_load(const json& msg) {
         } catch (const SceneError& e) {
             rethrow_scene_error(e, "/lesson");
         }
-        title = title_of(files->lesson_md);
+        title = lesson_title(*files);
     } else {
         const json& s = msg["scene"];
         json parsed;

@@ -1,11 +1,11 @@
 // The page: lesson picker and text, 3D view, controls, inspector, plots, stability gauge,
 // compare, speed-vs-accuracy sweep, share/export, run here / on the server, class mode.
-import { marked } from 'marked';
 import './style.css';
 import { SimClient, type AppListener, type Role } from './app';
 import { History, type Edit } from './history';
 import { Inspector } from './inspector';
-import { lessonFiles, lessonTitle } from './lessons';
+import { lessonFiles } from './lessons';
+import { fillPicker, renderLesson } from './lesson_panel';
 import { Plots } from './plots';
 import { LEVELS, type AdvisorEvent, type Frame, type HelloEvent, type Loaded, type Status } from './protocol';
 import { decodeShare, download, downloadCanvasPng, encodeShare, loadSavedScene, saveScene } from './share';
@@ -80,9 +80,13 @@ function listener(main: boolean): AppListener {
   };
 }
 
+// Teacher mode shows each lesson's teacher's notes: the toggle, and always for a class's host.
+let hosting = false;
+const teacherMode = () => hosting || $<HTMLInputElement>('teacher-mode').checked;
+
 function showLessonText(id: string): void {
   const l = lessons.find((x) => x.id === id);
-  $('lesson-text').innerHTML = l ? (marked.parse(l.markdown) as string) : '';
+  renderLesson($('lesson-text'), l, teacherMode());
   if (l) $<HTMLSelectElement>('lesson').value = id;
 }
 
@@ -160,6 +164,10 @@ function syncInputs(): void {
 
 function onClassInfo(code: string, role: Role, viewers: number): void {
   classCode = role === 'solo' ? '' : code;
+  const wasHosting = hosting;
+  hosting = role === 'teacher';
+  $<HTMLInputElement>('teacher-mode').disabled = hosting;
+  if (hosting !== wasHosting && lessonId) showLessonText(lessonId);
   $('class-info').textContent = role === 'teacher' ? `class ${code}: ${viewers} student(s)` : role === 'viewer' ? `watching class ${code} (read-only)` : '';
   syncInputs();
   history.clear();
@@ -214,9 +222,7 @@ function startSession(where: 'worker' | 'server'): SimClient {
 
 function loadLesson(id: string, play = false): void {
   lessonId = id;
-  const l = lessons.find((x) => x.id === id);
-  $('lesson-text').innerHTML = l ? (marked.parse(l.markdown) as string) : '';
-  $<HTMLSelectElement>('lesson').value = id;
+  showLessonText(id);
   client.send({ type: 'load', lesson: id, play });
   if (compare) void restartCompare();
 }
@@ -277,8 +283,9 @@ function sweepIntegrators(): string[] {
 
 function wireControls(): void {
   const lessonSel = $<HTMLSelectElement>('lesson');
-  for (const l of lessons) lessonSel.add(new Option(lessonTitle(l), l.id));
+  fillPicker(lessonSel, lessons);
   lessonSel.onchange = () => loadLesson(lessonSel.value);
+  $('teacher-mode').onchange = () => { if (lessonId) showLessonText(lessonId); };
   const playPause = () => both({ type: client.status === 'playing' ? 'pause' : 'play' });
   $('play').onclick = playPause;
   $('step').onclick = () => both({ type: 'step', n: 1 });
@@ -407,9 +414,7 @@ async function start(): Promise<void> {
     const shared = await decodeShare(location.hash);
     if (shared) {
       lessonId = shared.lesson ?? '';
-      const l = lessons.find((x) => x.id === lessonId);
-      $('lesson-text').innerHTML = l ? (marked.parse(l.markdown) as string) : '';
-      if (lessonId) $<HTMLSelectElement>('lesson').value = lessonId;
+      showLessonText(lessonId);
       client.send({ type: 'load', scene: shared.scene });
       if (shared.rate) client.send({ type: 'set_rate', rate: shared.rate });
       return;

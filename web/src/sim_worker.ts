@@ -58,7 +58,7 @@ self.onmessage = (e: MessageEvent) => {
 (async () => {
   const mod = (await createHooke({ locateFile: () => wasmUrl })) as HookeModule;
   ctl = new mod.Controller();
-  for (const l of lessonFiles()) ctl.addLesson(l.id, l.scene, l.markdown, l.expected);
+  for (const l of lessonFiles()) ctl.addLesson(l.id, l.scene, l.markdown, l.expected, l.json);
   started = true;
   self.postMessage(ctl.hello());
   for (const m of inbox.splice(0)) handle(m);

@@ -9,7 +9,7 @@ export interface WasmReply {
 
 /// hooke::Controller (docs/protocol.md): the page's worker and the sweep drive the core through it.
 export interface WasmController {
-  addLesson(id: string, scene: string, markdown: string, expected: string): void;
+  addLesson(id: string, scene: string, markdown: string, expected: string, lessonJson: string): void;
   handle(text: string): WasmReply;
   advance(wallSeconds: number): WasmReply;
   frame(sendMs: number, strains: boolean): Uint8Array;

@@ -27,8 +27,9 @@ public:
     WorkerController()
         : controller_(ControllerLimits{}, [this](const std::string& id) { return find(id); }, "worker") {}
 
-    void add_lesson(const std::string& id, const std::string& scene, const std::string& md, const std::string& expected) {
-        lessons_[id] = LessonFiles{id, scene, md, expected};
+    void add_lesson(const std::string& id, const std::string& scene, const std::string& md, const std::string& expected,
+                    const std::string& lesson_json) {
+        lessons_[id] = LessonFiles{id, scene, md, expected, lesson_json};
     }
 
     /// One client message -> {reply: [text], broadcast: [text], frame: bool, subscribe: {rate_hz, strains} | null}.

@@ -28,6 +28,7 @@ struct LessonFiles {
     std::string scene_json;     ///< scene.json text
     std::string lesson_md;      ///< lesson.md text
     std::string expected_json;  ///< expected.json text (may be empty)
+    std::string lesson_json;    ///< lesson.json text: its "title" names the loaded lesson
 };
 
 /// Finds a lesson by id; nullopt when there is none. Must not throw for an unknown id.
