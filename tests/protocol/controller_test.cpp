@@ -328,7 +328,12 @@ TEST_CASE("a blow-up is reported with the stable dt, and a dt edit recovers") {
 TEST_CASE("lessons come from the resolver") {
     Controller c(ControllerLimits{}, [](const std::string& id) -> std::optional<LessonFiles> {
         if (id != "01-cube") return std::nullopt;
-        return LessonFiles{id, cube_json(), "# Cube pendulum\ntext", ""};
+        // the title comes from lesson.json, not from the markdown
+        return LessonFiles{id, cube_json(), "# Heading of the text\ntext", "",
+                           R"({"id": "01-cube", "title": "Cube pendulum", "topic": "oscillations", "order": 1,
+                               "level": "school", "minutes": 20, "goals": ["a", "b"],
+                               "generator": {"preset": "cube"}, "analysis": {"kind": "pendulum", "duration": 1},
+                               "hash_steps": 1, "observables": [{"name": "period", "label": "period", "unit": "s"}]})"};
     });
     Reply r = send(c, {{"type", "load"}, {"lesson", "01-cube"}, {"play", true}});
     json loaded = find_event(r, "loaded");

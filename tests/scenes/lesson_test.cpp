@@ -106,7 +106,16 @@ std::vector<std::string> items(const std::string& text) {
 std::vector<std::string> bold_terms(const std::string& text) {
     std::vector<std::string> out;
     const std::regex b(R"(\*\*([^*]+)\*\*)");
-    for (std::sregex_iterator it(text.begin(), text.end(), b), end; it != end; ++it) out.push_back((*it)[1].str());
+    for (std::sregex_iterator it(text.begin(), text.end(), b), end; it != end; ++it) {
+        // a term may wrap across lines: markdown shows it with single spaces
+        std::string t;
+        for (char ch : (*it)[1].str()) {
+            const bool space = ch == ' ' || ch == '\n' || ch == '\t';
+            if (space && (t.empty() || t.back() == ' ')) continue;
+            t += space ? ' ' : ch;
+        }
+        out.push_back(trim(t));
+    }
     return out;
 }
 
@@ -130,7 +139,12 @@ int significant_digits(const std::string& num) {
     for (char c : mant)
         if (std::isdigit(static_cast<unsigned char>(c))) digits += c;
     const auto first = digits.find_first_not_of('0');
-    return first == std::string::npos ? 0 : int(digits.size() - first);
+    if (first == std::string::npos) return 0;
+    // a whole number's trailing zeros are not significant: "20" degrees is one digit
+    std::size_t last = digits.size();
+    if (mant.find('.') == std::string::npos)
+        while (last > first + 1 && digits[last - 1] == '0') --last;
+    return int(last - first);
 }
 
 /// True when `value` rounds to the number as written.

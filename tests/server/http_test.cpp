@@ -18,12 +18,31 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// A minimal valid lesson.json (see hooke/lesson.hpp).
+std::string lesson_json(const std::string& id, const std::string& title, const std::string& topic, double order) {
+    return json{{"id", id}, {"title", title}, {"topic", topic}, {"order", order}, {"level", "school"}, {"minutes", 20},
+                {"goals", {"one", "two"}}, {"generator", {{"preset", "cube"}, {"args", json::object()}}},
+                {"analysis", {{"kind", "pendulum"}, {"duration", 1}}}, {"hash_steps", 10},
+                {"observables", {{{"name", "period"}, {"label", "period"}, {"unit", "s"}}}}}
+        .dump();
+}
+
 fs::path make_lessons(const fs::path& dir) {
     write_file(dir / "01-cube" / "scene.json", cube_scene());
+    write_file(dir / "01-cube" / "lesson.json", lesson_json("01-cube", "Cube pendulum", "oscillations", 40));
     write_file(dir / "01-cube" / "lesson.md", "# Cube pendulum\n\nWatch the period.\n");
+    write_file(dir / "01-cube" / "teacher.md", "# Cube pendulum: teacher's notes\n\nThe period is 2.56 s.\n");
     write_file(dir / "01-cube" / "expected.json", R"({"period": 2.5552})");
     write_file(dir / "02-top" / "scene.json", top_scene());
+    write_file(dir / "02-top" / "lesson.json", lesson_json("02-top", "Spinning top", "rotation", 10));
     write_file(dir / "02-top" / "lesson.md", "# Spinning top\n");
+    // course order, not id order: a later folder of an earlier topic comes first
+    write_file(dir / "09-spring" / "scene.json", cube_scene());
+    write_file(dir / "09-spring" / "lesson.json", lesson_json("09-spring", "Mass on a spring", "oscillations", 5));
+    // a lesson.json with an error is left out (and cannot be loaded), the others still are served
+    write_file(dir / "03-broken" / "scene.json", cube_scene());
+    write_file(dir / "03-broken" / "lesson.json", R"({"id": "03-broken", "title": 5})");
+    write_file(dir / "04-no-meta" / "scene.json", cube_scene());  // no lesson.json: not a lesson
     write_file(dir / "notes" / "scene.json", "{}");  // not a lesson id: ignored
     return dir;
 }
@@ -57,14 +76,24 @@ TEST_CASE("config, health, metrics and lessons") {
         CHECK(m->body.find(name) != std::string::npos);
 
     json list = get_json(cli, "/api/lessons");
-    REQUIRE(list.size() == 2);
-    CHECK(list[0]["id"] == "01-cube");
-    CHECK(list[0]["title"] == "Cube pendulum");
-    CHECK(list[1]["id"] == "02-top");
+    REQUIRE(list.size() == 3);
+    CHECK(list[0]["id"] == "09-spring");
+    CHECK(list[1]["id"] == "01-cube");
+    CHECK(list[1]["title"] == "Cube pendulum");
+    CHECK(list[1]["topic"] == "oscillations");
+    CHECK(list[1]["order"] == 40);
+    CHECK(list[2]["id"] == "02-top");
+    CHECK(list[2]["topic"] == "rotation");
     json lesson = get_json(cli, "/api/lessons/01-cube");
+    CHECK(lesson["title"] == "Cube pendulum");
     CHECK(lesson["scene"]["particles"].size() == 8);
     CHECK(lesson["lesson"].get<std::string>().find("Watch the period") != std::string::npos);
+    CHECK(lesson["teacher"].get<std::string>().find("2.56 s") != std::string::npos);
+    CHECK(lesson["meta"]["minutes"] == 20);
     CHECK(lesson["expected"]["period"] == 2.5552);
+    CHECK(get_json(cli, "/api/lessons/02-top")["teacher"] == "");
+    get_json(cli, "/api/lessons/03-broken", 404);
+    get_json(cli, "/api/lessons/04-no-meta", 404);
     get_json(cli, "/api/lessons/99-none", 404);
     get_json(cli, "/api/lessons/notes", 404);
     CHECK(srv.stop() == 0);

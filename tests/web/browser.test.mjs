@@ -334,10 +334,10 @@ test("class mode: the viewer receives the teacher's edit and cannot edit", { ski
 const PLAY_S = 2.5;    // simulated seconds played before the plots are checked
 const LATER_S = 30;    // the body must still be in view after this much simulated time
 const readJson = (f) => JSON.parse(readFileSync(f, 'utf8'));
-const lessonText = (id) => readFileSync(join(lessonsDir, id, 'lesson.md'), 'utf8');
+const teacherText = (id) => readFileSync(join(lessonsDir, id, 'teacher.md'), 'utf8');
 
-/// Numbers the lesson text tells the student to watch, where the page shows them. `quote` must
-/// appear in lesson.md (so this table follows the text); each value is read back from what is
+/// Numbers the teacher's notes say the class will see, where the page shows them. `quote` must
+/// appear in teacher.md (so this table follows the text; lesson.md asks, it does not tell); each value is read back from what is
 /// visible on the page and must agree to half a unit in the last digit the text states. (The
 /// stability lesson's rewind time, t = 0.0015 s, is left out: it is where the page's first "good"
 /// snapshot lands, which depends on timing; on the server it is t = 0.)
@@ -392,12 +392,12 @@ async function checkPlots(page, id, comparing, where) {
 }
 
 async function checkNumbers(page, id, where) {
-  const text = lessonText(id);
+  const text = teacherText(id);
   for (const w of WATCH[id] ?? []) {
-    assert.ok(text.includes(w.quote), `${id}: lesson.md no longer says "${w.quote}" (update WATCH)`);
+    assert.ok(text.includes(w.quote), `${id}: teacher.md no longer says "${w.quote}" (update WATCH)`);
     if (w.el) {
       const shown = (await page.locator(w.el).isVisible()) ? await page.locator(w.el).innerText() : '';
-      assert.ok(shown.includes(w.text), `${where}: "${w.text}" (lesson: "${w.quote}") not visible in ${w.el}: "${shown}"`);
+      assert.ok(shown.includes(w.text), `${where}: "${w.text}" (teacher.md: "${w.quote}") not visible in ${w.el}: "${shown}"`);
       continue;
     }
     const ro = await readout(page, w.plot);
@@ -408,7 +408,7 @@ async function checkNumbers(page, id, where) {
     for (const k of ['min', 'max', 'last']) {
       if (w[k] === undefined) continue;
       const tol = halfUnit(w[k]);
-      assert.ok(Math.abs(got[k] - Number(w[k])) <= tol, `${where}: ${w.series} ${k} shows ${got[k]}, the lesson says ${w[k]} (+-${tol}): "${ro}"`);
+      assert.ok(Math.abs(got[k] - Number(w[k])) <= tol, `${where}: ${w.series} ${k} shows ${got[k]}, teacher.md says ${w[k]} (+-${tol}): "${ro}"`);
     }
   }
 }

@@ -164,10 +164,12 @@ function syncInputs(): void {
 
 function onClassInfo(code: string, role: Role, viewers: number): void {
   classCode = role === 'solo' ? '' : code;
-  const wasHosting = hosting;
+  // the host always sees the teacher's notes; a student watching a class cannot open them
+  const toggle = $<HTMLInputElement>('teacher-mode'), before = teacherMode();
   hosting = role === 'teacher';
-  $<HTMLInputElement>('teacher-mode').disabled = hosting;
-  if (hosting !== wasHosting && lessonId) showLessonText(lessonId);
+  if (role === 'viewer') toggle.checked = false;
+  toggle.disabled = role !== 'solo';
+  if (teacherMode() !== before && lessonId) showLessonText(lessonId);
   $('class-info').textContent = role === 'teacher' ? `class ${code}: ${viewers} student(s)` : role === 'viewer' ? `watching class ${code} (read-only)` : '';
   syncInputs();
   history.clear();
