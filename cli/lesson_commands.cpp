@@ -185,8 +185,7 @@ int cmd_expected(int argc, char** argv) {
     if (args.positional().empty()) throw UsageError("missing LESSON_DIR");
     int bad = 0;
     for (const auto& d : args.positional()) {
-        const fs::path dir = fs::path(d).lexically_normal() / "";
-        const fs::path folder = dir.parent_path();
+        const fs::path folder = fs::weakly_canonical(fs::path(d));  // "." and "dir/" name the folder too
         const LessonMeta meta = load_lesson(folder.string());
         const json fresh = compute_expected(folder, meta);
         if (args.flag("write")) {

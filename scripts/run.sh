@@ -9,7 +9,7 @@ bash "$root/scripts/build.sh"
 build="${HOOKE_BUILD:-$root/build}"
 echo
 echo "== every lesson, headless: the flexible model against rigid-body theory"
-"$build/hooke" lessons --dir "$root/lessons" || echo "(a golden value differs: see above)"
+"$build/hooke" lessons --dir "$root/lessons" || echo "(a golden value differs or an observable is outside its tolerance: see above)"
 echo
 mkdir -p "$root/data"
 echo "== hooke is at http://localhost:8080/  (Ctrl-C stops the server)"

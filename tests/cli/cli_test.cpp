@@ -1,6 +1,7 @@
 // The hooke CLI as a user runs it: exit codes, CSV columns, JSON keys, one-line errors.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -148,6 +149,60 @@ TEST_CASE("hooke expected checks every lesson against its golden file") {
     const Result r = run("expected " + hooke::test::source_dir() + "/lessons/01-cube-pendulum");
     CHECK(r.code == 0);
     CHECK(r.out.find("matches expected.json") != std::string::npos);
+}
+
+TEST_CASE("hooke lessons: a row per observable of every lesson, in course order, every row within tolerance") {
+    const std::string dir = hooke::test::source_dir() + "/lessons";
+    const Result r = run("lessons");
+    CHECK(r.code == 0);
+    CHECK(r.out.find("OUTSIDE") == std::string::npos);
+    CHECK(r.out.find("GOLDEN MISMATCH") == std::string::npos);
+    std::istringstream in(r.out);
+    std::string line, last_id;
+    std::vector<std::string> order;
+    int rows = 0, ok = 0;
+    while (std::getline(in, line)) {
+        const std::string id = line.substr(0, line.find(' '));
+        if (id == "lesson" || id.empty()) continue;  // header
+        if (line.find(" status: ") != std::string::npos) continue;
+        ++rows;
+        if (line.find(" ok ") != std::string::npos) ++ok;
+        if (id != last_id) order.push_back(id);
+        last_id = id;
+    }
+    int expected_rows = 0, with_theory = 0;
+    for (const auto& e : fs::directory_iterator(dir)) {
+        if (!fs::exists(e.path() / "expected.json")) continue;
+        const auto obs = nlohmann::json::parse(hooke::test::read_text((e.path() / "expected.json").string()))["observables"];
+        expected_rows += int(obs.size());
+        for (const auto& o : obs)
+            if (o.contains("theory")) ++with_theory;
+    }
+    CHECK(rows == expected_rows);
+    CHECK(ok == with_theory);  // each theory row has a tolerance, and is within it
+    // course order: the topics of lesson.json, oscillations first (the cube before the top)
+    const auto at = [&](const char* id) { return std::find(order.begin(), order.end(), id) - order.begin(); };
+    CHECK(at("01-cube-pendulum") < at("08-stability"));
+    CHECK(at("08-stability") < at("02-top"));
+    CHECK(at("06-free-top") < at("05-irregular-object"));
+}
+
+TEST_CASE("hooke generate --lesson makes the lesson's scene.json; a bad lesson.json is named with its field") {
+    const std::string dir = hooke::test::source_dir() + "/lessons/02-top";
+    const Result g = run("generate --lesson " + dir);
+    REQUIRE(g.code == 0);
+    CHECK(g.out == hooke::test::read_text(dir + "/scene.json"));
+    const fs::path bad = scratch() / "lessons" / "01-bad";
+    fs::create_directories(bad);
+    std::ofstream(bad / "lesson.json") << R"({"id": "01-bad", "title": "Bad", "topic": "optics"})";
+    const Result r = run("generate --lesson " + bad.string());
+    CHECK(r.code == 2);
+    CHECK(r.err.find("lesson.json: /topic: \"optics\" is not one of") != std::string::npos);
+    CHECK(lines(r.err) == 1);
+    const Result l = run("lessons --dir " + (scratch() / "lessons").string());
+    CHECK(l.code == 2);
+    CHECK(l.err.find("01-bad/lesson.json: /topic") != std::string::npos);
+    CHECK(run("lessons --only 99-none").code == 2);
 }
 
 TEST_CASE("--threads and --force-path change nothing but speed: same hash on a lattice above the thread threshold") {

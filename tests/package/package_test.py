@@ -229,7 +229,7 @@ def main():
         check(body == open(os.path.join(site, "index.html"), "rb").read(), "GET / is the packaged index.html")
         status, ctype, body = get(server.base + "/api/lessons")
         check(status == 200, f"GET /api/lessons -> {status}")
-        ids = [l["id"] for l in json.loads(body)]
+        ids = sorted(l["id"] for l in json.loads(body))  # served in course order
         check(ids == lessons, f"/api/lessons lists the packaged lessons: {ids} vs {lessons}")
         status, ctype, body = get(f"{server.base}/{wasm[0]}")
         check(status == 200 and ctype.startswith("application/wasm"), f"GET /{wasm[0]} -> {status} {ctype}")

@@ -107,7 +107,7 @@ def main():
                 check(status == 200 and body == open(os.path.join(web_root, "index.html"), "rb").read(),
                       f"`{line}`: GET / is {web_root}/index.html (got {status})")
                 status, _, body = get(srv.base + "/api/lessons")
-                ids = [l["id"] for l in json.loads(body)]
+                ids = sorted(l["id"] for l in json.loads(body))  # served in course order
                 check(status == 200 and ids == lesson_ids(lessons), f"`{line}`: /api/lessons {ids}")
                 status, _, body = get(srv.base + "/api/config")
                 limits = json.loads(body)["limits"]

@@ -267,6 +267,48 @@ test('a share URL reopens the same scene', async () => {
   await other.close();
 });
 
+const TOPIC_NAMES = { oscillations: 'Oscillations', 'numerical-methods': 'Numerical methods', rotation: 'Rotation', contact: 'Contact' };
+
+test('the lesson picker groups the lessons by topic in course order; teacher mode shows the teacher\'s notes', async () => {
+  const page = await open(`${web.url}?lesson=${encodeURIComponent(lessons[0])}`);
+  // what the picker shows: one group per topic, in the course's topic order, each lesson's title
+  // under its topic, by lesson.json order within a topic
+  const groups = await page.evaluate(() => [...document.querySelectorAll('#lesson optgroup')].map((g) =>
+    ({ label: g.label, options: [...g.querySelectorAll('option')].map((o) => ({ id: o.value, text: o.textContent })) })));
+  const metas = lessons.filter((id) => existsSync(join(lessonsDir, id, 'lesson.json'))).map((id) => readJson(join(lessonsDir, id, 'lesson.json')));
+  const order = Object.keys(TOPIC_NAMES);
+  metas.sort((a, b) => order.indexOf(a.topic) - order.indexOf(b.topic) || a.order - b.order || a.id.localeCompare(b.id));
+  const want = [];
+  for (const m of metas) {
+    if (!want.length || want[want.length - 1].label !== TOPIC_NAMES[m.topic]) want.push({ label: TOPIC_NAMES[m.topic], options: [] });
+    want[want.length - 1].options.push({ id: m.id, text: m.title });
+  }
+  assert.deepEqual(groups, want, 'picker groups');
+  assert.ok(new Set(groups.map((g) => g.label)).size === groups.length, 'each topic once');
+  // student view: the lesson text, no teacher's notes
+  const text = page.locator('#lesson-text');
+  assert.match(await text.innerText(), /Predict/);
+  assert.equal(await page.locator('#teacher-notes').count(), 0, 'no teacher notes outside teacher mode');
+  await page.check('#teacher-mode');
+  const notes = page.locator('#teacher-notes');
+  await notes.waitFor({ state: 'visible' });
+  const shown = await notes.innerText();
+  assert.match(shown, /Teacher's notes/i);
+  assert.match(shown, /Answers/);
+  // the table of theory and measured numbers is there and readable (a number of expected.json)
+  const ex = readJson(join(lessonsDir, lessons[0], 'expected.json')).observables;
+  const some = Object.values(ex).find((o) => typeof o.theory === 'number' && o.theory !== 0);
+  if (some) assert.ok(shown.includes(String(Number(some.theory.toPrecision(7)))), `teacher notes show the theory value ${some.theory}`);
+  const box = await notes.boundingBox();
+  assert.ok(box && box.width > 100 && box.height > 50, 'teacher notes take room on the page');
+  await notes.scrollIntoViewIfNeeded();
+  await page.screenshot({ path: join(shots, 'teacher-mode.png') });
+  await page.uncheck('#teacher-mode');
+  assert.equal(await page.locator('#teacher-notes').count(), 0, 'teacher mode off again');
+  assert.deepEqual(page.check(), []);
+  await page.close();
+});
+
 // ---- with a server ----
 const TEACHER_KEY = 'browser-test-teacher-key';
 async function startServer() {
@@ -316,6 +358,11 @@ test("class mode: the viewer receives the teacher's edit and cannot edit", { ski
     const student = await open(`${srv.url}?join=${encodeURIComponent(code)}`, { staticHost: false });
     await until(student, () => window.hooke.client.role === 'viewer' && window.hooke.client.model, null, 'joining');
     assert.equal(await student.evaluate(() => document.getElementById('play').disabled), true, 'viewer controls are read-only');
+    // the host always sees the teacher's notes; the student cannot switch them on
+    await teacher.locator('#teacher-notes').waitFor({ state: 'visible' });
+    assert.equal(await teacher.locator('#teacher-mode').isDisabled(), true, 'host: teacher mode is always on');
+    assert.equal(await student.locator('#teacher-notes').count(), 0, 'student: no teacher notes');
+    assert.equal(await student.locator('#teacher-mode').isDisabled(), true, 'student: teacher mode cannot be switched on');
     await teacher.evaluate(() => window.hooke.client.edit([{ op: 'set_spring', index: 0, k: 54321 }]));
     await until(student, () => window.hooke.client.model.k[0] === 54321, null, "the teacher's edit at the student");
     // a student edit is refused by the server and changes nothing
