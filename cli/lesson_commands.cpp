@@ -50,7 +50,7 @@ json compute_expected(const fs::path& dir, const LessonMeta& meta) {
     Simulation sim(spec);
     sim.step(std::size_t(meta.hash_steps));
     json out = json::object();
-    out["analysis"] = {{"kind", meta.analysis_kind}, {"duration", meta.analysis_duration}};
+    out["analysis"] = meta.raw.at("analysis");  // as lesson.json writes it
     out["hash_steps"] = meta.hash_steps;
     out["lesson"] = dir.filename().string();
     out["status"] = rep.status;
@@ -90,12 +90,12 @@ std::vector<std::string> compare(const json& golden, const json& fresh) {
 }
 
 
-/// A number as teacher.md states it: 7 significant digits where there is a theory value to compare
-/// with, else 3.
+/// A number as teacher.md states it: 7 significant digits (trailing zeros kept) where there is a
+/// theory value to compare with, else 3.
 std::string stated(double v, bool precise) {
     if (!std::isfinite(v)) return "-";
     char b[40];
-    std::snprintf(b, sizeof b, precise ? "%.7g" : "%.3g", v);
+    std::snprintf(b, sizeof b, precise ? "%#.7g" : "%.3g", v);
     return b;
 }
 
@@ -109,7 +109,9 @@ std::string teacher_table(const LessonMeta& meta, const json& fresh) {
         const double v = e["value"].is_null() ? NAN : e["value"].get<double>();
         const double th = e.contains("theory") ? e["theory"].get<double>() : NAN;
         const bool precise = std::isfinite(th) && th != 0;
-        t += "| " + o.label + " (`" + o.name + "`) | " + (std::isfinite(th) ? stated(th, precise) : "-") + " | " +
+        std::string label;
+        for (char ch : o.label) label += ch == '|' ? std::string("\\|") : std::string(1, ch);  // "max |E|" in a table
+        t += "| " + label + " (`" + o.name + "`) | " + (std::isfinite(th) ? stated(th, precise) : "-") + " | " +
              stated(v, precise) + " | " + o.unit + " |\n";
     }
     return t;

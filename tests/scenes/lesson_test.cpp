@@ -193,7 +193,7 @@ std::vector<TableRow> teacher_table(const std::string& md) {
     const auto a = md.find(kTableBegin), b = md.find(kTableEnd);
     if (a == std::string::npos || b == std::string::npos || b < a) return rows;
     const std::string block = md.substr(a, b - a);
-    const std::regex row(R"(\|[^|\n]*\(`([a-z0-9_]+)`\)\s*\|\s*([^|\n]+?)\s*\|\s*([^|\n]+?)\s*\|\s*([^|\n]+?)\s*\|)");
+    const std::regex row(R"(\|(?:\\\||[^|\n])*\(`([a-z0-9_]+)`\)\s*\|\s*([^|\n]+?)\s*\|\s*([^|\n]+?)\s*\|\s*([^|\n]+?)\s*\|)");
     for (std::sregex_iterator it(block.begin(), block.end(), row), end; it != end; ++it)
         rows.push_back({(*it)[1].str(), (*it)[2].str(), (*it)[3].str(), (*it)[4].str()});
     return rows;
