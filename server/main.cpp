@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
         SceneStore store(opt.data_dir);
         LessonLibrary lessons(opt.lessons_dir);
         {
-            std::vector<LessonError> bad;
+            std::vector<hooke::LessonError> bad;
             lessons.list(&bad);
             for (const auto& e : bad) log_line("lessons", std::string("left out: ") + e.what());
         }

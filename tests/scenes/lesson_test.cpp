@@ -268,6 +268,12 @@ TEST_CASE("golden observables are within the tolerance lesson.json states (the r
         CAPTURE(l.meta.id);
         CHECK(l.expected.at("analysis").at("kind") == l.meta.analysis_kind);
         CHECK(l.expected.at("hash_steps").get<long long>() == l.meta.hash_steps);
+        // a parameter's default is the scene's value: the generator's argument of that name
+        for (const LessonParameter& p : l.meta.parameters)
+            if (l.meta.generator_args.contains(p.name)) {
+                CAPTURE(p.name);
+                CHECK(p.def == l.meta.generator_args[p.name].get<double>());
+            }
         const json& obs = l.expected.at("observables");
         for (const LessonObservable& o : l.meta.observables) {
             CAPTURE(o.name);
@@ -374,6 +380,14 @@ TEST_CASE("teacher.md: answers to predict and explain, its observables table mat
         for (const LessonObservable& o : l.meta.observables) {
             CAPTURE(o.name);
             CHECK(keys.count(o.name) == 1);  // the table shows every observable of the lesson
+        }
+        // the run the theory section describes is the lesson's: its "dt = ... s" is the generator's
+        const std::string theory = section(sections(l.teacher), "Theory and measurement");
+        const std::regex dt_re(R"(dt = (\d+(?:\.\d+)?(?:e-?\d+)?) s)");
+        for (std::sregex_iterator it(theory.begin(), theory.end(), dt_re), end; it != end; ++it) {
+            CAPTURE((*it)[0].str());
+            REQUIRE(l.meta.generator_args.contains("dt"));
+            CHECK(std::stod((*it)[1].str()) == l.meta.generator_args["dt"].get<double>());
         }
         // numbers quoted in the text with their observable, **2.555 s** (`period`), match it too
         const std::regex quoted(R"(\*\*(-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)[^*]*\*\*\s*\(`([a-z0-9_]+)`)");
