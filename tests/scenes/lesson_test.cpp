@@ -98,7 +98,7 @@ std::vector<std::string> items(const std::string& text) {
     std::string line;
     while (std::getline(in, line)) {
         if (std::regex_search(line, start)) out.push_back(line);
-        else if (!out.empty() && !trim(line).empty() && line[0] == ' ') out.back() += " " + trim(line);
+        else if (!out.empty() && !trim(line).empty() && line[0] == ' ') out.back().append(1, ' ').append(trim(line));
     }
     return out;
 }
