@@ -289,7 +289,7 @@ test('the lesson picker groups the lessons by topic in course order; teacher mod
   const text = page.locator('#lesson-text');
   assert.match(await text.innerText(), /Predict/);
   assert.equal(await page.locator('#teacher-notes').count(), 0, 'no teacher notes outside teacher mode');
-  await page.check('#teacher-mode');
+  await page.locator('#teacher-mode').check();  // (page.check is this file's error check)
   const notes = page.locator('#teacher-notes');
   await notes.waitFor({ state: 'visible' });
   const shown = await notes.innerText();
@@ -303,7 +303,7 @@ test('the lesson picker groups the lessons by topic in course order; teacher mod
   assert.ok(box && box.width > 100 && box.height > 50, 'teacher notes take room on the page');
   await notes.scrollIntoViewIfNeeded();
   await page.screenshot({ path: join(shots, 'teacher-mode.png') });
-  await page.uncheck('#teacher-mode');
+  await page.locator('#teacher-mode').uncheck();
   assert.equal(await page.locator('#teacher-notes').count(), 0, 'teacher mode off again');
   assert.deepEqual(page.check(), []);
   await page.close();
