@@ -390,7 +390,9 @@ void analyze_spring(Simulation& sim, double duration, LessonReport& r) {
             return std::string(b);
         }() + ")";
         if (o.zeta < 1) {
-            const auto peaks = local_maxima(ts, o.s, 0.0);
+            // Peaks below 1e-6 of the pull are left out: there the round-off of the positions
+            // (1e-16 of the spring's length) starts to shift the parabola through the samples.
+            const auto peaks = local_maxima(ts, o.s, 1e-6 * std::fabs(o.s[0]));
             double period = kNaN;
             if (peaks.size() >= 2) period = (peaks.back().first - peaks.front().first) / double(peaks.size() - 1);
             const bool free = o.zeta == 0;

@@ -78,3 +78,123 @@ TEST_CASE("closed forms: pendulum, Euler, chain, free body, incline") {
     // At tan(theta) = mu the slope force and the largest friction balance.
     CHECK(std::fabs(theory::incline_acceleration(9.81, std::atan(0.4), 0.4)) < 1e-15);
 }
+
+// ---- the analyses on the presets: measured from a run, against the closed forms ----
+
+TEST_CASE("mass on a spring: period, damped period, decay rate and settling against theory") {
+    // Exactly linear 1-D motion along each spring; RK4 at h omega0 = 0.02: the integration error
+    // is ~(h omega0)^4 / 120 ~ 1e-9 of the period; peaks are refined by a parabola through three
+    // samples, settling times are interpolated linearly between samples (~1e-6 relative).
+    SpringParams p;
+    p.k = 400;
+    p.zeta = 0.3;
+    p.dt = 1e-3;
+    const LessonReport r = analyze_lesson(make_spring(p), "spring", 4);
+    CHECK(r.status == "ok");
+    CHECK(rel_error(r, "period_m0") < 1e-7);
+    CHECK(rel_error(r, "damped_period_m1") < 1e-6);
+    CHECK(rel_error(r, "decay_rate_m1") < 1e-5);
+    CHECK(value(r, "decay_rate_m1") == doctest::Approx(0.3 * 20).epsilon(1e-5));  // zeta omega0
+    CHECK(rel_error(r, "settle_m2") < 1e-5);
+    CHECK(rel_error(r, "settle_m3") < 1e-5);
+    CHECK(value(r, "overshoot_m2") < 1e-9);  // critical and overdamped never cross equilibrium
+    CHECK(value(r, "overshoot_m3") < 1e-9);
+    CHECK(value(r, "energy_drift") < 1e-7 * 4 * 0.5 * p.k * p.stretch * p.stretch);  // of the oscillators' energy
+}
+
+TEST_CASE("pendulums: period vs amplitude against the elliptic integral; the rod's stretch is the deviation") {
+    // The rod (k) stretches by at most m g (3 - 2 cos theta0) / k at the bottom, shifting the period
+    // by about that / (2 L): 1e-5 for k = 1e6. Softer rods deviate in proportion.
+    PendulumParams p;
+    const LessonReport stiff = analyze_lesson(make_pendulum(p), "pendulums", 6);
+    p.k = 1e5;
+    p.dt = 5e-4;
+    const LessonReport soft = analyze_lesson(make_pendulum(p), "pendulums", 6);
+    for (const char* key : {"period_10", "period_30", "period_55", "period_90"}) {
+        CAPTURE(key);
+        CHECK(rel_error(stiff, key) < 3e-5);
+        CHECK(rel_error(soft, key) > 5 * rel_error(stiff, key));
+        CHECK(rel_error(soft, key) < 3e-4);
+    }
+    // Large swings are slower: 90 degrees takes 18 % longer than the small-angle period.
+    CHECK(value(stiff, "period_90") / value(stiff, "small_angle_period") == doctest::Approx(1.18034).epsilon(1e-4));
+}
+
+TEST_CASE("one spring: explicit Euler's energy factor 1 + (h omega)^2, symplectic Euler's and Verlet's bounds") {
+    OscillatorParams p;
+    p.dt = 2e-4;  // h omega = 2e-3
+    const LessonReport r = analyze_lesson(make_oscillator(p), "euler_energy", 1);
+    CHECK(r.status == "unstable");  // the monitor stops explicit Euler once E + W has grown by 1 %
+    CHECK(rel_error(r, "growth_per_step") < 1e-8);  // exact up to round-off
+    CHECK(value(r, "growth_per_step") == doctest::Approx(4e-6).epsilon(1e-8));
+    // The bounds are reached where the orbit crosses x = +-omega^-1 v (symplectic Euler) and x = 0
+    // (Verlet), within a step: relative error ~ (h omega)^2.
+    CHECK(rel_error(r, "max_deviation_symplectic_euler") < 1e-5);
+    CHECK(rel_error(r, "max_deviation_verlet") < 1e-4);
+}
+
+TEST_CASE("chain: the normal-mode frequencies of a run, and a pulse slower than a sqrt(k/m) by dispersion") {
+    ChainParams p;
+    p.n = 20;
+    p.centre = 3;
+    p.width = 2;
+    p.pulse = 0.02;
+    const LessonReport r = analyze_lesson(make_chain(p), "chain", 25);
+    CHECK(r.status == "ok");
+    for (const char* key : {"omega_1", "omega_2", "omega_3"}) {
+        CAPTURE(key);
+        CHECK(rel_error(r, key) < 1e-8);  // linear motion: the modal coordinates are pure sines
+    }
+    CHECK(value(r, "omega_1") == doctest::Approx(2 * std::sqrt(10 / 0.1) * std::sin(kPi / 42)).epsilon(1e-8));
+    // Pulse: the long-wave speed is an upper bound; the narrower the pulse the slower its peak.
+    ChainParams wide = p;
+    wide.n = 40;
+    wide.centre = 8;
+    wide.width = 5;
+    const LessonReport rw = analyze_lesson(make_chain(wide), "chain", 3);
+    const double c = 0.1 * std::sqrt(10 / 0.1);
+    CHECK(value(r, "pulse_speed") < c);
+    CHECK(value(rw, "pulse_speed") < c);
+    CHECK(rel_error(rw, "pulse_speed") < rel_error(r, "pulse_speed"));
+    CHECK(rel_error(rw, "pulse_speed") < 0.02);
+    CHECK(rel_error(r, "pulse_speed") < 0.06);
+}
+
+TEST_CASE("tennis racket: the middle axis flips with growth rate lambda; the other two wobble at theory's frequencies") {
+    // Growth fitted while the angle is small (< 0.05 rad: nonlinear terms ~ 2.5e-3); the wobbles
+    // have amplitude 0.02 of the spin, so their frequency differs from the linear one by ~ 0.02^2.
+    RacketParams p;
+    const LessonReport r = analyze_lesson(make_racket(p), "racket", 8);
+    CHECK(r.status == "ok");
+    CHECK(rel_error(r, "growth_rate") < 2e-3);
+    CHECK(rel_error(r, "wobble_1") < 2e-3);
+    CHECK(rel_error(r, "wobble_3") < 2e-3);
+    CHECK(value(r, "flips") >= 1);
+    CHECK(value(r, "max_angle_2") > 80);
+    CHECK(value(r, "max_angle_1") < 10);
+    CHECK(value(r, "max_angle_3") < 10);
+    // A larger perturbation flips sooner: it starts closer to the flip, growing at the same rate.
+    p.perturbation = 1e-3;
+    const LessonReport big = analyze_lesson(make_racket(p), "racket", 8);
+    CHECK(value(big, "first_flip") < value(r, "first_flip"));
+    CHECK(value(r, "first_flip") - value(big, "first_flip") == doctest::Approx(std::log(10.0) / r.find("growth_rate")->theory).epsilon(0.05));
+}
+
+TEST_CASE("incline: slides with g (sin theta - mu cos theta) above tan theta = mu; below it creeps at the friction cap's speed") {
+    // Sliding: the penalty floor's normal force equals M g cos(theta) once the contact has settled
+    // (fit over the second half of the run), so friction is exactly mu M g cos(theta).
+    InclineParams p;
+    const LessonReport slide = analyze_lesson(make_incline(p), "incline", 1.5);
+    CHECK(rel_error(slide, "acceleration") < 1e-3);
+    // Sticking (mu = 0.8 > tan 30 deg): no acceleration; the cap m |v_t| / (2h) of the four
+    // contact corners (half the mass) balances gravity at v = 4 h g sin(theta).
+    p.friction = 0.8;
+    const LessonReport stick = analyze_lesson(make_incline(p), "incline", 1.5);
+    CHECK(std::fabs(value(stick, "acceleration")) < 1e-3);
+    CHECK(rel_error(stick, "creep_speed") < 1e-2);
+    CHECK(value(stick, "creep_speed") == doctest::Approx(4 * 2e-4 * 9.81 * 0.5).epsilon(1e-2));
+    // The creep is a model artifact: it halves with the step.
+    p.dt = 1e-4;
+    const LessonReport finer = analyze_lesson(make_incline(p), "incline", 1.5);
+    CHECK(value(finer, "creep_speed") / value(stick, "creep_speed") == doctest::Approx(0.5).epsilon(2e-2));
+}
