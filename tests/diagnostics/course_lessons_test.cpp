@@ -198,3 +198,31 @@ TEST_CASE("incline: slides with g (sin theta - mu cos theta) above tan theta = m
     const LessonReport finer = analyze_lesson(make_incline(p), "incline", 1.5);
     CHECK(value(finer, "creep_speed") / value(stick, "creep_speed") == doctest::Approx(0.5).epsilon(2e-2));
 }
+
+TEST_CASE("the course presets through `generate`: parameters by name, bad values named in the error") {
+    const SceneSpec s = generate("chain", {{"n", "5"}, {"k", "20"}});
+    CHECK(s.particles.size() == 7);
+    CHECK(s.springs.size() == 6);
+    CHECK(s.springs[0].k == 20);
+    CHECK(generate("racket", {}).particles.size() == 24);
+    CHECK(generate("pendulum", {{"length", "2"}}).springs[3].rest == 2.0);
+    auto message = [](const std::string& kind, std::vector<std::pair<std::string, std::string>> args) {
+        try {
+            generate(kind, args);
+        } catch (const std::invalid_argument& e) {
+            return std::string(e.what());
+        }
+        return std::string("(no error)");
+    };
+    CHECK(message("spring", {{"zeta", "1.5"}}).find("--zeta") != std::string::npos);
+    CHECK(message("racket", {{"b", "2"}}).find("--a > --b > --c") != std::string::npos);
+    CHECK(message("incline", {{"angle", "95"}}).find("--angle") != std::string::npos);
+    CHECK(message("chain", {{"pulse", "0.2"}, {"width", "1"}}).find("--pulse") != std::string::npos);
+    CHECK(message("chain", {{"n", "1"}}).find("--n") != std::string::npos);
+    CHECK(message("oscillator", {{"k", "-1"}}).find("--k must be > 0") != std::string::npos);
+    CHECK(message("pendulum", {{"amplitude", "3"}}).find("unknown parameter --amplitude") != std::string::npos);
+    // Analyses refuse scenes they cannot measure, naming what is missing.
+    CHECK_THROWS_WITH_AS(analyze_lesson(make_cube(CubeParams{}), "racket", 0.1), doctest::Contains("s1_0"), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(analyze_lesson(make_cube(CubeParams{}), "chain", 0.1), doctest::Contains("pinned walls"), std::invalid_argument);
+    CHECK_THROWS_AS(analyze_lesson(make_cube(CubeParams{}), "incline", 0.1), std::invalid_argument);
+}
