@@ -5,10 +5,14 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
 
 #include "hooke/generators.hpp"
 #include "hooke/observables.hpp"
 #include "hooke/theory.hpp"
+#include "support/scenes.hpp"
 
 using namespace hooke;
 
@@ -225,4 +229,30 @@ TEST_CASE("the course presets through `generate`: parameters by name, bad values
     CHECK_THROWS_WITH_AS(analyze_lesson(make_cube(CubeParams{}), "racket", 0.1), doctest::Contains("s1_0"), std::invalid_argument);
     CHECK_THROWS_WITH_AS(analyze_lesson(make_cube(CubeParams{}), "chain", 0.1), doctest::Contains("pinned walls"), std::invalid_argument);
     CHECK_THROWS_AS(analyze_lesson(make_cube(CubeParams{}), "incline", 0.1), std::invalid_argument);
+}
+
+TEST_CASE("lessons 09-14: every observable of lesson.json is within its tolerance of theory in expected.json") {
+    // expected.json holds the values of a fresh run (test_golden checks them against one).
+    namespace fs = std::filesystem;
+    int checked = 0;
+    for (const char* id : {"09-mass-on-a-spring", "10-pendulum", "11-euler-gains-energy", "12-coupled-oscillators",
+                           "13-tennis-racket", "14-block-on-incline"}) {
+        CAPTURE(id);
+        const fs::path dir = fs::path(test::source_dir()) / "lessons" / id;
+        const auto lesson = nlohmann::json::parse(test::read_text((dir / "lesson.json").string()));
+        const auto golden = nlohmann::json::parse(test::read_text((dir / "expected.json").string()));
+        CHECK(lesson.at("id") == id);
+        CHECK(lesson.at("analysis") == golden.at("analysis"));
+        for (const auto& o : lesson.at("observables")) {
+            const std::string name = o.at("name").get<std::string>();
+            CAPTURE(name);
+            REQUIRE(golden.at("observables").contains(name));
+            if (!o.contains("tolerance")) continue;
+            const auto& g = golden.at("observables").at(name);
+            const double v = g.at("value").get<double>(), t = g.at("theory").get<double>();
+            CHECK(std::fabs(v - t) / std::fabs(t) < o.at("tolerance").get<double>());
+            ++checked;
+        }
+    }
+    CHECK(checked == 21);
 }
