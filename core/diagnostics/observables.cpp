@@ -649,7 +649,8 @@ void analyze_racket(Simulation& sim, double duration, LessonReport& r) {
 /// creep of the same body at twice the friction it needs to stick.
 void analyze_incline(Simulation& sim, double duration, LessonReport& r) {
     const SceneSpec& spec = sim.spec();
-    if (spec.planes.size() != 1) throw std::invalid_argument("an incline lesson needs exactly one plane");
+    // planes[0] is the incline (a stop plane may follow, out of reach during the run).
+    if (spec.planes.empty()) throw std::invalid_argument("an incline lesson needs a plane");
     const Vec3 g = sim.model().gravity;
     const double gn = norm(g);
     Vec3 n = spec.planes[0].normal;

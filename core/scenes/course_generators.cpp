@@ -131,6 +131,13 @@ SceneSpec make_incline(const InclineParams& p) {
     plane.friction = p.friction;
     plane.damping = 2.0;
     s.planes.push_back(plane);
+    // A stop across the slope, `stop` metres downhill of the box, facing uphill: the box slides
+    // into it and stays in view instead of running away down the infinite plane.
+    PlaneSpec wall = plane;
+    wall.normal = {-down[0], -down[1], -down[2]};
+    wall.point = {p.stop * down[0], p.stop * down[1], p.stop * down[2]};
+    wall.friction = 0;
+    s.planes.push_back(wall);
     // The four bottom corners share the normal load M g cos(theta):
     // K (1/d^2 - 1/Delta^2) = M g cos(theta) / 4.
     const double load = p.mass * kG * std::cos(th) / 4;

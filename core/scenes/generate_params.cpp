@@ -156,6 +156,7 @@ std::vector<Param> table(InclineParams& p) {
             {"height", "box height [m]", [&](double x) { p.height = x; }, p.height},
             {"k", "spring stiffness [N/m]", [&](double x) { p.k = x; }, p.k},
             {"c", "spring damping [kg/s]", [&](double x) { p.c = x; }, p.c},
+            {"stop", "distance downhill to the stop plane [m]", [&](double x) { p.stop = x; }, p.stop},
             {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt}};
 }
 

@@ -158,8 +158,8 @@ struct RacketParams {
 
 /// A box of corner masses resting on an inclined plane with friction (course lesson). The plane
 /// through the origin has normal (sin theta, 0, cos theta): downhill is +x. The box starts at rest
-/// with its bottom corners at the height where the plane carries their share of the weight.
-/// Ids: q0..q7 (bit 2 of the index set: the top layer).
+/// with its bottom corners at the height where the plane carries their share of the weight; a
+/// second plane across the slope, `stop` downhill, stops it. Ids: q0..q7 (bit 2 of the index set: the top layer).
 struct InclineParams {
     double angle_deg = 30;   ///< theta [deg]
     double friction = 0.3;   ///< mu
@@ -168,6 +168,7 @@ struct InclineParams {
     double height = 0.1;     ///< box height [m]
     double k = 1e5;          ///< [N/m]
     double c = 5;            ///< spring damping [kg/s]
+    double stop = 4;         ///< distance downhill from the box's centre to the stop plane [m]
     double dt = 2e-4;        ///< [s]
 };
 
