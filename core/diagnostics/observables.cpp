@@ -452,9 +452,9 @@ void analyze_pendulums(Simulation& sim, double duration, LessonReport& r) {
     });
     const double gn = norm(g);
     add(r, "small_angle_period", "small-angle period 2 pi sqrt(L/g) (first rod)", "s",
-        2 * kPi * std::sqrt(bobs.front().length / gn));
+        2 * std::numbers::pi * std::sqrt(bobs.front().length / gn));
     for (const Bob& b : bobs) {
-        const double deg = b.theta0 * 180 / kPi;
+        const double deg = b.theta0 * 180 / std::numbers::pi;
         char key[32], label[64];
         std::snprintf(key, sizeof key, "period_%ld", std::lround(deg));
         std::snprintf(label, sizeof label, "period, released at %.4g deg", deg);
@@ -533,7 +533,7 @@ void analyze_chain(Simulation& sim, double duration, LessonReport& r) {
         ts.push_back(sim.state().t);
         for (int j = 1; j <= modes; ++j) {
             double s = 0;
-            for (int i = 0; i < n; ++i) s += displacement(i) * std::sin(j * kPi * (i + 1) / (n + 1));
+            for (int i = 0; i < n; ++i) s += displacement(i) * std::sin(j * std::numbers::pi * (i + 1) / (n + 1));
             q[std::size_t(j - 1)].push_back(s);
         }
         if (w2i < n) u1.push_back(displacement(w1i) / amp), u2.push_back(displacement(w2i) / amp);
@@ -543,7 +543,7 @@ void analyze_chain(Simulation& sim, double duration, LessonReport& r) {
         std::snprintf(key, sizeof key, "omega_%d", j);
         std::snprintf(label, sizeof label, "normal mode %d frequency", j);
         const double T = mean_spacing(upward_crossings(ts, q[std::size_t(j - 1)]));
-        r.observables.push_back({key, label, "rad/s", 2 * kPi / T, theory::chain_mode_frequency(k, m, n, j)});
+        r.observables.push_back({key, label, "rad/s", 2 * std::numbers::pi / T, theory::chain_mode_frequency(k, m, n, j)});
     }
     double speed = kNaN;
     if (w2i < n) {
@@ -637,11 +637,11 @@ void analyze_racket(Simulation& sim, double duration, LessonReport& r) {
         const Body& B = bodies[std::size_t(b)];
         const std::string n = std::to_string(b + 1);
         const double T = mean_spacing(upward_crossings(ts, B.s));
-        r.observables.push_back({"wobble_" + n, "axis " + n + ": wobble frequency", "rad/s", 2 * kPi / T,
+        r.observables.push_back({"wobble_" + n, "axis " + n + ": wobble frequency", "rad/s", 2 * std::numbers::pi / T,
                                  theory::spin_perturbation_rate(B.I[0], B.I[1], B.I[2], B.omega, b + 1)});
-        r.observables.push_back({"max_angle_" + n, "axis " + n + ": largest angle of the axis from L", "deg", B.max_angle * 180 / kPi});
+        r.observables.push_back({"max_angle_" + n, "axis " + n + ": largest angle of the axis from L", "deg", B.max_angle * 180 / std::numbers::pi});
     }
-    add(r, "max_angle_2", "axis 2: largest angle of the axis from L", "deg", mid.max_angle * 180 / kPi);
+    add(r, "max_angle_2", "axis 2: largest angle of the axis from L", "deg", mid.max_angle * 180 / std::numbers::pi);
     add(r, "energy_drift", "max |E + W - E0|", "J", drift, 0.0);
 }
 
@@ -684,7 +684,7 @@ void analyze_incline(Simulation& sim, double duration, LessonReport& r) {
     double drift = 0;
     slide(sim, r, drift, ts, pos);
     const bool slides = std::tan(theta) > mu;
-    add(r, "angle", "incline angle", "deg", theta * 180 / kPi);
+    add(r, "angle", "incline angle", "deg", theta * 180 / std::numbers::pi);
     add(r, "acceleration", slides ? "acceleration down the slope" : "acceleration down the slope (sticks: tan theta <= mu)", "m/s^2",
         fit_acceleration(ts, pos), slides ? theory::incline_acceleration(gn, theta, mu) : 0.0);
     add(r, "energy_drift", "max |E + W - E0|", "J", drift, 0.0);
@@ -722,8 +722,8 @@ std::optional<TopAxis> top_axis(const Model& m, const double* x) {
 
 double AngleUnwrap::next(double phi) {
     if (started_) {
-        while (phi + unwrap_ - last_ > kPi) unwrap_ -= 2 * kPi;
-        while (phi + unwrap_ - last_ < -kPi) unwrap_ += 2 * kPi;
+        while (phi + unwrap_ - last_ > std::numbers::pi) unwrap_ -= 2 * std::numbers::pi;
+        while (phi + unwrap_ - last_ < -std::numbers::pi) unwrap_ += 2 * std::numbers::pi;
     }
     started_ = true;
     last_ = phi + unwrap_;

@@ -1,6 +1,7 @@
 // Presets of the course lessons 09..14 (mass on a spring, pendulums, Euler's energy gain, the
 // chain, the tennis racket, the incline). As in generators.cpp the builders may use sin/cos: the
 // lessons store the explicit coordinates they produce.
+#include <numbers>
 #include <cmath>
 #include <string>
 
@@ -10,7 +11,6 @@ namespace hooke {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kG = 9.81;
 
 std::string id_of(const char* prefix, int i) { return std::string(prefix) + std::to_string(i); }
@@ -42,7 +42,7 @@ SceneSpec make_pendulum(const PendulumParams& p) {
     s.name = "simple pendulums";
     s.description = "Four point masses on stiff rods released from 10, 30, 54.7 and 90 degrees.";
     s.integrator = {"rk4", p.dt, {}};
-    const double angles[4] = {10 * kPi / 180, 30 * kPi / 180, cube_release_angle(), 90 * kPi / 180};
+    const double angles[4] = {10 * std::numbers::pi / 180, 30 * std::numbers::pi / 180, cube_release_angle(), 90 * std::numbers::pi / 180};
     for (int i = 0; i < 4; ++i) {
         const double y = 0.4 * i;
         const double r = p.length + p.mass * kG * std::cos(angles[i]) / p.k;
@@ -122,7 +122,7 @@ SceneSpec make_incline(const InclineParams& p) {
     s.name = "block on an incline";
     s.description = "A box of point masses on a tilted plane with friction: it sticks or it slides.";
     s.integrator = {"rk4", p.dt, {}};
-    const double th = p.angle_deg * kPi / 180;
+    const double th = p.angle_deg * std::numbers::pi / 180;
     const Vec3 n{std::sin(th), 0, std::cos(th)}, down{std::cos(th), 0, -std::sin(th)}, side{0, 1, 0};
     PlaneSpec plane;
     plane.normal = n;

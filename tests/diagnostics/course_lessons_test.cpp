@@ -2,6 +2,7 @@
 // their analyses (core/diagnostics/observables.cpp) on the generator presets against the closed
 // forms, including the cases the lessons' own scenes do not run (sticking on the incline, other
 // damping ratios, the chain's highest mode).
+#include <numbers>
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -17,7 +18,6 @@
 using namespace hooke;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 double value(const LessonReport& r, const char* key) {
     const Observable* o = r.find(key);
@@ -34,8 +34,8 @@ double rel_error(const LessonReport& r, const char* key) {
 
 TEST_CASE("closed forms: damped oscillator") {
     // Undamped: the period is 2 pi / omega0; damping lengthens it by 1 / sqrt(1 - zeta^2).
-    CHECK(theory::damped_period(10, 0) == doctest::Approx(2 * kPi / 10).epsilon(1e-15));
-    CHECK(theory::damped_period(10, 0.6) == doctest::Approx(2 * kPi / 8).epsilon(1e-14));
+    CHECK(theory::damped_period(10, 0) == doctest::Approx(2 * std::numbers::pi / 10).epsilon(1e-15));
+    CHECK(theory::damped_period(10, 0.6) == doctest::Approx(2 * std::numbers::pi / 8).epsilon(1e-14));
     // The release from rest: x(0) = 1 and, by a centred difference, x'(0) = 0 for every regime.
     for (double zeta : {0.0, 0.3, 1.0, 2.0}) {
         CAPTURE(zeta);
@@ -63,11 +63,11 @@ TEST_CASE("closed forms: damped oscillator") {
 
 TEST_CASE("closed forms: pendulum, Euler, chain, free body, incline") {
     // K(1/2) = 1.854074677301372 (Abramowitz and Stegun, table 17.1): the 90 degree pendulum.
-    CHECK(theory::simple_pendulum_period(1, 9.81, kPi / 2) == doctest::Approx(4 * std::sqrt(1 / 9.81) * 1.854074677301372).epsilon(1e-14));
+    CHECK(theory::simple_pendulum_period(1, 9.81, std::numbers::pi / 2) == doctest::Approx(4 * std::sqrt(1 / 9.81) * 1.854074677301372).epsilon(1e-14));
     // Small amplitude: T = 2 pi sqrt(L/g) (1 + theta0^2 / 16 + ...).
     const double th = 0.01;
     CHECK(theory::simple_pendulum_period(2, 9.81, th) ==
-          doctest::Approx(2 * kPi * std::sqrt(2 / 9.81) * (1 + th * th / 16 + 11 * std::pow(th, 4) / 3072)).epsilon(1e-13));
+          doctest::Approx(2 * std::numbers::pi * std::sqrt(2 / 9.81) * (1 + th * th / 16 + 11 * std::pow(th, 4) / 3072)).epsilon(1e-13));
     CHECK(theory::explicit_euler_growth(1e-3, 10) == doctest::Approx(1e-4).epsilon(1e-12));
     CHECK(theory::verlet_max_deviation(1e-3, 10) == doctest::Approx(2.5e-5).epsilon(1e-12));
     CHECK(theory::symplectic_euler_max_deviation(1e-3, 10) == doctest::Approx(0.005 / 0.995).epsilon(1e-12));
@@ -149,7 +149,7 @@ TEST_CASE("chain: the normal-mode frequencies of a run, and a pulse slower than 
         CAPTURE(key);
         CHECK(rel_error(r, key) < 1e-8);  // linear motion: the modal coordinates are pure sines
     }
-    CHECK(value(r, "omega_1") == doctest::Approx(2 * std::sqrt(10 / 0.1) * std::sin(kPi / 42)).epsilon(1e-8));
+    CHECK(value(r, "omega_1") == doctest::Approx(2 * std::sqrt(10 / 0.1) * std::sin(std::numbers::pi / 42)).epsilon(1e-8));
     // Pulse: the long-wave speed is an upper bound; the narrower the pulse the slower its peak.
     ChainParams wide = p;
     wide.n = 40;
