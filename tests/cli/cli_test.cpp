@@ -234,7 +234,7 @@ TEST_CASE("every command takes --help, --key=value, and names an unknown option"
     const std::string cube = lesson("01-cube-pendulum");
     const Result help = run("run --help");
     CHECK(help.code == 0);
-    CHECK(help.out.find("usage: hooke run SCENE [--integrator NAME]") != std::string::npos);
+    CHECK(help.out.find("usage: hooke run SCENE [--integrator NAME | --accuracy TARGET [--horizon T]]") != std::string::npos);
     const Result rigid_help = run("run " + cube + " --rigid --help");
     CHECK(rigid_help.code == 0);
     CHECK(rigid_help.out.find("usage: hooke run SCENE --rigid") != std::string::npos);
@@ -242,7 +242,7 @@ TEST_CASE("every command takes --help, --key=value, and names an unknown option"
     // the run's usage on a run error, the rigid reference's on a rigid error
     const Result bad_run = run("run " + cube + " --every 0");
     CHECK(bad_run.code == 2);
-    CHECK(bad_run.err.find("(usage: hooke run SCENE [--integrator NAME]") != std::string::npos);
+    CHECK(bad_run.err.find("(usage: hooke run SCENE [--integrator NAME | --accuracy TARGET [--horizon T]]") != std::string::npos);
     const Result bad_rigid = run("run " + cube + " --rigid --integrator rk4");
     CHECK(bad_rigid.code == 2);
     CHECK(bad_rigid.err.find("unknown option --integrator") != std::string::npos);

@@ -495,9 +495,14 @@ TEST_CASE("hello gives the frame's diagnostics layout with units; the order is t
     const json f = c.hello(Role::solo)["frame"];
     const json& names = f.at("diagnostics");
     const json& units = f.at("diagnostic_units");
-    REQUIRE(names.size() == 34);
+    REQUIRE(names.size() == 38);  // docs/protocol.md "Diagnostics order": 0 .. 37
     REQUIRE(units.size() == names.size());
     CHECK(names[33] == "vibration");
+    CHECK(names[34] == "tilt");
+    CHECK(units[34] == "rad");
+    CHECK(names[35] == "precession");
+    CHECK(names[36] == "ratio");
+    CHECK(names[37] == "level");
     CHECK(frame_format::diagnostic_index("vibration") == 33);
     CHECK(frame_format::diagnostic_index("limit") == 21);
     CHECK(frame_format::diagnostic_index("force_evals") == 23);
