@@ -365,7 +365,8 @@ TEST_CASE("every lesson of the lessons folder loads over WebSocket") {
     for (const auto& l : lessons) {
         CAPTURE(l["id"].get<std::string>());
         c.send({{"type", "load"}, {"lesson", l["id"]}});
-        json loaded = c.event("loaded");
+        // A load runs the advisor's pilot runs before it answers: seconds for the irregular object.
+        json loaded = c.event("loaded", 60);
         REQUIRE(loaded.is_object());
         CHECK(loaded["source"]["lesson"] == l["id"]);
         auto lesson = http.Get(("/api/lessons/" + l["id"].get<std::string>()).c_str());
