@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hooke/constraints.hpp"
 #include "hooke/controller.hpp"
 #include "hooke/diagnostics.hpp"
 #include "hooke/integrator.hpp"
@@ -58,7 +59,8 @@ const json& integrators_json() {
         json out = json::array();
         for (const IntegratorInfo& i : integrator_infos())
             out.push_back({{"name", i.name}, {"label", i.label}, {"adaptive", i.adaptive},
-                           {"implicit", i.implicit}, {"limit", finite_or_null(stability_limit(i.name, 0.0))}});
+                           {"implicit", i.implicit}, {"constraints", is_constraint_method(i.name) || i.name == "xpbd"},
+                           {"limit", finite_or_null(stability_limit(i.name, 0.0))}});
         return out;
     }();
     return list;

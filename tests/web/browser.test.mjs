@@ -141,7 +141,7 @@ test('the speed-vs-accuracy sweep runs protocol sessions and converges at each i
   const page = await open(`${web.url}?lesson=${id}`);
   await until(page, () => window.hooke.client.advisor, null, 'the advisor');
   const names = await page.evaluate(async () => (await window.hooke.client.session.hello).integrators
-    .filter((i) => !i.adaptive && i.limit !== null && i.limit > 0).map((i) => i.name));
+    .filter((i) => !i.adaptive && !i.constraints && i.limit !== null && i.limit > 0).map((i) => i.name));
   // PHYSICS.md 3: symplectic Euler, Verlet and RK4 are the explicit fixed-step methods with a limit
   assert.deepEqual(names, ['symplectic_euler', 'verlet', 'rk4']);
   await page.click('#sweep-run');

@@ -280,7 +280,7 @@ function offerIntegrators(h: HelloEvent): void {
 /// The sweep's integrators: the fixed-step ones with a finite, non-zero stability limit (an
 /// explicit ladder h0 / 2^k below that limit means something for them).
 function sweepIntegrators(): string[] {
-  return integrators.filter((i) => !i.adaptive && i.limit !== null && i.limit > 0).map((i) => i.name);
+  return integrators.filter((i) => !i.adaptive && !i.constraints && i.limit !== null && i.limit > 0).map((i) => i.name);
 }
 
 function wireControls(): void {

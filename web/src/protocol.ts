@@ -93,7 +93,7 @@ export interface BlowupEvent { type: 'blowup'; t_detected: number; t_good: numbe
 export interface ErrorEvent { type: 'error'; code: string; message: string; pointer?: string; req?: unknown; issues?: { pointer: string; message: string }[] }
 /// One integrator of the core (hello.integrators): `limit` is its h*omega stability limit on the
 /// undamped mode (0: no step is stable, null: every step is).
-export interface IntegratorInfo { name: string; label: string; adaptive: boolean; implicit: boolean; limit: number | null }
+export interface IntegratorInfo { name: string; label: string; adaptive: boolean; implicit: boolean; constraints: boolean; limit: number | null }
 export interface HelloEvent {
   type: 'hello'; protocol: number; version: string; transport: 'server' | 'worker'; role: 'solo' | 'teacher' | 'viewer';
   limits: Record<string, number>;
