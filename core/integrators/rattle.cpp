@@ -259,14 +259,19 @@ private:
         fail("SHAKE", max_iter_, "no convergence");
     }
 
-    /// RATTLE: remove each constraint's relative velocity along it, (v_b - v_a) . r = 0, by sweeps.
-    int rattle(const double* x, double* v) {
+    /// The largest particle speed |v_i| [m/s]: the scale of the velocity projections' tolerance.
+    double max_speed(const double* v) const {
         double vmax2 = 0;
         for (std::size_t i = 0; i < n_; ++i) {
             const double* vi = &v[3 * i];
             vmax2 = std::max(vmax2, vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
         }
-        const double vscale = std::sqrt(vmax2);
+        return std::sqrt(vmax2);
+    }
+
+    /// RATTLE: remove each constraint's relative velocity along it, (v_b - v_a) . r = 0, by sweeps.
+    int rattle(const double* x, double* v) {
+        const double vscale = max_speed(v);
         for (int it = 1; it <= max_iter_; ++it) {
             double worst = 0;
             for (const auto& c : cons_) {
@@ -388,12 +393,7 @@ private:
     /// RATTLE by Newton (linear): v += M^-1 G^T dm with (G M^-1 G^T + mu I) dm = -G v.
     int rattle_newton(double* v) {
         const std::size_t nc = cons_.size();
-        double vmax2 = 0;
-        for (std::size_t i = 0; i < n_; ++i) {
-            const double* vi = &v[3 * i];
-            vmax2 = std::max(vmax2, vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
-        }
-        const double vscale = std::sqrt(vmax2);
+        const double vscale = max_speed(v);
         for (int it = 1; it <= max_iter_; ++it) {
             double worst = 0;
             for (std::size_t k = 0; k < nc; ++k) {
