@@ -290,13 +290,18 @@ Reply Controller::on_reset(const json&, Role) {
     need_scene();
     sim_->reset();
     sim_->clear_blowup();
-    status_ = SessionStatus::paused;
+    return restarted("reset", SessionStatus::paused, false);
+}
+
+Reply Controller::restarted(const char* reason, SessionStatus status, bool with_advisor) {
+    status_ = status;
     debt_ = 0;
     pending_steps_ = 0;
     refresh_advisor();
     Reply out;
-    out.broadcast.push_back(loaded_event("reset"));
+    out.broadcast.push_back(loaded_event(reason));
     out.broadcast.push_back(status_event());
+    if (with_advisor) out.broadcast.push_back(advisor_event());
     out.frame = true;
     return out;
 }
@@ -356,16 +361,7 @@ Reply Controller::on_restore(const json& msg, Role) {
     if (it == snapshots_.end()) throw MessageError("not_found", "/name", "no snapshot named \"" + name + "\"");
     sim_->restore(it->second);
     sim_->clear_blowup();
-    status_ = SessionStatus::paused;
-    debt_ = 0;
-    pending_steps_ = 0;
-    refresh_advisor();
-    Reply out;
-    out.broadcast.push_back(loaded_event("restore"));
-    out.broadcast.push_back(status_event());
-    out.broadcast.push_back(advisor_event());
-    out.frame = true;
-    return out;
+    return restarted("restore", SessionStatus::paused, true);
 }
 
 Reply Controller::on_subscribe(const json& msg, Role) {
@@ -462,17 +458,8 @@ Reply Controller::do_load(const json& msg) {
     lesson_title_ = title;
     snapshots_.clear();
     snapshot_order_.clear();
-    debt_ = 0;
-    pending_steps_ = 0;
     behind_ = false;
-    status_ = play ? SessionStatus::playing : SessionStatus::paused;
-    refresh_advisor();
-    Reply out;
-    out.broadcast.push_back(loaded_event("load"));
-    out.broadcast.push_back(status_event());
-    out.broadcast.push_back(advisor_event());
-    out.frame = true;
-    return out;
+    return restarted("load", play ? SessionStatus::playing : SessionStatus::paused, true);
 }
 
 Reply Controller::do_edit(const json& edits, const std::string& prefix, bool is_array) {

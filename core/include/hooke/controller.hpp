@@ -219,6 +219,9 @@ private:
     nlohmann::json advisor_event() const;
     void set_status(SessionStatus s, Reply& out);
     void refresh_advisor();
+    /// The common end of load, reset and restore: the new status, no time or steps owed, the advisor
+    /// at the new state, and the events `loaded` (reason), `status` (and `advisor`) plus a frame.
+    Reply restarted(const char* reason, SessionStatus status, bool with_advisor);
 
     // Configuration: fixed at construction.
     ControllerLimits limits_;
