@@ -37,6 +37,13 @@ target_include_directories(hooke_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/in
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/core)
 target_link_libraries(hooke_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_options(hooke_core PRIVATE ${HOOKE_WARNINGS})
+# Extra flags for the core alone, after the build type's: .ci/run's sanitizer pass compiles the
+# front ends and tests at -O0 (quick to compile) and the core, where the tests spend their time, at -O1.
+set(HOOKE_CORE_FLAGS "" CACHE STRING "extra compile options for hooke_core only (e.g. -O1)")
+if(HOOKE_CORE_FLAGS)
+  separate_arguments(HOOKE_CORE_FLAGS_LIST UNIX_COMMAND "${HOOKE_CORE_FLAGS}")
+  target_compile_options(hooke_core PRIVATE ${HOOKE_CORE_FLAGS_LIST})
+endif()
 target_compile_definitions(hooke_core PUBLIC HOOKE_VERSION="${PROJECT_VERSION}"
                            HOOKE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 

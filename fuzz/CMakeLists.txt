@@ -3,9 +3,9 @@
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "HOOKE_FUZZ needs clang (CXX=clang++)")
 endif()
-set(HOOKE_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+set(HOOKE_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -gline-tables-only)
 target_compile_options(hooke_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-                                          -fno-omit-frame-pointer -g)
+                                          -fno-omit-frame-pointer -gline-tables-only)
 foreach(h fuzz_scene fuzz_controller fuzz_entry)
   add_executable(${h} ${CMAKE_CURRENT_SOURCE_DIR}/${h}.cpp)
   target_link_libraries(${h} PRIVATE hooke_core)

@@ -5,7 +5,7 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 secs="${1:-60}"
 build="${HOOKE_FUZZ_BUILD:-$here/build-fuzz}"
-CXX=clang++ cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHOOKE_FUZZ=ON \
+CXX=clang++ cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" -DHOOKE_FUZZ=ON \
   -DHOOKE_BUILD_TESTS=OFF -DHOOKE_BUILD_BENCH=OFF >/dev/null
 cmake --build "$build" -j2 --target fuzz_scene fuzz_controller fuzz_entry
 status=0

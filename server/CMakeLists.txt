@@ -21,9 +21,10 @@ add_executable(hooke-server main.cpp)
 target_link_libraries(hooke-server PRIVATE hooke_server_lib)
 target_compile_options(hooke-server PRIVATE ${HOOKE_WARNINGS})
 
-# Load benchmark clients (bench/load_*.cpp; not tests): built with the server they drive.
+# Load benchmark clients (bench/load_*.cpp; not tests): built with the server they drive, unless
+# -DHOOKE_BUILD_BENCH=OFF (the sanitizer pass of .ci/run).
 foreach(bench load_class load_sessions load_attack)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/bench/${bench}.cpp)
+  if(HOOKE_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/${bench}.cpp)
     add_executable(hooke_${bench} ${PROJECT_SOURCE_DIR}/bench/${bench}.cpp)
     target_link_libraries(hooke_${bench} PRIVATE hooke_core Boost::headers Threads::Threads)
     target_include_directories(hooke_${bench} PRIVATE ${PROJECT_SOURCE_DIR}/tests
