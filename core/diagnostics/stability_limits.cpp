@@ -8,17 +8,41 @@
 #include <limits>
 #include <map>
 #include <utility>
+#include <vector>
 #include <string>
 
 #include <Eigen/Dense>
 
 #include "hooke/diagnostics.hpp"
+#include "integrators/tableaus.hpp"
 
 namespace hooke {
 
 namespace {
 
 using Mat = Eigen::MatrixXd;
+
+/// DOP853's stability polynomial R(w) = 1 + sum_k (b^T A^(k-1) 1) w^k from its 12-stage tableau
+/// (degree 12; it equals the Taylor series of e^w to order 8 and differs beyond).
+const std::vector<double>& dop853_polynomial() {
+    static const std::vector<double> coeffs = [] {
+        namespace t = ode::tableau::dop853;
+        std::vector<double> r{1.0};
+        std::vector<double> v(t::stages, 1.0), next(t::stages);
+        for (int k = 1; k <= t::stages; ++k) {
+            double bv = 0;
+            for (int i = 0; i < t::stages; ++i) bv += t::a[t::stages][i] * v[i];
+            r.push_back(bv);
+            for (int i = 0; i < t::stages; ++i) {
+                next[i] = 0;
+                for (int j = 0; j < i; ++j) next[i] += t::a[i][j] * v[j];
+            }
+            v.swap(next);
+        }
+        return r;
+    }();
+    return coeffs;
+}
 
 /// Amplification matrix for omega = 1, step z = h omega, damping ratio zeta. Empty: no matrix form.
 Mat amplification(std::string_view method, double z, double zeta) {
@@ -65,14 +89,8 @@ Mat amplification(std::string_view method, double z, double zeta) {
     std::vector<double> coeffs;  // R(w) = sum coeffs[k] w^k
     if (method == "rk4") coeffs = {1, 1, 1.0 / 2, 1.0 / 6, 1.0 / 24};
     else if (method == "rk45") coeffs = {1, 1, 1.0 / 2, 1.0 / 6, 1.0 / 24, 1.0 / 120, 1.0 / 600};  // Dormand-Prince 5
-    else if (method == "dop853") {
-        // order 8: Taylor terms up to w^8 (its 12-stage polynomial differs only beyond order 8)
-        double f = 1;
-        for (int k = 0; k <= 8; ++k) {
-            coeffs.push_back(1 / f);
-            f *= (k + 1);
-        }
-    } else
+    else if (method == "dop853") coeffs = dop853_polynomial();
+    else
         return Mat();
     Mat J(2, 2);
     J << 0, 1, -1, -g;

@@ -328,3 +328,39 @@ TEST_CASE("a particle fired at the floor at 100 m/s never ends below the barrier
         CHECK(std::isfinite(s.v[2]));
     }
 }
+
+TEST_CASE("dop853: its limit comes from its 12-stage polynomial (h omega about 6), as fixed steps of the real integrator show") {
+    // The stability polynomial of DOP853's published tableau, evaluated on the imaginary axis, stays
+    // within the unit circle up to h omega = 5.9604 (computed separately from the same coefficients);
+    // the Taylor series of e^w cut at order 8 would give 3.3952, the real axis 6.39.
+    const double limit = stability_limit("dop853", 0.0);
+    CHECK(limit == doctest::Approx(5.9604).epsilon(2e-3));
+    // The real integrator at a fixed step (h0 = max_step = h, tolerances that accept every step) on a
+    // stiff hanging spring: the vibration about the equilibrium stays bounded 3 % below the limit
+    // and grows 3 % above it.
+    const double k = 1e9, m = 1.0, g = 9.81;
+    auto c = hooke::test::compiled(spring_scene(k, m));
+    const double omega = std::sqrt(k / m);
+    const double z_eq = -(1.0 + m * g / k);  // the free particle comes first in the state (pinned last)
+    auto amplitude_after = [&](double h_omega, int steps) {
+        IntegratorSpec is;
+        const double h = h_omega / omega;
+        is.options = {{"rtol", 1e30}, {"atol", 1e30}, {"h0", h}, {"max_step", h}};
+        auto integ = make_integrator("dop853", is);
+        Workspace ws;
+        State s = c.state;
+        double a = 0;
+        for (int i = 0; i < steps; ++i) {
+            advance(c.model, s, ws, *integ, h);
+            if (i >= steps - 50) a = std::max(a, std::fabs(s.x[2] - z_eq));
+        }
+        return a;
+    };
+    const double a0 = std::fabs(c.state.x[2] - z_eq);
+    CAPTURE(a0);
+    const double below = amplitude_after(0.97 * limit, 3000), above = amplitude_after(1.03 * limit, 3000);
+    CAPTURE(below);
+    CAPTURE(above);
+    CHECK(below <= 1.01 * a0);
+    CHECK(above >= 10 * a0);
+}
