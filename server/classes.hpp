@@ -2,12 +2,34 @@
 /// Classes (POST /api/classes): a short join code for students and a secret teacher token.
 /// Shared by the HTTP threads (create) and the WebSocket thread (check), so it is locked.
 #include <chrono>
+#include <cstdint>
 #include <map>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace hooke::server {
+
+/// One student of a class's roster: a display name (no account) checked by
+/// validate_display_name (server/roster.cpp).
+struct RosterEntry {
+    std::string name;
+    bool connected = false;
+    std::int64_t joined_ms = 0;     ///< first join [ms since epoch]
+    std::int64_t last_seen_ms = 0;  ///< last join or disconnect [ms since epoch]
+};
+
+/// The students of one class, in order of first join (server/roster.cpp).
+struct ClassRoster {
+    std::vector<RosterEntry> students;
+    RosterEntry* find(const std::string& name);
+    /// Add or reconnect `name`; when the roster holds `max_entries`, the longest-disconnected
+    /// student is forgotten first. Returns the entry.
+    RosterEntry& connect(const std::string& name, std::int64_t now_ms, std::size_t max_entries);
+    void disconnect(const std::string& name, std::int64_t now_ms);
+    std::size_t connected_count() const;
+};
 
 struct ClassRecord {
     std::string code;    ///< 6 characters, e.g. "K7QF2M" (no 0/O/1/I)

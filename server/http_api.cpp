@@ -476,6 +476,7 @@ void HttpApi::routes() {
         if (!rec)
             return send_error(res, 429, "limit", "at most " + std::to_string(opt_.max_classes) + " classes at once");
         // The token goes to the teacher only, in this response; it is never logged.
+        if (records_) records_->open(rec->code, rec->token);
         log_line("class", "created class " + rec->code + " for " + peer_of(req));
         send_json(res, 201, {{"code", rec->code}, {"token", rec->token}, {"ws_port", ws_port_}, {"ws_path", "/ws"}});
     });
@@ -499,6 +500,33 @@ void HttpApi::routes() {
         }
         log_line("class", "class " + code + " ended by its teacher from " + peer_of(req));
         send_json(res, 200, {{"ended", code}});
+    });
+
+    // A class's hand-ins and activity log as CSV, for its teacher (the token in the body, never in the URL).
+    s.Post(R"(/api/classes/([A-Za-z0-9]{1,16})/(handins|activity))", [this](const httplib::Request& req, httplib::Response& res) {
+        json body;
+        try {
+            body = parse_json_guarded(req.body, 4096);
+        } catch (const JsonInputError& e) {
+            return send_error(res, 400, e.code, e.what());
+        }
+        if (!body.is_object() || !body.contains("token") || !body["token"].is_string())
+            return send_error(res, 400, "invalid", "/token: required, the teacher token of the class", "/token");
+        const std::string code = ClassRegistry::normalise(req.matches[1]), what = req.matches[2];
+        std::string csv;
+        const auto check = !records_ ? ClassRecords::Check::unknown
+                           : what == "handins" ? records_->handins_csv(code, body["token"].get<std::string>(), csv)
+                                               : records_->activity_csv(code, body["token"].get<std::string>(), csv);
+        switch (check) {
+            case ClassRecords::Check::unknown: return send_error(res, 404, "not_found", "no records of class " + code);
+            case ClassRecords::Check::forbidden:
+                ++metrics_.refused;
+                return send_error(res, 403, "forbidden", "/token: not the teacher token of class " + code, "/token");
+            case ClassRecords::Check::ok: break;
+        }
+        res.set_header("Content-Disposition", "attachment; filename=\"hooke-" + code + "-" + what + ".csv\"");
+        res.set_header("Cache-Control", "no-store");
+        res.set_content(csv, "text/csv; charset=utf-8");
     });
 
     // Static web root for every other GET.

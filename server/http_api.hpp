@@ -4,6 +4,7 @@
 #include <string>
 
 #include "classes.hpp"
+#include "handins.hpp"
 #include "lessons.hpp"
 #include "metrics.hpp"
 #include "options.hpp"
@@ -30,6 +31,8 @@ public:
     void stop();
     /// The WebSocket port reported by /api/config (set once the WebSocket listener is bound).
     void set_ws_port(int port) { ws_port_ = port; }
+    /// Classes' hand-ins and activity logs (POST /api/classes/{code}/handins, .../activity).
+    void set_records(ClassRecords* records) { records_ = records; }
 
 private:
     void routes();
@@ -41,6 +44,7 @@ private:
     std::unique_ptr<httplib::Server> http_;
     std::unique_ptr<RunGate> runs_;
     int ws_port_ = 0;
+    ClassRecords* records_ = nullptr;
 };
 
 }  // namespace hooke::server

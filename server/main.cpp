@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "classes.hpp"
+#include "handins.hpp"
 #include "http_api.hpp"
 #include "http_front.hpp"
 #include "install_paths.hpp"
@@ -96,9 +97,12 @@ int main(int argc, char** argv) {
         opt.teacher_key = resolve_teacher_key(opt, key_generated);
         ClassRegistry classes(opt.max_classes, opt.class_hours, opt.class_idle_minutes);
         Metrics metrics;
+        ClassRecords records(opt.retention_days, opt.max_handins, 20000, opt.class_hours);
         SessionHub hub(opt, lessons, classes, metrics);
+        hub.set_records(&records);
         WsServer ws(opt, hub, metrics);
         HttpApi http(opt, lessons, store, classes, metrics);
+        http.set_records(&records);
         HttpFront front(opt, metrics);
         const int ws_port = ws.bind();
         http.set_ws_port(ws_port);

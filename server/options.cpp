@@ -59,7 +59,10 @@ std::string usage() {
            "  --class-idle-minutes M (30)  --max-join-attempts-per-min N (30)  --work-threads N (2)\n"
            "  --max-inbox-bytes N (4194304)  --max-outbox-bytes N (16777216)\n"
            "  --max-connections-per-address N (64)  --max-concurrent-runs N (2)  --max-queued-runs N (4)  --max-run-work W (4e9)\n"
-           "  --header-timeout S (10)  --request-timeout S (30)\n";
+           "  --header-timeout S (10)  --request-timeout S (30)\n"
+           "classes:\n"
+           "  --retention-days D (7)   hand-ins and activity logs are deleted this long after their class ends\n"
+           "  --max-handins N (1000)   hand-ins per class\n";
 }
 
 Options parse_options(int argc, char** argv, bool& help) {
@@ -106,6 +109,8 @@ Options parse_options(int argc, char** argv, bool& help) {
         {"--max-run-work", [&](const std::string& v) { o.max_run_work = to_number("--max-run-work", v, 1, 1e15); }},
         {"--header-timeout", [&](const std::string& v) { o.header_timeout_s = to_number("--header-timeout", v, 0.1, 3600); }},
         {"--request-timeout", [&](const std::string& v) { o.request_timeout_s = to_number("--request-timeout", v, 0.1, 3600); }},
+        {"--retention-days", [&](const std::string& v) { o.retention_days = to_number("--retention-days", v, 0, 3650); }},
+        {"--max-handins", [&](const std::string& v) { o.max_handins = to_count("--max-handins", v, 1e6); }},
     };
     std::vector<std::string> text(values.size());
     std::vector<CLI::Option*> given(values.size());

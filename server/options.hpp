@@ -47,6 +47,10 @@ struct Options {
     double max_run_work = 4e9;                ///< steps x (particles + springs) of one run
     double header_timeout_s = 10;             ///< HTTP request head (and WS handshake) deadline [s]
     double request_timeout_s = 30;            ///< whole HTTP request (head and body) deadline [s]
+
+    // classes' records (server/handins.hpp)
+    double retention_days = 7;                ///< hand-ins and activity logs kept after the class ends [days]
+    std::size_t max_handins = 1000;           ///< hand-ins per class
 };
 
 /// Parse argv. Throws std::invalid_argument with a one-line message naming the bad option.

@@ -8,6 +8,7 @@
 
 #include "hooke/json_guard.hpp"
 #include "log.hpp"
+#include "roster.hpp"
 
 namespace hooke::server {
 
@@ -115,7 +116,9 @@ void SessionHub::detach(Client& c) {
     s->clients.erase(std::remove(s->clients.begin(), s->clients.end(), &c), s->clients.end());
     if (c.role == Role::viewer) --metrics_.viewers;
     c.session = nullptr;
-    const bool drop = s->class_code.empty() || (s->clients.empty() && !classes_.exists(s->class_code));
+    // A student's explore session belongs to the class (server/explore.cpp), not to the connection.
+    const bool drop = (s->class_code.empty() && s->explore_of.empty()) ||
+                      (!s->class_code.empty() && s->clients.empty() && !classes_.exists(s->class_code));
     if (!s->class_code.empty() && !drop) notify_viewer_count(*s);
     if (drop) drop_session(s);
 }
@@ -125,6 +128,11 @@ void SessionHub::drop_session(Session* s) {
         auto it = class_sessions_.find(s->class_code);
         if (it != class_sessions_.end() && it->second == s) class_sessions_.erase(it);
     }
+    if (!s->explore_of.empty())
+        if (auto r = rooms_.find(s->explore_of); r != rooms_.end()) {
+            auto e = r->second.explore.find(s->explorer);
+            if (e != r->second.explore.end() && e->second == s) r->second.explore.erase(e);
+        }
     auto it = std::find_if(sessions_.begin(), sessions_.end(), [s](const std::unique_ptr<Session>& p) { return p.get() == s; });
     if (it == sessions_.end()) return;
     // A worker may still run this session's controller: keep it alive until its job reports back.
@@ -168,6 +176,7 @@ bool SessionHub::on_open(Client& c, double now_s) {
 }
 
 void SessionHub::on_close(Client& c) {
+    room_left(c, true);
     clients_.erase(c.id);
     detach(c);
     --metrics_.connections;
@@ -264,6 +273,10 @@ void SessionHub::pump(Session& s) {
             if (c) send_describe(s, *c);
             continue;
         }
+        if (p.kind == Pending::Kind::hook) {
+            p.hook();
+            continue;
+        }
         if (!post_io_) {  // no transport thread to report back to: run here
             deliver(s, p.text.empty() ? s.controller->handle(std::move(p.msg)) : s.controller->handle(p.text, p.role), c);
             continue;
@@ -312,6 +325,7 @@ bool SessionHub::join_allowed(Client& c, double now_s) {
 }
 
 void SessionHub::deliver(Session& s, Reply&& r, Client* sender) {
+    room_observe(s, r);
     if (sender) {
         for (const auto& e : r.reply) {
             if (is_error_event(e)) ++metrics_.ws_errors;
@@ -354,8 +368,10 @@ void SessionHub::handle_class_message(Client& c, const Message& m, double now_s)
         if (req) e["req"] = *req;
         c.send_text(event_text(e));
     };
-    const std::size_t freed = (c.session && c.session->class_code.empty()) ? 1 : 0;  // our private session
+    const std::size_t freed = (c.session && c.session->class_code.empty() && c.session->explore_of.empty()) ? 1 : 0;
+    if (type != "host" && type != "join" && type != "leave") return handle_room_message(c, m, now_s);
     if (type == "leave") {
+        room_left(c, false);
         if (!c.session || c.session->class_code.empty()) return reply_class("", "solo", 0);
         const std::string code = c.session->class_code;
         detach(c);  // a private session is created by the next message that needs one
@@ -388,6 +404,16 @@ void SessionHub::handle_class_message(Client& c, const Message& m, double now_s)
     } else if (!classes_.exists(code)) {
         return error(c, "not_found", "/class", "/class: no class " + code, req);
     }
+    std::string name;  // a student's display name (the roster); none: an anonymous viewer
+    if (type == "join" && msg.contains("name")) {
+        if (!msg["name"].is_string()) return error(c, "invalid", "/name", "/name: must be a string, the display name", req);
+        name = msg["name"].get<std::string>();
+        if (auto bad = validate_display_name(name)) return error(c, "invalid", "/name", *bad, req);
+        if (auto r = rooms_.find(code); r != rooms_.end())
+            if (auto o = r->second.online.find(name); o != r->second.online.end() && o->second != c.id)
+                return error(c, "name_taken", "/name", "/name: \"" + name + "\" is connected to class " + code +
+                                                           " already; choose another name", req);
+    }
     Session* s = nullptr;
     if (auto it = class_sessions_.find(code); it != class_sessions_.end()) s = it->second;
     if (s && s == c.session && c.role == role) return reply_class(code, role == Role::teacher ? "teacher" : "viewer", viewers_of(*s));
@@ -395,6 +421,7 @@ void SessionHub::handle_class_message(Client& c, const Message& m, double now_s)
         return error(c, "limit", "/class", "class " + code + " has its limit of " + std::to_string(opt_.max_viewers) + " viewers", req);
     if (!s && sessions_.size() - freed >= opt_.max_sessions)
         return error(c, "limit", "", "the server runs its limit of " + std::to_string(opt_.max_sessions) + " sessions", req);
+    room_left(c, false);
     detach(c);
     if (!s) s = new_session(code, now_s);
     attach(c, s, role, now_s);
@@ -411,6 +438,8 @@ void SessionHub::handle_class_message(Client& c, const Message& m, double now_s)
         send_describe(*s, c);
     }
     if (role == Role::viewer) notify_viewer_count(*s);
+    if (role == Role::teacher) room_hosted(c, code);
+    if (!name.empty()) room_joined(c, code, name, now_s);
 }
 
 void SessionHub::tick(double now_s, double budget_s) {
@@ -422,6 +451,7 @@ void SessionHub::tick(double now_s, double budget_s) {
         for (auto it = join_buckets_.begin(); it != join_buckets_.end();)
             it = it->second.tokens + (now_s - it->second.time_s) * rate >= cap ? join_buckets_.erase(it) : std::next(it);
     }
+    room_tick(now_s);
     std::size_t playing = 0;
     for (auto& s : sessions_)
         playing += !s->busy && (s->controller->status() == SessionStatus::playing || s->controller->pending_steps() > 0);
@@ -498,6 +528,7 @@ void SessionHub::end_gone_classes() {
         const std::string code = s->class_code;
         const std::string e = event_text(json{{"type", "class"}, {"code", nullptr}, {"role", "solo"},
                                               {"viewers", 0}, {"ended", code}});
+        room_ended(code);
         const std::vector<Client*> clients = s->clients;
         for (Client* c : clients) {
             c->send_text(e);

@@ -20,6 +20,8 @@
 #include <nlohmann/json.hpp>
 
 #include "classes.hpp"
+#include "classroom.hpp"
+#include "handins.hpp"
 #include "hooke/controller.hpp"
 #include "lessons.hpp"
 #include "metrics.hpp"
@@ -50,11 +52,15 @@ public:
     double tokens = 0;                ///< rate-limit bucket [messages]
     double bucket_time_s = 0;         ///< when the bucket was last refilled [s]
     double last_limit_error_s = -1e9; ///< last "rate_limited" error sent [s]
+    std::string room;                 ///< class this client joined as a named student (server/explore.cpp)
+    std::string name;                 ///< its display name in that class's roster
 };
 
 /// A message waiting for its session's worker job to finish (kept in order per session).
 struct Pending {
-    enum class Kind { message, describe } kind = Kind::message;  ///< describe: a late joiner's catch-up
+    /// describe: a late joiner's catch-up; hook: io-thread work that needs the session idle
+    enum class Kind { message, describe, hook } kind = Kind::message;
+    std::function<void()> hook;
     std::uint64_t client = 0;   ///< sender's connection id (it may have closed meanwhile)
     Message msg;                ///< a message read and checked on the io thread
     std::string text;           ///< a large message still unparsed: its worker reads it
@@ -91,6 +97,8 @@ struct Session {
     bool busy = false;                ///< a worker owns the controller: the io thread must not touch it
     std::deque<Pending> inbox;        ///< messages behind the running job
     std::size_t inbox_bytes = 0;
+    std::string explore_of;           ///< a student's explore session: its class code (owned by the class)
+    std::string explorer;             ///< that student's name
 };
 
 class SessionHub {
@@ -121,6 +129,8 @@ public:
     void stop_workers();
 
     std::size_t session_count() const { return sessions_.size(); }
+    /// Where hand-ins and the activity log go (server/handins.hpp); none: not recorded.
+    void set_records(ClassRecords* records) { records_ = records; }
     ControllerLimits controller_limits() const;
 
 private:
@@ -146,6 +156,29 @@ private:
     void send_error(Client& c, const nlohmann::json& event);
     std::size_t viewers_of(const Session& s) const;
     void notify_viewer_count(Session& s);
+    /// Run `fn` on the io thread once no worker owns `s` (at once when it is idle), in order.
+    void when_idle(Session& s, std::function<void()> fn);
+
+    // Classes' rosters, explore mode and hand-ins (server/explore.cpp, server/handin_hub.cpp).
+    void room_hosted(Client& c, const std::string& code);
+    bool room_joined(Client& c, const std::string& code, const std::string& name, double now_s);
+    void room_left(Client& c, bool closed);
+    void room_ended(const std::string& code);
+    void handle_room_message(Client& c, const Message& m, double now_s);
+    void room_observe(Session& s, const Reply& r);
+    void room_tick(double now_s);
+    void send_roster(ClassRoom& room);
+    void explore_student(ClassRoom& room, Client& c, const nlohmann::json& load);
+    void release_explore(ClassRoom& room, Session& es);
+    void follow_student(ClassRoom& room, Client& c, Session& target, Role role);
+    void set_mode(ClassRoom& room, ClassRoom::Mode mode, const std::string& shown, Client* teacher, const nlohmann::json* req);
+    void post_message(Session& s, std::uint64_t client, const nlohmann::json& msg, Role role);
+    void send_class_state(ClassRoom& room, Client& c, const char* role);
+    Client* room_client(std::uint64_t id);
+    void handin(Client& c, ClassRoom& room, const Message& m);
+    void handin_done(const std::string& code, std::uint64_t id, std::uint64_t client, const std::string& student,
+                     const HandinResult& r);
+    nlohmann::json student_row(ClassRoom& room, const std::string& name);
 
     const Options& opt_;
     LessonLibrary& lessons_;
@@ -161,6 +194,9 @@ private:
     std::map<std::string, Bucket> join_buckets_;        ///< class join/host attempts per address
     std::function<void(std::function<void()>)> post_io_;
     std::unique_ptr<WorkPool> pool_;
+    std::map<std::string, ClassRoom> rooms_;            ///< class code -> roster, mode, explore sessions
+    ClassRecords* records_ = nullptr;
+    std::size_t handins_in_flight_ = 0;
 };
 
 }  // namespace hooke::server

@@ -76,7 +76,10 @@ if(TARGET hooke_server_lib)
   add_dependencies(test_server hooke-server hooke)
   hooke_add_suite(test_attacks LABELS "server;attack" TIMEOUT 600 LIBS hooke_server_lib)
   add_dependencies(test_attacks hooke-server)
-  foreach(suite test_server test_attacks)
+  # Class rosters, explore mode and verified hand-ins (tests/server/classroom_test.cpp).
+  hooke_add_suite(test_classroom LABELS server TIMEOUT 600 LIBS hooke_server_lib)
+  add_dependencies(test_classroom hooke-server)
+  foreach(suite test_server test_attacks test_classroom)
     target_compile_definitions(${suite} PRIVATE HOOKE_SERVER_BIN="$<TARGET_FILE:hooke-server>"
                                                 HOOKE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/server/tmp")
   endforeach()

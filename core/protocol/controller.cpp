@@ -95,8 +95,15 @@ const std::vector<Controller::Route>& Controller::routes() {
         {{"ping", {"t"}, all_roles, false, true, false}, &Controller::on_ping},
         // Class mode runs in the server's hub; a Controller alone (the worker) answers "unsupported".
         {{"host", {"class", "token"}, all_roles, true}, &Controller::on_class_message},
-        {{"join", {"class"}, all_roles, true}, &Controller::on_class_message},
+        {{"join", {"class", "name"}, all_roles, true}, &Controller::on_class_message},
         {{"leave", {}, all_roles, true}, &Controller::on_class_message},
+        // The teacher's class controls (the hub checks the sender is the class's teacher: while
+        // one student's session is shown the teacher watches it as a viewer).
+        {{"class_mode", {"mode"}, all_roles, true}, &Controller::on_class_message},
+        {{"class_show", {"name"}, all_roles, true}, &Controller::on_class_message},
+        {{"class_pause", {}, all_roles, true}, &Controller::on_class_message},
+        {{"class_push", {}, all_roles, true}, &Controller::on_class_message},
+        {{"handin", {"answer", "quantity", "value", "run"}, all_roles, true}, &Controller::on_class_message},
     };
     return table;
 }

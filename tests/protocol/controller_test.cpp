@@ -528,11 +528,12 @@ TEST_CASE("the message table: one row per type, roles, fields and the req rule i
         return nullptr;
     };
     // docs/protocol.md: students may send only hello, subscribe, get_scene, ping and leave (plus
-    // the class messages that move them to another class).
+    // the transport's class messages: join/host move them to another class, handin hands in, and
+    // the hub itself checks that class_mode, class_show, class_pause, class_push come from the teacher).
     for (const auto& m : types) {
         const bool viewer = (m.roles & role_bit(Role::viewer)) != 0;
         const bool expect = m.type == "hello" || m.type == "subscribe" || m.type == "get_scene" || m.type == "ping" ||
-                            m.type == "leave" || m.type == "join" || m.type == "host";
+                            m.type == "leave" || m.type == "join" || m.type == "host" || m.transport;
         CHECK_MESSAGE(viewer == expect, m.type);
         CHECK((m.roles & role_bit(Role::solo)) != 0);
         CHECK((m.roles & role_bit(Role::teacher)) != 0);
