@@ -16,6 +16,8 @@ export interface AppListener {
   classInfo(code: string, role: Role, viewers: number): void;
   edited(): void;
   closed(why: string): void;
+  /// Every event as it arrives (the class dashboard reads roster, students, handin, class).
+  event?(e: SimEvent): void;
 }
 
 /// A simulation session and what the page knows about it.
@@ -81,6 +83,7 @@ export class SimClient {
   private onEvent(e: SimEvent): void {
     this.events.push(e);
     if (this.events.length > 300) this.events.splice(0, 100);
+    this.listener.event?.(e);
     const req = (e as { req?: unknown }).req;
     let answered = false;  // an error that a pending ask() receives is reported by its caller
     if (typeof req === 'string' && this.pending.has(req)) {

@@ -2,6 +2,7 @@
 // compare, speed-vs-accuracy sweep, share/export, run here / on the server, class mode.
 import './style.css';
 import { SimClient, type AppListener, type Role } from './app';
+import { Dashboard } from './dashboard';
 import { History, type Edit } from './history';
 import { Inspector } from './inspector';
 import { lessonFiles } from './lessons';
@@ -20,6 +21,7 @@ const params = new URLSearchParams(location.search);
 
 const view = new View3D($('view'));
 const plots = new Plots($('plots'));
+const dashboard = new Dashboard($('dashboard'), () => client, (m) => toast(m));
 const history = new History(() => { $<HTMLButtonElement>('undo').disabled = !history.canUndo || ro(); $<HTMLButtonElement>('redo').disabled = !history.canRedo || ro(); });
 let client: SimClient;
 let compare: SimClient | null = null;
@@ -77,6 +79,7 @@ function listener(main: boolean): AppListener {
     classInfo: (code, role, viewers) => onClassInfo(code, role, viewers),
     edited: () => { if (main) { inspector.render(); syncInputs(); } },
     closed: (why) => { if (main) toast(why, 8000); },
+    event: (e) => { if (main) dashboard.onEvent(e as unknown as Record<string, unknown>); },
   };
 }
 
@@ -163,14 +166,16 @@ function syncInputs(): void {
 }
 
 function onClassInfo(code: string, role: Role, viewers: number): void {
-  classCode = role === 'solo' ? '' : code;
-  // the host always sees the teacher's notes; a student watching a class cannot open them
+  // role "solo" with a code: a student exploring a private copy inside the class
+  const exploring = role === 'solo' && !!code;
+  classCode = role === 'solo' && !code ? '' : code;
+  // the host always sees the teacher's notes; a student in a class cannot open them
   const toggle = $<HTMLInputElement>('teacher-mode'), before = teacherMode();
   hosting = role === 'teacher';
-  if (role === 'viewer') toggle.checked = false;
-  toggle.disabled = role !== 'solo';
+  if (role === 'viewer' || exploring) toggle.checked = false;
+  toggle.disabled = role !== 'solo' || exploring;
   if (teacherMode() !== before && lessonId) showLessonText(lessonId);
-  $('class-info').textContent = role === 'teacher' ? `class ${code}: ${viewers} student(s)` : role === 'viewer' ? `watching class ${code} (read-only)` : '';
+  $('class-info').textContent = role === 'teacher' ? `class ${code}: ${viewers} student(s)` : role === 'viewer' ? `watching class ${code} (read-only)` : exploring ? `exploring in class ${code}` : '';
   syncInputs();
   history.clear();
   inspector.render();
@@ -392,6 +397,7 @@ function wireServer(): void {
       await client.ask({ type: 'host', class: body.code, token: body.token }, 'class');
       if (scene) client.send({ type: 'load', scene });
       else if (lessonId) client.send({ type: 'load', lesson: lessonId });
+      dashboard.hosted(body.code, body.token);
       $<HTMLInputElement>('join-code').value = body.code;
       toast(`class ${body.code}: students open this page and join with the code`, 10000);
     } catch (e) { toast(String(e)); }
@@ -402,7 +408,11 @@ function wireServer(): void {
 async function joinClass(code: string): Promise<void> {
   if (!code || !serverConfig) return;
   if (client.where !== 'server') startSession('server');
-  try { await client.ask({ type: 'join', class: code }, 'class'); } catch (e) { toast(String(e)); }
+  const name = $<HTMLInputElement>('join-name').value.trim();
+  try {
+    await client.ask(name ? { type: 'join', class: code, name } : { type: 'join', class: code }, 'class');
+    dashboard.joined(code, name);
+  } catch (e) { toast(String(e)); }
 }
 
 async function start(): Promise<void> {
@@ -423,6 +433,7 @@ async function start(): Promise<void> {
     }
     if (params.has('scene') && serverConfig) { client.send({ type: 'load', scene: await loadSavedScene(params.get('scene')!) }); return; }
   } catch (e) { toast(`cannot open the link: ${e}`); }
+  if (params.has('name')) $<HTMLInputElement>('join-name').value = params.get('name')!;
   if (params.has('join') && serverConfig) { await joinClass(params.get('join')!); return; }
   const first = params.get('lesson') ?? lessons[0]?.id;
   if (first) loadLesson(first, params.get('play') === '1');
@@ -434,6 +445,7 @@ Object.assign(window, {
     get client() { return client; },
     get compare() { return compare; },
     get classCode() { return classCode; },
+    dashboard,
     plots, view, inspector,
     plotRows: () => plots.count(),
     loadLesson,

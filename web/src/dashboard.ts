@@ -1,0 +1,239 @@
+// The class dashboard: for the teacher, who is connected (roster), the modes (follow me, explore,
+// show one student, bring back, push my scene, pause all), each exploring student's parameters and
+// readouts (the server's `students` table, 1 Hz), the hand-ins as they are checked, and the CSV
+// downloads (hand-ins, activity log); for a named student, the hand-in form and its answers.
+// Every name and answer is shown as text (textContent), never as markup.
+import type { SimClient } from './app';
+
+type Json = Record<string, unknown>;
+interface RosterStudent { name: string; connected: boolean; exploring: boolean }
+interface StudentRow { name: string; connected: boolean; status?: string; t?: number; k_min?: number; k_max?: number; energy?: number; dt?: number; integrator?: string; hash?: string }
+interface Handin { id: number; student: string; answer?: string; quantity?: string; value?: number; status: string; computed?: number | null; reason?: string }
+
+const QUANTITIES: [string, string][] = [
+  ['total', 'E + W [J]'], ['kinetic', 'kinetic energy [J]'], ['t', 'time [s]'], ['comz', 'centre of mass z [m]'],
+  ['Lz', 'L_z [kg m²/s]'], ['max_strain', 'max strain'], ['period', 'pendulum period [s] (analysis)'],
+];
+
+const fmt = (x: number | undefined | null, digits = 4) => (x === undefined || x === null || !Number.isFinite(x) ? '–' : Number(x.toPrecision(digits)).toString());
+
+function el<K extends keyof HTMLElementTagNameMap>(tag: K, text?: string, cls?: string): HTMLElementTagNameMap[K] {
+  const e = document.createElement(tag);
+  if (text !== undefined) e.textContent = text;
+  if (cls) e.className = cls;
+  return e;
+}
+
+export class Dashboard {
+  code = '';
+  mode = 'follow';
+  shown = '';
+  roster: RosterStudent[] = [];
+  rows: StudentRow[] = [];
+  handins = new Map<number, Handin>();
+  private token = '';  // the class's teacher token: kept in this page's memory only
+  private role: 'none' | 'teacher' | 'student' = 'none';
+
+  constructor(private root: HTMLElement, private client: () => SimClient, private toast: (m: string) => void) {}
+
+  /// This page hosts class `code` (the token authorises the downloads).
+  hosted(code: string, token: string): void {
+    this.code = code;
+    this.token = token;
+    this.role = 'teacher';
+    this.render();
+  }
+
+  /// This page joined class `code` as the named student `name`.
+  joined(code: string, name: string): void {
+    this.code = code;
+    this.role = name ? 'student' : 'none';
+    this.render();
+  }
+
+  left(): void {
+    this.role = 'none';
+    this.root.hidden = true;
+  }
+
+  onEvent(e: Json): void {
+    switch (e.type) {
+      case 'roster': this.roster = e.students as RosterStudent[]; this.mode = String(e.mode); break;
+      case 'students': this.rows = e.students as StudentRow[]; this.mode = String(e.mode); break;
+      case 'handin': {
+        const h = e as unknown as Handin;
+        this.handins.set(h.id, { ...this.handins.get(h.id), ...h });
+        break;
+      }
+      case 'class':
+        if (typeof e.mode === 'string') this.mode = e.mode;
+        this.shown = typeof e.shown === 'string' ? e.shown : '';
+        if (e.code === null && this.role !== 'none') { this.left(); return; }
+        break;
+      default: return;
+    }
+    this.render();
+  }
+
+  private send(msg: Json): void { this.client().send(msg as { type: string }); }
+
+  private async download(what: 'handins' | 'activity'): Promise<void> {
+    try {
+      const r = await fetch(`api/classes/${encodeURIComponent(this.code)}/${what}`, {
+        method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ token: this.token }),
+      });
+      if (!r.ok) throw new Error(`HTTP ${r.status}`);
+      const blob = new Blob([await r.text()], { type: 'text/csv' });
+      const a = el('a');
+      a.href = URL.createObjectURL(blob);
+      a.download = `hooke-${this.code}-${what}.csv`;
+      document.body.append(a);
+      a.click();
+      a.remove();
+      setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+    } catch (err) { this.toast(`cannot download the ${what}: ${err}`); }
+  }
+
+  /// The hand-in of the student's current run: the session's scene, the steps taken so far, dt,
+  /// integrator and the frame's state hash; the server re-runs exactly that.
+  async handIn(answer: string, quantity: string, value: number): Promise<void> {
+    const c = this.client();
+    const f = c.frame, m = c.model;
+    if (!f || !m) { this.toast('nothing to hand in yet: load and run a scene'); return; }
+    const steps = Math.round(f.named.steps ?? 0);
+    if (steps < 1) { this.toast('run the scene first: a hand-in needs at least one step'); return; }
+    const scene = await c.scene();
+    const run: Json = { scene, steps, dt: m.dt, integrator: m.integrator, hash: f.hash.toString(16).padStart(16, '0') };
+    if (quantity === 'period') run.analysis = 'pendulum';
+    this.send({ type: 'handin', answer, quantity, value, run });
+  }
+
+  private render(): void {
+    const r = this.root;
+    r.hidden = this.role === 'none';
+    r.replaceChildren();
+    if (this.role === 'teacher') this.renderTeacher(r);
+    else if (this.role === 'student') this.renderStudent(r);
+  }
+
+  private renderTeacher(r: HTMLElement): void {
+    r.append(el('h3', `Class ${this.code} · ${this.mode === 'show' ? `showing ${this.shown}` : this.mode}`));
+    const bar = el('div', undefined, 'row');
+    const button = (id: string, text: string, title: string, fn: () => void, on = false) => {
+      const b = el('button', text);
+      b.id = id;
+      b.title = title;
+      if (on) b.className = 'on';
+      b.onclick = fn;
+      bar.append(b);
+    };
+    button('dash-follow', 'Follow me', 'every student watches your session (brings everyone back)', () => this.send({ type: 'class_mode', mode: 'follow' }), this.mode === 'follow');
+    button('dash-explore', 'Explore', "every student gets a private copy of your scene to change", () => this.send({ type: 'class_mode', mode: 'explore' }), this.mode === 'explore');
+    button('dash-push', 'Push my scene', 'every exploring student starts again from your current scene', () => this.send({ type: 'class_push' }));
+    button('dash-pause', 'Pause all', "pause your session and every student's", () => this.send({ type: 'class_pause' }));
+    if (this.mode === 'show') button('dash-unshow', 'Stop showing', 'everyone back to their own copy', () => this.send({ type: 'class_show', name: null }));
+    r.append(bar);
+
+    const connected = this.roster.filter((s) => s.connected).length;
+    r.append(el('h4', `Students: ${connected} connected of ${this.roster.length}`));
+    const ul = el('ul');
+    ul.id = 'dash-roster';
+    for (const s of this.roster) {
+      const li = el('li', `${s.connected ? '●' : '○'} ${s.name}${s.exploring ? ' (exploring)' : ''}`, s.connected ? 'on' : 'off');
+      li.dataset.name = s.name;
+      ul.append(li);
+    }
+    r.append(ul);
+
+    if (this.mode !== 'follow') {
+      const table = el('table');
+      table.id = 'dash-students';
+      const head = el('tr');
+      for (const h of ['name', 'k [N/m]', 't [s]', 'E + W [J]', 'status', '']) head.append(el('th', h));
+      table.append(head);
+      for (const s of this.rows) {
+        const tr = el('tr');
+        tr.dataset.name = s.name;
+        const k = s.k_min === undefined ? '–' : s.k_min === s.k_max ? fmt(s.k_min) : `${fmt(s.k_min)}…${fmt(s.k_max)}`;
+        for (const v of [s.name, k, fmt(s.t), fmt(s.energy, 6), s.connected ? s.status ?? '' : 'offline']) tr.append(el('td', v));
+        const td = el('td');
+        const show = el('button', this.shown === s.name ? 'shown' : 'Show');
+        show.title = `show ${s.name}'s session to the class`;
+        show.onclick = () => this.send({ type: 'class_show', name: s.name });
+        td.append(show);
+        tr.append(td);
+        table.append(tr);
+      }
+      r.append(table);
+    }
+    this.renderHandins(r, true);
+    const dl = el('div', undefined, 'row');
+    const b1 = el('button', 'Hand-ins CSV');
+    b1.id = 'dash-handins-csv';
+    b1.onclick = () => void this.download('handins');
+    const b2 = el('button', 'Activity CSV');
+    b2.id = 'dash-activity-csv';
+    b2.onclick = () => void this.download('activity');
+    dl.append(b1, b2);
+    r.append(dl);
+  }
+
+  private renderHandins(r: HTMLElement, withStudent: boolean): void {
+    if (!this.handins.size) return;
+    r.append(el('h4', 'Hand-ins'));
+    const table = el('table');
+    table.id = 'dash-handin-list';
+    const head = el('tr');
+    for (const h of [...(withStudent ? ['student'] : []), 'answer', 'value', 'server', '']) head.append(el('th', h));
+    table.append(head);
+    for (const h of this.handins.values()) {
+      const tr = el('tr');
+      tr.dataset.id = String(h.id);
+      tr.dataset.status = h.status;
+      if (withStudent) tr.append(el('td', h.student));
+      tr.append(el('td', h.answer ?? ''), el('td', fmt(h.value, 6)), el('td', fmt(h.computed, 6)));
+      const mark = el('td', h.status === 'verified' ? '✓ verified' : h.status === 'not_verified' ? '✗ not verified' : 'checking…',
+        h.status === 'verified' ? 'ok' : h.status === 'not_verified' ? 'bad' : '');
+      if (h.reason) mark.title = h.reason;
+      tr.append(mark);
+      table.append(tr);
+    }
+    r.append(table);
+  }
+
+  private form: HTMLFormElement | null = null;  // kept across renders: what the student typed stays
+
+  private renderStudent(r: HTMLElement): void {
+    r.append(el('h3', `Class ${this.code} · ${this.mode === 'explore' ? 'exploring your own copy' : this.mode === 'show' ? `watching ${this.shown}` : 'following the teacher'}`));
+    r.append(this.form ??= this.makeForm());
+    this.renderHandins(r, false);
+  }
+
+  private makeForm(): HTMLFormElement {
+    const form = el('form');
+    form.id = 'handin-form';
+    const answer = el('input');
+    answer.id = 'handin-answer';
+    answer.placeholder = 'your answer, e.g. period 2.56 s at k = 1e4';
+    answer.maxLength = 500;
+    const quantity = el('select');
+    quantity.id = 'handin-quantity';
+    for (const [v, label] of QUANTITIES) { const o = el('option', label); o.value = v; quantity.append(o); }
+    const value = el('input');
+    value.id = 'handin-value';
+    value.type = 'number';
+    value.step = 'any';
+    value.placeholder = 'value';
+    const submit = el('button', 'Hand in');
+    submit.id = 'handin-submit';
+    submit.type = 'submit';
+    form.append(answer, quantity, value, submit);
+    form.onsubmit = (ev) => {
+      ev.preventDefault();
+      const v = Number(value.value);
+      if (!answer.value.trim() || !Number.isFinite(v)) { this.toast('write your answer and its value'); return; }
+      void this.handIn(answer.value.trim(), quantity.value, v);
+    };
+    return form;
+  }
+}
