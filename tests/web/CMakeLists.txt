@@ -25,3 +25,8 @@ endif()
 add_test(NAME web_browser COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/browser.test.mjs)
 set_tests_properties(web_browser PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 1500 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
   "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")
+
+# The class dashboard (tests/web/class_dashboard.test.mjs): teacher and two students, one test.
+add_test(NAME web_dashboard COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/class_dashboard.test.mjs)
+set_tests_properties(web_dashboard PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 300 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
+  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")

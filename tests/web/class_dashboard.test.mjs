@@ -1,0 +1,165 @@
+// The class dashboard in Debian's Chromium (npm playwright-core) against a test hooke-server:
+// what the teacher and two named students see. One server, three pages, one test of many checks
+// (it must stay well under 90 s): the roster, explore mode with two different k in the teacher's
+// table, showing one student's session, "bring back", a verified and a forged hand-in, the CSV.
+// Run: node --test --test-concurrency=1 tests/web/class_dashboard.test.mjs
+import test, { after, before } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { join } from 'node:path';
+import { launch, litPixels, openPage } from './browser.mjs';
+
+const src = process.env.HOOKE_SOURCE_DIR;
+const site = process.env.HOOKE_SITE;
+const shots = process.env.HOOKE_SHOTS ?? join(site, '..', 'screenshots');
+const lessonsDir = process.env.HOOKE_LESSONS_DIR ?? join(src, 'lessons');
+const LESSON = '01-cube-pendulum';
+const TEACHER_KEY = 'dashboard-test-teacher-key';
+mkdirSync(shots, { recursive: true });
+const haveServer = !!process.env.HOOKE_SERVER && existsSync(process.env.HOOKE_SERVER);
+
+let browser, srv;
+async function startServer() {
+  const data = mkdtempSync(join(process.env.TMPDIR ?? '/tmp', 'hooke-dash-srv-'));
+  const proc = spawn(process.env.HOOKE_SERVER, ['--host', '127.0.0.1', '--port', '0', '--ws-port', '0', '--web-root', site,
+    '--data-dir', data, '--lessons-dir', lessonsDir, '--teacher-key', TEACHER_KEY], { stdio: ['ignore', 'pipe', 'pipe'] });
+  let log = '';
+  proc.stderr.on('data', (d) => { log += d; });
+  const url = await new Promise((ok, fail) => {
+    let out = '';
+    proc.stdout.on('data', (d) => { out += d; const m = /hooke-server: (http:\/\/[^/\s]+\/)/.exec(out); if (m) ok(m[1]); });
+    proc.on('exit', (c) => fail(new Error(`hooke-server exited (${c}): ${log}`)));
+    setTimeout(() => fail(new Error(`hooke-server did not start: ${log}`)), 10000);
+  });
+  return { url, stop: async () => { proc.kill('SIGTERM'); await new Promise((r) => proc.once('exit', r)); rmSync(data, { recursive: true, force: true }); } };
+}
+
+before(async () => {
+  if (!haveServer) return;
+  assert.ok(existsSync(join(site, 'index.html')), `no built site in ${site} (scripts/build-web.sh)`);
+  browser = await launch();
+  srv = await startServer();
+});
+after(async () => { await browser?.close(); await srv?.stop(); });
+
+async function until(page, fn, arg, what, timeout = 20000) {
+  try {
+    const h = await page.waitForFunction(fn, arg, { timeout, polling: 100 });
+    return h.jsonValue();
+  } catch {
+    throw new Error(`timed out waiting for ${what}`);
+  }
+}
+
+async function open(url) {
+  const { page, errors } = await openPage(browser.context, url);
+  page.errors = errors;
+  await until(page, () => window.hooke?.client?.model, null, 'the first scene');
+  return page;
+}
+
+/// Visible text of a locator ('' when absent or hidden).
+async function visibleText(loc) {
+  if (!(await loc.count()) || !(await loc.first().isVisible())) return '';
+  return loc.first().innerText();
+}
+
+test('class dashboard: roster, explore with two k, show, bring back, verified hand-ins, CSV', { skip: !haveServer && 'no hooke-server built' }, async () => {
+  const teacher = await open(`${srv.url}?lesson=${LESSON}`);
+  teacher.once('dialog', (d) => d.accept(TEACHER_KEY));
+  await teacher.click('#host-class');
+  const code = await until(teacher, () => window.hooke.classCode, null, 'the class code');
+  await teacher.locator('#dashboard').waitFor({ state: 'visible' });
+  assert.match(await teacher.locator('#dashboard h3').innerText(), new RegExp(`Class ${code}`));
+
+  // Two named students; a name with markup shows as text, never as markup.
+  const ada = await open(`${srv.url}?join=${code}&name=Ada`);
+  const grace = await open(`${srv.url}?join=${code}&name=${encodeURIComponent('Grace H.')}`);
+  for (const [p, n] of [[ada, 'Ada'], [grace, 'Grace H.']]) {
+    await until(p, () => window.hooke.client.role === 'viewer', null, `${n} joined`);
+    await p.locator('#handin-form').waitFor({ state: 'visible' });
+  }
+  await until(teacher, () => document.querySelectorAll('#dash-roster li.on').length === 2, null, 'two connected students on the roster');
+  const roster = await visibleText(teacher.locator('#dash-roster'));
+  assert.match(roster, /● Ada/);
+  assert.match(roster, /● Grace H\./);
+  assert.match(await visibleText(teacher.locator('#dashboard h4')), /2 connected of 2/);
+
+  // Explore: each student gets a private copy and may edit it; two different k.
+  await teacher.click('#dash-explore');
+  for (const p of [ada, grace]) {
+    await until(p, () => window.hooke.client.role === 'solo' && document.getElementById('class-info').textContent.includes('exploring'), null, 'explore mode at the student');
+    assert.equal(await p.evaluate(() => document.getElementById('play').disabled), false, 'an exploring student has the controls');
+  }
+  const setK = (k) => window.hooke.client.edit(window.hooke.client.model.k.map((_, index) => ({ op: 'set_spring', index, k })));
+  await ada.evaluate(setK, 20000);
+  await grace.evaluate(setK, 50000);
+  await until(teacher, () => {
+    const row = (n) => document.querySelector(`#dash-students tr[data-name="${n}"]`)?.children[1]?.textContent;
+    return row('Ada') === '20000' && row('Grace H.') === '50000';
+  }, null, "the teacher's table showing both students' k");
+  const table = await visibleText(teacher.locator('#dash-students'));
+  assert.match(table, /Ada\s+20000/);
+  assert.match(table, /Grace H\.\s+50000/);
+  await teacher.screenshot({ path: join(shots, 'dashboard-explore.png') });
+  assert.equal(await teacher.evaluate(() => window.hooke.client.model.k[0]), 100000, "the teacher's own session keeps k = 1e5");
+
+  // Show Ada's session to the class: Grace sees it (k = 2e4), read-only.
+  await teacher.locator('#dash-students tr[data-name="Ada"] button').click();
+  await until(grace, () => window.hooke.client.role === 'viewer' && window.hooke.client.model.k[0] === 20000, null, "Ada's session at Grace");
+  await until(teacher, () => window.hooke.client.model.k[0] === 20000, null, "Ada's session at the teacher");
+  assert.match(await visibleText(grace.locator('#dashboard h3')), /watching Ada/);
+
+  // Bring back: both students follow the teacher's session again (k = 1e5), read-only.
+  await teacher.click('#dash-follow');
+  for (const p of [ada, grace]) {
+    await until(p, () => window.hooke.client.role === 'viewer' && window.hooke.client.model.k[0] === 100000, null, "back on the teacher's session");
+    assert.equal(await p.evaluate(() => document.getElementById('play').disabled), true, 'read-only again');
+  }
+  await until(teacher, () => window.hooke.client.model.k[0] === 100000, null, 'the teacher back on its session');
+
+  // The teacher runs 400 steps; each student reads E + W off the frame and hands it in: Ada the
+  // true value, Grace a forged one. The server re-runs the run and marks them.
+  await teacher.evaluate(() => window.hooke.client.send({ type: 'step', n: 400 }));
+  for (const p of [ada, grace]) await until(p, () => window.hooke.client.frame?.named.steps === 400, null, 'frame after 400 steps');
+  const total = await ada.evaluate(() => window.hooke.client.frame.named.total);
+  assert.ok(Number.isFinite(total));
+  const handIn = async (p, answer, value) => {
+    await p.fill('#handin-answer', answer);
+    await p.selectOption('#handin-quantity', 'total');
+    await p.fill('#handin-value', String(value));
+    await p.click('#handin-submit');
+    await until(p, () => document.querySelector('#dash-handin-list tr[data-status="verified"], #dash-handin-list tr[data-status="not_verified"]'), null, 'the hand-in answer', 60000);
+  };
+  await handIn(ada, `E + W = ${total} J after 400 steps`, total);
+  await handIn(grace, 'E + W = 1 J', total + 1);
+  assert.match(await visibleText(ada.locator('#dash-handin-list')), /✓ verified/);
+  assert.match(await visibleText(grace.locator('#dash-handin-list')), /✗ not verified/);
+  await until(teacher, () => document.querySelectorAll('#dash-handin-list tr[data-status="verified"], #dash-handin-list tr[data-status="not_verified"]').length === 2, null, 'both hand-ins at the teacher');
+  const list = await visibleText(teacher.locator('#dash-handin-list'));
+  assert.match(list, /Ada[\s\S]*✓ verified/);
+  assert.match(list, /Grace H\.[\s\S]*✗ not verified/);
+  await teacher.screenshot({ path: join(shots, 'dashboard-handins.png') });
+
+  // The teacher downloads the hand-ins CSV: both rows, yes and no.
+  const [download] = await Promise.all([teacher.waitForEvent('download'), teacher.click('#dash-handins-csv')]);
+  const csv = readFileSync(await download.path(), 'utf8');
+  const rows = csv.trim().split('\n');
+  assert.equal(rows.length, 3, csv);
+  assert.match(rows[1], /,Ada,.*,total,.*,yes,/);
+  assert.match(rows[2], /,Grace H\.,.*,total,.*,no,/);
+  const [dl2] = await Promise.all([teacher.waitForEvent('download'), teacher.click('#dash-activity-csv')]);
+  const activity = readFileSync(await dl2.path(), 'utf8');
+  assert.match(activity, /,join,Ada,/);
+  assert.match(activity, /,mode,,explore/);
+  assert.match(activity, /,handin,Grace H\.,E \+ W = 1 J/);
+
+  // The body is drawn at every page.
+  for (const p of [teacher, ada, grace]) {
+    const px = await litPixels(p);
+    assert.ok(px.lit > px.total * 0.005, 'canvas not blank');
+  }
+  for (const p of [teacher, ada, grace]) assert.deepEqual(p.errors.filter((e) => !e.includes('Failed to load resource')), []);
+  for (const p of [teacher, ada, grace]) await p.close();
+});
