@@ -62,7 +62,8 @@ std::string usage() {
            "  --header-timeout S (10)  --request-timeout S (30)\n"
            "classes:\n"
            "  --retention-days D (7)   hand-ins and activity logs are deleted this long after their class ends\n"
-           "  --max-handins N (1000)   hand-ins per class\n";
+           "  --max-handins N (1000)   hand-ins per class\n"
+           "  --sim-threads N (cores)  threads that step the sessions each clock tick\n";
 }
 
 Options parse_options(int argc, char** argv, bool& help) {
@@ -111,6 +112,7 @@ Options parse_options(int argc, char** argv, bool& help) {
         {"--request-timeout", [&](const std::string& v) { o.request_timeout_s = to_number("--request-timeout", v, 0.1, 3600); }},
         {"--retention-days", [&](const std::string& v) { o.retention_days = to_number("--retention-days", v, 0, 3650); }},
         {"--max-handins", [&](const std::string& v) { o.max_handins = to_count("--max-handins", v, 1e6); }},
+        {"--sim-threads", [&](const std::string& v) { o.sim_threads = to_count("--sim-threads", v, 256); }},
     };
     std::vector<std::string> text(values.size());
     std::vector<CLI::Option*> given(values.size());

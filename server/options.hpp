@@ -39,6 +39,7 @@ struct Options {
     double class_idle_minutes = 30;           ///< a class nobody is connected to expires after this [min]
     double max_join_attempts_per_min = 30;    ///< class join/host attempts per address [1/min]
     std::size_t work_threads = 2;             ///< worker threads for WebSocket load/edit/advise/...
+    std::size_t sim_threads = 0;              ///< threads stepping the sessions each tick; 0: the number of cores
     std::size_t max_inbox_bytes = 4 << 20;    ///< queued message bytes per session [bytes]
     std::size_t max_outbox_bytes = 16 << 20;  ///< queued event bytes per WebSocket connection [bytes]
     std::size_t max_connections_per_address = 64;  ///< open connections per client address, each port

@@ -27,7 +27,9 @@ constexpr std::size_t large_message_bytes = 64 * 1024;
 SessionHub::SessionHub(const Options& options, LessonLibrary& lessons, ClassRegistry& classes, Metrics& metrics)
     : opt_(options), lessons_(lessons), classes_(classes), metrics_(metrics),
       idle_(std::make_unique<Controller>(controller_limits(), LessonResolver{}, "server")),
-      pool_(std::make_unique<WorkPool>(options.work_threads)) {}
+      pool_(std::make_unique<WorkPool>(options.work_threads)),
+      sim_pool_(std::make_unique<SimPool>(options.sim_threads ? options.sim_threads
+                                                               : std::max(1u, std::thread::hardware_concurrency()))) {}
 
 SessionHub::~SessionHub() { stop_workers(); }
 
@@ -455,7 +457,20 @@ void SessionHub::tick(double now_s, double budget_s) {
     std::size_t playing = 0;
     for (auto& s : sessions_)
         playing += !s->busy && (s->controller->status() == SessionStatus::playing || s->controller->pending_steps() > 0);
-    const double share_ns = budget_s * 1e9 / static_cast<double>(std::max<std::size_t>(playing, 1));
+    // The budget is wall time of the tick on each stepping thread: with T threads, T sessions step
+    // at once, and one session never gets more than one thread's budget.
+    const double threads = static_cast<double>(sim_pool_->threads());
+    const double busy_sessions = static_cast<double>(std::max<std::size_t>(playing, 1));
+    const double share_ns = budget_s * 1e9 * std::min(threads, busy_sessions) / busy_sessions;
+    struct Stepping {
+        Session* s;
+        double wall;
+        std::size_t cap;
+        Reply r;
+        std::int64_t ns = 0;
+    };
+    std::vector<Stepping> stepping;
+    stepping.reserve(sessions_.size());
     for (std::size_t i = 0; i < sessions_.size(); ++i) {
         Session& s = *sessions_[i];
         if (s.busy) continue;  // its worker owns the controller; it catches up (bounded) next tick
@@ -472,9 +487,21 @@ void SessionHub::tick(double now_s, double budget_s) {
             }
         }
         const double cap = std::clamp(share_ns / s.ns_per_step, 1.0, static_cast<double>(opt_.max_steps_per_tick));
+        stepping.push_back({&s, wall, static_cast<std::size_t>(cap), Reply{}});
+    }
+    // Step on the sim threads: each session on exactly one of them (its controller is touched by
+    // nothing else meanwhile: the io thread waits here and no worker owns it).
+    sim_pool_->run(stepping.size(), [&](std::size_t i) {
+        Stepping& st = stepping[i];
         const auto t0 = std::chrono::steady_clock::now();
-        Reply r = s.controller->advance(wall, static_cast<std::size_t>(cap));
-        const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
+        st.r = st.s->controller->advance(st.wall, st.cap);
+        st.ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
+    });
+    // Events and frames, in order, from the io thread.
+    for (Stepping& st : stepping) {
+        Session& s = *st.s;
+        Reply& r = st.r;
+        const auto ns = st.ns;
         if (const Simulation* sim = s.controller->simulation()) {
             const std::uint64_t steps = sim->steps_taken();
             if (steps > s.steps_seen) {

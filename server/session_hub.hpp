@@ -26,6 +26,7 @@
 #include "lessons.hpp"
 #include "metrics.hpp"
 #include "options.hpp"
+#include "sim_pool.hpp"
 
 namespace hooke::server {
 
@@ -197,6 +198,7 @@ private:
     std::map<std::string, ClassRoom> rooms_;            ///< class code -> roster, mode, explore sessions
     ClassRecords* records_ = nullptr;
     std::size_t handins_in_flight_ = 0;
+    std::unique_ptr<SimPool> sim_pool_;                 ///< steps the playing sessions each tick (--sim-threads)
 };
 
 }  // namespace hooke::server
