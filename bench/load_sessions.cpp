@@ -2,8 +2,12 @@
 // Reports sustained steps per second of each session, measured from the "steps" diagnostic in
 // the frames it receives, at real time (rate 1: the top at dt = 2.5e-4 needs 4000 steps/s) and
 // saturated (rate 100: as fast as the server can go, the io thread shared by all sessions).
-// usage: hooke_load_sessions [--sessions 50] [--seconds 10] [--lesson 02-top]
+// Saturated runs are repeated for each --sim-threads count given (e.g. 1,2): the ratio of their
+// total steps/s is the stepping speed-up of the sim threads.
+// usage: hooke_load_sessions [--sessions 50] [--seconds 10] [--lesson 02-top] [--sim-threads 1,2]
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "load_common.hpp"
 #include "support/server_process.hpp"
@@ -13,7 +17,8 @@ using namespace hooke::bench;
 using nlohmann::json;
 
 namespace {
-void measure(int port, pid_t pid, int sessions, double seconds, double rate, const std::string& lesson) {
+double measure(int port, pid_t pid, int sessions, double seconds, double rate, const std::string& lesson,
+               const std::string& threads) {
     net::io_context ioc;
     std::vector<std::shared_ptr<Viewer>> clients;
     const std::vector<std::string> opening = {json{{"type", "load"}, {"lesson", lesson}}.dump(),
@@ -40,36 +45,57 @@ void measure(int port, pid_t pid, int sessions, double seconds, double rate, con
     }
     double total = 0;
     for (double r : rates) total += r;
-    std::printf("| %.0f | %d | %zu | %.0f / %.0f / %.0f | %.0f | %.1f | %d |\n", rate, sessions, rates.size(),
-                percentile(rates, 0), percentile(rates, 50), percentile(rates, 100), total, 100.0 * cpu / wall, failed);
-    for (auto& c : clients) (void)c;  // connections close when the io_context goes
+    std::printf("| %.0f | %s | %d | %zu | %.0f / %.0f / %.0f | %.0f | %.1f | %d |\n", rate, threads.c_str(), sessions,
+                rates.size(), percentile(rates, 0), percentile(rates, 50), percentile(rates, 100), total,
+                100.0 * cpu / wall, failed);
+    return total;
 }
 }  // namespace
 
 int main(int argc, char** argv) {
     int sessions = 50;
     double seconds = 10;
-    std::string lesson = "02-top";
+    std::string lesson = "02-top", sim_threads;
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string a = argv[i], v = argv[i + 1];
         if (a == "--sessions") sessions = std::stoi(v);
         else if (a == "--seconds") seconds = std::stod(v);
         else if (a == "--lesson") lesson = v;
+        else if (a == "--sim-threads") sim_threads = v;
         else {
             std::fprintf(stderr, "unknown option %s\n", a.c_str());
             return 2;
         }
     }
     std::printf("load_sessions: %d independent sessions of %s, %.0f s each measurement\n", sessions, lesson.c_str(), seconds);
-    std::printf("| rate | sessions | measured | steps/s per session min / median / max | total steps/s | server CPU [%% core] | failed |\n");
-    std::printf("|---|---|---|---|---|---|---|\n");
-    for (double rate : {1.0, 100.0}) {
-        const auto tmp = hooke::test::scratch_dir("load_sessions");
-        hooke::test::ServerProcess srv(tmp / "data", {"--quiet", "--max-sessions", std::to_string(sessions + 4),
-                                                    "--max-connections-per-address", std::to_string(sessions + 20),
-                                                  "--lessons-dir", std::string(HOOKE_SOURCE_DIR) + "/lessons"});
-        measure(srv.ws_port, srv.pid, sessions, seconds, rate, lesson);
-        srv.stop();
+    std::printf("| rate | sim threads | sessions | measured | steps/s per session min / median / max | total steps/s | server CPU [%% core] | failed |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
+    std::vector<std::string> counts;
+    for (std::size_t p = 0; !sim_threads.empty() && p != std::string::npos;) {
+        const std::size_t q = sim_threads.find(',', p);
+        counts.push_back(sim_threads.substr(p, q == std::string::npos ? q : q - p));
+        p = q == std::string::npos ? q : q + 1;
     }
+    if (counts.empty()) counts.push_back("");
+    std::vector<double> saturated;
+    for (double rate : {1.0, 100.0})
+        for (const std::string& n : counts) {
+            if (rate == 1.0 && n != counts.back()) continue;  // real time: the last count only
+            const auto tmp = hooke::test::scratch_dir("load_sessions");
+            std::vector<std::string> args = {"--quiet", "--max-sessions", std::to_string(sessions + 4),
+                                             "--max-connections-per-address", std::to_string(sessions + 20),
+                                             "--lessons-dir", std::string(HOOKE_SOURCE_DIR) + "/lessons"};
+            if (!n.empty()) {
+                args.push_back("--sim-threads");
+                args.push_back(n);
+            }
+            hooke::test::ServerProcess srv(tmp / "data", args);
+            const double total = measure(srv.ws_port, srv.pid, sessions, seconds, rate, lesson, n.empty() ? "cores" : n);
+            if (rate == 100.0) saturated.push_back(total);
+            srv.stop();
+        }
+    for (std::size_t i = 1; i < saturated.size(); ++i)
+        std::printf("saturated total steps/s, %s threads vs %s: %.2fx\n", counts[i].c_str(), counts[0].c_str(),
+                    saturated[i] / saturated[0]);
     return 0;
 }
