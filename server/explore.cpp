@@ -78,7 +78,7 @@ bool SessionHub::room_joined(Client& c, const std::string& code, const std::stri
         auto e = room.explore.find(name);
         if (e != room.explore.end()) {
             follow_student(room, c, *e->second, Role::solo);
-        } else if (auto t = class_sessions_.find(code); t != class_sessions_.end() && t->second->controller->loaded()) {
+        } else if (auto t = class_sessions_.find(code); t != class_sessions_.end()) {
             Session* ts = t->second;
             const std::uint64_t id = c.id;
             when_idle(*ts, [this, code, id, ts] {
@@ -124,7 +124,7 @@ void SessionHub::room_left(Client& c, bool closed) {
         if (c.session == es) detach(c);  // kept: the student may come back to it
         if (!closed) {
             release_explore(room, *es);  // left the class for good
-        } else if (es->controller->status() == SessionStatus::playing) {
+        } else {
             post_message(*es, 0, json{{"type", "pause"}}, Role::solo);  // nobody steps an empty room's copy
         }
     }
@@ -336,7 +336,7 @@ void SessionHub::handle_room_message(Client& c, const Message& m, double now_s) 
         const std::string mode = msg.contains("mode") && msg["mode"].is_string() ? msg["mode"].get<std::string>() : "";
         if (mode != "follow" && mode != "explore")
             return error(c, "invalid", "/mode", "/mode: required, \"follow\" or \"explore\"", req);
-        if (mode == "explore" && !ts->controller->loaded() && !ts->busy)
+        if (mode == "explore" && !ts->busy && !ts->controller->loaded())
             return error(c, "not_loaded", "", "load a lesson or scene before the students explore it", req);
         return set_mode(*room, mode == "explore" ? ClassRoom::Mode::explore : ClassRoom::Mode::follow, "", &c, req);
     }
