@@ -253,7 +253,7 @@ void ClassRecords::log(const std::string& code, std::string kind, std::string st
         ++e->log_dropped;
         return;
     }
-    if (detail.size() > 300) detail = detail.substr(0, 300) + "...";
+    if (detail.size() > 200) detail = detail.substr(0, 200) + "...";
     e->log.push_back({now_ms(), std::move(kind), std::move(student), std::move(detail)});
 }
 

@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
         opt.teacher_key = resolve_teacher_key(opt, key_generated);
         ClassRegistry classes(opt.max_classes, opt.class_hours, opt.class_idle_minutes);
         Metrics metrics;
-        ClassRecords records(opt.retention_days, opt.max_handins, 20000, opt.class_hours);
+        ClassRecords records(opt.retention_days, opt.max_handins, 10000, opt.class_hours);
         SessionHub hub(opt, lessons, classes, metrics);
         hub.set_records(&records);
         WsServer ws(opt, hub, metrics);
