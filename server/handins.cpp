@@ -253,7 +253,11 @@ void ClassRecords::log(const std::string& code, std::string kind, std::string st
         ++e->log_dropped;
         return;
     }
-    if (detail.size() > 200) detail = detail.substr(0, 200) + "...";
+    if (detail.size() > 200) {
+        std::size_t cut = 200;  // never inside a UTF-8 character
+        while (cut > 0 && (static_cast<unsigned char>(detail[cut]) & 0xC0) == 0x80) --cut;
+        detail = detail.substr(0, cut) + "...";
+    }
     e->log.push_back({now_ms(), std::move(kind), std::move(student), std::move(detail)});
 }
 
