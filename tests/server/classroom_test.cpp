@@ -234,7 +234,12 @@ TEST_CASE("explore: two students edit different k, the teacher's table shows bot
         REQUIRE(f);
         CHECK(f->hash == t7->hash);
     }
-    json roster = event_where(teacher, "roster", [](const json& r) { return r["mode"] == "follow"; });
+    // The roster after "bring back" (sent right after the class event: it may have been read
+    // already while waiting for frames).
+    json roster;
+    for (const auto& e : teacher.events)
+        if (e["type"] == "roster" && e["mode"] == "follow") roster = e;
+    if (roster.is_null()) roster = event_where(teacher, "roster", [](const json& r) { return r["mode"] == "follow"; });
     REQUIRE(roster.is_object());
     for (const auto& s : roster["students"]) CHECK(s["exploring"] == false);
 }
