@@ -211,6 +211,7 @@ TEST_CASE("explore: two students edit different k, the teacher's table shows bot
     CHECK(grace.event("error")["code"] == "read_only");
 
     // Bring everyone back: both students watch the teacher's session again (k = 1e5), read-only.
+    teacher.events.clear();  // from here on: what "bring back" sent
     teacher.send({{"type", "class_mode"}, {"mode", "follow"}, {"req", "back"}});
     REQUIRE(event_where(teacher, "class", [](const json& e) { return e.value("req", json()) == "back"; }).is_object());
     for (WsClient* c : {&ada, &grace}) {
