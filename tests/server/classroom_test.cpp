@@ -59,6 +59,12 @@ json set_all_k(std::size_t springs, double k) {
     return {{"type", "edit"}, {"edit", edits}};
 }
 
+/// Stiffness of a scene's first spring: its own k, else the scene's defaults.
+double first_k(const json& scene) {
+    const json& s0 = scene["springs"][0];
+    return s0.contains("k") ? s0["k"].get<double>() : scene["defaults"]["k"].get<double>();
+}
+
 std::string lesson_file(const std::string& lesson, const std::string& file) {
     const char* src = std::getenv("HOOKE_SOURCE_DIR");
     REQUIRE(src);
@@ -188,7 +194,7 @@ TEST_CASE("explore: two students edit different k, the teacher's table shows bot
     teacher.send({{"type", "get_scene"}});
     json ts = teacher.event("scene");
     REQUIRE(ts.is_object());
-    CHECK(ts["scene"]["springs"][0]["k"] == 1e5);
+    CHECK(first_k(ts["scene"]) == 1e5);
 
     // Show Ada's session to the class: Grace and the teacher watch it, Ada drives it.
     teacher.send({{"type", "class_show"}, {"name", "Ada"}});
@@ -221,7 +227,7 @@ TEST_CASE("explore: two students edit different k, the teacher's table shows bot
         c->send({{"type", "get_scene"}});
         json sc = c->event("scene", 30);
         REQUIRE(sc.is_object());
-        CHECK(sc["scene"]["springs"][0]["k"] == 1e5);
+        CHECK(first_k(sc["scene"]) == 1e5);
         c->send(set_all_k(springs, 1e3));
         CHECK(c->event("error")["code"] == "read_only");
     }
