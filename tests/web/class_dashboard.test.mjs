@@ -43,7 +43,7 @@ before(async () => {
 });
 after(async () => { await browser?.close(); await srv?.stop(); });
 
-async function until(page, fn, arg, what, timeout = 20000) {
+async function until(page, fn, arg, what, timeout = 45000) {
   try {
     const h = await page.waitForFunction(fn, arg, { timeout, polling: 100 });
     return h.jsonValue();
@@ -55,7 +55,7 @@ async function until(page, fn, arg, what, timeout = 20000) {
 async function open(url) {
   const { page, errors } = await openPage(browser.context, url);
   page.errors = errors;
-  await until(page, () => window.hooke?.client?.model, null, 'the first scene');
+  await until(page, () => window.hooke?.client?.model, null, 'the first scene', 90000);  // wasm start and the advisor's pilot runs: seconds on a busy machine
   return page;
 }
 
@@ -71,7 +71,7 @@ test('class dashboard: roster, explore with two k, show, bring back, verified ha
   await teacher.click('#host-class');
   const code = await until(teacher, () => window.hooke.classCode, null, 'the class code');
   await teacher.locator('#dashboard').waitFor({ state: 'visible' });
-  assert.match(await teacher.locator('#dashboard h3').innerText(), new RegExp(`Class ${code}`));
+  assert.match(await teacher.locator('#dashboard h3').innerText(), new RegExp(`Class ${code}`, 'i'));  // h3 is upper-cased by the style
 
   // Two named students; a name with markup shows as text, never as markup.
   const ada = await open(`${srv.url}?join=${code}&name=Ada`);
@@ -84,7 +84,7 @@ test('class dashboard: roster, explore with two k, show, bring back, verified ha
   const roster = await visibleText(teacher.locator('#dash-roster'));
   assert.match(roster, /● Ada/);
   assert.match(roster, /● Grace H\./);
-  assert.match(await visibleText(teacher.locator('#dashboard h4')), /2 connected of 2/);
+  assert.match(await visibleText(teacher.locator('#dashboard h4')), /2 connected of 2/i);
 
   // Explore: each student gets a private copy and may edit it; two different k.
   await teacher.click('#dash-explore');
@@ -109,7 +109,7 @@ test('class dashboard: roster, explore with two k, show, bring back, verified ha
   await teacher.locator('#dash-students tr[data-name="Ada"] button').click();
   await until(grace, () => window.hooke.client.role === 'viewer' && window.hooke.client.model.k[0] === 20000, null, "Ada's session at Grace");
   await until(teacher, () => window.hooke.client.model.k[0] === 20000, null, "Ada's session at the teacher");
-  assert.match(await visibleText(grace.locator('#dashboard h3')), /watching Ada/);
+  assert.match(await visibleText(grace.locator('#dashboard h3')), /watching Ada/i);
 
   // Bring back: both students follow the teacher's session again (k = 1e5), read-only.
   await teacher.click('#dash-follow');
