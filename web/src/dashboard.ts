@@ -118,21 +118,11 @@ export class Dashboard {
 
   private renderTeacher(r: HTMLElement): void {
     r.append(el('h3', `Class ${this.code} · ${this.mode === 'show' ? `showing ${this.shown}` : this.mode}`));
-    const bar = el('div', undefined, 'row');
-    const button = (id: string, text: string, title: string, fn: () => void, on = false) => {
-      const b = el('button', text);
-      b.id = id;
-      b.title = title;
-      if (on) b.className = 'on';
-      b.onclick = fn;
-      bar.append(b);
-    };
-    button('dash-follow', 'Follow me', 'every student watches your session (brings everyone back)', () => this.send({ type: 'class_mode', mode: 'follow' }), this.mode === 'follow');
-    button('dash-explore', 'Explore', "every student gets a private copy of your scene to change", () => this.send({ type: 'class_mode', mode: 'explore' }), this.mode === 'explore');
-    button('dash-push', 'Push my scene', 'every exploring student starts again from your current scene', () => this.send({ type: 'class_push' }));
-    button('dash-pause', 'Pause all', "pause your session and every student's", () => this.send({ type: 'class_pause' }));
-    if (this.mode === 'show') button('dash-unshow', 'Stop showing', 'everyone back to their own copy', () => this.send({ type: 'class_show', name: null }));
-    r.append(bar);
+    r.append(this.bar ??= this.makeBar());
+    // the buttons stay the same elements across renders (the table below is redrawn every second)
+    this.bar.querySelector('#dash-follow')!.className = this.mode === 'follow' ? 'on' : '';
+    this.bar.querySelector('#dash-explore')!.className = this.mode === 'explore' ? 'on' : '';
+    (this.bar.querySelector('#dash-unshow') as HTMLElement).hidden = this.mode !== 'show';
 
     const connected = this.roster.filter((s) => s.connected).length;
     r.append(el('h4', `Students: ${connected} connected of ${this.roster.length}`));
@@ -176,6 +166,25 @@ export class Dashboard {
     b2.onclick = () => void this.download('activity');
     dl.append(b1, b2);
     r.append(dl);
+  }
+
+  private bar: HTMLElement | null = null;
+
+  private makeBar(): HTMLElement {
+    const bar = el('div', undefined, 'row');
+    const button = (id: string, text: string, title: string, fn: () => void) => {
+      const b = el('button', text);
+      b.id = id;
+      b.title = title;
+      b.onclick = fn;
+      bar.append(b);
+    };
+    button('dash-follow', 'Follow me', 'every student watches your session (brings everyone back)', () => this.send({ type: 'class_mode', mode: 'follow' }));
+    button('dash-explore', 'Explore', 'every student gets a private copy of your scene to change', () => this.send({ type: 'class_mode', mode: 'explore' }));
+    button('dash-push', 'Push my scene', 'every exploring student starts again from your current scene', () => this.send({ type: 'class_push' }));
+    button('dash-pause', 'Pause all', "pause your session and every student's", () => this.send({ type: 'class_pause' }));
+    button('dash-unshow', 'Stop showing', 'everyone back to their own copy', () => this.send({ type: 'class_show', name: null }));
+    return bar;
   }
 
   private renderHandins(r: HTMLElement, withStudent: boolean): void {
