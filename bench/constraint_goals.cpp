@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -74,13 +75,22 @@ int main(int argc, char** argv) {
         {"02-top", "top", 4.0, {{"nutation_period", 5e-4, false}, {"mean_precession", 2e-4, false}, {"max_tilt", 0.01, true}}},
     };
     struct Method {
+        const char* label;
         const char* name;
         bool is_new;
         double dt0;  // first rung of the ladder [s]
+        std::map<std::string, double> options;
     };
-    const std::vector<Method> methods = {{"verlet", false, 1.25e-4}, {"rk4", false, 1.25e-4},
-                                         {"implicit_midpoint", false, 5e-4}, {"rattle", true, 1e-3},
-                                         {"rattle4", true, 1e-3}};
+    // rattle and rattle4 twice: as they run (the dense solver on an independent subset of the
+    // constraints, Newton for SHAKE) and with reduce = 0 (the whole redundant set, quasi-Newton:
+    // the solver before), so the speed-up is measured in this one run.
+    const std::vector<Method> methods = {{"verlet", "verlet", false, 1.25e-4, {}},
+                                         {"rk4", "rk4", false, 1.25e-4, {}},
+                                         {"implicit_midpoint", "implicit_midpoint", false, 5e-4, {}},
+                                         {"rattle", "rattle", true, 1e-3, {}},
+                                         {"rattle4", "rattle4", true, 1e-3, {}},
+                                         {"rattle/whole", "rattle", true, 1e-3, {{"reduce", 0}}},
+                                         {"rattle4/whole", "rattle4", true, 1e-3, {{"reduce", 0}}}};
     for (const auto& lesson : lessons) {
         const SceneSpec base = load(dir / lesson.id / "scene.json");
         std::printf("== %s (%s, %g s); goals:", lesson.id, lesson.kind, lesson.duration);
@@ -95,9 +105,9 @@ int main(int argc, char** argv) {
                 SceneSpec s = base;
                 s.integrator.name = m.name;
                 s.integrator.dt = dt;
-                s.integrator.options.clear();
+                s.integrator.options = m.options;
                 Cell c;
-                c.method = m.name;
+                c.method = m.label;
                 c.dt = dt;
                 // Errors from the lesson analysis (which samples the diagnostics after every step);
                 // wall time from plain stepping over the same duration, median of `repeats`.
@@ -125,7 +135,7 @@ int main(int argc, char** argv) {
                     c.errors.push_back(e);
                     c.ok = c.ok && e <= g.limit;
                 }
-                std::printf("%-18s %10.4g %6s", m.name, dt, !c.stable ? "unst" : c.ok ? "met" : "miss");
+                std::printf("%-18s %10.4g %6s", m.label, dt, !c.stable ? "unst" : c.ok ? "met" : "miss");
                 for (double e : c.errors) std::printf(" %16.3e", e);
                 std::printf(" %11.4g %11.4g %11llu\n", c.wall, c.cpu, static_cast<unsigned long long>(c.steps));
                 std::fflush(stdout);
@@ -134,19 +144,34 @@ int main(int argc, char** argv) {
                 if (!c.stable || (!c.ok && last_ok.ok && dt >= 4 * last_ok.dt)) break;
             }
             if (last_ok.ok) best.push_back(last_ok);
-            else std::printf("%-18s meets the goals at no step of the ladder\n", m.name);
+            else std::printf("%-18s meets the goals at no step of the ladder\n", m.label);
         }
         // Cheapest by CPU time (the wall clock of a shared machine is mostly other people's work);
         // the wall-time ratio of the same two runs is printed beside it.
         const Cell* old_best = nullptr;
         const Cell* new_best = nullptr;
+        const Cell* whole_best = nullptr;  // the constraint methods with the solver before (reduce = 0)
         std::printf("-- %s: cheapest run meeting the goals, per method\n", lesson.id);
         for (const auto& c : best) {
             std::printf("   %-18s dt = %-10.4g wall %.4g s, cpu %.4g s\n", c.method.c_str(), c.dt, c.wall, c.cpu);
             const bool is_new = c.method == "rattle" || c.method == "rattle4";
-            const Cell*& slot = is_new ? new_best : old_best;
+            const bool whole = c.method.find("/whole") != std::string::npos;
+            const Cell*& slot = whole ? whole_best : is_new ? new_best : old_best;
             if (!slot || c.cpu < slot->cpu) slot = &c;
         }
+        // The solver's speed-up: each method at the same step, as it runs over reduce = 0.
+        for (const auto& c : best) {
+            if (c.method.find("/whole") == std::string::npos) continue;
+            const std::string base = c.method.substr(0, c.method.find('/'));
+            for (const auto& d : best)
+                if (d.method == base && d.dt == c.dt)
+                    std::printf("-- %s: %s at dt %g: cpu %.4g s with the subset solver, %.4g s on the whole set (%.2fx faster)\n",
+                                lesson.id, base.c_str(), c.dt, d.cpu, c.cpu, c.cpu / d.cpu);
+        }
+        if (old_best && whole_best)
+            std::printf("-- %s: before (reduce = 0): cheapest new (%s, dt %g) / cheapest existing: cpu %.3g, wall %.3g\n",
+                        lesson.id, whole_best->method.c_str(), whole_best->dt, whole_best->cpu / old_best->cpu,
+                        whole_best->wall / old_best->wall);
         if (old_best && new_best)
             std::printf("-- %s: cheapest new (%s, dt %g) / cheapest existing (%s, dt %g): cpu %.3g, wall %.3g "
                         "(goal <= 0.2)\n\n",

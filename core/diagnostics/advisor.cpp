@@ -371,8 +371,9 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
         l.label = std::string(make_integrator(name)->label());
         if (is_constraint_method(name)) {
             // The constraint methods: the limit is set by the motion the constraints leave (soft
-            // springs, contact, the body's rotation), not by the rigid springs' omega_max.
-            detail::constraint_limit(m, s, r.omega_max, l);
+            // springs, the load they carry, contact, the body's rotation), not by the rigid springs'
+            // omega_max.
+            detail::constraint_limit(m, s, r.omega_max, r.omega_contact, l);
             l.basis = "constraints";
             r.limits.push_back(l);
             continue;

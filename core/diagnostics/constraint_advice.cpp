@@ -1,18 +1,33 @@
 // The step limit of the constraint integrators (constraint_advice.hpp). The springs made
 // constraints have no frequency left; what the method integrates explicitly is the soft springs
 // (velocity Verlet on them: h omega < 2 for rattle, the triple jump's smaller interval for rattle4),
-// plane contact (penalty forces) and the body's rotation, which a rotating mode sees added to its
-// own frequency (as in the advisor's omega_step), and which SHAKE follows along the start-of-step
-// directions only while each constraint turns less than about a radian per step (kTurn below).
+// plane contact (penalty forces), the load the constraints carry and the body's rotation, which a
+// rotating mode sees added to its own frequency (as in the advisor's omega_step), and which SHAKE
+// follows along the start-of-step directions only while each constraint turns less than about a
+// radian per step (kTurn below).
+//
+// The load: the force elements (gravity, soft springs, planes) pull on the constrained body, and
+// the constraint forces that hold them, f_c = lambda_c r_c on b and -lambda_c r_c on a (r_c = x_b -
+// x_a, G W G^T lambda = -G W f: the accelerations keep every d^2/dt^2 |r_c|^2 / 2 at zero without the
+// velocity term, which the rotation rate already counts), act on a displaced body as the stiffness
+// K = -sum_c lambda_c H_c, H_c = [[I, -I], [-I, I]] on (a, b) (the Hessian of g_c = (|r_c|^2 - d_c^2)
+// / 2). On the motions the constraints allow (the null space of G) that is the linearised dynamics:
+// for a rigid pendulum its eigenvalue is M g d / I, the small-oscillation frequency squared (a
+// self-stress of redundant constraints adds nothing there: sum_c lambda_c r_c r_c^T = 0 for it), for
+// a hanging chain its fastest transverse mode. omega_load = sqrt(max |eigenvalue|) of W^1/2 K W^1/2
+// projected on that null space (dense, small bodies), or a Gershgorin bound of the unprojected
+// matrix (large bodies: larger, so the advice stays on the safe side).
 #include "diagnostics/constraint_advice.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 
 #include <Eigen/Dense>
 
+#include "forces/forces.hpp"
 #include "hooke/constraints.hpp"
 
 namespace hooke::detail {
@@ -108,16 +123,180 @@ double rotation_rate(const Model& m, const State& s) {
     return w.norm();
 }
 
+
+constexpr std::size_t kDenseDofs = 384;  // free coordinates up to which the load is projected exactly
+
+/// lambda of the constraints `cons` (spring indices) holding the force elements' load f (3 n entries,
+/// the free particles' used), G W G^T lambda = -G W f, by conjugate gradients on the regularised
+/// normal equations (matrix-free; from zero, so the redundant constraints' self-stress stays out).
+std::vector<double> load_multipliers(const Model& m, const State& s, const std::vector<std::size_t>& cons,
+                                     const std::vector<double>& f) {
+    const std::size_t nc = cons.size(), n = m.n;
+    std::vector<double> r(3 * nc);
+    for (std::size_t c = 0; c < nc; ++c) {
+        const std::size_t a = m.spring_a[cons[c]], b = m.spring_b[cons[c]];
+        for (int q = 0; q < 3; ++q) r[3 * c + q] = s.x[3 * b + q] - s.x[3 * a + q];
+    }
+    std::vector<double> acc(3 * n);
+    double dmax = 0;
+    for (std::size_t c = 0; c < nc; ++c) {
+        const std::size_t a = m.spring_a[cons[c]], b = m.spring_b[cons[c]];
+        const double rr = r[3 * c] * r[3 * c] + r[3 * c + 1] * r[3 * c + 1] + r[3 * c + 2] * r[3 * c + 2];
+        dmax = std::max(dmax, rr * (m.inv_mass[a] + m.inv_mass[b]));
+    }
+    const double mu = 1e-12 * dmax;
+    auto apply = [&](const std::vector<double>& l, std::vector<double>& out) {  // out = (G W G^T + mu) l
+        std::fill(acc.begin(), acc.end(), 0.0);
+        for (std::size_t c = 0; c < nc; ++c) {
+            const std::size_t a = m.spring_a[cons[c]], b = m.spring_b[cons[c]];
+            for (int q = 0; q < 3; ++q) {
+                acc[3 * b + q] += m.inv_mass[b] * l[c] * r[3 * c + q];
+                acc[3 * a + q] -= m.inv_mass[a] * l[c] * r[3 * c + q];
+            }
+        }
+        for (std::size_t c = 0; c < nc; ++c) {
+            const std::size_t a = m.spring_a[cons[c]], b = m.spring_b[cons[c]];
+            double d = 0;
+            for (int q = 0; q < 3; ++q) d += r[3 * c + q] * (acc[3 * b + q] - acc[3 * a + q]);
+            out[c] = d + mu * l[c];
+        }
+    };
+    std::vector<double> rhs(nc), lambda(nc, 0.0), res(nc), p(nc), ap(nc);
+    for (std::size_t c = 0; c < nc; ++c) {
+        const std::size_t a = m.spring_a[cons[c]], b = m.spring_b[cons[c]];
+        double d = 0;
+        for (int q = 0; q < 3; ++q) d += r[3 * c + q] * (m.inv_mass[b] * f[3 * b + q] - m.inv_mass[a] * f[3 * a + q]);
+        rhs[c] = -d;
+    }
+    auto dot = [](const std::vector<double>& x, const std::vector<double>& y) {
+        double q = 0;
+        for (std::size_t i = 0; i < x.size(); ++i) q += x[i] * y[i];
+        return q;
+    };
+    res = rhs;
+    p = res;
+    double rr = dot(res, res);
+    const double stop = 1e-24 * std::max(rr, 1e-300);
+    const std::size_t max_it = std::min<std::size_t>(std::max<std::size_t>(2 * nc, 50), 400);
+    for (std::size_t it = 0; it < max_it && rr > stop; ++it) {
+        apply(p, ap);
+        const double pap = dot(p, ap);
+        if (!(pap > 0)) break;
+        const double alpha = rr / pap;
+        for (std::size_t c = 0; c < nc; ++c) {
+            lambda[c] += alpha * p[c];
+            res[c] -= alpha * ap[c];
+        }
+        const double next = dot(res, res);
+        for (std::size_t c = 0; c < nc; ++c) p[c] = res[c] + next / rr * p[c];
+        rr = next;
+    }
+    return lambda;
+}
+
+/// omega_load (see the head of this file): the force elements' load on the constraints `cons`.
+double load_frequency(const Model& m, const State& s, const std::vector<std::uint8_t>& constraint, bool& projected) {
+    projected = false;
+    const std::size_t nf = m.n_free;
+    std::vector<std::size_t> cons;
+    for (std::size_t k = 0; k < m.n_springs(); ++k)
+        if (constraint[k] && (m.spring_a[k] < nf || m.spring_b[k] < nf)) cons.push_back(k);
+    if (nf == 0 || cons.empty()) return 0;
+    // The force elements: the model without its constraint springs.
+    Model soft = m;
+    soft.spring_a.clear();
+    soft.spring_b.clear();
+    soft.spring_k.clear();
+    soft.spring_c.clear();
+    soft.spring_rest.clear();
+    soft.spring_rigid.clear();
+    soft.spring_ids.clear();
+    for (std::size_t k = 0; k < m.n_springs(); ++k) {
+        if (constraint[k]) continue;
+        soft.spring_a.push_back(m.spring_a[k]);
+        soft.spring_b.push_back(m.spring_b[k]);
+        soft.spring_k.push_back(m.spring_k[k]);
+        soft.spring_c.push_back(m.spring_c[k]);
+        soft.spring_rest.push_back(m.spring_rest[k]);
+    }
+    // Loads only: no dashpots, no friction (at rest they carry nothing; friction's cap needs a step).
+    soft.terms.spring_damping = false;
+    soft.terms.plane_friction = false;
+    soft.terms.plane_damping = false;
+    soft.incidence = std::make_shared<const SpringIncidence>(spring_incidence(soft));
+    std::vector<double> f(3 * m.n, 0.0);
+    eval_force(soft, s.x.data(), s.v.data(), 0.0, f.data());
+    for (std::size_t i = 3 * nf; i < 3 * m.n; ++i) f[i] = 0.0;
+    const std::vector<double> lambda = load_multipliers(m, s, cons, f);
+    const std::size_t nc = cons.size(), dofs = 3 * nf;
+    if (dofs <= kDenseDofs && nc <= 4 * kDenseDofs) {
+        // B = W^1/2 K W^1/2 and J = G W^1/2 in mass-weighted coordinates; the eigenvalues of B on
+        // the null space of J.
+        Eigen::MatrixXd B = Eigen::MatrixXd::Zero(Eigen::Index(dofs), Eigen::Index(dofs));
+        Eigen::MatrixXd J = Eigen::MatrixXd::Zero(Eigen::Index(nc), Eigen::Index(dofs));
+        for (std::size_t c = 0; c < nc; ++c) {
+            const std::size_t a = m.spring_a[cons[c]], b = m.spring_b[cons[c]];
+            const double sa = a < nf ? std::sqrt(m.inv_mass[a]) : 0.0, sb = b < nf ? std::sqrt(m.inv_mass[b]) : 0.0;
+            const double l = lambda[c];
+            for (int q = 0; q < 3; ++q) {
+                const double rq = s.x[3 * b + q] - s.x[3 * a + q];
+                if (a < nf) {
+                    J(Eigen::Index(c), Eigen::Index(3 * a + q)) = -rq * sa;
+                    B(Eigen::Index(3 * a + q), Eigen::Index(3 * a + q)) -= l * sa * sa;
+                }
+                if (b < nf) {
+                    J(Eigen::Index(c), Eigen::Index(3 * b + q)) = rq * sb;
+                    B(Eigen::Index(3 * b + q), Eigen::Index(3 * b + q)) -= l * sb * sb;
+                }
+                if (a < nf && b < nf) {
+                    B(Eigen::Index(3 * a + q), Eigen::Index(3 * b + q)) += l * sa * sb;
+                    B(Eigen::Index(3 * b + q), Eigen::Index(3 * a + q)) += l * sa * sb;
+                }
+            }
+        }
+        const Eigen::BDCSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
+        const auto& sv = svd.singularValues();
+        const double smax = sv.size() > 0 ? sv(0) : 0.0;
+        Eigen::Index rank = 0;
+        for (Eigen::Index i = 0; i < sv.size(); ++i) rank += sv(i) > 1e-9 * smax ? 1 : 0;
+        const Eigen::Index free_dims = Eigen::Index(dofs) - rank;
+        projected = true;
+        if (free_dims == 0) return 0;
+        const Eigen::MatrixXd N = svd.matrixV().rightCols(free_dims);
+        const Eigen::MatrixXd reduced = N.transpose() * B * N;
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (reduced + reduced.transpose()), Eigen::EigenvaluesOnly);
+        const auto& ev = eig.eigenvalues();
+        return std::sqrt(std::max(std::fabs(ev(0)), std::fabs(ev(ev.size() - 1))));
+    }
+    // Gershgorin on W^1/2 |K| W^1/2: per particle p, sum over its constraints of |lambda_c| (w_p +
+    // sqrt(w_p w_q)).
+    std::vector<double> row(nf, 0.0);
+    for (std::size_t c = 0; c < nc; ++c) {
+        const std::size_t a = m.spring_a[cons[c]], b = m.spring_b[cons[c]];
+        const double l = std::fabs(lambda[c]);
+        const double wa = a < nf ? m.inv_mass[a] : 0.0, wb = b < nf ? m.inv_mass[b] : 0.0;
+        if (a < nf) row[a] += l * (wa + std::sqrt(wa * wb));
+        if (b < nf) row[b] += l * (wb + std::sqrt(wa * wb));
+    }
+    double worst = 0;
+    for (double e : row) worst = std::max(worst, e);
+    return std::sqrt(worst);
+}
+
 }  // namespace
 
-ConstraintMotion constraint_motion(const Model& m, const State& s, std::string_view) {
+ConstraintMotion constraint_motion(const Model& m, const State& s, std::string_view integrator) {
     ConstraintMotion r;
-    auto use = select_constraints(m.integrator.constraints, m.spring_k, m.spring_rigid);
-    for (auto& u : use) {
-        r.constraints += u;
-        u = !u;
+    // xpbd makes every spring a compliant constraint; rattle and rattle4 follow the selection.
+    std::vector<std::uint8_t> chosen = integrator == "xpbd" ? std::vector<std::uint8_t>(m.n_springs(), 1)
+                                                            : select_constraints(m.integrator.constraints, m.spring_k, m.spring_rigid);
+    std::vector<std::uint8_t> soft(chosen.size());
+    for (std::size_t k = 0; k < chosen.size(); ++k) {
+        r.constraints += chosen[k];
+        soft[k] = !chosen[k];
     }
-    r.omega_soft = omega_of(m, s, use);
+    r.omega_soft = omega_of(m, s, soft);
+    r.omega_load = load_frequency(m, s, chosen, r.load_projected);
     for (const auto& pl : m.planes) {
         for (std::size_t p = 0; p < m.n_free; ++p) {
             const double* x = &s.x[3 * p];
@@ -127,29 +306,67 @@ ConstraintMotion constraint_motion(const Model& m, const State& s, std::string_v
         }
     }
     r.omega_body = rotation_rate(m, s);
-    r.omega_step = std::hypot(r.omega_soft, r.omega_contact) + r.omega_body;
+    r.omega_step = std::hypot(std::hypot(r.omega_soft, r.omega_load), r.omega_contact) + r.omega_body;
     return r;
 }
 
-void constraint_limit(const Model& m, const State& s, double omega_max, StabilityReport::Limit& l) {
-    const ConstraintMotion c = constraint_motion(m, s, l.integrator);
+void constraint_limit(const Model& m, const State& s, double omega_max, double omega_contact, StabilityReport::Limit& l) {
+    ConstraintMotion c = constraint_motion(m, s, l.integrator);
+    if (omega_contact > c.omega_contact) {
+        c.omega_step += std::hypot(std::hypot(c.omega_soft, c.omega_load), omega_contact) -
+                        std::hypot(std::hypot(c.omega_soft, c.omega_load), c.omega_contact);
+        c.omega_contact = omega_contact;
+    }
+    const double inf = std::numeric_limits<double>::infinity();
+    const bool xpbd = l.integrator == "xpbd";
+    // What sets omega_step: the largest of its terms.
+    const char* what = "the soft springs";
+    double top = c.omega_soft;
+    if (c.omega_load > top) top = c.omega_load, what = "the load the constraints carry (gravity, soft springs, contact)";
+    if (c.omega_contact > top) top = c.omega_contact, what = "plane contact";
+    if (c.omega_body > top) top = c.omega_body, what = "the body's rotation";
+    char buf[640];
+    if (xpbd) {
+        // Every substep of h / substeps is a linearised implicit Euler step of the remaining motion
+        // (a pendulum's projection is exactly that, theta' (1 + (h w)^2) = theta + h theta_dot), so
+        // no step is unstable; each substep keeps 1 / (1 + (h_s w)^2) of a mode's energy, 2 pi / (h_s w)
+        // substeps a period: the loss per period is about 2 pi h_s w. The advice keeps it within 1 %.
+        constexpr double kLossPerPeriod = 0.01;
+        double substeps = 1;
+        if (auto it = m.integrator.options.find("substeps"); it != m.integrator.options.end() && it->second >= 1)
+            substeps = it->second;
+        l.stable_dt = c.omega_step > 0 ? substeps * kLossPerPeriod / (2 * std::numbers::pi * c.omega_step) : inf;
+        l.h_omega = std::isfinite(l.stable_dt) && omega_max > 0 ? l.stable_dt * omega_max : inf;
+        std::snprintf(buf, sizeof buf,
+                      "%s is stable at any step (implicit on its %zu compliant constraints); this is its accurate step, set by %s: "
+                      "soft springs %.4g rad/s, load on the constraints %.4g rad/s, contact %.4g rad/s, body rotation %.4g rad/s "
+                      "(omega_step = %.4g rad/s; each of %g substeps damps that motion as implicit Euler does, losing "
+                      "2 pi h_s omega_step of its energy per period: at most %g with dt <= %.3g s), not the springs' omega_max = %.4g rad/s",
+                      l.label.c_str(), c.constraints, c.omega_step > 0 ? what : "nothing (no motion is left)", c.omega_soft,
+                      c.omega_load, c.omega_contact, c.omega_body, c.omega_step, substeps, kLossPerPeriod, l.stable_dt, omega_max);
+        l.note = buf;
+        return;
+    }
     const double z = stability_limit(l.integrator, 0.0);  // undamped: the soft springs' dashpots only help
     // SHAKE corrects along the start-of-step directions, and its equations lose their solution when
     // a constraint turns too far in one (sub)step: measured on the lesson top (spin 100 rad/s), rattle
     // converges at 0.8 rad per step and fails at 1.0 (rattle4 likewise on its largest substep,
     // |w0| h = 1.70 h). The limit keeps every substep's turn within kTurn.
     const double max_weight = l.integrator == "rattle4" ? (std::cbrt(2.0) / (2.0 - std::cbrt(2.0))) : 1.0;
-    const double dt_linear = c.omega_step > 0 ? z / c.omega_step : std::numeric_limits<double>::infinity();
-    const double dt_turn = c.omega_body > 0 ? kTurn / (max_weight * c.omega_body) : std::numeric_limits<double>::infinity();
+    const double dt_linear = c.omega_step > 0 ? z / c.omega_step : inf;
+    const double dt_turn = c.omega_body > 0 ? kTurn / (max_weight * c.omega_body) : inf;
     l.stable_dt = std::min(dt_linear, dt_turn);
-    l.h_omega = std::isfinite(l.stable_dt) && omega_max > 0 ? l.stable_dt * omega_max : std::numeric_limits<double>::infinity();
-    char buf[480];
+    l.h_omega = std::isfinite(l.stable_dt) && omega_max > 0 ? l.stable_dt * omega_max : inf;
+    const char* limiter = !std::isfinite(l.stable_dt) ? "nothing (no motion is left)"
+                          : dt_turn <= dt_linear    ? "SHAKE's turn per substep"
+                                                    : what;
     std::snprintf(buf, sizeof buf,
-                  "%s's limit is on the fastest motion its %zu constraints leave: soft springs %.4g rad/s, "
-                  "contact %.4g rad/s, body rotation %.4g rad/s (h*omega_step < %.3g with omega_step = %.4g rad/s, "
-                  "and at most %.2g rad of turn per substep: dt <= %.3g s), not the rigid springs' omega_max = %.4g rad/s",
-                  l.label.c_str(), c.constraints, c.omega_soft, c.omega_contact, c.omega_body, z, c.omega_step, kTurn,
-                  dt_turn, omega_max);
+                  "%s's limit is on the fastest motion its %zu constraints leave, here %s: soft springs %.4g rad/s, "
+                  "load on the constraints %.4g rad/s, contact %.4g rad/s, body rotation %.4g rad/s (h*omega_step < %.3g "
+                  "with omega_step = %.4g rad/s, and at most %.2g rad of turn per substep: dt <= %.3g s), not the rigid "
+                  "springs' omega_max = %.4g rad/s",
+                  l.label.c_str(), c.constraints, limiter, c.omega_soft, c.omega_load, c.omega_contact, c.omega_body, z,
+                  c.omega_step, kTurn, dt_turn, omega_max);
     l.note = buf;
 }
 

@@ -8,17 +8,26 @@ namespace hooke::detail {
 struct ConstraintMotion {
     double omega_soft = 0;     ///< largest eigenfrequency of the springs left as force elements [rad/s]
     double omega_contact = 0;  ///< stiffest plane contact at the state, sqrt(2 K / (m d^3)) [rad/s]
+    double omega_load = 0;     ///< the constraint forces that carry the force elements' load (gravity,
+                               ///< soft springs, contact) as a stiffness on the motions the constraints
+                               ///< allow: sqrt of the largest |eigenvalue| of that linearisation [rad/s]
     double omega_body = 0;     ///< |omega| of the free particles' rotation about their centre of mass [rad/s]
-    double omega_step = 0;     ///< hypot(omega_soft, omega_contact) + omega_body: limits the step [rad/s]
+    double omega_step = 0;     ///< hypot(omega_soft, omega_load, omega_contact) + omega_body: limits the step [rad/s]
+    bool load_projected = false;  ///< omega_load is the eigenvalue on the allowed motions (dense, small
+                                  ///< bodies); otherwise a Gershgorin bound of the unprojected stiffness
     std::size_t constraints = 0;  ///< springs made constraints
 };
 
 /// The motion a constraint method `integrator` integrates on this model at this state.
 ConstraintMotion constraint_motion(const Model& model, const State& state, std::string_view integrator);
 
-/// The advisor's limit for a constraint method: stable_dt = stability_limit(integrator) / omega_step,
-/// h_omega = stable_dt * omega_max (so dt * omega_max / h_omega = dt / stable_dt, as for the others),
-/// and a note naming the motion that sets it.
-void constraint_limit(const Model& model, const State& state, double omega_max, StabilityReport::Limit& limit);
+/// The advisor's limit for a constraint method. rattle, rattle4: stable_dt = stability_limit(integrator)
+/// / omega_step, and at most kTurn rad of body rotation per substep. xpbd (unconditionally stable):
+/// the accurate step at which its numerical damping takes at most 1 % of the energy of the fastest
+/// remaining motion per period of it. h_omega = stable_dt * omega_max (so dt * omega_max / h_omega =
+/// dt / stable_dt, as for the others), and a note naming the motion that sets it. `omega_contact` is
+/// the stiffest contact the advisor's pilot met (0 without one): it counts beside the state's own.
+void constraint_limit(const Model& model, const State& state, double omega_max, double omega_contact,
+                      StabilityReport::Limit& limit);
 
 }  // namespace hooke::detail

@@ -13,15 +13,21 @@
 // started stretched by its spin stays at that shape), or the rest lengths L0 with the option
 // rest_lengths = 1. The lesson bodies are over-constrained (the cube: 28 constraints for 18
 // degrees of freedom), so G M^-1 G^T is singular. Up to kDenseMax constraints both projections
-// are Newton iterations on the normal equations with that matrix, regularised,
-// (G M^-1 G^T + mu I) dl = -g, mu = 1e-9 of its largest diagonal entry, factorised by Cholesky
-// once per step: SHAKE uses G at the start of the step (a quasi-Newton iteration; the matrix is
-// the previous step's RATTLE matrix, reused), RATTLE the one at the end (a linear problem: one
-// solve and a refinement). The regularisation only slows the iteration by mu over the smallest
-// non-zero eigenvalue, and its null-space part of dl does not move the particles (G^T dl = 0).
-// When the quasi-Newton iteration converges slowly (the residual falls by less than 4x per
-// iteration: the body turns far in one step), SHAKE goes on with Newton's exact Jacobian
-// G(x) M^-1 G0^T, factorised by a rank-revealing LU (Eigen::FullPivLU) at every iteration.
+// are Newton iterations on the normal equations, on a largest independent subset of the
+// constraints chosen once (column-pivoted QR of G^T at the first state: the cube's 18 of 28): the
+// subset spans the same correction directions M^-1 G^T, so where it holds the rigid body's
+// redundant constraints hold too; every step checks all of them, and goes back to the whole set
+// (below) the first time one does not. On the subset SHAKE is Newton with the Jacobian
+// G(x) M^-1 G0^T factorised (partial-pivot LU) at the predicted positions and kept while the
+// residual falls at least 4x per iteration; RATTLE, a linear problem, is one solve with
+// (G M^-1 G^T + mu I), mu = 1e-9 of its largest diagonal entry, factorised by Cholesky once per
+// step at the end positions, and a check. On the whole set (no independent subset found, or after
+// the fallback) SHAKE is a quasi-Newton iteration with that regularised Cholesky of the
+// start-of-step matrix (the previous step's RATTLE matrix, reused): the regularisation only slows
+// it by mu over the smallest non-zero eigenvalue, and its null-space part of dl does not move the
+// particles (G^T dl = 0); when it converges slowly (the residual falls by less than 4x per
+// iteration: the body turns far in one step) SHAKE goes on with Newton's exact Jacobian,
+// factorised by a rank-revealing LU (Eigen::FullPivLU) at every iteration.
 // Above kDenseMax constraints both are Gauss-Seidel sweeps over the constraints (SHAKE and
 // RATTLE as first written, no factorisation). Both stop when every constraint holds to the
 // relative tolerance `tol` (|d'^2 - d^2| / (2 d^2) for positions, |n . (v_b - v_a)| / v_scale
@@ -64,6 +70,10 @@ public:
                 if (value != 0 && value != 1)
                     throw std::invalid_argument(std::string(name()) + ": rest_lengths must be 0 or 1, got " + fmt(value));
                 rest_lengths_ = value == 1;
+            } else if (key == "reduce") {
+                if (value != 0 && value != 1)
+                    throw std::invalid_argument(std::string(name()) + ": reduce must be 0 or 1, got " + fmt(value));
+                reduce_ = value == 1;
             }
             // Other keys belong to other methods (a scene keeps its options across set_integrator).
         }
@@ -142,31 +152,90 @@ private:
             cons_.push_back(c);
         }
         soft_.incidence = std::make_shared<const SpringIncidence>(spring_incidence(soft_));
-        // Per free particle, the constraints that move it and the sign of their pull on it.
-        touch_offsets_.assign(m.n + 1, 0);
-        for (const auto& c : cons_) {
-            ++touch_offsets_[c.a + 1];
-            ++touch_offsets_[c.b + 1];
-        }
-        for (std::size_t p = 0; p < m.n; ++p) touch_offsets_[p + 1] += touch_offsets_[p];
-        touch_.assign(2 * cons_.size(), {0, 0.0});
-        std::vector<std::uint32_t> fill(touch_offsets_.begin(), touch_offsets_.end() - 1);
-        for (std::size_t k = 0; k < cons_.size(); ++k) {
-            touch_[fill[cons_[k].a]++] = {std::uint32_t(k), -cons_[k].wa};
-            touch_[fill[cons_[k].b]++] = {std::uint32_t(k), cons_[k].wb};
-        }
-        const auto nc = Eigen::Index(cons_.size());
         dense_ = cons_.size() <= kDenseMax;
-        if (dense_) {
-            mat_.setZero(nc, nc);
-            rhs_.setZero(nc);
-            sol_.setZero(nc);
-            dirs_.assign(3 * cons_.size(), 0.0);
-        }
+        all_.resize(cons_.size());
+        for (std::size_t k = 0; k < cons_.size(); ++k) all_[k] = std::uint32_t(k);
+        act_ = all_;
+        independent_ = false;
+        if (dense_ && reduce_ && !cons_.empty()) choose_independent(s);
+        build_touch();
         factored_ = false;
         v_dependent_ = soft_.terms.spring_damping || m.terms.plane_friction || m.terms.plane_damping;
         x0_.assign(3 * m.n, 0.0);
         cache_ok_ = false;
+    }
+
+    /// The constraints the dense solver works on: a largest independent subset of the rows of G
+    /// at the first state (column-pivoted QR of G^T, rank at 1e-10 of the largest pivot). A rigid
+    /// body's redundant constraints (the cube: 28 springs, 18 degrees of freedom) then hold with
+    /// the others: the correction space M^-1 G^T is the same, and every step checks all of them
+    /// (solve_all() goes back to the whole set if one does not).
+    void choose_independent(const State& s) {
+        const std::size_t nc = cons_.size();
+        Eigen::MatrixXd gt = Eigen::MatrixXd::Zero(Eigen::Index(3 * n_), Eigen::Index(nc));
+        for (std::size_t k = 0; k < nc; ++k) {
+            const auto& c = cons_[k];
+            for (int q = 0; q < 3; ++q) {
+                const double r = s.x[3 * std::size_t(c.b) + q] - s.x[3 * std::size_t(c.a) + q];
+                // Rows of pinned particles stay zero: they do not move.
+                if (c.wb > 0) gt(Eigen::Index(3 * c.b + q), Eigen::Index(k)) = r * std::sqrt(c.wb);
+                if (c.wa > 0) gt(Eigen::Index(3 * c.a + q), Eigen::Index(k)) = -r * std::sqrt(c.wa);
+            }
+        }
+        Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(gt);
+        qr.setThreshold(1e-10);  // rank() reads it; the pivots do not depend on it
+        const Eigen::Index rank = qr.rank();
+        if (rank <= 0 || std::size_t(rank) == nc) return;
+        std::vector<std::uint32_t> keep;
+        for (Eigen::Index i = 0; i < rank; ++i) keep.push_back(std::uint32_t(qr.colsPermutation().indices()(i)));
+        std::sort(keep.begin(), keep.end());
+        act_ = keep;
+        independent_ = true;
+    }
+
+    /// Back to every constraint (a redundant one was left unsatisfied by the subset).
+    void solve_all() {
+        act_ = all_;
+        independent_ = false;
+        build_touch();
+        factored_ = false;
+    }
+
+    /// Per particle, the active constraints that move it (as positions in act_) and the sign of
+    /// their pull on it; the solver's arrays sized to act_.
+    void build_touch() {
+        touch_offsets_.assign(n_ + 1, 0);
+        for (std::uint32_t k : act_) {
+            ++touch_offsets_[cons_[k].a + 1];
+            ++touch_offsets_[cons_[k].b + 1];
+        }
+        for (std::size_t p = 0; p < n_; ++p) touch_offsets_[p + 1] += touch_offsets_[p];
+        touch_.assign(2 * act_.size(), {0, 0.0});
+        std::vector<std::uint32_t> fill(touch_offsets_.begin(), touch_offsets_.end() - 1);
+        for (std::size_t i = 0; i < act_.size(); ++i) {
+            const auto& c = cons_[act_[i]];
+            touch_[fill[c.a]++] = {std::uint32_t(i), -c.wa};
+            touch_[fill[c.b]++] = {std::uint32_t(i), c.wb};
+        }
+        if (dense_) {
+            const auto na = Eigen::Index(act_.size());
+            mat_.setZero(na, na);
+            rhs_.setZero(na);
+            sol_.setZero(na);
+            dirs_.assign(3 * act_.size(), 0.0);
+        }
+    }
+
+    /// The largest relative residual |d'^2 - d^2| / (2 d^2) over every constraint (active or not).
+    double position_residual(const double* x) const {
+        double worst = 0;
+        for (const auto& c : cons_) {
+            const double* xa = &x[3 * std::size_t(c.a)];
+            const double* xb = &x[3 * std::size_t(c.b)];
+            const double r[3] = {xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]};
+            worst = std::max(worst, std::fabs(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] - c.d2) / (2 * c.d2));
+        }
+        return worst;
     }
 
     /// One velocity-Verlet step with SHAKE and RATTLE projections.
@@ -211,7 +280,7 @@ private:
         for (std::size_t i = 0; i < e; ++i) v[i] += hh * a[i];
         if (dense_) {
             factor(x);
-            st.solver_iterations += rattle_newton(v);
+            st.solver_iterations += rattle_newton(x, v);
         } else {
             st.solver_iterations += rattle(x, v);
         }
@@ -301,10 +370,10 @@ private:
     /// mat_ = G M^-1 G^T + mu I at positions x (rows: r_c . r_e summed over shared particles with
     /// their signed inverse masses), factorised; dirs_ = the constraint vectors r_c at x.
     void factor(const double* x) {
-        const std::size_t nc = cons_.size();
-        for (std::size_t k = 0; k < nc; ++k) {
-            const double* xa = &x[3 * std::size_t(cons_[k].a)];
-            const double* xb = &x[3 * std::size_t(cons_[k].b)];
+        const std::size_t na = act_.size();
+        for (std::size_t k = 0; k < na; ++k) {
+            const double* xa = &x[3 * std::size_t(cons_[act_[k]].a)];
+            const double* xb = &x[3 * std::size_t(cons_[act_[k]].b)];
             for (int q = 0; q < 3; ++q) dirs_[3 * k + q] = xb[q] - xa[q];
         }
         mat_.setZero();
@@ -326,43 +395,66 @@ private:
         mat_.diagonal().array() += 1e-9 * dmax;
         llt_.compute(mat_);
         if (llt_.info() != Eigen::Success) fail("SHAKE", 0, "the constraint matrix could not be factorised");
+        jac_ok_ = false;
         factored_ = true;
     }
 
-    /// SHAKE by quasi-Newton: x += M^-1 G0^T dl with (G0 M^-1 G0^T + mu I) dl = -g(x), g_c =
-    /// (|r_c|^2 - d_c^2) / 2; v follows by the same displacement / h.
+    /// SHAKE by Newton on the active constraints: x += M^-1 G0^T dl, g_c = (|r_c|^2 - d_c^2) / 2
+    /// at x driven to zero; v follows by the same displacement / h. On an independent set the
+    /// Jacobian G(x) M^-1 G0^T is regular: it is factorised (partial-pivot LU) at the predicted x
+    /// and kept while the residual falls at least 4x per iteration (refactorised at the current x
+    /// otherwise). On the whole, redundant set: quasi-Newton with the regularised start-of-step
+    /// matrix (G0 M^-1 G0^T + mu I), then Newton with the rank-revealing LU (Eigen::FullPivLU)
+    /// when that converges slowly (a large rotation per step).
     int shake_newton(double* x, double* v, double h) {
-        const std::size_t nc = cons_.size();
         const double inv_h = 1.0 / h;
-        double last = std::numeric_limits<double>::infinity();
+        double last = std::numeric_limits<double>::infinity(), last_act = last;
         bool exact = false;
         for (int it = 1; it <= max_iter_; ++it) {
-            double worst = 0;
-            for (std::size_t k = 0; k < nc; ++k) {
-                const double* xa = &x[3 * std::size_t(cons_[k].a)];
-                const double* xb = &x[3 * std::size_t(cons_[k].b)];
+            const std::size_t na = act_.size();
+            double worst_act = 0;
+            for (std::size_t k = 0; k < na; ++k) {
+                const auto& c = cons_[act_[k]];
+                const double* xa = &x[3 * std::size_t(c.a)];
+                const double* xb = &x[3 * std::size_t(c.b)];
                 const double r[3] = {xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]};
-                const double diff = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] - cons_[k].d2;
-                worst = std::max(worst, std::fabs(diff) / (2 * cons_[k].d2));
+                const double diff = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] - c.d2;
+                worst_act = std::max(worst_act, std::fabs(diff) / (2 * c.d2));
                 rhs_(Eigen::Index(k)) = -0.5 * diff;
             }
+            const double worst = independent_ && worst_act <= tol_ ? position_residual(x) : worst_act;
             if (!std::isfinite(worst)) fail("SHAKE", it, "the state is not finite");
             if (worst <= tol_) {
                 residual_ = std::max(residual_, worst);
                 return it;
             }
-            // The start-of-step matrix converges by about the constraints' turn per step each
-            // iteration; when that is slow (a large rotation per step), Newton with the exact
-            // Jacobian G(x) M^-1 G0^T, by a rank-revealing LU (it is singular when the
-            // constraints are redundant), for the rest.
-            if (!exact && it >= 2 && worst > 0.25 * last) exact = true;
-            last = worst;
-            if (exact) {
-                jacobian(x);
-                sol_ = lu_.compute(jac_).solve(rhs_);
-            } else {
-                sol_ = llt_.solve(rhs_);
+            if (independent_ && worst_act <= tol_ && worst_act > 0.25 * last_act) {
+                // The subset holds and no longer improves while a redundant constraint does not
+                // hold: the whole set from here on, along this step's start directions.
+                solve_all();
+                factor(x0_.data());
+                last = std::numeric_limits<double>::infinity();
+                --it;
+                continue;
             }
+            last_act = worst_act;
+            if (independent_) {
+                if (!jac_ok_ || (it >= 2 && worst > 0.25 * last)) {
+                    jacobian(x);
+                    plu_.compute(jac_);
+                    jac_ok_ = true;
+                }
+                sol_ = plu_.solve(rhs_);
+            } else {
+                if (!exact && it >= 2 && worst > 0.25 * last) exact = true;
+                if (exact) {
+                    jacobian(x);
+                    sol_ = lu_.compute(jac_).solve(rhs_);
+                } else {
+                    sol_ = llt_.solve(rhs_);
+                }
+            }
+            last = worst;
             apply(sol_, x, inv_h, v);
         }
         fail("SHAKE", max_iter_, "no convergence");
@@ -371,14 +463,14 @@ private:
     /// jac_ = G(x) M^-1 G0^T: rows the constraint vectors r_c at x, columns the directions r0_e the
     /// corrections move along (dirs_).
     void jacobian(const double* x) {
-        const std::size_t nc = cons_.size();
-        if (jac_.rows() != Eigen::Index(nc)) jac_.setZero(Eigen::Index(nc), Eigen::Index(nc));
+        const std::size_t na = act_.size();
+        if (jac_.rows() != Eigen::Index(na)) jac_.setZero(Eigen::Index(na), Eigen::Index(na));
         jac_.setZero();
         for (std::size_t p = 0; p + 1 < touch_offsets_.size(); ++p) {
             for (std::uint32_t i = touch_offsets_[p]; i < touch_offsets_[p + 1]; ++i) {
                 const auto [c, sc] = touch_[i];
-                const double* xa = &x[3 * std::size_t(cons_[c].a)];
-                const double* xb = &x[3 * std::size_t(cons_[c].b)];
+                const double* xa = &x[3 * std::size_t(cons_[act_[c]].a)];
+                const double* xb = &x[3 * std::size_t(cons_[act_[c]].b)];
                 const double rc[3] = {xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]};
                 for (std::uint32_t j = touch_offsets_[p]; j < touch_offsets_[p + 1]; ++j) {
                     const auto [e, se] = touch_[j];
@@ -390,25 +482,47 @@ private:
         }
     }
 
-    /// RATTLE by Newton (linear): v += M^-1 G^T dm with (G M^-1 G^T + mu I) dm = -G v.
-    int rattle_newton(double* v) {
-        const std::size_t nc = cons_.size();
+    /// RATTLE by Newton (linear): v += M^-1 G^T dm with (G M^-1 G^T + mu I) dm = -G v on the
+    /// active constraints; converged when every constraint (active or not) holds.
+    int rattle_newton(const double* x, double* v) {
         const double vscale = max_speed(v);
+        double last_act = std::numeric_limits<double>::infinity();
         for (int it = 1; it <= max_iter_; ++it) {
-            double worst = 0;
-            for (std::size_t k = 0; k < nc; ++k) {
-                const double* va = &v[3 * std::size_t(cons_[k].a)];
-                const double* vb = &v[3 * std::size_t(cons_[k].b)];
+            const std::size_t na = act_.size();
+            double worst_act = 0;
+            for (std::size_t k = 0; k < na; ++k) {
+                const auto& c = cons_[act_[k]];
+                const double* va = &v[3 * std::size_t(c.a)];
+                const double* vb = &v[3 * std::size_t(c.b)];
                 const double* r = &dirs_[3 * k];
                 const double rv = r[0] * (vb[0] - va[0]) + r[1] * (vb[1] - va[1]) + r[2] * (vb[2] - va[2]);
-                worst = std::max(worst, std::fabs(rv) / std::sqrt(cons_[k].d2));
+                worst_act = std::max(worst_act, std::fabs(rv) / std::sqrt(c.d2));
                 rhs_(Eigen::Index(k)) = -rv;
+            }
+            double worst = worst_act;
+            if (independent_ && worst_act <= tol_ * vscale) {
+                for (const auto& c : cons_) {
+                    const double* xa = &x[3 * std::size_t(c.a)];
+                    const double* xb = &x[3 * std::size_t(c.b)];
+                    const double* va = &v[3 * std::size_t(c.a)];
+                    const double* vb = &v[3 * std::size_t(c.b)];
+                    double rv = 0;
+                    for (int q = 0; q < 3; ++q) rv += (xb[q] - xa[q]) * (vb[q] - va[q]);
+                    worst = std::max(worst, std::fabs(rv) / std::sqrt(c.d2));
+                }
             }
             if (!std::isfinite(worst)) fail("RATTLE", it, "the state is not finite");
             if (worst <= tol_ * vscale) {
                 residual_ = std::max(residual_, vscale > 0 ? worst / vscale : 0.0);
                 return it;
             }
+            if (independent_ && worst_act <= tol_ * vscale && worst_act > 0.25 * last_act) {
+                solve_all();
+                factor(x);
+                --it;
+                continue;
+            }
+            last_act = worst_act;
             sol_ = llt_.solve(rhs_);
             apply(sol_, v, 0.0, nullptr);
         }
@@ -445,11 +559,14 @@ private:
     double tol_ = 1e-12;
     int max_iter_ = 1000;
     bool rest_lengths_ = false;
+    bool reduce_ = true;  // the dense solver on an independent subset (option reduce = 0: the whole set)
 
     const Model* model_ = nullptr;
     std::size_t n_ = 0, n_springs_ = 0;
     Model soft_;                    // the model with the constraint springs removed
     std::vector<Constraint> cons_;
+    std::vector<std::uint32_t> all_, act_;  // every constraint; the ones the dense solver works on
+    bool independent_ = false;              // act_ is an independent subset of all_
     static constexpr std::size_t kDenseMax = 512;  // the dense normal equations up to this many constraints
     bool dense_ = false, factored_ = false;
     std::vector<std::uint32_t> touch_offsets_;                // per particle, into touch_ (n + 1)
@@ -459,6 +576,8 @@ private:
     Eigen::LLT<Eigen::MatrixXd> llt_;
     Eigen::MatrixXd jac_;
     Eigen::FullPivLU<Eigen::MatrixXd> lu_;
+    Eigen::PartialPivLU<Eigen::MatrixXd> plu_;  // SHAKE's Jacobian on an independent set
+    bool jac_ok_ = false;                        // plu_ is this substep's
     Eigen::VectorXd rhs_, sol_;
     std::vector<double> x0_;        // positions at the start of the substep
     bool v_dependent_ = false;

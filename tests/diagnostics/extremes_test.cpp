@@ -1,9 +1,10 @@
 // Stability advice at the extremes: over tops, cubes, ropes and irregular bodies with k = 1e3..1e9
 // N/m, M = 1e-3..1e3 kg and spin 0..1000 rad/s, every integrator runs 3000 steps at half the
 // advised step through the Simulation (with its monitor) and must end with E + W within 5 % of the
-// start's energy scale (implicit Euler: not above it) unless the advisor warned for that scene;
-// the conditionally stable fixed-step methods run at twice the advised step and the monitor must
-// stop them with advice. HOOKE_EXTREMES_TABLE=1 prints one row per run (docs/accuracy.md), and
+// start's energy scale (implicit Euler and xpbd: not above it) unless the advisor warned for that
+// scene; the conditionally stable fixed-step methods of spring forces run at twice the advised step
+// and the monitor must stop them with advice (the constraint methods' advice is a bound from the
+// linearised remaining motion and SHAKE's turn per substep, not claimed to be sharp: not run there). HOOKE_EXTREMES_TABLE=1 prints one row per run (docs/accuracy.md), and
 // HOOKE_EXTREMES_THRESHOLD=1 adds the measured threshold of every integrator (bisection), and
 // HOOKE_EXTREMES_SHARD=I/N runs every N-th scene of the grid (scripts/extremes-table.sh).
 #include <cmath>
@@ -131,10 +132,11 @@ bool conditionally_stable(const std::string& name) {
 }
 
 /// The grid's criterion for a run: it finished without the monitor stopping it, stayed finite,
-/// and E + W stayed within 5 % of the start's energy scale (implicit Euler dissipates: only a rise
-/// counts).
+/// and E + W stayed within 5 % of the start's energy scale (implicit Euler and xpbd dissipate: only
+/// a rise counts).
 bool holds(const std::string& name, const Outcome& o) {
-    return o.finished && o.finite && (name == "implicit_euler" ? o.drift <= 0.05 : std::fabs(o.drift) <= 0.05);
+    const bool damps = name == "implicit_euler" || name == "xpbd";
+    return o.finished && o.finite && (damps ? o.drift <= 0.05 : std::fabs(o.drift) <= 0.05);
 }
 
 /// The measured stability threshold: the step, relative to the advice, at which `steps` steps
@@ -167,10 +169,6 @@ void check_scene(const Scene& sc, Tally& t, int index = -1) {
     const bool table = std::getenv("HOOKE_EXTREMES_TABLE") != nullptr;
     const bool thresholds = std::getenv("HOOKE_EXTREMES_THRESHOLD") != nullptr;
     for (const auto& name : integrator_names()) {
-        // The grid covers the integrators of spring forces. The constraint methods (rattle,
-        // rattle4, xpbd) take their limit from the motion their constraints leave, which this
-        // grid does not yet check: their advice at the extremes is open work.
-        if (is_constraint_method(name) || name == "xpbd") continue;
         const auto* lim = adv.find(name);
         REQUIRE(lim != nullptr);
         CAPTURE(sc.name);
@@ -178,7 +176,9 @@ void check_scene(const Scene& sc, Tally& t, int index = -1) {
         CAPTURE(lim->stable_dt);
         CAPTURE(codes);
         // The advice is always a finite step; in a scene without a warning it is positive for
-        // every method but explicit Euler (no step is stable on undamped springs).
+        // every method but explicit Euler (no step is stable on undamped springs). The constraint
+        // methods' (rattle, rattle4: stable; xpbd: accurate) rests on the motion their constraints
+        // leave: every scene of the grid has gravity on a pinned body (the load) or a floor.
         CHECK(std::isfinite(lim->stable_dt));
         if (!warned && name != "explicit_euler") CHECK(lim->stable_dt > 0);
         if (!(lim->stable_dt > 0) || !std::isfinite(lim->stable_dt)) {
@@ -350,9 +350,6 @@ TEST_CASE("every lesson at its own parameters: no warning, and a finite step for
         }
         for (const auto& l : r.limits) {
             CAPTURE(l.integrator);
-            // The constraint methods are advised "any step" for a body at rest (their limit is
-            // the motion the constraints leave): open work, not checked here.
-            if (is_constraint_method(l.integrator) || l.integrator == "xpbd") continue;
             CHECK(std::isfinite(l.stable_dt));
         }
         ++lessons;

@@ -320,7 +320,7 @@ TEST_CASE("rattle options: bad values rejected with the option named; a solver t
         return s;
     };
     for (auto [v, k] : {std::pair{0.0, "tol"}, std::pair{-1e-12, "tol"}, std::pair{0.0, "max_iterations"},
-                        std::pair{2.5, "max_iterations"}, std::pair{0.5, "rest_lengths"}}) {
+                        std::pair{2.5, "max_iterations"}, std::pair{0.5, "rest_lengths"}, std::pair{2.0, "reduce"}}) {
         CAPTURE(k);
         try {
             Simulation sim(make(v, k));
@@ -361,4 +361,38 @@ TEST_CASE("advisor: the constraint methods' limit is the fastest remaining motio
     CHECK(at_limit4.step(200) == RunStatus::ok);
     // dt * omega_max / h_omega = dt / stable_dt, as for the other methods.
     CHECK(2e-3 * r.omega_max / l->h_omega == doctest::Approx(2e-3 / l->stable_dt));
+}
+
+TEST_CASE("rattle's subset solver: the same run as the whole redundant set, to the solver tolerance") {
+    // reduce = 1 (default) solves on an independent subset of the constraints (the cube: 18 of 28)
+    // with Newton for SHAKE; reduce = 0 on every constraint by quasi-Newton. Both project to tol
+    // 1e-12 every step, so the runs may differ by the tolerance carried through the dynamics: at
+    // most 1e-12 of the body's size per step over 100 steps, times 10 for the growth of a
+    // difference over 0.2 to 3.2 s of a swing or a spin; and every constraint holds to tol.
+    struct Case {
+        const char* lesson;
+        const char* method;
+        double dt;
+    };
+    for (const Case c : {Case{"01-cube-pendulum", "rattle4", 3.2e-2}, Case{"02-top", "rattle", 2e-3}, Case{"02-top", "rattle4", 2e-3}}) {
+        CAPTURE(c.lesson);
+        CAPTURE(c.method);
+        SceneSpec s = with(test::lesson_scene(c.lesson), c.method, c.dt);
+        Simulation reduced(s);
+        s.integrator.options["reduce"] = 0;
+        Simulation whole(s);
+        const State start = whole.state();
+        REQUIRE(reduced.step(100) == RunStatus::ok);
+        REQUIRE(whole.step(100) == RunStatus::ok);
+        double diff = 0, size = 0;
+        for (std::size_t i = 0; i < start.x.size(); ++i) {
+            diff = std::max(diff, std::fabs(reduced.state().x[i] - whole.state().x[i]));
+            size = std::max(size, std::fabs(start.x[i]));
+        }
+        CAPTURE(diff);
+        CHECK(diff <= 10 * 100 * 1e-12 * size);
+        const Residual r = residual(reduced.model(), start, reduced.state());
+        CHECK(r.position <= 1e-12);
+        CHECK(r.velocity <= 1e-12);
+    }
 }
