@@ -283,6 +283,60 @@ double load_frequency(const Model& m, const State& s, const std::vector<std::uin
     return std::sqrt(worst);
 }
 
+
+/// The rotation a pinned body can gain by falling: a rigid body on a pivot, its free mass M with
+/// centre d from the pivot, has omega^2 <= omega_b^2 + 4 M g d / I (energy: the centre falls by at
+/// most 2 d), and M g d / I <= g min(1 / d, 1 / (2 r_g)) (I = I_c + M d^2 >= M d^2, and >= 2 M d r_g
+/// with r_g^2 = the smallest principal I_c / M). Returns sqrt(g min(...)) [rad/s]; 0 without a pin
+/// or gravity (a free body's weight does not turn it).
+double fall_rate(const Model& m, const State& s) {
+    const double g = std::sqrt(m.gravity[0] * m.gravity[0] + m.gravity[1] * m.gravity[1] + m.gravity[2] * m.gravity[2]);
+    if (m.pivot < 0 || !(g > 0) || m.n_free == 0) return 0;
+    double mass = 0;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (std::size_t p = 0; p < m.n_free; ++p) {
+        mass += m.mass[p];
+        c += m.mass[p] * Eigen::Vector3d(s.x[3 * p], s.x[3 * p + 1], s.x[3 * p + 2]);
+    }
+    c /= mass;
+    const std::size_t q = std::size_t(m.pivot);
+    const double d = (c - Eigen::Vector3d(s.x[3 * q], s.x[3 * q + 1], s.x[3 * q + 2])).norm();
+    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+    for (std::size_t p = 0; p < m.n_free; ++p) {
+        const Eigen::Vector3d r = Eigen::Vector3d(s.x[3 * p], s.x[3 * p + 1], s.x[3 * p + 2]) - c;
+        inertia += m.mass[p] * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+    }
+    const double i_min = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly).eigenvalues()(0);
+    double inv = d > 0 ? 1 / d : std::numeric_limits<double>::infinity();
+    if (i_min > 0) inv = std::min(inv, 1 / (2 * std::sqrt(i_min / mass)));
+    return std::isfinite(inv) ? std::sqrt(g * inv) : 0.0;
+}
+
+/// The fastest approach to a plane a free particle can reach before contact: its normal speed
+/// towards the plane and the fall through its height above it under gravity [m/s]; and that
+/// plane's reach (the depth of its contact layer) in `reach`.
+double impact_speed(const Model& m, const State& s, double& reach) {
+    double worst = 0;
+    reach = std::numeric_limits<double>::infinity();
+    for (const auto& pl : m.planes) {
+        const double gn = -(m.gravity[0] * pl.normal[0] + m.gravity[1] * pl.normal[1] + m.gravity[2] * pl.normal[2]);
+        for (std::size_t p = 0; p < m.n_free; ++p) {
+            const double* x = &s.x[3 * p];
+            const double* v = &s.v[3 * p];
+            const double d = (x[0] - pl.point[0]) * pl.normal[0] + (x[1] - pl.point[1]) * pl.normal[1] +
+                             (x[2] - pl.point[2]) * pl.normal[2];
+            if (!(d > 0)) continue;
+            const double vn = std::max(0.0, -(v[0] * pl.normal[0] + v[1] * pl.normal[1] + v[2] * pl.normal[2]));
+            const double u = std::sqrt(vn * vn + 2 * std::max(gn, 0.0) * d);
+            if (u > worst) {
+                worst = u;
+                reach = pl.reach;
+            }
+        }
+    }
+    return worst;
+}
+
 }  // namespace
 
 ConstraintMotion constraint_motion(const Model& m, const State& s, std::string_view integrator) {
@@ -306,6 +360,8 @@ ConstraintMotion constraint_motion(const Model& m, const State& s, std::string_v
         }
     }
     r.omega_body = rotation_rate(m, s);
+    r.omega_fall = fall_rate(m, s);
+    r.impact_speed = impact_speed(m, s, r.contact_reach);
     r.omega_step = std::hypot(std::hypot(r.omega_soft, r.omega_load), r.omega_contact) + r.omega_body;
     return r;
 }
@@ -325,7 +381,7 @@ void constraint_limit(const Model& m, const State& s, double omega_max, double o
     if (c.omega_load > top) top = c.omega_load, what = "the load the constraints carry (gravity, soft springs, contact)";
     if (c.omega_contact > top) top = c.omega_contact, what = "plane contact";
     if (c.omega_body > top) top = c.omega_body, what = "the body's rotation";
-    char buf[640];
+    char buf[800];
     if (xpbd) {
         // Every substep of h / substeps is a linearised implicit Euler step of the remaining motion
         // (a pendulum's projection is exactly that, theta' (1 + (h w)^2) = theta + h theta_dot), so
@@ -354,19 +410,26 @@ void constraint_limit(const Model& m, const State& s, double omega_max, double o
     // |w0| h = 1.70 h). The limit keeps every substep's turn within kTurn.
     const double max_weight = l.integrator == "rattle4" ? (std::cbrt(2.0) / (2.0 - std::cbrt(2.0))) : 1.0;
     const double dt_linear = c.omega_step > 0 ? z / c.omega_step : inf;
-    const double dt_turn = c.omega_body > 0 ? kTurn / (max_weight * c.omega_body) : inf;
-    l.stable_dt = std::min(dt_linear, dt_turn);
+    // The turn rate the run can reach: the rotation now and what falling on the pin adds.
+    const double omega_turn = std::hypot(c.omega_body, 2 * c.omega_fall);
+    const double dt_turn = omega_turn > 0 ? kTurn / (max_weight * omega_turn) : inf;
+    // A contact layer is crossed in no fewer than two (sub)steps at the fastest approach, so the
+    // penalty force is met where omega_contact describes it.
+    const double dt_layer = c.impact_speed > 0 ? 0.5 * c.contact_reach / (max_weight * c.impact_speed) : inf;
+    l.stable_dt = std::min({dt_linear, dt_turn, dt_layer});
     l.h_omega = std::isfinite(l.stable_dt) && omega_max > 0 ? l.stable_dt * omega_max : inf;
-    const char* limiter = !std::isfinite(l.stable_dt) ? "nothing (no motion is left)"
-                          : dt_turn <= dt_linear    ? "SHAKE's turn per substep"
-                                                    : what;
+    const char* limiter = !std::isfinite(l.stable_dt)                  ? "nothing (no motion is left)"
+                          : dt_layer <= dt_linear && dt_layer <= dt_turn ? "the approach to a plane's contact layer"
+                          : dt_turn <= dt_linear                        ? "SHAKE's turn per substep"
+                                                                         : what;
     std::snprintf(buf, sizeof buf,
                   "%s's limit is on the fastest motion its %zu constraints leave, here %s: soft springs %.4g rad/s, "
                   "load on the constraints %.4g rad/s, contact %.4g rad/s, body rotation %.4g rad/s (h*omega_step < %.3g "
-                  "with omega_step = %.4g rad/s, and at most %.2g rad of turn per substep: dt <= %.3g s), not the rigid "
-                  "springs' omega_max = %.4g rad/s",
+                  "with omega_step = %.4g rad/s; at most %.2g rad of turn per substep at %.4g rad/s, the rotation and "
+                  "a fall on the pin: dt <= %.3g s; a contact layer in two substeps at %.3g m/s: dt <= %.3g s), not "
+                  "the rigid springs' omega_max = %.4g rad/s",
                   l.label.c_str(), c.constraints, limiter, c.omega_soft, c.omega_load, c.omega_contact, c.omega_body, z,
-                  c.omega_step, kTurn, dt_turn, omega_max);
+                  c.omega_step, kTurn, omega_turn, dt_turn, c.impact_speed, dt_layer, omega_max);
     l.note = buf;
 }
 

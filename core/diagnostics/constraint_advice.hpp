@@ -13,6 +13,9 @@ struct ConstraintMotion {
                                ///< allow: sqrt of the largest |eigenvalue| of that linearisation [rad/s]
     double omega_body = 0;     ///< |omega| of the free particles' rotation about their centre of mass [rad/s]
     double omega_step = 0;     ///< hypot(omega_soft, omega_load, omega_contact) + omega_body: limits the step [rad/s]
+    double omega_fall = 0;     ///< a pinned body's fall: the rotation rate it can gain is hypot(omega_body, 2 omega_fall) [rad/s]
+    double impact_speed = 0;   ///< fastest approach to a plane a particle can reach (its speed and fall) [m/s]
+    double contact_reach = 0;  ///< that plane's contact layer [m]
     bool load_projected = false;  ///< omega_load is the eigenvalue on the allowed motions (dense, small
                                   ///< bodies); otherwise a Gershgorin bound of the unprojected stiffness
     std::size_t constraints = 0;  ///< springs made constraints

@@ -17,9 +17,11 @@
 // constraints chosen once (column-pivoted QR of G^T at the first state: the cube's 18 of 28): the
 // subset spans the same correction directions M^-1 G^T, so where it holds the rigid body's
 // redundant constraints hold too; every step checks all of them, and goes back to the whole set
-// (below) the first time one does not. On the subset SHAKE is Newton with the Jacobian
-// G(x) M^-1 G0^T factorised (partial-pivot LU) at the predicted positions and kept while the
-// residual falls at least 4x per iteration; RATTLE, a linear problem, is one solve with
+// (below) the first time one does not. On the subset SHAKE is quasi-Newton with the regularised
+// Cholesky of the start-of-step matrix (below) while the residual falls at least 4x per
+// iteration, then Newton with the Jacobian G(x) M^-1 G0^T factorised by a partial-pivot LU
+// (regular on an independent set) and kept while it converges that fast (refactorised at the
+// current x otherwise); RATTLE, a linear problem, is one solve with
 // (G M^-1 G^T + mu I), mu = 1e-9 of its largest diagonal entry, factorised by Cholesky once per
 // step at the end positions, and a check. On the whole set (no independent subset found, or after
 // the fallback) SHAKE is a quasi-Newton iteration with that regularised Cholesky of the
@@ -399,13 +401,12 @@ private:
         factored_ = true;
     }
 
-    /// SHAKE by Newton on the active constraints: x += M^-1 G0^T dl, g_c = (|r_c|^2 - d_c^2) / 2
-    /// at x driven to zero; v follows by the same displacement / h. On an independent set the
-    /// Jacobian G(x) M^-1 G0^T is regular: it is factorised (partial-pivot LU) at the predicted x
-    /// and kept while the residual falls at least 4x per iteration (refactorised at the current x
-    /// otherwise). On the whole, redundant set: quasi-Newton with the regularised start-of-step
-    /// matrix (G0 M^-1 G0^T + mu I), then Newton with the rank-revealing LU (Eigen::FullPivLU)
-    /// when that converges slowly (a large rotation per step).
+    /// SHAKE on the active constraints: x += M^-1 G0^T dl, g_c = (|r_c|^2 - d_c^2) / 2 at x driven
+    /// to zero; v follows by the same displacement / h. Quasi-Newton with the regularised
+    /// start-of-step matrix (G0 M^-1 G0^T + mu I) first; when that converges slowly (a large
+    /// rotation per step), Newton with G(x) M^-1 G0^T: on an independent set by a partial-pivot
+    /// LU kept while it converges, on the whole redundant set by the rank-revealing LU
+    /// (Eigen::FullPivLU) at every iteration.
     int shake_newton(double* x, double* v, double h) {
         const double inv_h = 1.0 / h;
         double last = std::numeric_limits<double>::infinity(), last_act = last;
@@ -439,12 +440,20 @@ private:
             }
             last_act = worst_act;
             if (independent_) {
-                if (!jac_ok_ || (it >= 2 && worst > 0.25 * last)) {
-                    jacobian(x);
-                    plu_.compute(jac_);
-                    jac_ok_ = true;
+                // Quasi-Newton with the start-of-step Cholesky while it converges at least 4x per
+                // iteration; then Newton's Jacobian, by a partial-pivot LU (regular on an
+                // independent set), kept while it does and refactorised at the current x otherwise.
+                if (!exact && it >= 2 && worst > 0.25 * last) exact = true;
+                if (exact) {
+                    if (!jac_ok_ || worst > 0.25 * last) {
+                        jacobian(x);
+                        plu_.compute(jac_);
+                        jac_ok_ = true;
+                    }
+                    sol_ = plu_.solve(rhs_);
+                } else {
+                    sol_ = llt_.solve(rhs_);
                 }
-                sol_ = plu_.solve(rhs_);
             } else {
                 if (!exact && it >= 2 && worst > 0.25 * last) exact = true;
                 if (exact) {

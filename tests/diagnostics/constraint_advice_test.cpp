@@ -9,6 +9,8 @@
 
 #include <doctest/doctest.h>
 
+#include <Eigen/Dense>
+
 #include "diagnostics/constraint_advice.hpp"
 #include "hooke/diagnostics.hpp"
 #include "hooke/generators.hpp"
@@ -78,6 +80,16 @@ TEST_CASE("constraint advice: a hanging rigid cube's load frequency is its compo
     CHECK(d == doctest::Approx(std::sqrt(3.0) / 2 * 8.0 / 7.0).epsilon(1e-12));
     CHECK(inertia_x == doctest::Approx(inertia_y).epsilon(1e-12));
     const double omega = std::sqrt(mass * kG * d / inertia_x);
+    // The fall bound on the turn rate (constraint_advice.cpp): omega_fall^2 = g min(1/d, 1/(2 r_g)),
+    // r_g^2 the smallest principal moment about the free corners' centre over their mass.
+    Eigen::Matrix3d ic = Eigen::Matrix3d::Zero();
+    for (const auto& p : spec.particles) {
+        if (p.pinned) continue;
+        const Eigen::Vector3d r(p.x[0], p.x[1], p.x[2] + d);
+        ic += p.m * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+    }
+    const double r_g = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ic).eigenvalues()(0) / mass);
+    const double omega_fall = std::sqrt(kG * std::min(1 / d, 1 / (2 * r_g)));
     const detail::ConstraintMotion c = detail::constraint_motion(model, s0, "rattle");
     CHECK(c.constraints == 28);
     CHECK(c.load_projected);
@@ -94,26 +106,30 @@ TEST_CASE("constraint advice: a hanging rigid cube's load frequency is its compo
     REQUIRE(l);
     REQUIRE(l4);
     REQUIRE(lx);
-    CHECK(l->stable_dt == doctest::Approx(2 / omega).epsilon(1e-6));
+    // Released from rest it can turn at up to 2 omega_fall (hypot with the rotation, 0 here), at
+    // most 0.8 rad per substep.
+    const double w0 = std::cbrt(2.0) / (2 - std::cbrt(2.0));
+    CHECK(l->stable_dt == doctest::Approx(std::min(2 / omega, 0.8 / (2 * omega_fall))).epsilon(1e-6));
     // The triple jump's limit: the first z = h omega where the product of the three Verlet maps
     // of the oscillator (steps w1 z, w0 z, w1 z; each [[1 - y^2/2, y], [-y (1 - y^2/4), 1 - y^2/2]])
     // has |trace| > 2, scanned here in steps of 1e-4.
-    const double w1 = 1 / (2 - std::cbrt(2.0)), w0 = 1 - 2 * w1;
+    const double w1 = 1 / (2 - std::cbrt(2.0));
     auto trace = [&](double z) {
         auto map = [](double y, double m[4]) {
             m[0] = 1 - y * y / 2, m[1] = y, m[2] = -y * (1 - y * y / 4), m[3] = 1 - y * y / 2;
         };
         double a[4], b[4], c[4], ab[4];
-        map(w1 * z, a), map(w0 * z, b), map(w1 * z, c);
+        map(w1 * z, a), map(-w0 * z, b), map(w1 * z, c);
         ab[0] = b[0] * a[0] + b[1] * a[2], ab[1] = b[0] * a[1] + b[1] * a[3];
         ab[2] = b[2] * a[0] + b[3] * a[2], ab[3] = b[2] * a[1] + b[3] * a[3];
         return (c[0] * ab[0] + c[1] * ab[2]) + (c[2] * ab[1] + c[3] * ab[3]);
     };
     double z4 = 0;
     while (std::fabs(trace(z4 + 1e-4)) <= 2) z4 += 1e-4;
-    CHECK(l4->stable_dt * omega == doctest::Approx(z4).epsilon(2e-4));
+    CHECK(l4->stable_dt == doctest::Approx(std::min(z4 / omega, 0.8 / (w0 * 2 * omega_fall))).epsilon(2e-4));
     CHECK(lx->stable_dt == doctest::Approx(0.01 / (2 * std::numbers::pi * omega)).epsilon(1e-6));
-    CHECK(l->note.find("here the load the constraints carry") != std::string::npos);
+    CHECK(l->note.find("here SHAKE's turn per substep") != std::string::npos);  // 0.8 / (2 omega_fall) < 2 / omega
+    CHECK(l->note.find("load on the constraints 2.607 rad/s") != std::string::npos);
     CHECK(lx->note.find("accurate step") != std::string::npos);
     // A run of rattle at half the advice for 3000 steps keeps E + W (symplectic: bounded).
     SceneSpec tilted = spec;
@@ -142,16 +158,18 @@ TEST_CASE("constraint advice: a rigid double pendulum's fastest mode, sqrt((2 + 
         CHECK(c.omega_load == doctest::Approx(std::sqrt((2 + std::sqrt(2.0)) * kG / L)).epsilon(1e-8));
         const auto* l = Simulation(spec).advisor().find("rattle");
         REQUIRE(l);
-        CHECK(l->stable_dt == doctest::Approx(2 / c.omega_load).epsilon(1e-9));
-        // Released from a small swing, rattle at 0.9 of the advice runs and conserves E + W;
-        // at 1.1 of it the linear map grows (Verlet's h omega = 2 boundary on that mode).
+        // The advice: Verlet's 2 / omega_load, or the turn bound 0.8 / (2 omega_fall) with
+        // omega_fall^2 = g / d (the masses' centre 1.5 L below the pin; collinear: no r_g bound).
+        CHECK(l->stable_dt == doctest::Approx(std::min(2 / c.omega_load, 0.8 / (2 * std::sqrt(kG / (1.5 * L))))).epsilon(1e-9));
+        // Released from a small swing, rattle at 0.9 of Verlet's limit on that mode runs; at 1.1
+        // of it the linear map grows (h omega = 2).
         SceneSpec swing = spec;
         swing.particles[1].v = {0.01, 0, 0};
         swing.particles[2].v = {0.01 * (1 - std::sqrt(2.0)), 0, 0};  // the fast mode's shape (1, 1 - sqrt 2)
         for (double f : {0.9, 1.1}) {
             Simulation sim(swing);
             sim.set_integrator("rattle");
-            sim.set_dt(f * l->stable_dt);
+            sim.set_dt(f * 2 / c.omega_load);
             sim.step(2000);
             const double x2 = std::fabs(sim.state().x[3 * std::size_t(model.index_of("m2"))]);
             CAPTURE(f);

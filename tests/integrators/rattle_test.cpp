@@ -350,8 +350,11 @@ TEST_CASE("advisor: the constraint methods' limit is the fastest remaining motio
     // about its tilted axis (no initial precession). Verlet's h*omega < 2 would allow 0.02 s; SHAKE's
     // turn of at most 0.8 rad per substep limits rattle to 0.8 / 100 and rattle4 to 0.8 / (1.702 * 100)
     // (its middle substep is |w0| = 2^(1/3) / (2 - 2^(1/3)) = 1.702 times h).
-    CHECK(l->stable_dt == doctest::Approx(0.8 / 100).epsilon(1e-3));
-    CHECK(l4->stable_dt == doctest::Approx(0.8 / (std::cbrt(2.0) / (2 - std::cbrt(2.0)) * 100)).epsilon(1e-3));
+    // The turn rate the run can reach also counts a fall on the pin (hypot(100, 2 omega_fall),
+    // omega_fall = sqrt(g min(1/d, 1/(2 r_g))) about 3.6 rad/s for this top): 0.3 % of it.
+    CHECK(l->stable_dt == doctest::Approx(0.8 / 100).epsilon(5e-3));
+    CHECK(l->stable_dt < 0.8 / 100);
+    CHECK(l4->stable_dt == doctest::Approx(0.8 / (std::cbrt(2.0) / (2 - std::cbrt(2.0)) * 100)).epsilon(5e-3));
     CHECK(l->note.find("body rotation 100 rad/s") != std::string::npos);
     CHECK(l->note.find("not the rigid springs' omega_max") != std::string::npos);
     // And the advice holds: a run at the advised step converges every step.
