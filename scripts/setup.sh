@@ -11,7 +11,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # Building from source and running (the build compiles the doctest suites too: doctest-dev), and
 # packaging (dpkg-dev: dpkg-shlibdeps computes the package's Depends).
 run_packages=(cmake ninja-build g++ pkg-config libeigen3-dev nlohmann-json3-dev libcpp-httplib-dev libcli11-dev doctest-dev
-              libboost-dev libsqlite3-dev emscripten node-acorn nodejs npm dpkg-dev)
+              libboost-dev libsqlite3-dev libssl-dev emscripten node-acorn nodejs npm dpkg-dev)
 # Testing on top: browser tests (chromium), fuzzers and sanitizers (clang, libclang-rt-14-dev),
 # accuracy plots (python3-matplotlib), python3-websockets (WebSocket scripting; no suite imports it
 # today), the package and docs tests (python3; systemd for systemd-analyze verify).

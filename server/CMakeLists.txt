@@ -5,6 +5,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 find_package(Boost 1.74 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)  # libcrypto: SHA-256 of class teacher tokens (server/digest.cpp)
 
 file(GLOB HOOKE_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM HOOKE_SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
@@ -13,7 +14,7 @@ add_library(hooke_server_lib STATIC ${HOOKE_SERVER_SOURCES})
 target_include_directories(hooke_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                   ${PROJECT_SOURCE_DIR}/core/protocol)
 target_link_libraries(hooke_server_lib PUBLIC hooke_core PkgConfig::HTTPLIB Boost::headers SQLite::SQLite3
-                                              Threads::Threads CLI11::CLI11)
+                                              Threads::Threads CLI11::CLI11 OpenSSL::Crypto)
 target_compile_definitions(hooke_server_lib PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW)
 target_compile_options(hooke_server_lib PRIVATE ${HOOKE_WARNINGS})
 

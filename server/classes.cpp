@@ -1,7 +1,9 @@
 #include "classes.hpp"
 
+#include <algorithm>
 #include <cctype>
 
+#include "digest.hpp"
 #include "secure_random.hpp"
 
 namespace hooke::server {
@@ -21,8 +23,14 @@ std::string ClassRegistry::normalise(const std::string& code) {
 
 void ClassRegistry::expire_locked() {
     const auto now = std::chrono::steady_clock::now();
-    for (auto it = classes_.begin(); it != classes_.end();)
-        it = (it->second.expires <= now || it->second.last_active + idle_ <= now) ? classes_.erase(it) : std::next(it);
+    for (auto it = classes_.begin(); it != classes_.end();) {
+        if (it->second.expires > now && it->second.last_active + idle_ > now) {
+            ++it;
+            continue;
+        }
+        if (on_end_) on_end_(it->first);
+        it = classes_.erase(it);
+    }
 }
 
 std::optional<ClassRecord> ClassRegistry::create() {
@@ -34,9 +42,15 @@ std::optional<ClassRecord> ClassRegistry::create() {
         r.code = random_code(6, "ABCDEFGHJKLMNPQRSTUVWXYZ23456789");
     } while (classes_.count(r.code));
     r.token = random_hex(32);
+    r.token_hash = sha256_hex(r.token);
     r.last_active = std::chrono::steady_clock::now();
     r.expires = r.last_active + lifetime_;
-    classes_[r.code] = r;
+    r.created_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                       std::chrono::system_clock::now().time_since_epoch()).count();
+    if (on_create_) on_create_(r);  // durable before the token is handed out (throws on failure)
+    ClassRecord kept = r;
+    kept.token.clear();
+    classes_[r.code] = kept;
     return r;
 }
 
@@ -45,7 +59,7 @@ ClassRegistry::Check ClassRegistry::check_teacher(const std::string& code, const
     expire_locked();
     auto it = classes_.find(normalise(code));
     if (it == classes_.end()) return Check::unknown;
-    return constant_time_equal(it->second.token, token) ? Check::ok : Check::forbidden;
+    return constant_time_equal(it->second.token_hash, sha256_hex(token)) ? Check::ok : Check::forbidden;
 }
 
 void ClassRegistry::touch(const std::string& code) {
@@ -59,7 +73,8 @@ ClassRegistry::Check ClassRegistry::end(const std::string& code, const std::stri
     expire_locked();
     auto it = classes_.find(normalise(code));
     if (it == classes_.end()) return Check::unknown;
-    if (!constant_time_equal(it->second.token, token)) return Check::forbidden;
+    if (!constant_time_equal(it->second.token_hash, sha256_hex(token))) return Check::forbidden;
+    if (on_end_) on_end_(it->first);
     classes_.erase(it);
     return Check::ok;
 }
@@ -74,6 +89,32 @@ std::size_t ClassRegistry::size() {
     std::lock_guard<std::mutex> lock(mutex_);
     expire_locked();
     return classes_.size();
+}
+
+bool ClassRegistry::restore(const std::string& code, const std::string& token_hash, long long created_ms,
+                            long long last_active_ms) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    using namespace std::chrono;
+    const long long now_ms = duration_cast<milliseconds>(system_clock::now().time_since_epoch()).count();
+    const auto now = steady_clock::now();
+    // System-clock times mapped onto the steady clock; a time in the future counts as now.
+    auto ago = [&](long long ms) { return now - duration_cast<steady_clock::duration>(milliseconds(std::max(0LL, now_ms - ms))); };
+    ClassRecord r;
+    r.code = code;
+    r.token_hash = token_hash;
+    r.created_ms = created_ms;
+    r.expires = ago(created_ms) + lifetime_;
+    r.last_active = ago(std::max(last_active_ms, created_ms));
+    if (r.expires <= now || r.last_active + idle_ <= now || classes_.count(code) || classes_.size() >= max_) return false;
+    classes_[code] = r;
+    return true;
+}
+
+void ClassRegistry::set_hooks(std::function<void(const ClassRecord&)> on_create,
+                              std::function<void(const std::string&)> on_end) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    on_create_ = std::move(on_create);
+    on_end_ = std::move(on_end);
 }
 
 }  // namespace hooke::server

@@ -2,6 +2,7 @@
 /// Classes (POST /api/classes): a short join code for students and a secret teacher token.
 /// Shared by the HTTP threads (create) and the WebSocket thread (check), so it is locked.
 #include <chrono>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -11,7 +12,9 @@ namespace hooke::server {
 
 struct ClassRecord {
     std::string code;    ///< 6 characters, e.g. "K7QF2M" (no 0/O/1/I)
-    std::string token;   ///< 64 hex digits from getrandom; never logged
+    std::string token;   ///< 64 hex digits from getrandom; never logged; only in create()'s result
+    std::string token_hash;  ///< SHA-256 of the token: all the registry (and the class store) keeps
+    long long created_ms = 0;  ///< system clock [ms since the epoch], for the class store
     std::chrono::steady_clock::time_point expires;
     std::chrono::steady_clock::time_point last_active;  ///< last time a client was connected
 };
@@ -32,6 +35,12 @@ public:
     /// End a class with its teacher token (constant-time); Check::ok when it was ended.
     Check end(const std::string& code, const std::string& token);
     std::size_t size();
+    /// A class read back from the class store (created_ms, last active at `last_active_ms`, both
+    /// system clock): false when it has expired meanwhile (or the code is taken).
+    bool restore(const std::string& code, const std::string& token_hash, long long created_ms, long long last_active_ms);
+    /// Called (under the registry's lock) for every new class, and for every class that ended or
+    /// expired: the class store's hooks.
+    void set_hooks(std::function<void(const ClassRecord&)> on_create, std::function<void(const std::string&)> on_end);
     /// Join codes are case-insensitive: "k7qf2m" -> "K7QF2M".
     static std::string normalise(const std::string& code);
 
@@ -42,6 +51,8 @@ private:
     std::size_t max_;
     std::chrono::steady_clock::duration lifetime_;
     std::chrono::steady_clock::duration idle_;
+    std::function<void(const ClassRecord&)> on_create_;
+    std::function<void(const std::string&)> on_end_;
 };
 
 }  // namespace hooke::server

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <thread>
 
+#include "class_store.hpp"
 #include "classes.hpp"
 #include "http_api.hpp"
 #include "http_front.hpp"
@@ -54,6 +55,26 @@ std::string resolve_teacher_key(const Options& opt, bool& generated) {
     generated = true;
     return key;
 }
+/// The classes of the class store back in the registry and the hub (at their saved state); then
+/// the registry's hooks keep the store up to date. Expired and rejected rows are deleted.
+void restore_classes(ClassStore& store, ClassRegistry& classes, SessionHub& hub) {
+    std::vector<std::string> problems;
+    const std::vector<StoredClass> rows = store.load_all(problems);
+    for (const auto& p : problems) log_line("classes", p);
+    for (const StoredClass& c : rows) {
+        if (!classes.restore(c.code, c.token_hash, c.created_ms, c.last_active_ms)) {
+            store.remove(c.code);
+            log_line("classes", "class " + c.code + " ended while the server was down (expired, or over --max-classes); deleted");
+            continue;
+        }
+        const std::string why = hub.restore_class(c.code, c.state);
+        log_line("classes", "class " + c.code + " restored" + (why.empty() ? std::string() : ": " + why));
+    }
+    classes.set_hooks(
+        [&store](const ClassRecord& r) { store.insert(StoredClass{r.code, r.token_hash, r.created_ms, r.created_ms, "", "[]"}); },
+        [&store](const std::string& code) { store.remove(code); });
+    hub.set_class_store(&store);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -94,9 +115,19 @@ int main(int argc, char** argv) {
         }
         bool key_generated = false;
         opt.teacher_key = resolve_teacher_key(opt, key_generated);
+        // Classes persist in DATA_DIR/classes.db; without it (it cannot be created) they live in memory.
+        std::unique_ptr<ClassStore> class_store;
+        try {
+            std::string note;
+            class_store = std::make_unique<ClassStore>(opt.data_dir, opt.max_class_state_bytes, &note);
+            if (!note.empty()) log_line("classes", note);
+        } catch (const std::exception& e) {
+            log_line("classes", std::string("classes are not persisted: ") + e.what());
+        }
         ClassRegistry classes(opt.max_classes, opt.class_hours, opt.class_idle_minutes);
         Metrics metrics;
         SessionHub hub(opt, lessons, classes, metrics);
+        if (class_store) restore_classes(*class_store, classes, hub);
         WsServer ws(opt, hub, metrics);
         HttpApi http(opt, lessons, store, classes, metrics);
         HttpFront front(opt, metrics);
@@ -129,6 +160,7 @@ int main(int argc, char** argv) {
         ws_thread.join();
         http_thread.join();
         store.close();
+        if (class_store) class_store->close();
         log_line("server", "shutdown complete");
     } catch (const std::exception& e) {
         log_line("server", std::string("fatal: ") + e.what());

@@ -59,7 +59,10 @@ std::string usage() {
            "  --class-idle-minutes M (30)  --max-join-attempts-per-min N (30)  --work-threads N (2)\n"
            "  --max-inbox-bytes N (4194304)  --max-outbox-bytes N (16777216)\n"
            "  --max-connections-per-address N (64)  --max-concurrent-runs N (2)  --max-queued-runs N (4)  --max-run-work W (4e9)\n"
-           "  --header-timeout S (10)  --request-timeout S (30)\n";
+           "  --header-timeout S (10)  --request-timeout S (30)\n"
+           "reconnect and persistence (docs/server.md \"Reconnect and persistence\"):\n"
+           "  --resume-minutes M (10)  --resume-max-sessions N (16)  --resume-max-elements N (1000000)\n"
+           "  --class-save-seconds S (5)  --max-class-state-bytes N (16777216)\n";
 }
 
 Options parse_options(int argc, char** argv, bool& help) {
@@ -106,6 +109,11 @@ Options parse_options(int argc, char** argv, bool& help) {
         {"--max-run-work", [&](const std::string& v) { o.max_run_work = to_number("--max-run-work", v, 1, 1e15); }},
         {"--header-timeout", [&](const std::string& v) { o.header_timeout_s = to_number("--header-timeout", v, 0.1, 3600); }},
         {"--request-timeout", [&](const std::string& v) { o.request_timeout_s = to_number("--request-timeout", v, 0.1, 3600); }},
+        {"--resume-minutes", [&](const std::string& v) { o.resume_minutes = to_number("--resume-minutes", v, 0, 1440); }},
+        {"--resume-max-sessions", [&](const std::string& v) { o.resume_max_sessions = to_count("--resume-max-sessions", v, 1e5); }},
+        {"--resume-max-elements", [&](const std::string& v) { o.resume_max_elements = to_count("--resume-max-elements", v, 1e10); }},
+        {"--class-save-seconds", [&](const std::string& v) { o.class_save_seconds = to_number("--class-save-seconds", v, 0.1, 3600); }},
+        {"--max-class-state-bytes", [&](const std::string& v) { o.max_class_state_bytes = to_count("--max-class-state-bytes", v, 1 << 30); }},
     };
     std::vector<std::string> text(values.size());
     std::vector<CLI::Option*> given(values.size());

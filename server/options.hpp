@@ -47,6 +47,13 @@ struct Options {
     double max_run_work = 4e9;                ///< steps x (particles + springs) of one run
     double header_timeout_s = 10;             ///< HTTP request head (and WS handshake) deadline [s]
     double request_timeout_s = 30;            ///< whole HTTP request (head and body) deadline [s]
+
+    // reconnect and persistence (docs/server.md "Reconnect and persistence")
+    double resume_minutes = 10;               ///< a closed private session waits this long for its resume token [min]
+    std::size_t resume_max_sessions = 16;     ///< closed private sessions kept at once (oldest dropped)
+    std::size_t resume_max_elements = 1000000;  ///< their particles + springs together (oldest dropped)
+    double class_save_seconds = 5;            ///< a running class's state is saved this often (edits within 1 s) [s]
+    std::size_t max_class_state_bytes = 16 << 20;  ///< largest saved class state (larger: not saved) [bytes]
 };
 
 /// Parse argv. Throws std::invalid_argument with a one-line message naming the bad option.

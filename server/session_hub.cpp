@@ -115,12 +115,14 @@ void SessionHub::detach(Client& c) {
     s->clients.erase(std::remove(s->clients.begin(), s->clients.end(), &c), s->clients.end());
     if (c.role == Role::viewer) --metrics_.viewers;
     c.session = nullptr;
-    const bool drop = s->class_code.empty() || (s->clients.empty() && !classes_.exists(s->class_code));
+    bool drop = s->class_code.empty() || (s->clients.empty() && !classes_.exists(s->class_code));
+    if (s->class_code.empty() && s->clients.empty() && park(s)) return;  // kept for its resume token
     if (!s->class_code.empty() && !drop) notify_viewer_count(*s);
     if (drop) drop_session(s);
 }
 
 void SessionHub::drop_session(Session* s) {
+    forget_resume(s);
     if (!s->class_code.empty()) {
         auto it = class_sessions_.find(s->class_code);
         if (it != class_sessions_.end() && it->second == s) class_sessions_.erase(it);
@@ -221,11 +223,14 @@ void SessionHub::on_message(Client& c, std::string_view text, double now_s) {
             if (r.subscribe) c.sub = *r.subscribe;
             return;
         }
+        while (sessions_.size() >= opt_.max_sessions && evict_parked()) {
+        }
         if (sessions_.size() >= opt_.max_sessions)
             return error(c, "limit", "", "the server runs its limit of " + std::to_string(opt_.max_sessions) +
                                              " sessions; try again later",
                          m.req());
         attach(c, new_session("", now_s), Role::solo, now_s);
+        offer_resume(c, *c.session);
         if (!opt_.quiet)
             log_line("ws", c.peer + " #" + std::to_string(c.id) + " private session (" + std::to_string(sessions_.size()) +
                                " sessions)");
@@ -354,6 +359,7 @@ void SessionHub::handle_class_message(Client& c, const Message& m, double now_s)
         if (req) e["req"] = *req;
         c.send_text(event_text(e));
     };
+    if (type == "resume") return handle_resume(c, m, now_s);
     const std::size_t freed = (c.session && c.session->class_code.empty()) ? 1 : 0;  // our private session
     if (type == "leave") {
         if (!c.session || c.session->class_code.empty()) return reply_class("", "solo", 0);
@@ -393,6 +399,8 @@ void SessionHub::handle_class_message(Client& c, const Message& m, double now_s)
     if (s && s == c.session && c.role == role) return reply_class(code, role == Role::teacher ? "teacher" : "viewer", viewers_of(*s));
     if (role == Role::viewer && s && viewers_of(*s) >= opt_.max_viewers)
         return error(c, "limit", "/class", "class " + code + " has its limit of " + std::to_string(opt_.max_viewers) + " viewers", req);
+    while (!s && sessions_.size() - freed >= opt_.max_sessions && evict_parked()) {
+    }
     if (!s && sessions_.size() - freed >= opt_.max_sessions)
         return error(c, "limit", "", "the server runs its limit of " + std::to_string(opt_.max_sessions) + " sessions", req);
     detach(c);
@@ -417,6 +425,8 @@ void SessionHub::tick(double now_s, double budget_s) {
     if (now_s - last_expiry_check_s_ > 1.0) {
         last_expiry_check_s_ = now_s;
         end_gone_classes();
+        expire_parked(now_s);
+        persist_classes(now_s);
         // Full buckets carry no information: forget them, so the map stays as small as the crowd.
         const double rate = opt_.max_join_attempts_per_min / 60.0, cap = std::max(1.0, opt_.max_join_attempts_per_min / 3.0);
         for (auto it = join_buckets_.begin(); it != join_buckets_.end();)
@@ -424,11 +434,12 @@ void SessionHub::tick(double now_s, double budget_s) {
     }
     std::size_t playing = 0;
     for (auto& s : sessions_)
-        playing += !s->busy && (s->controller->status() == SessionStatus::playing || s->controller->pending_steps() > 0);
+        playing += !s->busy && s->parked_since_s < 0 && (s->controller->status() == SessionStatus::playing || s->controller->pending_steps() > 0);
     const double share_ns = budget_s * 1e9 / static_cast<double>(std::max<std::size_t>(playing, 1));
     for (std::size_t i = 0; i < sessions_.size(); ++i) {
         Session& s = *sessions_[i];
         if (s.busy) continue;  // its worker owns the controller; it catches up (bounded) next tick
+        if (s.parked_since_s >= 0) continue;  // waiting for its resume token: its clock stands still
         const double wall = now_s - s.last_tick_s;
         s.last_tick_s = now_s;
         if (const Simulation* sim = s.controller->simulation()) {

@@ -91,7 +91,17 @@ struct Session {
     bool busy = false;                ///< a worker owns the controller: the io thread must not touch it
     std::deque<Pending> inbox;        ///< messages behind the running job
     std::size_t inbox_bytes = 0;
+    // resume (server/resume.cpp): a private session outlives its connection for a grace period
+    std::string resume_key;           ///< SHA-256 of its current resume token (empty: none)
+    double parked_since_s = -1;       ///< steady time it lost its last client; < 0: not parked
+    // persistence (server/class_persist.cpp): what the class store last received
+    double saved_s = -1e9;            ///< steady time of the last saved state [s]
+    const Simulation* saved_sim = nullptr;
+    std::uint64_t saved_revision = 0;
+    double saved_t = -1;
 };
+
+class ClassStore;
 
 class SessionHub {
 public:
@@ -120,6 +130,12 @@ public:
     /// Stop the worker threads (after the io loop stopped; their late results are dropped).
     void stop_workers();
 
+    /// Persist class sessions in this store (server/class_persist.cpp); null: classes live in memory.
+    void set_class_store(ClassStore* store) { store_ = store; }
+    /// Create the session of a class restored from the store, at its saved state (before serving).
+    /// Returns "" or what was wrong with the saved state (the class then starts empty).
+    std::string restore_class(const std::string& code, const std::string& saved_json);
+
     std::size_t session_count() const { return sessions_.size(); }
     ControllerLimits controller_limits() const;
 
@@ -144,6 +160,18 @@ private:
                const nlohmann::json* req = nullptr);
     /// Send an error event and count it.
     void send_error(Client& c, const nlohmann::json& event);
+    // resume (server/resume.cpp)
+    void offer_resume(Client& c, Session& s);
+    /// A private session that lost its last client: keep it (paused clock) for --resume-minutes.
+    bool park(Session* s);
+    void handle_resume(Client& c, const Message& m, double now_s);
+    void expire_parked(double now_s);
+    /// Drop the oldest parked session but `keep` (to make room); false when there is none.
+    bool evict_parked(const Session* keep = nullptr);
+    void forget_resume(Session* s);
+    // persistence (server/class_persist.cpp)
+    void persist_classes(double now_s);
+
     std::size_t viewers_of(const Session& s) const;
     void notify_viewer_count(Session& s);
 
@@ -161,6 +189,8 @@ private:
     std::map<std::string, Bucket> join_buckets_;        ///< class join/host attempts per address
     std::function<void(std::function<void()>)> post_io_;
     std::unique_ptr<WorkPool> pool_;
+    std::map<std::string, Session*> resumable_;         ///< by SHA-256 of the resume token
+    ClassStore* store_ = nullptr;
 };
 
 }  // namespace hooke::server

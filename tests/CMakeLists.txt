@@ -17,6 +17,7 @@
 #   test_auto        accuracy;slow  the accuracy dial (integrator "auto") on every lesson
 #   test_server      server    hooke-server over loopback (HTTP and WebSocket)
 #   test_attacks     server;attack  the threat model's attacks over loopback
+#   test_resume      server    reconnect, resumed sessions, classes persisted across kill -9
 # Each folder's CMakeLists.txt adds its files to the suite they belong to (hooke_test_sources).
 # `ctest -L fast` runs the quick ones; tests/web adds `web` (web_browser also `slow`) and
 # tests/package `docs` and `package`.
@@ -76,7 +77,9 @@ if(TARGET hooke_server_lib)
   add_dependencies(test_server hooke-server hooke)
   hooke_add_suite(test_attacks LABELS "server;attack" TIMEOUT 600 LIBS hooke_server_lib)
   add_dependencies(test_attacks hooke-server)
-  foreach(suite test_server test_attacks)
+  hooke_add_suite(test_resume LABELS server TIMEOUT 300 LIBS hooke_server_lib)
+  add_dependencies(test_resume hooke-server)
+  foreach(suite test_server test_attacks test_resume)
     target_compile_definitions(${suite} PRIVATE HOOKE_SERVER_BIN="$<TARGET_FILE:hooke-server>"
                                                 HOOKE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/server/tmp")
   endforeach()

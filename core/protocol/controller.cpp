@@ -97,6 +97,7 @@ const std::vector<Controller::Route>& Controller::routes() {
         {{"host", {"class", "token"}, all_roles, true}, &Controller::on_class_message},
         {{"join", {"class"}, all_roles, true}, &Controller::on_class_message},
         {{"leave", {}, all_roles, true}, &Controller::on_class_message},
+        {{"resume", {"token"}, all_roles, true}, &Controller::on_class_message},
     };
     return table;
 }

@@ -528,17 +528,19 @@ TEST_CASE("the message table: one row per type, roles, fields and the req rule i
         return nullptr;
     };
     // docs/protocol.md: students may send only hello, subscribe, get_scene, ping and leave (plus
-    // the class messages that move them to another class).
+    // the messages that move them to another class or back to their own resumed session).
     for (const auto& m : types) {
         const bool viewer = (m.roles & role_bit(Role::viewer)) != 0;
         const bool expect = m.type == "hello" || m.type == "subscribe" || m.type == "get_scene" || m.type == "ping" ||
-                            m.type == "leave" || m.type == "join" || m.type == "host";
+                            m.type == "leave" || m.type == "join" || m.type == "host" || m.type == "resume";
         CHECK_MESSAGE(viewer == expect, m.type);
         CHECK((m.roles & role_bit(Role::solo)) != 0);
         CHECK((m.roles & role_bit(Role::teacher)) != 0);
     }
     REQUIRE(find("host"));
     CHECK(find("host")->transport);
+    REQUIRE(find("resume"));
+    CHECK(find("resume")->transport);
     CHECK_FALSE(find("load")->transport);
     CHECK_FALSE(find("load")->cheap);
     CHECK(find("step")->cheap);

@@ -25,3 +25,8 @@ endif()
 add_test(NAME web_browser COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/browser.test.mjs)
 set_tests_properties(web_browser PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 1500 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
   "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")
+
+# web_reconnect (labels web, slow): the page reconnects by itself into its class or private session
+add_test(NAME web_reconnect COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/reconnect.test.mjs)
+set_tests_properties(web_reconnect PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 300 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
+  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};TMPDIR=${HOOKE_WEB_TMP}")

@@ -35,13 +35,13 @@ export class SimClient {
   private goodSnapshot = false;
   private lastSnapshotMs = 0;
 
-  constructor(where: 'worker' | { url: string }, private listener: AppListener, readonly name = 'main') {
+  constructor(where: 'worker' | { url: string; resume?: boolean }, private listener: AppListener, readonly name = 'main') {
     const h: SessionHandlers = {
       onEvent: (e) => this.onEvent(e),
       onFrame: (f) => { this.frame = f; this.frameCount++; this.maybeSnapshot(f); },
       onClose: (why) => listener.closed(why),
     };
-    this.session = where === 'worker' ? new WorkerSession(h) : new SocketSession(where.url, h);
+    this.session = where === 'worker' ? new WorkerSession(h) : new SocketSession(where.url, h, where.resume);
   }
 
   get where(): 'worker' | 'server' { return this.session.where; }

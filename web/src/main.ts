@@ -11,7 +11,7 @@ import { LEVELS, type AdvisorEvent, type Frame, type HelloEvent, type Loaded, ty
 import { decodeShare, download, downloadCanvasPng, encodeShare, loadSavedScene, saveScene } from './share';
 import { SweepPanel } from './sweep';
 import { theoryOf } from './theory';
-import { fetchServerConfig, socketUrl, type ServerConfig } from './transport';
+import { fetchServerConfig, savedConnection, socketUrl, type ServerConfig } from './transport';
 import { View3D } from './view3d';
 
 const $ = <T extends HTMLElement = HTMLElement>(id: string) => document.getElementById(id) as T;
@@ -209,9 +209,9 @@ function frameLoop(now: number): void {
 }
 
 // ---- sessions ----
-function startSession(where: 'worker' | 'server'): SimClient {
+function startSession(where: 'worker' | 'server', resume = false): SimClient {
   client?.close();
-  const c = new SimClient(where === 'worker' ? 'worker' : { url: socketUrl(serverConfig!) }, listener(true));
+  const c = new SimClient(where === 'worker' ? 'worker' : { url: socketUrl(serverConfig!), resume }, listener(true));
   client = c;
   c.send({ type: 'subscribe', rate_hz: 30, strains: true });
   void c.session.hello.then((h) => { if (client === c) offerIntegrators(h); });
@@ -410,8 +410,11 @@ async function start(): Promise<void> {
   serverConfig = await fetchServerConfig();
   for (const id of ['run-server', 'save', 'host-class', 'join-class']) $<HTMLButtonElement>(id).disabled = !serverConfig;
   const wantServer = !!serverConfig && (params.get('run') === 'server' || params.has('join'));
-  startSession(wantServer ? 'server' : 'worker');
+  // A reloaded tab that had a server connection goes back to it (its class, or its private session).
+  const resume = !!serverConfig && savedConnection() !== null;
+  startSession(wantServer || resume ? 'server' : 'worker', resume);
   requestAnimationFrame(frameLoop);
+  if (resume) return;  // the server sends the scene and state it had
   try {
     const shared = await decodeShare(location.hash);
     if (shared) {

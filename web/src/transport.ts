@@ -74,37 +74,137 @@ export class WorkerSession implements Session {
   close(): void { this.worker.terminate(); }
 }
 
-/// The simulation on hooke-server over a WebSocket (same messages).
+/// What this tab's server connection is, kept in the tab's sessionStorage (never in the URL, never
+/// logged): the class it hosts (with the teacher token) or watches, else the resume token of its
+/// private session. A reconnect (or a reload of the page) sends the matching host, join or resume.
+export interface SavedConnection { class?: string; role?: 'teacher' | 'viewer'; token?: string; resume?: string }
+const savedKey = 'hooke-connection';
+
+export function savedConnection(): SavedConnection | null {
+  try {
+    const s = JSON.parse(sessionStorage.getItem(savedKey) ?? 'null') as SavedConnection | null;
+    return s && (s.class || s.resume) ? s : null;
+  } catch { return null; }
+}
+function saveConnection(s: SavedConnection | null): void {
+  try { if (s && (s.class || s.resume)) sessionStorage.setItem(savedKey, JSON.stringify(s)); else sessionStorage.removeItem(savedKey); } catch { /* storage off */ }
+}
+
+/// Reconnect delays: exponential from 250 ms, capped at 8 s, each drawn in [50 %, 100 %] of its
+/// step (jitter, so a classroom whose Wi-Fi comes back does not reconnect in one burst).
+export function reconnectDelayMs(attempt: number, random: () => number = Math.random): number {
+  const step = Math.min(8000, 250 * 2 ** Math.min(attempt, 10));
+  return step * (0.5 + 0.5 * random());
+}
+
+/// The req of the messages a reconnect sends by itself (an error answering one clears what was saved).
+const reconnectReq = 'hooke-reconnect';
+/// Messages kept while disconnected (the oldest dropped beyond).
+const maxQueued = 256;
+
+/// The simulation on hooke-server over a WebSocket (same messages). When the connection drops
+/// without close() being called, it reconnects by itself and resumes what it was.
 export class SocketSession implements Session {
   readonly where = 'server' as const;
   readonly ready: Promise<void>;
   readonly hello: Promise<HelloEvent>;
-  private ws: WebSocket;
+  /// Connections opened after the first one (tests and the status line).
+  reconnects = 0;
+  connected = false;
+  private ws!: WebSocket;
   private queue: string[] = [];
+  private closed = false;
+  private attempt = 0;
+  private timer: ReturnType<typeof setTimeout> | null = null;
+  private saved: SavedConnection;
+  private lastSubscribe: string | null = null;
+  private rx: Receiver;
+  private opened!: () => void;
+  private failed!: (e: Error) => void;
 
-  constructor(url: string, h: SessionHandlers) {
-    this.ws = new WebSocket(url);
-    this.ws.binaryType = 'arraybuffer';
-    this.ready = new Promise((resolve, reject) => {
-      this.ws.onopen = () => {
-        for (const m of this.queue) this.ws.send(m);
-        this.queue = [];
-        resolve();
-      };
-      this.ws.onerror = () => reject(new Error(`cannot connect to ${url}`));
-    });
-    const rx = new Receiver(h);
-    this.hello = rx.hello;
-    this.ws.onmessage = (e: MessageEvent) => rx.dispatch(e.data);
-    this.ws.onclose = (e) => h.onClose?.(`server connection closed (${e.code}${e.reason ? ': ' + e.reason : ''})`);
+  /// `resume`: resume what this tab's sessionStorage says (a reloaded page) on the first connection
+  /// too; otherwise only reconnects resume, and a new session starts from what is saved cleared.
+  constructor(private url: string, private h: SessionHandlers, resume = false) {
+    this.saved = resume ? (savedConnection() ?? {}) : {};
+    if (!resume) saveConnection(null);
+    this.ready = new Promise((resolve, reject) => { this.opened = resolve; this.failed = reject; });
+    this.rx = new Receiver(h);
+    this.hello = this.rx.hello;
+    this.connect(resume);
+  }
+
+  private connect(resume: boolean): void {
+    const ws = new WebSocket(this.url);
+    this.ws = ws;
+    ws.binaryType = 'arraybuffer';
+    ws.onopen = () => {
+      this.connected = true;
+      this.attempt = 0;
+      if (resume) this.resume();
+      for (const m of this.queue) ws.send(m);
+      this.queue = [];
+      this.opened();
+    };
+    ws.onerror = () => { if (this.reconnects === 0 && !this.connected) this.failed(new Error(`cannot connect to ${this.url}`)); };
+    ws.onmessage = (e: MessageEvent) => {
+      if (typeof e.data === 'string') this.observe(e.data);
+      this.rx.dispatch(e.data);
+    };
+    ws.onclose = (e) => {
+      const was = this.connected;
+      this.connected = false;
+      if (this.closed || ws !== this.ws) return;
+      const delay = reconnectDelayMs(this.attempt++);
+      if (was) this.h.onClose?.(`server connection lost (${e.code}${e.reason ? ': ' + e.reason : ''}); reconnecting`);
+      this.timer = setTimeout(() => { this.timer = null; this.reconnects++; this.connect(true); }, delay);
+    };
+  }
+
+  /// After a reconnect: back into the class (teacher or student) or the private session, with the
+  /// frame subscription this page had.
+  private resume(): void {
+    const s = this.saved;
+    if (s.class && s.role === 'teacher' && s.token) this.ws.send(JSON.stringify({ type: 'host', class: s.class, token: s.token, req: reconnectReq }));
+    else if (s.class && s.role === 'viewer') this.ws.send(JSON.stringify({ type: 'join', class: s.class, req: reconnectReq }));
+    else if (s.resume) this.ws.send(JSON.stringify({ type: 'resume', token: s.resume, req: reconnectReq }));
+    if (this.lastSubscribe) this.ws.send(this.lastSubscribe);
+  }
+
+  /// What the server says about this connection: its resume token, its class role.
+  private observe(text: string): void {
+    if (!text.includes('"resumable"') && !text.includes('"class"') && !text.includes(reconnectReq)) return;
+    let e: { type?: string; token?: string; code?: string | null; role?: string; req?: unknown };
+    try { e = JSON.parse(text) as typeof e; } catch { return; }
+    if (e.type === 'resumable' && typeof e.token === 'string') this.saved.resume = e.token;
+    else if (e.type === 'class' && (e.role === 'solo' || !e.code)) { delete this.saved.class; delete this.saved.role; delete this.saved.token; }
+    else if (e.type === 'error' && e.req === reconnectReq) this.saved = {};  // that class or session is gone
+    else return;
+    saveConnection(this.saved);
   }
 
   send(msg: Control): void {
+    if (msg.type === 'host' && typeof msg.class === 'string' && typeof msg.token === 'string') this.saved = { ...this.saved, class: msg.class, role: 'teacher', token: msg.token };
+    else if (msg.type === 'join' && typeof msg.class === 'string') this.saved = { ...this.saved, class: msg.class, role: 'viewer', token: undefined };
+    else if (msg.type === 'leave') this.saved = { resume: this.saved.resume };
+    if (msg.type === 'host' || msg.type === 'join' || msg.type === 'leave') saveConnection(this.saved);
     const text = JSON.stringify(msg);
-    if (this.ws.readyState === WebSocket.OPEN) this.ws.send(text); else this.queue.push(text);
+    if (msg.type === 'subscribe') this.lastSubscribe = text;
+    if (this.ws.readyState === WebSocket.OPEN) this.ws.send(text);
+    else {
+      this.queue.push(text);
+      if (this.queue.length > maxQueued) this.queue.shift();
+    }
   }
 
-  close(): void { this.ws.close(); }
+  /// Close the socket as a network failure would (it then reconnects): tests, "reconnect now".
+  interrupt(): void { this.ws.close(4000, 'interrupted'); }
+
+  close(): void {
+    this.closed = true;
+    if (this.timer) clearTimeout(this.timer);
+    saveConnection(null);
+    this.ws.close();
+  }
 }
 
 /// Server configuration from GET /api/config, or null when the page is served statically.

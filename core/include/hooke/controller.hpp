@@ -186,6 +186,17 @@ public:
     /// Lesson id of the current scene, or empty.
     const std::string& lesson() const { return lesson_id_; }
 
+    /// The session as one JSON document (docs/protocol.md "Saved sessions"): the current (edited)
+    /// scene, the state (t, x, v, W; doubles written so that they read back bit-identical), the
+    /// energy reference, the lesson, status and rate. Null when nothing is loaded.
+    nlohmann::json saved() const;
+    /// Load a document written by saved() (or anything claiming to be one: it is checked like a
+    /// scene load, within this controller's limits). The session pauses at the saved state and
+    /// the reply broadcasts "loaded" (reason "restore"), "status", "advisor" and a frame. A bad
+    /// document leaves the session unchanged and the reply holds an "error" event whose pointer
+    /// names the bad field of the document.
+    Reply restore_saved(const nlohmann::json& doc);
+
     /// An "error" event. `pointer` is a JSON pointer into the message.
     static nlohmann::json error_event(std::string_view code, std::string_view pointer,
                                       std::string_view message, const nlohmann::json* req = nullptr);

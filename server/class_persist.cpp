@@ -1,0 +1,89 @@
+// Class sessions in the class store (server/class_store.cpp): each second the hub looks at every
+// class session its worker is not using; one whose scene changed (a load, an edit, a reset: a new
+// model or revision) is saved now, one that only ran on is saved every --class-save-seconds, one
+// that stands still is not saved again. The state is serialised here, on the io thread (the
+// Controller is not thread-safe), and written by the store's thread. After a restart,
+// restore_class() rebuilds a class's session at its last saved state, paused.
+#include <chrono>
+
+#include <nlohmann/json.hpp>
+
+#include "class_store.hpp"
+#include "hooke/json_guard.hpp"
+#include "log.hpp"
+#include "session_hub.hpp"
+
+namespace hooke::server {
+
+using nlohmann::json;
+
+namespace {
+long long epoch_ms_now() {
+    using namespace std::chrono;
+    return duration_cast<milliseconds>(system_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+void SessionHub::persist_classes(double now_s) {
+    if (!store_) return;
+    for (auto& p : sessions_) {
+        Session& s = *p;
+        if (s.class_code.empty() || s.busy) continue;
+        const Simulation* sim = s.controller->simulation();
+        const bool someone = !s.clients.empty();
+        if (!sim) {
+            if (someone && now_s - s.saved_s >= opt_.class_save_seconds) {
+                s.saved_s = now_s;
+                store_->save_state(s.class_code, std::string(), epoch_ms_now());
+            }
+            continue;
+        }
+        const bool changed = sim != s.saved_sim || sim->revision() != s.saved_revision;
+        const bool due = now_s - s.saved_s >= opt_.class_save_seconds;
+        const bool ran = sim->state().t != s.saved_t;
+        if (!changed && !(ran && due)) {
+            if (someone && due) {  // nothing new to save but the activity (the idle clock)
+                s.saved_s = now_s;
+                store_->save_state(s.class_code, std::string(), epoch_ms_now());
+            }
+            continue;
+        }
+        s.saved_s = now_s;
+        s.saved_sim = sim;
+        s.saved_revision = sim->revision();
+        s.saved_t = sim->state().t;
+        std::string text = event_text(s.controller->saved());
+        if (text.size() > opt_.max_class_state_bytes) {
+            if (!opt_.quiet)
+                log_line("class", s.class_code + " state of " + std::to_string(text.size()) +
+                                      " bytes exceeds --max-class-state-bytes; not saved");
+            text.clear();
+        }
+        store_->save_state(s.class_code, std::move(text), someone ? epoch_ms_now() : 0);
+    }
+}
+
+std::string SessionHub::restore_class(const std::string& code, const std::string& saved_json) {
+    if (class_sessions_.count(code)) return "the class already has a session";
+    if (sessions_.size() >= opt_.max_sessions) return "the server runs its limit of sessions";
+    Session* s = new_session(code, 0);
+    if (saved_json.empty()) return "";
+    json doc;
+    try {
+        doc = parse_json_guarded(saved_json, opt_.max_class_state_bytes);
+    } catch (const std::exception& e) {
+        return std::string("saved state rejected: ") + e.what() + "; the class starts empty";
+    }
+    Reply r = s->controller->restore_saved(doc);
+    for (const auto& e : r.reply)
+        if (e.value("type", std::string()) == "error")
+            return "saved state rejected: " + e.value("message", std::string("invalid")) + "; the class starts empty";
+    if (const Simulation* sim = s->controller->simulation()) {
+        s->saved_sim = sim;  // what the store holds already
+        s->saved_revision = sim->revision();
+        s->saved_t = sim->state().t;
+    }
+    return "";
+}
+
+}  // namespace hooke::server

@@ -1,0 +1,263 @@
+#include "class_store.hpp"
+
+#include <sqlite3.h>
+
+#include <chrono>
+#include <filesystem>
+#include <stdexcept>
+
+#include "digest.hpp"
+#include <nlohmann/json.hpp>
+
+#include "hooke/json_guard.hpp"
+
+namespace hooke::server {
+
+namespace {
+
+void exec(sqlite3* db, const char* sql) {
+    char* err = nullptr;
+    if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+        std::string msg = err ? err : sqlite3_errmsg(db);
+        sqlite3_free(err);
+        throw std::runtime_error(std::string("sqlite: ") + msg);
+    }
+}
+
+struct Stmt {
+    sqlite3_stmt* s = nullptr;
+    Stmt(sqlite3* db, const char* sql) {
+        if (sqlite3_prepare_v2(db, sql, -1, &s, nullptr) != SQLITE_OK)
+            throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db));
+    }
+    ~Stmt() { sqlite3_finalize(s); }
+    void text(int i, const std::string& v) { sqlite3_bind_text(s, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT); }
+};
+
+long long now_ms() {
+    using namespace std::chrono;
+    return duration_cast<milliseconds>(system_clock::now().time_since_epoch()).count();
+}
+
+std::string column_text(sqlite3_stmt* s, int i) {
+    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(s, i));
+    return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s, i))) : std::string();
+}
+
+bool valid_code(const std::string& code) {
+    static const std::string alphabet = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789";
+    if (code.size() != 6) return false;
+    for (char c : code)
+        if (alphabet.find(c) == std::string::npos) return false;
+    return true;
+}
+
+/// A code as it may be quoted in a log line: printable ASCII, at most 16 characters.
+std::string printable(const std::string& s) {
+    std::string out;
+    for (char c : s.substr(0, 16)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
+    return out;
+}
+
+}  // namespace
+
+ClassStore::ClassStore(const std::string& data_dir, std::size_t max_state_bytes, std::string* note)
+    : max_state_bytes_(max_state_bytes) {
+    std::filesystem::create_directories(data_dir);
+    path_ = (std::filesystem::path(data_dir) / "classes.db").string();
+    try {
+        open_db();
+    } catch (const std::exception& e) {
+        // Not a database we can read (garbage, truncated, another program's file): keep it for
+        // whoever wants to look, and start an empty one. Saved scenes are in scenes.db, untouched.
+        if (db_) sqlite3_close(db_);
+        db_ = nullptr;
+        const std::string aside = path_ + ".corrupt-" + std::to_string(now_ms());
+        std::error_code ec;
+        std::filesystem::rename(path_, aside, ec);
+        for (const char* suffix : {"-wal", "-shm"}) std::filesystem::remove(path_ + suffix, ec);
+        if (note) *note = path_ + " could not be read (" + e.what() + "); moved to " + aside + ", classes start empty";
+        open_db();  // throws when even a fresh database cannot be made
+    }
+    thread_ = std::thread([this] { writer(); });
+}
+
+void ClassStore::open_db() {
+    if (sqlite3_open_v2(path_.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+                        nullptr) != SQLITE_OK) {
+        std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+        throw std::runtime_error("cannot open " + path_ + ": " + msg);
+    }
+    sqlite3_busy_timeout(db_, 5000);
+    {
+        Stmt check(db_, "PRAGMA quick_check");
+        if (sqlite3_step(check.s) != SQLITE_ROW || column_text(check.s, 0) != "ok")
+            throw std::runtime_error("integrity check failed");
+    }
+    exec(db_, "PRAGMA journal_mode=WAL");
+    exec(db_, "PRAGMA synchronous=FULL");
+    exec(db_,
+         "CREATE TABLE IF NOT EXISTS classes (code TEXT PRIMARY KEY, token_hash TEXT NOT NULL, "
+         "created_ms INTEGER NOT NULL, last_active_ms INTEGER NOT NULL, state TEXT, state_ms INTEGER, "
+         "roster TEXT NOT NULL DEFAULT '[]')");
+}
+
+ClassStore::~ClassStore() { close(); }
+
+void ClassStore::close() {
+    {
+        std::lock_guard<std::mutex> lock(queue_mutex_);
+        stopping_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+    std::lock_guard<std::mutex> lock(db_mutex_);
+    if (!db_) return;
+    sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+    sqlite3_close(db_);
+    db_ = nullptr;
+}
+
+std::vector<StoredClass> ClassStore::load_all(std::vector<std::string>& problems) {
+    std::lock_guard<std::mutex> lock(db_mutex_);
+    std::vector<StoredClass> out;
+    std::vector<long long> bad;
+    Stmt st(db_,
+            "SELECT rowid, code, token_hash, created_ms, last_active_ms, length(CAST(state AS BLOB)), roster, "
+            "typeof(code), typeof(token_hash), typeof(created_ms), typeof(last_active_ms) FROM classes");
+    while (sqlite3_step(st.s) == SQLITE_ROW) {
+        const long long rowid = sqlite3_column_int64(st.s, 0);
+        StoredClass c;
+        c.code = sqlite3_column_type(st.s, 1) == SQLITE_TEXT ? column_text(st.s, 1) : std::string();
+        const std::string who = "class row " + std::to_string(rowid) + " (code \"" + printable(c.code) + "\")";
+        std::string why;
+        if (!valid_code(c.code)) why = "the code is not 6 characters of the join-code alphabet";
+        else if (column_text(st.s, 8) != "text" || !is_sha256_hex(column_text(st.s, 2)))
+            why = "token_hash is not 64 hex digits";
+        else if (column_text(st.s, 9) != "integer" || column_text(st.s, 10) != "integer")
+            why = "created_ms and last_active_ms must be integers";
+        if (!why.empty()) {
+            problems.push_back(who + " rejected and deleted: " + why);
+            bad.push_back(rowid);
+            continue;
+        }
+        c.token_hash = column_text(st.s, 2);
+        c.created_ms = sqlite3_column_int64(st.s, 3);
+        c.last_active_ms = sqlite3_column_int64(st.s, 4);
+        const long long state_bytes = sqlite3_column_int64(st.s, 5);
+        if (state_bytes > static_cast<long long>(max_state_bytes_)) {
+            problems.push_back(who + ": saved state of " + std::to_string(state_bytes) + " bytes exceeds " +
+                               "--max-class-state-bytes " + std::to_string(max_state_bytes_) + "; the class starts empty");
+        } else if (state_bytes > 0) {
+            Stmt s2(db_, "SELECT state FROM classes WHERE rowid = ?1");
+            sqlite3_bind_int64(s2.s, 1, rowid);
+            if (sqlite3_step(s2.s) == SQLITE_ROW) c.state = column_text(s2.s, 0);
+        }
+        const std::string roster = column_text(st.s, 6);
+        try {
+            if (roster.size() > max_state_bytes_ || !parse_json_guarded(roster, max_state_bytes_).is_array())
+                throw std::runtime_error("not a JSON array");
+            c.roster = roster;
+        } catch (const std::exception&) {
+            problems.push_back(who + ": roster is not a JSON array; the class starts with an empty roster");
+        }
+        out.push_back(std::move(c));
+    }
+    for (long long rowid : bad) {
+        Stmt del(db_, "DELETE FROM classes WHERE rowid = ?1");
+        sqlite3_bind_int64(del.s, 1, rowid);
+        sqlite3_step(del.s);
+    }
+    return out;
+}
+
+void ClassStore::insert(const StoredClass& c) {
+    {
+        std::lock_guard<std::mutex> lock(queue_mutex_);
+        removes_.erase(c.code);
+        saves_.erase(c.code);
+    }
+    std::lock_guard<std::mutex> lock(db_mutex_);
+    if (!db_) throw std::runtime_error("class store is closed");
+    Stmt st(db_, "INSERT OR REPLACE INTO classes (code, token_hash, created_ms, last_active_ms, state, roster) "
+                 "VALUES (?1, ?2, ?3, ?4, NULL, ?5)");
+    st.text(1, c.code);
+    st.text(2, c.token_hash);
+    sqlite3_bind_int64(st.s, 3, c.created_ms);
+    sqlite3_bind_int64(st.s, 4, c.last_active_ms);
+    st.text(5, c.roster);
+    if (sqlite3_step(st.s) != SQLITE_DONE) throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db_));
+}
+
+void ClassStore::remove(const std::string& code) {
+    {
+        std::lock_guard<std::mutex> lock(queue_mutex_);
+        saves_.erase(code);
+        removes_.insert(code);
+    }
+    cv_.notify_one();
+}
+
+void ClassStore::save_state(const std::string& code, std::string state_json, long long last_active_ms) {
+    if (state_json.size() > max_state_bytes_) state_json.clear();  // too big to keep: the activity only
+    {
+        std::lock_guard<std::mutex> lock(queue_mutex_);
+        if (removes_.count(code)) return;
+        saves_[code] = Save{std::move(state_json), last_active_ms};
+    }
+    cv_.notify_one();
+}
+
+long long ClassStore::count() {
+    std::lock_guard<std::mutex> lock(db_mutex_);
+    if (!db_) return 0;
+    Stmt st(db_, "SELECT COUNT(*) FROM classes");
+    return sqlite3_step(st.s) == SQLITE_ROW ? sqlite3_column_int64(st.s, 0) : 0;
+}
+
+void ClassStore::writer() {
+    for (;;) {
+        std::map<std::string, Save> saves;
+        std::set<std::string> removes;
+        bool stop = false;
+        {
+            std::unique_lock<std::mutex> lock(queue_mutex_);
+            cv_.wait(lock, [this] { return stopping_ || !saves_.empty() || !removes_.empty(); });
+            saves.swap(saves_);
+            removes.swap(removes_);
+            stop = stopping_;
+        }
+        std::lock_guard<std::mutex> lock(db_mutex_);
+        if (db_) {
+            try {
+                exec(db_, "BEGIN");
+                for (auto& [code, save] : saves) {
+                    // UPDATE only: a class whose row is gone (ended meanwhile) is not brought back.
+                    Stmt st(db_, save.state.empty()
+                                     ? "UPDATE classes SET last_active_ms = MAX(last_active_ms, ?3) WHERE code = ?1"
+                                     : "UPDATE classes SET state = ?2, state_ms = ?4, last_active_ms = "
+                                       "MAX(last_active_ms, ?3) WHERE code = ?1");
+                    st.text(1, code);
+                    if (!save.state.empty()) st.text(2, save.state);
+                    sqlite3_bind_int64(st.s, 3, save.last_active_ms);
+                    if (!save.state.empty()) sqlite3_bind_int64(st.s, 4, now_ms());
+                    sqlite3_step(st.s);
+                }
+                for (const std::string& code : removes) {
+                    Stmt st(db_, "DELETE FROM classes WHERE code = ?1");
+                    st.text(1, code);
+                    sqlite3_step(st.s);
+                }
+                exec(db_, "COMMIT");
+            } catch (const std::exception&) {
+                sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+            }
+        }
+        if (stop) {
+            std::lock_guard<std::mutex> q(queue_mutex_);
+            if (saves_.empty() && removes_.empty()) return;
+        }
+    }
+}
+
+}  // namespace hooke::server

@@ -1,0 +1,419 @@
+// Reconnect and persistence over real sockets: a private session resumed with its token (same
+// state hash), wrong, used and expired tokens, the bounds on parked sessions; a teacher and a
+// student reconnecting into a class; a class that survives kill -9 and a restart at its last
+// saved state; forged rows, an oversized state and a corrupt classes.db; persisted classes expire.
+#include <doctest/doctest.h>
+
+#include <httplib.h>
+#include <sqlite3.h>
+
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "hooke/simulation.hpp"
+#include "support/server_process.hpp"
+#include "support/server_util.hpp"
+#include "support/ws_client.hpp"
+
+using namespace hooke;
+using namespace hooke::test;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// The token of the "resumable" event this client has received (its events so far, then the socket).
+std::string resume_token(WsClient& c) {
+    for (auto it = c.events.rbegin(); it != c.events.rend(); ++it)
+        if ((*it)["type"] == "resumable") return (*it)["token"];
+    json e = c.event("resumable");
+    return e.is_object() ? e["token"].get<std::string>() : std::string();
+}
+
+/// Connect, load `scene`, step `n` and return the frame after the steps.
+FrameView load_and_step(WsClient& c, const std::string& scene, int n) {
+    REQUIRE(c.event("hello").is_object());
+    c.send({{"type", "load"}, {"scene", json::parse(scene)}});
+    REQUIRE(c.event("loaded").is_object());
+    c.send({{"type", "step"}, {"n", n}});
+    std::optional<FrameView> f;
+    for (int i = 0; i < 20 && (!f || f->diagnostics[22] < n); ++i) f = c.frame();
+    REQUIRE(f);
+    REQUIRE(f->diagnostics[22] == n);
+    return *f;
+}
+
+json create_class(int http_port) {
+    httplib::Client http("127.0.0.1", http_port);
+    auto r = http.Post("/api/classes", json{{"teacher_key", test_teacher_key}}.dump(), "application/json");
+    REQUIRE(r);
+    REQUIRE(r->status == 201);
+    return json::parse(r->body);
+}
+
+/// A frame of the session this client is in, once its catch-up (loaded ... frame) arrived.
+FrameView next_frame(WsClient& c) {
+    auto f = c.frame(10.0);
+    REQUIRE(f);
+    return *f;
+}
+
+void sql(const fs::path& db, const std::string& statement) {
+    sqlite3* h = nullptr;
+    REQUIRE(sqlite3_open(db.c_str(), &h) == SQLITE_OK);
+    char* err = nullptr;
+    const int rc = sqlite3_exec(h, statement.c_str(), nullptr, nullptr, &err);
+    const std::string msg = err ? err : "";
+    sqlite3_free(err);
+    sqlite3_close(h);
+    REQUIRE_MESSAGE(rc == SQLITE_OK, msg);
+}
+
+long long sql_count(const fs::path& db, const std::string& where = "1") {
+    sqlite3* h = nullptr;
+    REQUIRE(sqlite3_open(db.c_str(), &h) == SQLITE_OK);
+    sqlite3_stmt* st = nullptr;
+    long long n = -1;
+    if (sqlite3_prepare_v2(h, ("SELECT COUNT(*) FROM classes WHERE " + where).c_str(), -1, &st, nullptr) == SQLITE_OK &&
+        sqlite3_step(st) == SQLITE_ROW)
+        n = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    sqlite3_close(h);
+    return n;
+}
+
+bool wait_for(const std::function<bool()>& ok, double seconds) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+        if (ok()) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return ok();
+}
+
+}  // namespace
+
+TEST_CASE("a closed private session resumes with its token, bit-identical; wrong and used tokens do not") {
+    const fs::path tmp = scratch_dir("resume_solo");
+    ServerProcess srv(tmp / "data");
+    std::string token;
+    FrameView before;
+    {
+        WsClient a(srv.ws_port);
+        before = load_and_step(a, cube_scene(), 1500);
+        token = resume_token(a);
+        REQUIRE(token.size() == 64);
+        a.close();
+    }
+    Simulation ref = Simulation::from_json_text(cube_scene());
+    ref.step(1500);
+    REQUIRE(before.hash == ref.hash());
+
+    WsClient b(srv.ws_port);
+    b.event("hello");
+    b.send({{"type", "resume"}, {"token", std::string(64, 'a')}, {"req", "r1"}});
+    json bad = b.event("error");
+    CHECK(bad["code"] == "not_found");
+    CHECK(bad["pointer"] == "/token");
+    CHECK(bad["req"] == "r1");
+    b.send({{"type", "resume"}, {"token", 5}});
+    CHECK(b.event("error")["pointer"] == "/token");
+
+    b.send({{"type", "resume"}, {"token", token}, {"req", "r2"}});
+    json ok = b.event("resumed");
+    REQUIRE(ok.is_object());
+    CHECK(ok["req"] == "r2");
+    const std::string rotated = resume_token(b);
+    CHECK(rotated.size() == 64);
+    CHECK(rotated != token);
+    json loaded = b.event("loaded");
+    REQUIRE(loaded.is_object());
+    CHECK(loaded["ids"].size() == 8);
+    FrameView after = next_frame(b);
+    CHECK(after.hash == before.hash);  // the same Controller: not a copy, the state itself
+    CHECK(after.t == before.t);
+    // It goes on exactly as the core does.
+    b.send({{"type", "step"}, {"n", 500}});
+    std::optional<FrameView> f;
+    for (int i = 0; i < 20 && (!f || f->diagnostics[22] < 2000); ++i) f = b.frame();
+    REQUIRE(f);
+    ref.step(500);
+    CHECK(f->hash == ref.hash());
+
+    // A token works once: the first one is spent, and another connection cannot take it.
+    WsClient c(srv.ws_port);
+    c.event("hello");
+    c.send({{"type", "resume"}, {"token", token}});
+    CHECK(c.event("error")["code"] == "not_found");
+    // The rotated token taken by a second connection while the first still holds the session:
+    // the new one gets it, the old one is closed.
+    c.send({{"type", "resume"}, {"token", rotated}});
+    REQUIRE(c.event("resumed").is_object());
+    CHECK(!b.event("loaded", 2.0).is_object());  // b was closed
+    CHECK(next_frame(c).diagnostics[22] == 2000);
+    // The token is never in the server's log.
+    CHECK(read_file(srv.log_path).find(rotated) == std::string::npos);
+    CHECK(read_file(srv.log_path).find(token) == std::string::npos);
+}
+
+TEST_CASE("parked sessions expire after --resume-minutes and are bounded in count") {
+    const fs::path tmp = scratch_dir("resume_bounds");
+    ServerProcess srv(tmp / "data", {"--resume-minutes", "0.02", "--resume-max-sessions", "2"});  // 1.2 s
+    std::vector<std::string> tokens;
+    for (int i = 0; i < 3; ++i) {
+        WsClient a(srv.ws_port);
+        load_and_step(a, cube_scene(), 10);
+        tokens.push_back(resume_token(a));
+        a.close();
+        REQUIRE(a.event("nothing", 0.3).is_null());
+    }
+    // Three closed, two kept: the oldest went first.
+    WsClient b(srv.ws_port);
+    b.event("hello");
+    b.send({{"type", "resume"}, {"token", tokens[0]}});
+    CHECK(b.event("error")["code"] == "not_found");
+    b.send({{"type", "resume"}, {"token", tokens[2]}});
+    CHECK(b.event("resumed").is_object());
+    // After the grace period the other one is gone.
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    WsClient c(srv.ws_port);
+    c.event("hello");
+    c.send({{"type", "resume"}, {"token", tokens[1]}});
+    json e = c.event("error");
+    CHECK(e["code"] == "not_found");
+    CHECK(e["message"].get<std::string>().find("a token works once") != std::string::npos);
+}
+
+TEST_CASE("a teacher reconnects and still drives the class; a reconnected student sees the teacher's frame") {
+    const fs::path tmp = scratch_dir("resume_class");
+    ServerProcess srv(tmp / "data");
+    const json cls = create_class(srv.http_port);
+    const std::string code = cls["code"], token = cls["token"];
+    auto teacher = std::make_unique<WsClient>(srv.ws_port);
+    teacher->event("hello");
+    teacher->send({{"type", "host"}, {"class", code}, {"token", token}});
+    REQUIRE(teacher->event("class")["role"] == "teacher");
+    teacher->send({{"type", "load"}, {"scene", json::parse(cube_scene())}});
+    REQUIRE(teacher->event("loaded").is_object());
+    auto student = std::make_unique<WsClient>(srv.ws_port);
+    student->event("hello");
+    student->send({{"type", "join"}, {"class", code}});
+    REQUIRE(student->event("class")["role"] == "viewer");
+
+    teacher->close();
+    teacher = std::make_unique<WsClient>(srv.ws_port);
+    teacher->event("hello");
+    teacher->send({{"type", "host"}, {"class", code}, {"token", token}});
+    REQUIRE(teacher->event("class")["role"] == "teacher");
+    teacher->send({{"type", "edit"}, {"edit", {{"op", "set_spring"}, {"index", 0}, {"k", 2.5e4}}}});
+    REQUIRE(teacher->event("edited").is_object());
+    json e = student->event("edited");
+    REQUIRE(e.is_object());
+    CHECK(e["edits"][0]["k"] == 2.5e4);
+    teacher->send({{"type", "step"}, {"n", 700}});
+    std::optional<FrameView> tf;
+    for (int i = 0; i < 20 && (!tf || tf->diagnostics[22] < 700); ++i) tf = teacher->frame();
+    REQUIRE(tf);
+
+    student->close();
+    student = std::make_unique<WsClient>(srv.ws_port);
+    student->event("hello");
+    student->send({{"type", "join"}, {"class", code}});
+    REQUIRE(student->event("class")["role"] == "viewer");
+    FrameView sf = next_frame(*student);
+    CHECK(sf.hash == tf->hash);
+    CHECK(sf.t == tf->t);
+    CHECK(read_file(srv.log_path).find(token) == std::string::npos);
+}
+
+TEST_CASE("kill -9 during a class: after a restart the class is back at its last saved state; saved scenes are intact") {
+    const fs::path tmp = scratch_dir("resume_kill");
+    const fs::path data = tmp / "data";
+    std::string code, token, scene_id;
+    FrameView saved_frame;
+    json edited_k;
+    {
+        ServerProcess srv(data, {"--class-save-seconds", "0.5"});
+        httplib::Client http("127.0.0.1", srv.http_port);
+        auto saved = http.Post("/api/scenes", cube_scene(), "application/json");
+        REQUIRE(saved);
+        REQUIRE(saved->status == 201);
+        scene_id = json::parse(saved->body)["id"];
+        const json cls = create_class(srv.http_port);
+        code = cls["code"];
+        token = cls["token"];
+        WsClient teacher(srv.ws_port);
+        teacher.event("hello");
+        teacher.send({{"type", "host"}, {"class", code}, {"token", token}});
+        REQUIRE(teacher.event("class")["role"] == "teacher");
+        teacher.send({{"type", "load"}, {"lesson", "01-cube-pendulum"}});
+        REQUIRE(teacher.event("loaded", 60.0).is_object());
+        teacher.send({{"type", "edit"}, {"edit", {{"op", "set_spring"}, {"index", 3}, {"k", 12345.5}}}});
+        REQUIRE(teacher.event("edited").is_object());
+        teacher.send({{"type", "step"}, {"n", 900}});
+        std::optional<FrameView> f;
+        for (int i = 0; i < 20 && (!f || f->diagnostics[22] < 900); ++i) f = teacher.frame();
+        REQUIRE(f);
+        saved_frame = *f;
+        WsClient student(srv.ws_port);
+        student.event("hello");
+        student.send({{"type", "join"}, {"class", code}});
+        REQUIRE(student.event("class")["role"] == "viewer");
+        // Saved within a second or so (the hub looks each second; the store writes at once).
+        REQUIRE(wait_for([&] { return sql_count(data / "classes.db", "state LIKE '%12345.5%' AND state LIKE '%\"t\":" +
+                                                                     json(saved_frame.t).dump() + "%'") == 1; },
+                         10.0));
+        srv.kill_now();
+    }
+    // The database holds the token's hash, never the token.
+    CHECK(read_file(data / "classes.db").find(token) == std::string::npos);
+    CHECK(read_file(data / "classes.db-wal").find(token) == std::string::npos);
+
+    const auto t0 = std::chrono::steady_clock::now();
+    ServerProcess srv(data);
+    WsClient teacher(srv.ws_port);
+    teacher.event("hello");
+    teacher.send({{"type", "host"}, {"class", code}, {"token", token}});
+    json role = teacher.event("class");
+    REQUIRE(role.is_object());
+    CHECK(role["role"] == "teacher");
+    json loaded = teacher.event("loaded");
+    REQUIRE(loaded.is_object());
+    CHECK(loaded["source"]["lesson"] == "01-cube-pendulum");
+    CHECK(loaded["k"][3] == 12345.5);
+    FrameView tf = next_frame(teacher);
+    CHECK(tf.hash == saved_frame.hash);  // the state round-trips bit for bit
+    CHECK(tf.t == saved_frame.t);
+    WsClient student(srv.ws_port);
+    student.event("hello");
+    student.send({{"type", "join"}, {"class", code}});
+    REQUIRE(student.event("class")["role"] == "viewer");
+    CHECK(next_frame(student).hash == saved_frame.hash);
+    CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5));
+    // A wrong token is still refused; the teacher still drives.
+    WsClient intruder(srv.ws_port);
+    intruder.event("hello");
+    intruder.send({{"type", "host"}, {"class", code}, {"token", std::string(64, '0')}});
+    CHECK(intruder.event("error")["code"] == "forbidden");
+    teacher.send({{"type", "play"}});
+    std::optional<FrameView> moving;
+    for (int i = 0; i < 10; ++i) moving = student.frame();
+    REQUIRE(moving);
+    CHECK(moving->t > saved_frame.t);
+    // The saved scene is intact.
+    httplib::Client http("127.0.0.1", srv.http_port);
+    auto got = http.Get(("/api/scenes/" + scene_id).c_str());
+    REQUIRE(got);
+    CHECK(got->status == 200);
+    CHECK(got->body == cube_scene());
+    CHECK(read_file(srv.log_path).find("class " + code + " restored") != std::string::npos);
+}
+
+TEST_CASE("forged class rows, an oversized state and a corrupt classes.db: clear errors, the server starts") {
+    const fs::path tmp = scratch_dir("resume_hostile");
+    const fs::path data = tmp / "data";
+    std::string code, token;
+    {
+        ServerProcess srv(data);
+        const json cls = create_class(srv.http_port);
+        code = cls["code"];
+        token = cls["token"];
+        REQUIRE(srv.stop() == 0);
+    }
+    const std::string hash64(64, 'a');
+    // Rows no server wrote: a bad code, a token that is not a hash, times that are text, a state
+    // that is not JSON, one whose particles do not match its state, one nested too deep, a huge one.
+    sql(data / "classes.db",
+        "INSERT INTO classes (code, token_hash, created_ms, last_active_ms, state, roster) VALUES "
+        "('bad code!', '" + hash64 + "', strftime('%s','now')*1000, strftime('%s','now')*1000, NULL, '[]'),"
+        "('QQQQQ2', 'secret-token', strftime('%s','now')*1000, strftime('%s','now')*1000, NULL, '[]'),"
+        "('QQQQQ3', '" + hash64 + "', 'yesterday', strftime('%s','now')*1000, NULL, '[]'),"
+        "('QQQQQ4', '" + hash64 + "', strftime('%s','now')*1000, strftime('%s','now')*1000, '{oops', 'not json'),"
+        "('QQQQQ5', '" + hash64 + "', strftime('%s','now')*1000, strftime('%s','now')*1000, "
+        "'{\"format\":\"hooke-session\",\"version\":1,\"energy_reference\":0,\"scene\":" +
+            [] { std::string s = cube_scene(); std::string out; for (char c : s) { if (c == '\'') out += "''"; else out += c; } return out; }() +
+        ",\"state\":{\"t\":0,\"dissipated\":0,\"x\":[1,2,3],\"v\":[1,2,3]}}', '[]'),"
+        "('QQQQQ6', '" + hash64 + "', strftime('%s','now')*1000, strftime('%s','now')*1000, '" + std::string(100, '[') + "', '[]'),"
+        "('QQQQQ7', '" + hash64 + "', strftime('%s','now')*1000, strftime('%s','now')*1000, "
+        "'\"' || hex(zeroblob(600000)) || '\"', '[]'),"
+        "('QQQQQ8', '" + hash64 + "', 0, 0, NULL, '[]')");
+    {
+        ServerProcess srv(data, {"--max-class-state-bytes", "1000000"});
+        const std::string log = read_file(srv.log_path);
+        CHECK(log.find("(code \"bad code!\") rejected and deleted: the code is not 6 characters") != std::string::npos);
+        CHECK(log.find("(code \"QQQQQ2\") rejected and deleted: token_hash is not 64 hex digits") != std::string::npos);
+        CHECK(log.find("(code \"QQQQQ3\") rejected and deleted: created_ms and last_active_ms must be integers") != std::string::npos);
+        CHECK(log.find("class QQQQQ4 restored: saved state rejected") != std::string::npos);
+        CHECK(log.find("(code \"QQQQQ4\"): roster is not a JSON array") != std::string::npos);
+        CHECK(log.find("class QQQQQ5 restored: saved state rejected: /state/x: must have 24 numbers") != std::string::npos);
+        CHECK(log.find("class QQQQQ6 restored: saved state rejected") != std::string::npos);
+        CHECK(log.find("(code \"QQQQQ7\"): saved state of 1200002 bytes exceeds --max-class-state-bytes") != std::string::npos);
+        CHECK(log.find("class QQQQQ8 ended while the server was down") != std::string::npos);
+        CHECK(log.find("class " + code + " restored") != std::string::npos);
+        // The real class works, and its teacher drives it.
+        WsClient teacher(srv.ws_port);
+        teacher.event("hello");
+        teacher.send({{"type", "host"}, {"class", code}, {"token", token}});
+        CHECK(teacher.event("class")["role"] == "teacher");
+        // A forged class starts empty; nobody knows a token for it.
+        WsClient s(srv.ws_port);
+        s.event("hello");
+        s.send({{"type", "join"}, {"class", "QQQQQ5"}});
+        CHECK(s.event("class")["role"] == "viewer");
+        json st = s.event("status");
+        CHECK(st["status"] == "empty");
+        REQUIRE(srv.stop() == 0);
+    }
+    CHECK(sql_count(data / "classes.db") == 5);  // the real one, 4, 5, 6, 7; the rejected and expired ones deleted
+
+    // A classes.db that is not a database: moved aside, the server starts, saved scenes are untouched.
+    std::string scene_id;
+    {
+        ServerProcess srv(data);
+        httplib::Client http("127.0.0.1", srv.http_port);
+        auto saved = http.Post("/api/scenes", cube_scene(), "application/json");
+        REQUIRE(saved);
+        scene_id = json::parse(saved->body)["id"];
+        REQUIRE(srv.stop() == 0);
+    }
+    fs::remove(data / "classes.db-wal");
+    write_file(data / "classes.db", std::string(8192, 'x'));
+    ServerProcess srv(data);
+    const std::string log = read_file(srv.log_path);
+    CHECK(log.find("classes.db could not be read") != std::string::npos);
+    CHECK(log.find("classes start empty") != std::string::npos);
+    bool kept = false;
+    for (const auto& f : fs::directory_iterator(data))
+        kept = kept || (f.path().filename().string().rfind("classes.db.corrupt-", 0) == 0 && fs::file_size(f.path()) == 8192);
+    CHECK(kept);
+    httplib::Client http("127.0.0.1", srv.http_port);
+    auto got = http.Get(("/api/scenes/" + scene_id).c_str());
+    REQUIRE(got);
+    CHECK(got->body == cube_scene());
+    const json cls = create_class(srv.http_port);  // classes work again, in a new classes.db
+    CHECK(cls["code"].is_string());
+}
+
+TEST_CASE("persisted classes expire after --class-idle-minutes and leave the database") {
+    const fs::path tmp = scratch_dir("resume_expiry");
+    const fs::path data = tmp / "data";
+    ServerProcess srv(data, {"--class-idle-minutes", "0.03"});  // 1.8 s
+    const json cls = create_class(srv.http_port);
+    const std::string code = cls["code"];
+    REQUIRE(sql_count(data / "classes.db", "code = '" + code + "'") == 1);
+    {
+        WsClient teacher(srv.ws_port);
+        teacher.event("hello");
+        teacher.send({{"type", "host"}, {"class", code}, {"token", cls["token"]}});
+        REQUIRE(teacher.event("class")["role"] == "teacher");
+        // Connected: not idle, however long it takes.
+        std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+        CHECK(sql_count(data / "classes.db", "code = '" + code + "'") == 1);
+        teacher.close();
+    }
+    CHECK(wait_for([&] { return sql_count(data / "classes.db", "code = '" + code + "'") == 0; }, 10.0));
+    WsClient late(srv.ws_port);
+    late.event("hello");
+    late.send({{"type", "join"}, {"class", code}});
+    CHECK(late.event("error")["code"] == "not_found");
+}
