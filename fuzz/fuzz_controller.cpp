@@ -1,6 +1,8 @@
 // libFuzzer harness: WebSocket message handling. The input is split at newlines into messages
 // sent to one Controller (the lesson "01-fuzz" resolves to a 3-particle scene), alternating roles
-// and advancing time; every reply must be JSON and every frame must decode.
+// and advancing time; every reply must be JSON and every frame must decode. A line that starts
+// with {"format" is read as a saved session (Controller::restore_saved); every 8th message the
+// session is saved and restored; when the restore is accepted it must give the same state hash.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -48,7 +50,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::size_t end = all.find('\n', pos);
         if (end == std::string_view::npos) end = all.size();
         const hooke::Role role = (i % 5 == 4) ? hooke::Role::viewer : hooke::Role::solo;
-        check_reply(c.handle(all.substr(pos, end - pos), role));
+        const std::string_view line = all.substr(pos, end - pos);
+        if (line.rfind("{\"format\"", 0) == 0) {
+            // A saved session as the class store reads it back: any document, checked, never a crash.
+            const auto doc = nlohmann::json::parse(line, nullptr, false);
+            if (!doc.is_discarded()) check_reply(c.restore_saved(doc));
+        } else {
+            check_reply(c.handle(line, role));
+        }
+        if (i % 8 == 7) {
+            // saved() always reads back, to the same state (bit for bit).
+            const nlohmann::json doc = c.saved();
+            if (!doc.is_null()) {
+                const std::uint64_t h = c.simulation()->hash();
+                const hooke::Reply r = c.restore_saved(nlohmann::json::parse(hooke::event_text(doc)));
+                check_reply(r);
+                // Accepted (a state that is not finite, after a blow-up, is refused): the same state.
+                if (r.reply.empty() && c.simulation()->hash() != h) __builtin_trap();
+            }
+        }
         check_reply(c.advance(0.004 * (i % 3)));
         c.encode_frame(frame, 0.0, (i & 1) != 0);
         if (!hooke::decode_frame(frame.data(), frame.size())) __builtin_trap();

@@ -156,29 +156,32 @@ TEST_CASE("a closed private session resumes with its token, bit-identical; wrong
     CHECK(read_file(srv.log_path).find(token) == std::string::npos);
 }
 
-TEST_CASE("parked sessions expire after --resume-minutes and are bounded in count") {
+TEST_CASE("parked sessions are bounded in count and expire after --resume-minutes") {
     const fs::path tmp = scratch_dir("resume_bounds");
-    ServerProcess srv(tmp / "data", {"--resume-minutes", "0.02", "--resume-max-sessions", "2"});  // 1.2 s
+    ServerProcess srv(tmp / "data", {"--resume-minutes", "0.1", "--resume-max-sessions", "2"});  // 6 s
     std::vector<std::string> tokens;
+    std::vector<std::chrono::steady_clock::time_point> closed;
     for (int i = 0; i < 3; ++i) {
         WsClient a(srv.ws_port);
         load_and_step(a, cube_scene(), 10);
         tokens.push_back(resume_token(a));
         a.close();
-        REQUIRE(a.event("nothing", 0.3).is_null());
+        closed.push_back(std::chrono::steady_clock::now());
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
     }
-    // Three closed, two kept: the oldest went first.
+    // Three closed, two kept: the oldest went first, although its grace period had not ended.
     WsClient b(srv.ws_port);
     b.event("hello");
     b.send({{"type", "resume"}, {"token", tokens[0]}});
     CHECK(b.event("error")["code"] == "not_found");
-    b.send({{"type", "resume"}, {"token", tokens[2]}});
+    REQUIRE(std::chrono::steady_clock::now() - closed[0] < std::chrono::seconds(5));  // not by expiry
+    b.send({{"type", "resume"}, {"token", tokens[1]}});
     CHECK(b.event("resumed").is_object());
-    // After the grace period the other one is gone.
-    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    // After the grace period the third is gone.
+    std::this_thread::sleep_until(closed[2] + std::chrono::milliseconds(7500));
     WsClient c(srv.ws_port);
     c.event("hello");
-    c.send({{"type", "resume"}, {"token", tokens[1]}});
+    c.send({{"type", "resume"}, {"token", tokens[2]}});
     json e = c.event("error");
     CHECK(e["code"] == "not_found");
     CHECK(e["message"].get<std::string>().find("a token works once") != std::string::npos);
