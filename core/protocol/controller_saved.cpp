@@ -122,15 +122,8 @@ Reply Controller::restore_saved(const json& doc) {
         snapshots_.clear();
         snapshot_order_.clear();
         rate_ = rate;
-        debt_ = 0;
-        pending_steps_ = 0;
         behind_ = false;
-        status_ = SessionStatus::paused;
-        refresh_advisor();
-        out.broadcast.push_back(loaded_event("restore"));
-        out.broadcast.push_back(status_event());
-        out.broadcast.push_back(advisor_event());
-        out.frame = true;
+        out = restarted("restore", SessionStatus::paused, true);
     } catch (const MessageError& e) {
         out.reply.push_back(error_event(e.code, e.pointer, e.what()));
     } catch (const std::exception& e) {
