@@ -100,10 +100,13 @@ test('the page reconnects by itself: teacher, student and a private session resu
   await stepAndWait(teacher, 400);
   await until(student, () => window.hooke.client.frame.t > 0, null, 'the stepped frame at the student');
 
-  // The student's socket is closed: it rejoins and shows the teacher's frame.
+  // The student's socket is closed: it rejoins and shows the teacher's frame (a new frame: the
+  // class session's catch-up after the join).
+  const seqBefore = (await frameOf(student)).seq;
   await dropAndWait(student, 'viewer', 1);
   const tf = await frameOf(teacher);
-  await until(student, (h) => window.hooke.client.frame.hash.toString(16) === h, tf.hash, "the teacher's frame at the student");
+  await until(student, ([h, q]) => window.hooke.client.frame.hash.toString(16) === h && window.hooke.client.frame.seq > q,
+    [tf.hash, seqBefore], "the teacher's frame at the student");
   assert.equal((await frameOf(student)).t, tf.t);
   assert.equal(await shownTime(student), await shownTime(teacher), 'the student sees the teacher\'s time');
   const px = await litPixels(student);
@@ -118,7 +121,9 @@ test('the page reconnects by itself: teacher, student and a private session resu
   const resumeToken = await solo.evaluate(() => JSON.parse(sessionStorage.getItem('hooke-connection')).resume);
   assert.match(resumeToken, /^[0-9a-f]{64}$/);
   await dropAndWait(solo, 'solo', 1);
-  await until(solo, (h) => window.hooke.client.frame.hash.toString(16) === h && window.hooke.client.model, before.hash, 'the same state after the reconnect');
+  await until(solo, ([h, q]) => window.hooke.client.events.some((e) => e.type === 'resumed') &&
+    window.hooke.client.frame.seq > q && window.hooke.client.frame.hash.toString(16) === h, [before.hash, before.seq],
+  'the same state after the reconnect');
   // A reload of the tab resumes it too (sessionStorage outlives the reload), at the same state.
   await solo.reload();
   await until(solo, (h) => window.hooke.client?.frame?.hash.toString(16) === h && window.hooke.client.model, before.hash, 'the same state after a reload');
