@@ -63,7 +63,10 @@ std::string usage() {
            "classes:\n"
            "  --retention-days D (7)   hand-ins and activity logs are deleted this long after their class ends\n"
            "  --max-handins N (1000)   hand-ins per class\n"
-           "  --sim-threads N (cores)  threads that step the sessions each clock tick\n";
+           "  --sim-threads N (cores)  threads that step the sessions each clock tick\n"
+           "reconnect and persistence (docs/server.md \"Reconnect and persistence\"):\n"
+           "  --resume-minutes M (10)  --resume-max-sessions N (16)  --resume-max-elements N (1000000)\n"
+           "  --class-save-seconds S (5)  --max-class-state-bytes N (16777216)\n";
 }
 
 Options parse_options(int argc, char** argv, bool& help) {
@@ -113,6 +116,11 @@ Options parse_options(int argc, char** argv, bool& help) {
         {"--retention-days", [&](const std::string& v) { o.retention_days = to_number("--retention-days", v, 0, 3650); }},
         {"--max-handins", [&](const std::string& v) { o.max_handins = to_count("--max-handins", v, 1e6); }},
         {"--sim-threads", [&](const std::string& v) { o.sim_threads = to_count("--sim-threads", v, 256); }},
+        {"--resume-minutes", [&](const std::string& v) { o.resume_minutes = to_number("--resume-minutes", v, 0, 1440); }},
+        {"--resume-max-sessions", [&](const std::string& v) { o.resume_max_sessions = to_count("--resume-max-sessions", v, 1e5); }},
+        {"--resume-max-elements", [&](const std::string& v) { o.resume_max_elements = to_count("--resume-max-elements", v, 1e10); }},
+        {"--class-save-seconds", [&](const std::string& v) { o.class_save_seconds = to_number("--class-save-seconds", v, 0.1, 3600); }},
+        {"--max-class-state-bytes", [&](const std::string& v) { o.max_class_state_bytes = to_count("--max-class-state-bytes", v, 1 << 30); }},
     };
     std::vector<std::string> text(values.size());
     std::vector<CLI::Option*> given(values.size());

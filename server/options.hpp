@@ -52,6 +52,12 @@ struct Options {
     // classes' records (server/handins.hpp)
     double retention_days = 7;                ///< hand-ins and activity logs kept after the class ends [days]
     std::size_t max_handins = 1000;           ///< hand-ins per class
+    // reconnect and persistence (docs/server.md "Reconnect and persistence")
+    double resume_minutes = 10;               ///< a closed private session waits this long for its resume token [min]
+    std::size_t resume_max_sessions = 16;     ///< closed private sessions kept at once (oldest dropped)
+    std::size_t resume_max_elements = 1000000;  ///< their particles + springs together (oldest dropped)
+    double class_save_seconds = 5;            ///< a running class's state is saved this often (edits within 1 s) [s]
+    std::size_t max_class_state_bytes = 16 << 20;  ///< largest saved class state (larger: not saved) [bytes]
 };
 
 /// Parse argv. Throws std::invalid_argument with a one-line message naming the bad option.

@@ -100,7 +100,17 @@ struct Session {
     std::size_t inbox_bytes = 0;
     std::string explore_of;           ///< a student's explore session: its class code (owned by the class)
     std::string explorer;             ///< that student's name
+    // resume (server/resume.cpp): a private session outlives its connection for a grace period
+    std::string resume_key;           ///< SHA-256 of its current resume token (empty: none)
+    double parked_since_s = -1;       ///< steady time it lost its last client; < 0: not parked
+    // persistence (server/class_persist.cpp): what the class store last received
+    double saved_s = -1e9;            ///< steady time of the last saved state [s]
+    const Simulation* saved_sim = nullptr;
+    std::uint64_t saved_revision = 0;
+    double saved_t = -1;
 };
+
+class ClassStore;
 
 class SessionHub {
 public:
@@ -129,6 +139,12 @@ public:
     /// Stop the worker threads (after the io loop stopped; their late results are dropped).
     void stop_workers();
 
+    /// Persist class sessions in this store (server/class_persist.cpp); null: classes live in memory.
+    void set_class_store(ClassStore* store) { store_ = store; }
+    /// Create the session of a class restored from the store, at its saved state (before serving).
+    /// Returns "" or what was wrong with the saved state (the class then starts empty).
+    std::string restore_class(const std::string& code, const std::string& saved_json);
+
     std::size_t session_count() const { return sessions_.size(); }
     /// Where hand-ins and the activity log go (server/handins.hpp); none: not recorded.
     void set_records(ClassRecords* records) { records_ = records; }
@@ -155,6 +171,18 @@ private:
                const nlohmann::json* req = nullptr);
     /// Send an error event and count it.
     void send_error(Client& c, const nlohmann::json& event);
+    // resume (server/resume.cpp)
+    void offer_resume(Client& c, Session& s);
+    /// A private session that lost its last client: keep it (paused clock) for --resume-minutes.
+    bool park(Session* s);
+    void handle_resume(Client& c, const Message& m, double now_s);
+    void expire_parked(double now_s);
+    /// Drop the oldest parked session but `keep` (to make room); false when there is none.
+    bool evict_parked(const Session* keep = nullptr);
+    void forget_resume(Session* s);
+    // persistence (server/class_persist.cpp)
+    void persist_classes(double now_s);
+
     std::size_t viewers_of(const Session& s) const;
     void notify_viewer_count(Session& s);
     /// Run `fn` on the io thread once no worker owns `s` (at once when it is idle), in order.
@@ -199,6 +227,8 @@ private:
     ClassRecords* records_ = nullptr;
     std::size_t handins_in_flight_ = 0;
     std::unique_ptr<SimPool> sim_pool_;                 ///< steps the playing sessions each tick (--sim-threads)
+    std::map<std::string, Session*> resumable_;         ///< by SHA-256 of the resume token
+    ClassStore* store_ = nullptr;
 };
 
 }  // namespace hooke::server

@@ -17,6 +17,7 @@
 #   test_auto        accuracy;slow  the accuracy dial (integrator "auto") on every lesson
 #   test_server      server    hooke-server over loopback (HTTP and WebSocket)
 #   test_attacks     server;attack  the threat model's attacks over loopback
+#   test_resume      server    reconnect, resumed sessions, classes persisted across kill -9
 # Each folder's CMakeLists.txt adds its files to the suite they belong to (hooke_test_sources).
 # `ctest -L fast` runs the quick ones; tests/web adds `web` (web_browser also `slow`) and
 # tests/package `docs` and `package`.
@@ -79,7 +80,9 @@ if(TARGET hooke_server_lib)
   # Class rosters, explore mode and verified hand-ins (tests/server/classroom_test.cpp).
   hooke_add_suite(test_classroom LABELS server TIMEOUT 600 LIBS hooke_server_lib)
   add_dependencies(test_classroom hooke-server)
-  foreach(suite test_server test_attacks test_classroom)
+  hooke_add_suite(test_resume LABELS server TIMEOUT 300 LIBS hooke_server_lib)
+  add_dependencies(test_resume hooke-server)
+  foreach(suite test_server test_attacks test_classroom test_resume)
     target_compile_definitions(${suite} PRIVATE HOOKE_SERVER_BIN="$<TARGET_FILE:hooke-server>"
                                                 HOOKE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/server/tmp")
   endforeach()

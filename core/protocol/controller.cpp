@@ -104,6 +104,7 @@ const std::vector<Controller::Route>& Controller::routes() {
         {{"class_pause", {}, all_roles, true}, &Controller::on_class_message},
         {{"class_push", {}, all_roles, true}, &Controller::on_class_message},
         {{"handin", {"answer", "quantity", "value", "run"}, all_roles, true}, &Controller::on_class_message},
+        {{"resume", {"token"}, all_roles, true}, &Controller::on_class_message},
     };
     return table;
 }

@@ -528,8 +528,9 @@ TEST_CASE("the message table: one row per type, roles, fields and the req rule i
         return nullptr;
     };
     // docs/protocol.md: students may send only hello, subscribe, get_scene, ping and leave (plus
-    // the transport's class messages: join/host move them to another class, handin hands in, and
-    // the hub itself checks that class_mode, class_show, class_pause, class_push come from the teacher).
+    // the transport's class messages: join/host move them to another class, resume back to their own
+    // resumed session, handin hands in, and the hub itself checks that class_mode, class_show,
+    // class_pause, class_push come from the teacher).
     for (const auto& m : types) {
         const bool viewer = (m.roles & role_bit(Role::viewer)) != 0;
         const bool expect = m.type == "hello" || m.type == "subscribe" || m.type == "get_scene" || m.type == "ping" ||
@@ -540,6 +541,8 @@ TEST_CASE("the message table: one row per type, roles, fields and the req rule i
     }
     REQUIRE(find("host"));
     CHECK(find("host")->transport);
+    REQUIRE(find("resume"));
+    CHECK(find("resume")->transport);
     CHECK_FALSE(find("load")->transport);
     CHECK_FALSE(find("load")->cheap);
     CHECK(find("step")->cheap);
