@@ -73,6 +73,10 @@ Diagnostics compute_diagnostics(const Model& m, const State& s) {
     }
     for (double& c : d.com) c /= d.mass;
     d.total = d.kinetic + d.spring + d.gravity + d.contact + d.dissipated;
+    if (m.terms.drag) {
+        d.drag = drag_energy(m, s.x.data());
+        d.total += d.drag;
+    }
     // L = sum m (x - o) x v about the pivot (first pinned particle) or the centre of mass.
     Vec3 o = d.com;
     if (m.pivot >= 0)

@@ -388,10 +388,23 @@ double plane_forces(const Model& m, const double* x, const double* v, double h, 
     return power;
 }
 
+/// The user's drag spring on its particle: -k (x_p - target) - c v_p. Returns its dashpot power.
+double drag_force(const Model& m, const double* x, const double* v, double* f) {
+    const DragSpring& d = m.drag;
+    const std::size_t i = 3 * std::size_t(d.particle);
+    double power = 0;
+    for (int c = 0; c < 3; ++c) {
+        f[i + c] -= d.k * (x[i + c] - d.target[c]) + d.c * v[i + c];
+        power += d.c * v[i + c] * v[i + c];
+    }
+    return power;
+}
+
 template <bool Damping>
 double forces_impl(const Model& m, const double* x, const double* v, double h, double* f) {
     double power = spring_forces<Damping>(m, x, v, f);  // writes every entry of f
     if (m.terms.planes) power += plane_forces(m, x, v, h, f);
+    if (m.terms.drag) power += drag_force(m, x, v, f);
     return power;
 }
 
@@ -497,9 +510,17 @@ double contact_energy(const Model& m, const double* x) {
     return e;
 }
 
+double drag_energy(const Model& m, const double* x) {
+    if (!m.terms.drag) return 0;
+    const double* xi = x + 3 * std::size_t(m.drag.particle);
+    const double dx = xi[0] - m.drag.target[0], dy = xi[1] - m.drag.target[1], dz = xi[2] - m.drag.target[2];
+    return 0.5 * m.drag.k * (dx * dx + dy * dy + dz * dz);
+}
+
 double mechanical_energy(const Model& m, const double* x, const double* v, double* scale) {
     const double spring = spring_energy(m, x, nullptr), contact = contact_energy(m, x);
     double e = spring + contact, kin = 0, grav = 0;
+    if (m.terms.drag) e += drag_energy(m, x);
     for (std::size_t p = 0; p < m.n; ++p) {
         const double* xi = x + 3 * p;
         const double* vi = v + 3 * p;

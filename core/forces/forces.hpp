@@ -19,7 +19,10 @@ double spring_energy(const Model& model, const double* x, double* max_strain);
 /// Contact potential sum K (1/d + d/Delta^2 - 2/Delta) over particles within reach [J].
 double contact_energy(const Model& model, const double* x);
 
-/// E = kinetic + spring + gravity + contact over all particles [J], from raw arrays (no Diagnostics).
+/// Potential k |x_p - target|^2 / 2 of the user's drag spring (0 without one) [J].
+double drag_energy(const Model& model, const double* x);
+
+/// E = kinetic + spring + gravity + contact (+ drag) over all particles [J], from raw arrays (no Diagnostics).
 /// `scale` (when given) gets |kinetic| + |spring| + |gravity| + |contact|, the size of the terms
 /// that E is a sum of (the energy guard's tolerance is relative to it).
 double mechanical_energy(const Model& model, const double* x, const double* v, double* scale = nullptr);

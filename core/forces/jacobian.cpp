@@ -74,6 +74,15 @@ void ForceJacobian::assemble(const Model& m, const double* x, const double* v, d
             axpy9(-1.0, D, &cd_[9 * b]);
         }
     }
+    if (m.terms.drag && m.drag.particle >= 0 && std::size_t(m.drag.particle) < n_free_) {
+        // the drag spring: K_pp -= k I, C_pp -= c I
+        double* K = &kd_[9 * std::size_t(m.drag.particle)];
+        double* C = &cd_[9 * std::size_t(m.drag.particle)];
+        for (int r = 0; r < 3; ++r) {
+            K[4 * r] -= m.drag.k;
+            C[4 * r] -= m.drag.c;
+        }
+    }
     if (!m.terms.planes) return;
     for (const Plane& pl : m.planes) {
         const double* nu = pl.normal.data();

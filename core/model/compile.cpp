@@ -23,6 +23,7 @@ std::vector<std::string> Model::active_terms() const {
     if (terms.plane_damping) t.emplace_back("plane_damping");
     if (terms.plane_friction) t.emplace_back("plane_friction");
     if (terms.planes) t.emplace_back("plane_barrier");
+    if (terms.drag) t.emplace_back("drag");
     return t;
 }
 

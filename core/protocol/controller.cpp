@@ -93,6 +93,12 @@ const std::vector<Controller::Route>& Controller::routes() {
         {{"get_scene", {}, all_roles}, &Controller::on_get_scene},
         {{"advise", {}, solo_teacher}, &Controller::on_advise},
         {{"ping", {"t"}, all_roles, false, true, false}, &Controller::on_ping},
+        {{"grab", {"particle", "target", "k", "c"}, solo_teacher}, &Controller::on_grab},
+        {{"drag", {"target"}, solo_teacher, false, true}, &Controller::on_drag},
+        {{"release", {}, solo_teacher}, &Controller::on_release},
+        {{"measure", {"particle", "axis"}, solo_teacher, false, true}, &Controller::on_measure},
+        {{"history", {}, solo_teacher, false, true}, &Controller::on_history},
+        {{"seek", {"t"}, solo_teacher}, &Controller::on_seek},
         // Class mode runs in the server's hub; a Controller alone (the worker) answers "unsupported".
         {{"host", {"class", "token"}, all_roles, true}, &Controller::on_class_message},
         {{"join", {"class", "name"}, all_roles, true}, &Controller::on_class_message},
@@ -289,6 +295,7 @@ Reply Controller::on_step(const json& msg, Role) {
             out.broadcast.push_back(blowup_event(*sim_->blowup()));
             set_status(SessionStatus::unstable, out);
         }
+        record_history();
         out.frame = true;
     }
     return out;
@@ -306,6 +313,9 @@ Reply Controller::restarted(const char* reason, SessionStatus status, bool with_
     debt_ = 0;
     pending_steps_ = 0;
     refresh_advisor();
+    // a load or reset starts a new history; a restore keeps it (its next entry drops the later ones)
+    if (std::string_view(reason) != "restore") clear_history();
+    record_history();
     Reply out;
     out.broadcast.push_back(loaded_event(reason));
     out.broadcast.push_back(status_event());
@@ -462,6 +472,7 @@ Reply Controller::do_load(const json& msg) {
         rethrow_scene_error(e, has_lesson ? "/lesson" : "/scene");
     }
     sim_ = std::move(sim);
+    sim_->enable_readouts(true);
     lesson_id_ = lesson_id;
     lesson_title_ = title;
     snapshots_.clear();
@@ -501,6 +512,7 @@ Reply Controller::do_edit(const json& edits, const std::string& prefix, bool is_
         set_status(SessionStatus::paused, out);
     }
     refresh_advisor();
+    record_history();
     out.broadcast.insert(out.broadcast.begin(),
                          json{{"type", "edited"}, {"edits", edits}, {"revision", sim_->revision()},
                               {"values", sim_->edited_values(edits)}});
@@ -526,7 +538,10 @@ Reply Controller::advance(double wall_seconds, std::size_t max_steps) {
                 out.broadcast.push_back(blowup_event(*sim_->blowup()));
                 set_status(SessionStatus::unstable, out);
             }
-            if (pending_steps_ == 0) out.frame = true;
+            if (pending_steps_ == 0) {
+                record_history();
+                out.frame = true;
+            }
             return out;
         }
     }
@@ -565,6 +580,11 @@ Reply Controller::advance(double wall_seconds, std::size_t max_steps) {
         } else {
             debt_ = target - sim_->state().t;
         }
+    }
+    history_wall_ += wall_seconds;
+    if (history_wall_ * limits_.history_hz >= 1 - 1e-9) {
+        history_wall_ = 0;
+        record_history();
     }
     // `behind` with hysteresis: set at once, cleared after 1 s of keeping up, so it does not flap.
     if (capped) {

@@ -110,6 +110,12 @@ void Controller::refresh_advisor() {
     advice_seen_ = sim_->advice_revision();
     const StabilityReport& r = report_;
     omega_max_ = r.omega_step;  // the frame's h*omega is on the step-limiting frequency
+    // The user's drag spring adds k/m_p to the stiffness matrix's M^-1 K on its particle: the
+    // highest frequency grows by at most that, omega^2 <= omega_step^2 + k/m_p (Weyl).
+    if (const auto& d = sim_->drag()) {
+        const long p = sim_->model().index_of(d->id);
+        if (p >= 0) omega_max_ = std::sqrt(omega_max_ * omega_max_ + d->k / sim_->model().mass[std::size_t(p)]);
+    }
     if (const auto* lim = r.find(sim_->spec().integrator.name)) h_omega_limit_ = lim->h_omega;
 }
 
@@ -117,7 +123,7 @@ json Controller::advisor_event() const {
     const StabilityReport& r = report_;
     const std::string& name = sim_->spec().integrator.name;
     const double dt = sim_->dt();
-    const double h_omega = dt * r.omega_step;
+    const double h_omega = dt * omega_max_;  // omega_step, with the drag spring's bound while one is held
     json stable = json::object();
     for (const auto& l : r.limits) stable[l.integrator] = finite_or_null(l.stable_dt);
     const auto* lim = r.find(name);
@@ -136,6 +142,12 @@ json Controller::advisor_event() const {
                 {"ratio", finite_or_null(ratio)},
                 {"stable_dt", lim ? finite_or_null(lim->stable_dt) : json(nullptr)},
                 {"stable", stable}, {"level", level}};
+    if (const auto& d = sim_->drag()) {
+        const long p = sim_->model().index_of(d->id);
+        const double omega = p >= 0 ? std::sqrt(d->k / sim_->model().mass[std::size_t(p)]) : 0;
+        e["drag"] = {{"particle", d->id}, {"k", d->k}, {"c", d->c}, {"omega", omega}, {"h_omega", dt * omega},
+                     {"omega_step", omega_max_}};
+    }
     // The accuracy dial's choice, while the scene still runs what it chose.
     if (const auto& a = sim_->auto_choice(); a && a->spec.name == name && a->spec.dt == dt)
         e["auto"] = {{"target", a->target}, {"horizon", a->horizon}, {"met", a->met},

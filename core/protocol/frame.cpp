@@ -28,7 +28,9 @@ constexpr Channel channels[] = {
     {"energy_reference", "J"}, {"drift", "J"}, {"dt", "s"}, {"h_omega", "-"}, {"limit", "-"}, {"steps", "-"},
     {"force_evals", "-"}, {"Ixx", "kg m^2"}, {"Ixy", "kg m^2"}, {"Ixz", "kg m^2"}, {"Iyx", "kg m^2"},
     {"Iyy", "kg m^2"}, {"Iyz", "kg m^2"}, {"Izx", "kg m^2"}, {"Izy", "kg m^2"}, {"Izz", "kg m^2"},
-    {"vibration", "J"}, {"tilt", "rad"}, {"precession", "rad"}, {"ratio", "-"}, {"level", "-"}};
+    {"vibration", "J"}, {"tilt", "rad"}, {"precession", "rad"}, {"ratio", "-"}, {"level", "-"},
+    {"drag", "J"}, {"work", "J"}, {"period", "s"}, {"nutation_period", "s"}, {"precession_rate", "rad/s"},
+    {"history_t0", "s"}, {"history_t1", "s"}};
 template <std::size_t Field>
 std::vector<std::string> column() {
     std::vector<std::string> out;
@@ -112,9 +114,20 @@ void Controller::encode_frame(std::vector<std::uint8_t>& out, double send_ms, bo
         const double ratio = stability_ratio(dt * omega_max_, h_omega_limit_);
         diag[i++] = ratio;
         diag[i++] = static_cast<double>(stability_level(ratio));
+        diag[i++] = g.drag;
+        diag[i++] = sim_->user_work();
+        const ReadoutValues r = sim_->readouts().values();
+        diag[i++] = r.period;
+        diag[i++] = r.nutation_period;
+        diag[i++] = r.precession_rate;
+        constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+        diag[i++] = history_.empty() ? nan : history_.front().state.t;
+        diag[i++] = history_.empty() ? nan : history_.back().state.t;
     } else {
         diag[diagnostic_index("limit")] = std::numeric_limits<double>::infinity();
         diag[diagnostic_index("tilt")] = diag[diagnostic_index("precession")] = std::numeric_limits<double>::quiet_NaN();  // no top
+        for (const char* name : {"period", "nutation_period", "precession_rate", "history_t0", "history_t1"})
+            diag[diagnostic_index(name)] = std::numeric_limits<double>::quiet_NaN();
     }
     std::memcpy(p + header_bytes, diag.data(), 8 * d);
 

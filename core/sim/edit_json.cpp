@@ -68,7 +68,7 @@ void Simulation::apply_edit(const json& e) {
     auto op_it = e.find("op");
     if (op_it == e.end() || !op_it->is_string()) throw SceneError("/op", "missing (one of set_particle, add_particle, "
                                                                            "remove_particle, set_spring, add_spring, remove_spring, "
-                                                                           "set_gravity, set_integrator, set_dt)");
+                                                                           "set_gravity, set_integrator, set_dt, set_springs, set_particles, set_plane)");
     const std::string op = op_it->get<std::string>();
     EditReader in{e, {}};
     if (op == "set_particle") {
@@ -156,6 +156,70 @@ void Simulation::apply_edit(const json& e) {
         if (!dt && !e.contains("dt")) in.r.fail("/dt", "missing (time step in s)");
         in.done();
         set_dt(*dt);
+    } else if (op == "set_springs") {
+        in.r.only(e, "", {"op", "ids", "k", "c", "scale_k", "scale_c"});
+        std::vector<std::size_t> indices;
+        auto ids = e.find("ids");
+        if (ids == e.end()) in.r.fail("/ids", "missing (\"all\" or a list of spring ids or indices)");
+        else if (ids->is_string() && *ids == "all") {
+            for (std::size_t i = 0; i < spec_.springs.size(); ++i) indices.push_back(i);
+        } else if (ids->is_array() && !ids->empty()) {
+            for (std::size_t i = 0; i < ids->size(); ++i) {
+                const json& v = (*ids)[i];
+                const std::string ptr = "/ids/" + std::to_string(i);
+                if (v.is_string()) {
+                    if (auto at = spec_.find_spring(v.get<std::string>())) indices.push_back(*at);
+                    else in.r.fail(ptr, "no spring with id '" + v.get<std::string>() + "'");
+                } else if (v.is_number_integer() && v.get<long long>() >= 0) {
+                    indices.push_back(std::size_t(v.get<long long>()));
+                } else {
+                    in.r.fail(ptr, "must be a spring id (string) or index (integer >= 0)");
+                }
+            }
+        } else {
+            in.r.fail("/ids", "must be \"all\" or a non-empty list of spring ids or indices");
+        }
+        auto k = in.num("k");
+        auto c = in.num("c");
+        auto scale_k = in.num("scale_k");
+        auto scale_c = in.num("scale_c");
+        in.done();
+        set_springs(indices, k, c, scale_k, scale_c);
+    } else if (op == "set_particles") {
+        in.r.only(e, "", {"op", "ids", "m", "scale_m", "pinned"});
+        std::vector<std::string> list;
+        auto ids = e.find("ids");
+        if (ids == e.end()) in.r.fail("/ids", "missing (\"all\" or a list of particle ids)");
+        else if (ids->is_string() && *ids == "all") {
+            for (const auto& p : spec_.particles) list.push_back(p.id);
+        } else if (ids->is_array() && !ids->empty()) {
+            for (std::size_t i = 0; i < ids->size(); ++i) {
+                if ((*ids)[i].is_string()) list.push_back((*ids)[i].get<std::string>());
+                else in.r.fail("/ids/" + std::to_string(i), "must be a particle id (string)");
+            }
+        } else {
+            in.r.fail("/ids", "must be \"all\" or a non-empty list of particle ids");
+        }
+        auto m = in.num("m");
+        auto scale_m = in.num("scale_m");
+        bool pinned = false;
+        const bool has_pinned = in.r.boolean(e, "", "pinned", pinned);
+        in.done();
+        set_particles(list, m, scale_m, has_pinned ? std::optional<bool>(pinned) : std::nullopt);
+    } else if (op == "set_plane") {
+        in.r.only(e, "", {"op", "index", "friction", "strength", "damping", "reach", "normal", "point"});
+        const std::size_t index = in.index("index");
+        PlaneEdit pe;
+        pe.friction = in.num("friction");
+        pe.strength = in.num("strength");
+        pe.damping = in.num("damping");
+        pe.reach = in.num("reach");
+        pe.normal = in.vec("normal");
+        pe.point = in.vec("point");
+        in.done();
+        if (!pe.friction && !pe.strength && !pe.damping && !pe.reach && !pe.normal && !pe.point)
+            throw SceneError("", "nothing to set: give friction, strength, damping, reach, normal or point");
+        set_plane(index, pe);
     } else {
         throw SceneError("/op", "unknown edit '" + op + "'");
     }
@@ -174,6 +238,36 @@ json Simulation::edited_values(const json& edits) const {
             } else if (auto ix = e.find("index"); ix != e.end() && ix->is_number_integer() && op == "set_spring") {
                 s = ix->get<long long>() < long(model_.n_springs()) ? long(ix->get<long long>()) : -1;
             }
+        }
+        if (op == "set_springs") {  // every spring it named (the list of ids or indices, or all)
+            auto ids = e.find("ids");
+            std::vector<long> list;
+            if (ids != e.end() && ids->is_string()) for (std::size_t i = 0; i < model_.n_springs(); ++i) list.push_back(long(i));
+            else if (ids != e.end() && ids->is_array())
+                for (const auto& v : *ids) {
+                    if (v.is_string()) { if (auto i = spec_.find_spring(v.get<std::string>())) list.push_back(long(*i)); }
+                    else if (v.is_number_integer() && v.get<long long>() >= 0 && v.get<long long>() < long(model_.n_springs())) list.push_back(long(v.get<long long>()));
+                }
+            for (long q : list)
+                if (!spring_seen[std::size_t(q)]) {
+                    spring_seen[std::size_t(q)] = true;
+                    springs.push_back({{"index", q}, {"id", model_.spring_ids[std::size_t(q)]}, {"k", model_.spring_k[std::size_t(q)]},
+                                       {"c", model_.spring_c[std::size_t(q)]}, {"rest", model_.spring_rest[std::size_t(q)]}});
+                }
+        }
+        if (op == "set_particles") {
+            auto ids = e.find("ids");
+            std::vector<long> list;
+            if (ids != e.end() && ids->is_string()) for (std::size_t i = 0; i < model_.n; ++i) list.push_back(long(i));
+            else if (ids != e.end() && ids->is_array())
+                for (const auto& v : *ids)
+                    if (v.is_string()) list.push_back(model_.index_of(v.get<std::string>()));
+            for (long p : list)
+                if (p >= 0 && !particle_seen[std::size_t(p)]) {
+                    particle_seen[std::size_t(p)] = true;
+                    particles.push_back({{"index", p}, {"id", model_.ids[std::size_t(p)]}, {"m", model_.mass[std::size_t(p)]},
+                                         {"pinned", std::size_t(p) >= model_.n_free}});
+                }
         }
         if (s >= 0 && !spring_seen[std::size_t(s)]) {
             const auto k = std::size_t(s);

@@ -73,6 +73,8 @@ void Simulation::install(SceneSpec spec, State state, bool keep_energy_reference
         throw SceneError("/integrator/options", e.what());
     }
     integrator->check_model(model);
+    if (spec.integrator.name == "xpbd") drag_.reset();  // xpbd has no force terms to add it to
+    attach_drag(model);  // the user's drag spring stays attached across edits
     double drift = 0;
     if (keep_energy_reference && !state_.x.empty()) drift = diagnostics().total - energy_reference_;
     spec_ = std::move(spec);
@@ -90,6 +92,7 @@ void Simulation::install(SceneSpec spec, State state, bool keep_energy_reference
     advice_.reset();
     ++advice_revision_;
     ++revision_;
+    readouts_.restart(model_);
 }
 
 const StabilityReport& Simulation::advisor() const {
@@ -209,6 +212,7 @@ void Simulation::step_unguarded(std::size_t n) {
     const double h = dt();
     for (std::size_t i = 0; i < n; ++i) {
         const StepStats st = advance(model_, state_, ws_, *integrator_, h);
+        if (readouts_on_) readouts_.observe(model_, state_);
         ++steps_;
         force_evals_ += std::uint64_t(st.force_evals);
         rejected_ += std::uint64_t(st.rejected);
@@ -232,16 +236,22 @@ RunStatus Simulation::run_until(double t_end) {
     return status();
 }
 
-Snapshot Simulation::snapshot() const { return {spec_, state_, energy_reference_, revision_}; }
+Snapshot Simulation::snapshot() const { return {spec_, state_, energy_reference_, revision_, user_work_}; }
 
 void Simulation::restore(const Snapshot& snap) {
+    // A snapshot holds no drag spring: restoring one lets go (the compile check comes first).
+    compile(snap.spec, limits_);
+    drag_.reset();
     install(snap.spec, snap.state, false);
     energy_reference_ = snap.energy_reference;
+    user_work_ = snap.user_work;
     blowup_.reset();
 }
 
 void Simulation::reset() {
     State s = initial_state(spec_, model_);
+    drag_.reset();
+    user_work_ = 0;
     install(spec_, std::move(s), false);
     blowup_.reset();
     steps_ = force_evals_ = rejected_ = solver_iterations_ = 0;
@@ -252,7 +262,15 @@ void Simulation::load(SceneSpec spec) {
     std::optional<AutoChoice> choice;
     spec = resolve_scene(std::move(spec), limits_, choice);
     State s = initial_state(spec, compile(spec, limits_));
-    install(std::move(spec), std::move(s), false);  // throws before anything changes
+    std::optional<DragState> drag = std::move(drag_);
+    drag_.reset();
+    try {
+        install(std::move(spec), std::move(s), false);  // throws before anything changes
+    } catch (...) {
+        drag_ = std::move(drag);
+        throw;
+    }
+    user_work_ = 0;
     auto_choice_ = std::move(choice);
     blowup_.reset();
     steps_ = force_evals_ = rejected_ = solver_iterations_ = 0;

@@ -1,1 +1,2 @@
 hooke_test_sources(test_controller controller_test.cpp)
+hooke_test_sources(test_controller controller_interact_test.cpp)

@@ -495,7 +495,7 @@ TEST_CASE("hello gives the frame's diagnostics layout with units; the order is t
     const json f = c.hello(Role::solo)["frame"];
     const json& names = f.at("diagnostics");
     const json& units = f.at("diagnostic_units");
-    REQUIRE(names.size() == 38);  // docs/protocol.md "Diagnostics order": 0 .. 37
+    REQUIRE(names.size() == 45);  // docs/protocol.md "Diagnostics order": 0 .. 44
     REQUIRE(units.size() == names.size());
     CHECK(names[33] == "vibration");
     CHECK(names[34] == "tilt");
@@ -503,6 +503,14 @@ TEST_CASE("hello gives the frame's diagnostics layout with units; the order is t
     CHECK(names[35] == "precession");
     CHECK(names[36] == "ratio");
     CHECK(names[37] == "level");
+    CHECK(names[38] == "drag");
+    CHECK(names[39] == "work");
+    CHECK(names[40] == "period");
+    CHECK(names[41] == "nutation_period");
+    CHECK(names[42] == "precession_rate");
+    CHECK(units[42] == "rad/s");
+    CHECK(names[43] == "history_t0");
+    CHECK(names[44] == "history_t1");
     CHECK(frame_format::diagnostic_index("vibration") == 33);
     CHECK(frame_format::diagnostic_index("limit") == 21);
     CHECK(frame_format::diagnostic_index("force_evals") == 23);

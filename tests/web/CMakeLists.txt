@@ -34,3 +34,9 @@ set_tests_properties(web_dashboard PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOU
 add_test(NAME web_reconnect COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/reconnect.test.mjs)
 set_tests_properties(web_reconnect PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 300 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
   "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};TMPDIR=${HOOKE_WEB_TMP}")
+
+# The hands-on tools (drag, bulk edits, readouts, steps, rates, history scrubber, snapshots, build,
+# planes): one page, many checks (about a minute on an idle machine).
+add_test(NAME web_interact COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/interact.test.mjs)
+set_tests_properties(web_interact PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
+  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")

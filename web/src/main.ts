@@ -11,6 +11,7 @@ import { Plots } from './plots';
 import { LEVELS, type AdvisorEvent, type Frame, type HelloEvent, type Loaded, type Status } from './protocol';
 import { decodeShare, download, downloadCanvasPng, encodeShare, loadSavedScene, saveScene } from './share';
 import { SweepPanel } from './sweep';
+import { HandsOn } from './tools';
 import { theoryOf } from './theory';
 import { fetchServerConfig, savedConnection, socketUrl, type ServerConfig } from './transport';
 import { View3D } from './view3d';
@@ -48,6 +49,9 @@ const inspector = new Inspector($('inspector'), {
   select: (p) => view.select(p),
   readOnly: ro,
 });
+
+// Drag, step sizes, slow motion, readouts, selection and bulk edits, build, planes, history (tools.ts).
+const handsOn = new HandsOn(view, () => client, ro, (t) => toast(t));
 
 function sendEdit(redo: Edit[], undo: Edit[] | null): void {
   if (ro()) return;
@@ -449,7 +453,7 @@ Object.assign(window, {
     get compare() { return compare; },
     get classCode() { return classCode; },
     dashboard,
-    plots, view, inspector,
+    plots, view, inspector, handsOn,
     plotRows: () => plots.count(),
     loadLesson,
   },

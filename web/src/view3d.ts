@@ -379,6 +379,11 @@ export class View3D {
     return null;
   }
 
+  /// The three.js objects, for the tools that draw into the view and cast rays (drag.ts, tools.ts).
+  get parts(): { scene: THREE.Scene; camera: THREE.PerspectiveCamera; controls: OrbitControls; canvas: HTMLCanvasElement; positions: Float32Array | null; model: Loaded | null; sceneSize: number } {
+    return { scene: this.scene, camera: this.camera, controls: this.controls, canvas: this.renderer.domElement, positions: this.lastPositions, model: this.model, sceneSize: this.sceneSize };
+  }
+
   /// Screen position of a particle (client coordinates), for tests and tooltips.
   screenOf(i: number): { x: number; y: number } | null {
     if (!this.lastPositions) return null;

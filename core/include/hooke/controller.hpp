@@ -46,6 +46,13 @@ struct ControllerLimits {
     double max_rate = 100;                     ///< fastest real-time rate [-]
     double max_frame_hz = 120;                 ///< highest subscription rate [1/s]
     std::size_t max_snapshots = 16;            ///< stored snapshots (oldest dropped) [-]
+    /// The history ring buffer (seek): states at history_hz of wall time while playing (and after
+    /// every step, edit, load), the last history_seconds of them, and at most max_history_bytes of
+    /// states (a large scene keeps fewer seconds). Memory: at most max_history_bytes plus one
+    /// scene spec per edit revision in it.
+    double history_seconds = 60;               ///< [s of wall time]
+    double history_hz = 30;                    ///< [1/s]
+    std::size_t max_history_bytes = 64u << 20; ///< [bytes]
     /// false: "step" runs its n steps inside handle(). true (the server): handle() only queues
     /// them and advance() takes them within the transport's per-tick budget, so one large step
     /// never holds the thread that serves other sessions.
@@ -221,6 +228,19 @@ private:
     Reply on_advise(const nlohmann::json& msg, Role role);
     Reply on_ping(const nlohmann::json& msg, Role role);
     Reply on_class_message(const nlohmann::json& msg, Role role);
+    // controller_interact.cpp: drag, readouts, history
+    Reply on_grab(const nlohmann::json& msg, Role role);
+    Reply on_drag(const nlohmann::json& msg, Role role);
+    Reply on_release(const nlohmann::json& msg, Role role);
+    Reply on_measure(const nlohmann::json& msg, Role role);
+    Reply on_history(const nlohmann::json& msg, Role role);
+    Reply on_seek(const nlohmann::json& msg, Role role);
+    nlohmann::json drag_event(const char* action) const;
+    nlohmann::json readouts_event() const;
+    nlohmann::json history_event() const;
+    /// Keep the current state in the history (dropping any entries at or after its time first).
+    void record_history();
+    void clear_history();
     void need_scene() const;
     void need_stable() const;
     Reply do_load(const nlohmann::json& msg);
@@ -256,6 +276,21 @@ private:
     StabilityReport report_;      ///< the advisor's last report (it costs milliseconds: once per change)
     std::map<std::string, Snapshot> snapshots_;
     std::deque<std::string> snapshot_order_;
+
+    /// One state of the history: the core's double-precision state, so resuming from it is exact.
+    struct HistoryEntry {
+        std::shared_ptr<const SceneSpec> spec;  ///< the scene it ran (shared by entries of one revision)
+        State state;
+        double energy_reference = 0, user_work = 0;
+        std::size_t bytes = 0;                  ///< what it holds [bytes]
+    };
+    std::deque<HistoryEntry> history_;
+    std::size_t history_bytes_ = 0;
+    double history_wall_ = 0;                    ///< wall time since the last entry while playing [s]
+    std::shared_ptr<const SceneSpec> history_spec_;  ///< the spec of revision history_rev_
+    std::uint64_t history_rev_ = 0;
+    /// After a seek: the time it went to; the next entry drops the entries after it (a new branch).
+    std::optional<double> branch_t_;
 };
 
 }  // namespace hooke

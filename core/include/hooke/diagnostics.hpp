@@ -17,6 +17,7 @@ struct Diagnostics {
     double gravity = 0;      ///< -sum m g . x [J]
     double contact = 0;      ///< sum K (1/d + d/Delta^2 - 2/Delta) [J]
     double dissipated = 0;   ///< W [J]
+    double drag = 0;         ///< the user's drag spring k |x_p - target|^2 / 2 (part of E) [J]
     double total = 0;        ///< E + W [J]
     Vec3 momentum{};         ///< sum m v [kg m/s]
     Vec3 angular_momentum{}; ///< about the pivot (first pinned particle), else the centre of mass [kg m^2/s]

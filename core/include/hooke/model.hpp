@@ -27,6 +27,17 @@ struct ForceTerms {
     bool planes = false;          ///< at least one plane
     bool plane_friction = false;  ///< some plane has mu > 0
     bool plane_damping = false;   ///< some plane has c_n > 0
+    bool drag = false;            ///< the user's drag spring is attached (DragSpring)
+};
+
+/// The user's drag spring ("grab", docs/protocol.md): a spring of rest length 0 and a dashpot from
+/// one free particle to a fixed point, F = -k (x_p - target) - c v_p, potential k |x_p - target|^2 / 2.
+/// Present only while a user drags (ForceTerms::drag); moving the target is work done by the user.
+struct DragSpring {
+    long particle = -1;   ///< model index of the dragged (free) particle; -1: none
+    Vec3 target{0, 0, 0}; ///< where the pointer holds the spring's other end [m]
+    double k = 0;         ///< stiffness [N/m]
+    double c = 0;         ///< dashpot [kg/s]
 };
 
 /// For each particle (model order), the springs that touch it, in spring order: entry 2 s for end
@@ -65,6 +76,7 @@ struct Model {
     std::vector<Plane> planes;        ///< floors and walls, scene order
     Vec3 gravity{0, 0, 0};            ///< g [m/s^2]
     ForceTerms terms;                 ///< the force terms present
+    DragSpring drag;                  ///< the user's drag spring (terms.drag)
     IntegratorSpec integrator;        ///< method and step of the scene
 
     /// Pivot for angular momentum: the first pinned particle in scene order (model index), or -1.

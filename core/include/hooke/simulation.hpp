@@ -15,6 +15,7 @@
 #include "hooke/diagnostics.hpp"
 #include "hooke/integrator.hpp"
 #include "hooke/model.hpp"
+#include "hooke/readouts.hpp"
 #include "hooke/scene.hpp"
 
 namespace hooke {
@@ -38,6 +39,15 @@ struct Snapshot {
     State state;
     double energy_reference = 0;
     std::uint64_t revision = 0;
+    double user_work = 0;  ///< Simulation::user_work() [J]
+};
+
+/// The user's drag spring as the Simulation keeps it (by particle id, so it survives edits).
+struct DragState {
+    std::string id;        ///< the dragged particle
+    Vec3 target{0, 0, 0};  ///< [m]
+    double k = 0;          ///< [N/m]
+    double c = 0;          ///< [kg/s]
 };
 
 class Simulation {
@@ -128,11 +138,55 @@ public:
     /// that an edit named and that still exists.
     nlohmann::json edited_values(const nlohmann::json& edits) const;
 
+    // ---- bulk edits (core/sim/bulk_edits.cpp): one install, all or nothing ----
+    /// Springs by scene index: k and c set, or scaled by scale_k / scale_c (not both per field).
+    void set_springs(const std::vector<std::size_t>& indices, std::optional<double> k, std::optional<double> c,
+                     std::optional<double> scale_k, std::optional<double> scale_c);
+    /// Particles by id: mass set or scaled, pinned set.
+    void set_particles(const std::vector<std::string>& ids, std::optional<double> m, std::optional<double> scale_m,
+                       std::optional<bool> pinned);
+    /// A plane by scene index; a given normal is normalised by compile().
+    struct PlaneEdit {
+        std::optional<double> friction, strength, damping, reach;
+        std::optional<Vec3> normal, point;
+    };
+    void set_plane(std::size_t index, const PlaneEdit& edit);
+
+    // ---- the user's drag spring (core/sim/drag.cpp, docs/protocol.md "grab") ----
+    /// Attach a spring (rest length 0, dashpot c) from free particle `id` to `target`. k defaults
+    /// to drag_stiffness(id), c to critical damping of the particle alone, 2 sqrt(k m). The spring's
+    /// energy at the grab is work done by the user: energy_reference() and user_work() move by it.
+    /// Throws SceneError (pointers "/particle", "/target", "/k", "/c").
+    void grab(std::string_view id, const Vec3& target, std::optional<double> k = std::nullopt,
+              std::optional<double> c = std::nullopt);
+    /// Move the spring's end: the change of its energy at the current positions is the user's work.
+    void drag_to(const Vec3& target);
+    /// Detach the spring (its energy leaves with it, as negative user work). No-op without one.
+    void release();
+    const std::optional<DragState>& drag() const { return drag_; }
+    /// The default stiffness for particle `id`: m omega^2 with omega = min(drag_omega_max, 0.1 / dt),
+    /// so h sqrt(k/m) <= 0.1 at the current dt, far inside every explicit method's limit.
+    double drag_stiffness(std::string_view id) const;
+    static constexpr double drag_omega_max = 25.0;  ///< [rad/s], a hand's soft pull (4 Hz)
+    /// Largest h sqrt(k/m) a grab accepts with an explicit k [-].
+    static constexpr double drag_h_omega_max = 1.0;
+    /// Work done on the system by the user's drag spring since load (moves of its end) [J].
+    double user_work() const { return user_work_; }
+
+    /// The live readouts (period, top's nutation and precession), fed every step while enabled.
+    void enable_readouts(bool on) { readouts_on_ = on; }
+    Readouts& readouts() { return readouts_; }
+    const Readouts& readouts() const { return readouts_; }
+
     /// The accuracy dial's choice when the scene asked for "auto" (nullopt otherwise).
     const std::optional<AutoChoice>& auto_choice() const { return auto_choice_; }
 
 private:
     void install(SceneSpec spec, State state, bool keep_energy_reference);
+    /// Put the drag spring (drag_) into a freshly compiled model; drops it when its particle is gone or pinned.
+    void attach_drag(Model& model);
+    /// The drag spring changed in model_: caches and the monitor's checkpoint start here.
+    void drag_changed();
     void edit_spec(const std::function<void(SceneSpec&)>& change, const char* what);
     /// Checks the state; energy growth only when `energy` (every few steps). Restores the last good state on a blow-up.
     void check_monitor(bool energy);
@@ -168,6 +222,10 @@ private:
     mutable std::optional<StabilityReport> advice_;  ///< the advisor's report, empty until asked for after an install
     mutable std::uint64_t advice_revision_ = 0;      ///< counts the reports advice_ has held
     std::uint64_t steps_since_advice_ = 0;           ///< steps since the advice was last re-linearised
+    std::optional<DragState> drag_;  ///< the user's drag spring, while one is attached
+    double user_work_ = 0;           ///< work of the drag spring's moves [J]
+    bool readouts_on_ = false;       ///< feed readouts_ every step
+    Readouts readouts_;              ///< period and top readouts of the run since the last install
 };
 
 }  // namespace hooke

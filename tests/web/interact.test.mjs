@@ -1,0 +1,215 @@
+// Browser tests of the hands-on tools (web/src/drag.ts, tools.ts, scrubber.ts) in Debian's
+// Chromium: one page, many checks. A real pointer drag grabs a particle (the energy plot's E + W
+// rises by the hand's work, E + W - reference stays the drift, after release E + W is conserved
+// again), a bulk k x 4 on all springs doubles the advisor's omega_max, the period readout of a
+// mass on a spring matches 2 pi sqrt(m/k), step and rate buttons, scrub back 5 s and resume
+// bit-identically, named snapshots, build (add, connect, delete), plane edits, the stopwatch, and
+// every control focusable with a visible label.
+// Run: node --test --test-concurrency=1 tests/web/interact.test.mjs
+import test, { after, before } from 'node:test';
+import assert from 'node:assert/strict';
+import { existsSync, mkdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { launch, openPage } from './browser.mjs';
+import { serveStatic } from './static_server.mjs';
+
+const site = process.env.HOOKE_SITE;
+const shots = process.env.HOOKE_SHOTS ?? join(site, '..', 'screenshots');
+mkdirSync(shots, { recursive: true });
+
+let web, browser;
+before(async () => {
+  assert.ok(existsSync(join(site, 'index.html')), `no built site in ${site} (scripts/build-web.sh)`);
+  web = await serveStatic(site);
+  browser = await launch();
+});
+after(async () => { await browser?.close(); await web?.close(); });
+
+async function until(page, fn, arg, what, timeout = 20000) {
+  try {
+    return await (await page.waitForFunction(fn, arg, { timeout, polling: 50 })).jsonValue();
+  } catch {
+    throw new Error(`timed out waiting for ${what}`);
+  }
+}
+const named = (page) => page.evaluate(() => ({ ...window.hooke.client.frame.named, t: window.hooke.client.frame.t, hash: window.hooke.client.frame.hash.toString(), seq: window.hooke.client.frame.seq }));
+/// Send a step message and wait for its frame (t moved by n dt).
+async function step(page, n) {
+  const t0 = await page.evaluate(() => window.hooke.client.frame.t);
+  await page.evaluate((k) => window.hooke.client.send({ type: 'step', n: k }), n);
+  await until(page, (t) => window.hooke.client.frame.t > t && window.hooke.client.status === 'paused', t0, `${n} steps`);
+}
+/// A mass on a spring (PHYSICS.md's linear oscillator): anchor pinned at the origin, mass m on the x
+/// axis at 1 + x0, rest length 1, no gravity, RK4 at dt = 1e-3.
+const springMass = (k, m) => ({
+  name: 'mass on a spring', gravity: [0, 0, 0], integrator: { name: 'rk4', dt: 1e-3 },
+  particles: [{ id: 'anchor', x: [0, 0, 0], m: 1, pinned: true }, { id: 'mass', x: [1.05, 0, 0], m }],
+  springs: [{ a: 'anchor', b: 'mass', k, rest: 1 }],
+});
+async function loadScene(page, scene) {
+  const rev = await page.evaluate(() => window.hooke.client.model?.revision ?? -1);
+  await page.evaluate((s) => window.hooke.client.send({ type: 'load', scene: s }), scene);
+  await until(page, (r) => window.hooke.client.model?.revision !== r && window.hooke.client.frame?.n === window.hooke.client.model.ids.length && window.hooke.client.frame.t === 0, rev, 'the scene');
+}
+
+test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resume, snapshots, build, planes, keyboard', async () => {
+  const t0 = Date.now();
+  const { page, errors } = await openPage(browser.context, `${web.url}?lesson=01-cube-pendulum`);
+  await until(page, () => window.hooke?.client?.model && window.hooke.client.frame && window.hooke.client.advisor, null, 'the first lesson');
+
+  // ---- every control of the hands-on panel: focusable, with a visible label ----
+  const unlabeled = await page.evaluate(() => [...document.querySelectorAll('#hands-on button, #hands-on input, #hands-on select')]
+    .filter((e) => e.tabIndex < 0 || !((e.tagName === 'BUTTON' && e.textContent.trim()) || e.closest('label')?.textContent.trim() || e.getAttribute('aria-label')))
+    .map((e) => e.id || e.outerHTML.slice(0, 60)));
+  assert.deepEqual(unlabeled, [], 'every control is focusable and labelled');
+
+  // ---- 1. drag with the pointer: grab a free particle, pull, release ----
+  await page.click('#play');
+  await until(page, () => window.hooke.client.status === 'playing', null, 'playing');
+  const before = await named(page);
+  assert.ok(Math.abs(before.drift) < 1e-6, `drift before the drag ${before.drift}`);
+  const target = await page.evaluate(() => {
+    const m = window.hooke.client.model;
+    const i = m.pinned.findIndex((p) => !p);
+    return { i, s: window.hooke.view.screenOf(i) };
+  });
+  await page.mouse.move(target.s.x, target.s.y);
+  await page.mouse.down();
+  for (let k = 1; k <= 12; k++) { await page.mouse.move(target.s.x + 8 * k, target.s.y - 5 * k); await page.waitForTimeout(40); }
+  await until(page, () => window.hooke.client.events.some((e) => e.type === 'drag' && e.action === 'grab'), null, 'the grab');
+  await page.waitForTimeout(600);
+  const during = await named(page);
+  assert.ok(during.drag > 0, `the drag spring holds energy: ${during.drag}`);
+  assert.ok(Math.abs(during.work) > 1e-6, `the hand did work: ${during.work}`);
+  assert.ok(Math.abs(during.drift) < 1e-5, `E + W - reference stays the drift while dragging: ${during.drift}`);
+  await page.mouse.up();
+  await until(page, () => window.hooke.client.events.some((e) => e.type === 'drag' && e.action === 'release'), null, 'the release');
+  await until(page, () => window.hooke.client.frame.named.drag === 0, null, 'the drag spring gone');
+  const released = await named(page);
+  await page.waitForTimeout(800);
+  const later = await named(page);
+  assert.ok(later.t > released.t, 'the run goes on');
+  assert.equal(later.work, released.work, 'no more work after the release');
+  assert.ok(Math.abs(later.total - released.total) < 1e-5 * Math.max(1, Math.abs(released.total)), `E + W conserved after release: ${released.total} -> ${later.total}`);
+  // the energy plot's E + W line shows the work: it moved by the hand's work (less the drag spring's own energy at the end, 0)
+  const plotted = await page.evaluate(() => { const e = window.hooke.plots.energy; const c = e.cols[e.names.indexOf('E + W')]; return { first: c.find(Number.isFinite), last: c[c.length - 1] }; });
+  assert.ok(Math.abs((plotted.last - plotted.first) - later.work) < 1e-4 * Math.max(1, Math.abs(later.work)), `E + W in the plot moved by the work: ${plotted.first} -> ${plotted.last}, work ${later.work}`);
+  const workText = await page.locator('#readout-work').innerText();
+  assert.match(workText, /work by the hand -?[0-9.e+-]+ J/, workText);
+  await page.click('#play');  // pause
+  await until(page, () => window.hooke.client.status === 'paused', null, 'paused');
+  await page.screenshot({ path: join(shots, 'interact-drag.png') });
+
+  // ---- 2. bulk edit from the keyboard: all springs, k x 4 -> omega_max x 2 ----
+  const w0 = await page.evaluate(() => window.hooke.client.advisor.omega_max);
+  await page.focus('#sel-all-springs');
+  await page.keyboard.press('Enter');
+  assert.match(await page.locator('#sel-text').innerText(), /28 springs/);
+  await page.fill('#bulk-kfactor', '4');
+  await page.focus('#bulk-scale-k');
+  await page.keyboard.press('Space');
+  await until(page, (w) => Math.abs(window.hooke.client.advisor.omega_max / w - 2) < 1e-6, w0, 'omega_max doubled');
+  await page.click('#sel-clear');
+
+  // ---- 3. the period readout of a mass on a spring: 2 pi sqrt(m/k) to 1e-4 ----
+  const k = 40, m = 0.25, T = 2 * Math.PI * Math.sqrt(m / k);
+  await loadScene(page, springMass(k, m));
+  await step(page, 8000);
+  const periodText = await page.locator('#readout-period').innerText();
+  const shown = Number(periodText.match(/period ([0-9.e+-]+) s/)[1]);
+  assert.ok(Math.abs(shown - T) / T < 1e-4, `period readout ${periodText} vs 2 pi sqrt(m/k) = ${T}`);
+  assert.match(await page.locator('#view-readouts').innerText(), /T = [0-9.]+ s/);
+  // step buttons: one period, 10 ms, one frame (in steps of dt = 1 ms)
+  let t = (await named(page)).t;
+  await page.click('#step-period');
+  await until(page, (x) => window.hooke.client.frame.t > x, t, 'step one period');
+  const afterPeriod = (await named(page)).t;
+  assert.ok(Math.abs(afterPeriod - t - Math.round(T / 1e-3) * 1e-3) < 1e-9, `one period: ${afterPeriod - t}`);
+  t = afterPeriod;
+  await page.click('#step-10ms');
+  await until(page, (x) => window.hooke.client.frame.t > x, t, 'step 10 ms');
+  assert.ok(Math.abs((await named(page)).t - t - 0.01) < 1e-9);
+  // stopwatch over a frame step (simulated time)
+  await page.click('#stopwatch-toggle');
+  t = (await named(page)).t;
+  await page.click('#step-frame');
+  await until(page, (x) => window.hooke.client.frame.t > x, t, 'step one frame');
+  await page.click('#stopwatch-toggle');
+  const dtFrame = (await named(page)).t - t;
+  assert.ok(Math.abs(dtFrame - 0.033) < 1e-9, `a frame is round(1/30 / dt) steps: ${dtFrame}`);
+  assert.match(await page.locator('#view-readouts').innerText(), new RegExp(`stopwatch ${dtFrame.toFixed(3)} s`));
+  // rate presets (keyboard)
+  await page.focus('#rate-1-10');
+  await page.keyboard.press('Enter');
+  await until(page, () => window.hooke.client.rate === 0.1, null, 'rate 1/10');
+  await page.click('#rate-1-100');
+  await until(page, () => window.hooke.client.rate === 0.01, null, 'rate 1/100');
+
+  // ---- 4. scrub back 5 s and resume: bit-identical to a run that never went back ----
+  await page.evaluate(() => window.hooke.client.send({ type: 'set_rate', rate: 5 }));
+  await loadScene(page, springMass(k, m));
+  await page.evaluate(() => window.hooke.client.send({ type: 'play' }));
+  await until(page, () => window.hooke.client.frame.t > 7, null, '7 s of simulated time', 30000);
+  await page.evaluate(() => window.hooke.client.send({ type: 'pause' }));
+  await until(page, () => window.hooke.client.status === 'paused', null, 'paused');
+  const end = await named(page);
+  assert.ok(end.history_t0 === 0 && end.history_t1 >= 7, `history ${end.history_t0} .. ${end.history_t1}`);
+  // the slider: set near the goal, then one arrow key press (the keyboard moves it by its step, 10 ms)
+  await page.evaluate((x) => { const s = document.querySelector('#scrub'); s.value = String(x); s.dispatchEvent(new Event('input')); }, end.t - 5 + 0.01);
+  await page.focus('#scrub');
+  await page.keyboard.press('ArrowLeft');
+  await until(page, (x) => Math.abs(window.hooke.client.frame.t - x) < 0.2 && window.hooke.client.status === 'paused', end.t - 5, 'the seek');
+  await page.waitForTimeout(300);  // the last seek of the slider's moves has arrived
+  const back = await named(page);
+  const N = 1500;
+  await step(page, N);
+  const resumed = await named(page);
+  // the uninterrupted run: load, round(t/dt) steps, then N
+  await loadScene(page, springMass(k, m));
+  await step(page, Math.round(back.t / 1e-3));
+  assert.equal((await named(page)).hash, back.hash, 'the stored state is the run\'s state at that time');
+  await step(page, N);
+  assert.equal((await named(page)).hash, resumed.hash, 'resumed run == uninterrupted run (state hash)');
+
+  // ---- 5. named snapshots ----
+  await page.fill('#snap-name', 'A');
+  const tA = (await named(page)).t;
+  await page.click('#snap-save');
+  await until(page, () => [...document.querySelectorAll('.snap-restore')].some((b) => b.textContent === 'Restore A'), null, 'the snapshot button');
+  await step(page, 500);
+  await page.locator('.snap-restore', { hasText: 'Restore A' }).click();
+  await until(page, (x) => window.hooke.client.frame.t === x, tA, 'the restore');
+
+  // ---- 6. build: add a particle where I click, connect two, delete ----
+  const count = await page.evaluate(() => window.hooke.client.model.ids.length);
+  await page.check('#build-add');
+  const box = await page.locator('#view canvas').boundingBox();
+  await page.mouse.click(box.x + box.width * 0.5, box.y + box.height * 0.3);
+  await until(page, (n) => window.hooke.client.model.ids.length === n + 1, count, 'the added particle');
+  await page.uncheck('#build-add');
+  await page.evaluate(() => { const h = window.hooke.handsOn; h.selParticles.clear(); h.selParticles.add(window.hooke.client.model.ids.indexOf('mass')); h.selParticles.add(window.hooke.client.model.ids.length - 1); });
+  const springs = await page.evaluate(() => window.hooke.client.model.springs.length);
+  await page.fill('#build-k', '500');
+  await page.click('#build-connect');
+  await until(page, (n) => window.hooke.client.model.springs.length === n + 1, springs, 'the new spring');
+  await page.evaluate(() => { const h = window.hooke.handsOn; h.selParticles.clear(); h.selParticles.add(window.hooke.client.model.ids.length - 1); });
+  await page.click('#build-delete');
+  await until(page, (n) => window.hooke.client.model.ids.length === n && window.hooke.client.model.springs.length === 1, count, 'the delete');
+
+  // ---- 7. plane edits on a lesson with a floor ----
+  await page.evaluate(() => window.hooke.loadLesson('05-irregular-object'));
+  await until(page, () => window.hooke.client.model?.planes.length > 0 && !document.querySelector('#plane-apply').disabled, null, 'a floor');
+  await page.fill('#plane-friction', '0.7');
+  await page.fill('#plane-damping', '3');
+  await page.click('#plane-apply');
+  await until(page, () => window.hooke.client.model.planes[0].friction === 0.7 && window.hooke.client.model.planes[0].damping === 3, null, 'the plane edit');
+  await page.fill('#plane-normal', '0, 0, 0');
+  await page.click('#plane-apply');
+  await until(page, () => window.hooke.client.events.some((e) => e.type === 'error' && e.pointer === '/edit/normal'), null, 'the refused normal');
+
+  await page.screenshot({ path: join(shots, 'interact.png') });
+  const real = errors.filter((e) => !(e.includes('Failed to load resource') && e.includes('404')));
+  assert.deepEqual(real, []);
+  await page.close();
+  console.log(`interact: ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+});
