@@ -153,7 +153,7 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   await page.evaluate(() => window.hooke.client.send({ type: 'pause' }));
   await until(page, () => window.hooke.client.status === 'paused', null, 'paused');
   const end = await named(page);
-  assert.ok(end.history_t0 === 0 && end.history_t1 >= 7, `history ${end.history_t0} .. ${end.history_t1}`);
+  assert.ok(end.history_t0 === 0 && end.history_t1 > end.t - 0.5, `history ${end.history_t0} .. ${end.history_t1} at t = ${end.t}`);
   // the slider: set near the goal, then one arrow key press (the keyboard moves it by its step, 10 ms)
   await page.evaluate((x) => { const s = document.querySelector('#scrub'); s.value = String(x); s.dispatchEvent(new Event('input')); }, end.t - 5 + 0.01);
   await page.focus('#scrub');
