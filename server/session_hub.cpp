@@ -88,6 +88,7 @@ ControllerLimits SessionHub::controller_limits() const {
     l.max_frame_hz = opt_.max_frame_hz;
     l.max_steps_per_advance = opt_.max_steps_per_tick;
     l.defer_steps = true;  // "step" n is taken by tick() within its budget, never inside a message
+    l.max_history_bytes = 16u << 20;  // the history ring buffer: at most 16 MiB a session (1 GiB at 64 sessions)
     return l;
 }
 

@@ -64,6 +64,10 @@ export class HandsOn {
     this.root = el('section', { id: 'hands-on' });
     this.build();
     document.getElementById('controls')?.after(this.root);
+    // Space and Enter on a control of this panel operate that control, not the page's play/pause key.
+    this.root.addEventListener('keydown', (e) => {
+      if ((e.key === ' ' || e.key === 'Enter') && (e.target as HTMLElement).matches('button, input, select')) e.stopPropagation();
+    });
     this.scrubber = new Scrubber(this.root, client, readOnly);
     // In-view overlays: readouts (period, stopwatch, ruler) and the box of a box selection.
     const wrap = document.getElementById('view-wrap') ?? document.body;
