@@ -37,6 +37,7 @@ json scene_json(const SceneSpec& s) { return json::parse(scene_to_json_text(s));
 TEST_CASE("grab, drag, release: the frame carries the drag energy and the user's work; E + W - reference stays small") {
     Controller c;
     send(c, {{"type", "load"}, {"scene", scene_json(test::spring_mass(100, 1, 0, 1e-3))}});
+    const double ref0 = diag(frame_of(c), "energy_reference");  // E0
     Reply g = send(c, {{"type", "grab"}, {"particle", "mass"}, {"target", {1.0, 0.3, 0}}});
     const json d = find_event(g, "drag");
     REQUIRE(d.is_object());
@@ -60,7 +61,7 @@ TEST_CASE("grab, drag, release: the frame carries the drag energy and the user's
         CHECK(std::fabs(diag(frame_of(c), "drift")) < 1e-6);  // RK4's own error (drag_test.cpp); a lost work is J
     }
     f = frame_of(c);
-    CHECK(diag(f, "energy_reference") == doctest::Approx(c.simulation()->diagnostics().total - diag(f, "drift")).epsilon(1e-12));
+    CHECK(diag(f, "energy_reference") == doctest::Approx(ref0 + diag(f, "work")).epsilon(1e-12));  // E0 + the hand's work
     CHECK(test::x_of(*c.simulation(), "mass", 1) > 0.1);  // it was pulled
     Reply r = send(c, {{"type", "release"}});
     CHECK(find_event(r, "drag")["action"] == "release");
