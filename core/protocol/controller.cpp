@@ -66,6 +66,15 @@ constexpr std::size_t max_req_chars = 64;
 
 constexpr unsigned solo_teacher = role_bit(Role::solo) | role_bit(Role::teacher);
 
+bool same_planes(const std::vector<Plane>& a, const std::vector<Plane>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        if (a[i].point != b[i].point || a[i].normal != b[i].normal || a[i].reach != b[i].reach ||
+            a[i].strength != b[i].strength || a[i].friction != b[i].friction || a[i].damping != b[i].damping)
+            return false;
+    return true;
+}
+
 }  // namespace
 
 /// A row of the message table and the member function that runs it.
@@ -485,6 +494,7 @@ Reply Controller::do_edit(const json& edits, const std::string& prefix, bool is_
     const Model& before = sim_->model();
     const std::vector<std::string> ids_before = before.ids, spring_ids_before = before.spring_ids;
     const std::size_t springs_before = before.n_springs(), free_before = before.n_free;
+    const std::vector<Plane> planes_before = before.planes;
     const Snapshot undo = sim_->snapshot();
     for (std::size_t i = 0; i < edits.size(); ++i) {
         const std::string where = is_array ? prefix + "/" + std::to_string(i) : prefix;
@@ -505,7 +515,8 @@ Reply Controller::do_edit(const json& edits, const std::string& prefix, bool is_
     }
     const Model& after = sim_->model();
     const bool structural = after.ids != ids_before || after.n_springs() != springs_before ||
-                            after.n_free != free_before || after.spring_ids != spring_ids_before;
+                            after.n_free != free_before || after.spring_ids != spring_ids_before ||
+                            !same_planes(after.planes, planes_before);  // a plane edit: the page redraws its floors
     Reply out;
     if (status_ == SessionStatus::unstable || sim_->status() == RunStatus::unstable) {
         sim_->clear_blowup();

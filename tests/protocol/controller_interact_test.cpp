@@ -170,3 +170,17 @@ TEST_CASE("history: bounded by seconds x rate and by bytes; errors") {
     send(b, {{"type", "seek"}, {"t", -1}});
     CHECK(b.simulation()->state().t == h["t0"].get<double>());
 }
+
+TEST_CASE("edit set_plane: the loaded event carries the new plane; a refused one changes nothing") {
+    Controller c;
+    send(c, {{"type", "load"}, {"scene", scene_json(test::lesson_scene("05-irregular-object"))}});
+    const Reply e = send(c, {{"type", "edit"}, {"edit", {{"op", "set_plane"}, {"index", 0}, {"friction", 0.7}, {"damping", 3}}}});
+    const json l = find_event(e, "loaded");
+    REQUIRE(l.is_object());
+    CHECK(l["reason"] == "edit");
+    CHECK(l["planes"][0]["friction"] == 0.7);
+    CHECK(l["planes"][0]["damping"] == 3.0);
+    const json err = find_event(send(c, {{"type", "edit"}, {"edit", {{"op", "set_plane"}, {"index", 0}, {"normal", {0, 0, 0}}}}}), "error");
+    CHECK(err["pointer"] == "/edit/normal");
+    CHECK(c.simulation()->model().planes[0].friction == 0.7);
+}
