@@ -30,6 +30,10 @@ void Simulation::drag_changed() {
     ws_.cache_valid = false;  // cached forces are stale
     checkpoint_ = state_;     // a blow-up replay must not cross the change
     steps_since_check_ = 0;
+    // The monitor's margin is relative to the size of the energies: the hand may have put in far
+    // more than the scene had (a body at rest has none), so the size grows with it.
+    const Diagnostics d = compute_diagnostics(model_, state_);
+    energy_scale_ = std::max({energy_scale_, std::fabs(d.total), d.kinetic + d.spring + std::fabs(d.gravity) + d.contact + d.drag});
 }
 
 double Simulation::drag_stiffness(std::string_view id) const {
