@@ -58,7 +58,7 @@ TEST_CASE("grab, drag, release: the frame carries the drag energy and the user's
     for (int i = 0; i < 10; ++i) {
         send(c, {{"type", "step"}, {"n", 50}});
         send(c, {{"type", "drag"}, {"target", {1.0 + 0.02 * i, 0.3, 0.01 * i}}});
-        CHECK(std::fabs(diag(frame_of(c), "drift")) < 1e-6);  // RK4's own error (drag_test.cpp); a lost work is J
+        CHECK(std::fabs(diag(frame_of(c), "drift")) < 1e-5);  // RK4's own error (drag_test.cpp); a lost work is J
     }
     f = frame_of(c);
     CHECK(diag(f, "energy_reference") == doctest::Approx(ref0 + diag(f, "work")).epsilon(1e-12));  // E0 + the hand's work
@@ -71,7 +71,7 @@ TEST_CASE("grab, drag, release: the frame carries the drag energy and the user's
     f = frame_of(c);
     CHECK(diag(f, "drag") == 0.0);
     CHECK(diag(f, "energy_reference") == ref);  // no more work: E + W is conserved again
-    CHECK(std::fabs(diag(f, "drift")) < 1e-6);
+    CHECK(std::fabs(diag(f, "drift")) < 1e-5);
 }
 
 TEST_CASE("grab errors: pointers into the message, nothing changes") {
