@@ -40,7 +40,8 @@ if [ "${#missing[@]}" -gt 0 ]; then
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}"
 fi
-if [ ! -d "$root/web/node_modules" ]; then
+# npm ci when web/node_modules is missing or older than the lock file (a package was added)
+if [ ! -d "$root/web/node_modules" ] || [ "$root/web/package-lock.json" -nt "$root/web/node_modules/.package-lock.json" ]; then
   echo "setup: npm ci (web/)"
   (cd "$root/web" && npm ci --no-audit --no-fund)
 fi

@@ -40,3 +40,9 @@ set_tests_properties(web_reconnect PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOU
 add_test(NAME web_interact COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/interact.test.mjs)
 set_tests_properties(web_interact PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
   "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")
+# web_a11y (labels web, slow): axe-core WCAG 2.2 A/AA on every lesson and theme, keyboard-only use
+# (with a test hooke-server for the class), live region and description, strain palette under
+# colour-vision deficiency, layouts at tablet / Chromebook / phone sizes and 200 % zoom, embed mode
+add_test(NAME web_a11y COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/a11y.test.mjs)
+set_tests_properties(web_a11y PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
+  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")

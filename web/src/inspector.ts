@@ -63,7 +63,7 @@ export class Inspector {
 
   private field(label: string, name: string, value: number, step = 'any'): string {
     const ro = this.host.readOnly() ? 'disabled' : '';
-    return `<tr><td>${label}</td><td><input type="number" step="${step}" data-f="${name}" value="${fmt(value)}" ${ro}></td></tr>`;
+    return `<tr><td>${label}</td><td><input type="number" step="${step}" data-f="${name}" aria-label="${label}" value="${fmt(value)}" ${ro}></td></tr>`;
   }
 
   render(): void {
@@ -76,7 +76,7 @@ export class Inspector {
       const x = pos ? [pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]] : [NaN, NaN, NaN];
       this.box.innerHTML = `<h3>Particle ${id}</h3><table>
         ${this.field('mass [kg]', 'm', m.mass[i])}
-        <tr><td>pinned</td><td><input type="checkbox" data-f="pinned" ${m.pinned[i] ? 'checked' : ''} ${ro}></td></tr>
+        <tr><td>pinned</td><td><input type="checkbox" data-f="pinned" aria-label="pinned" ${m.pinned[i] ? 'checked' : ''} ${ro}></td></tr>
         ${this.field('x [m]', 'x0', x[0])}${this.field('y [m]', 'x1', x[1])}${this.field('z [m]', 'x2', x[2])}
         </table><div class="row"><button data-a="connect" ${ro}>Add spring to…</button><button data-a="close">Close</button></div>
         <p class="muted" data-a="hint" ${this.connectFrom >= 0 ? '' : 'hidden'}>click a second particle</p>`;

@@ -1,6 +1,7 @@
 // The page: lesson picker and text, 3D view, controls, inspector, plots, stability gauge,
 // compare, speed-vs-accuracy sweep, share/export, run here / on the server, class mode.
 import './style.css';
+import { attachA11y, reducedMotion, shortcutBlocked } from './a11y';
 import { SimClient, type AppListener, type Role } from './app';
 import { Dashboard } from './dashboard';
 import { History, type Edit } from './history';
@@ -330,8 +331,7 @@ function wireControls(): void {
     sendEdit(redo, undo);
   };
   window.addEventListener('keydown', (e) => {
-    const t = e.target as HTMLElement;
-    if (t.tagName === 'INPUT' || t.tagName === 'SELECT' || t.tagName === 'TEXTAREA') return;
+    if (shortcutBlocked(e)) return;
     if (e.key === ' ') { e.preventDefault(); playPause(); }
     else if (e.key === 's') both({ type: 'step', n: 1 });
     else if (e.key === 'r') both({ type: 'reset' });
@@ -419,8 +419,11 @@ async function joinClass(code: string): Promise<void> {
   } catch (e) { toast(String(e)); }
 }
 
+let a11y: ReturnType<typeof attachA11y>;
+
 async function start(): Promise<void> {
   wireControls();
+  a11y = attachA11y({ client: () => client, view, inspector, plots });
   serverConfig = await fetchServerConfig();
   for (const id of ['run-server', 'save', 'host-class', 'join-class']) $<HTMLButtonElement>(id).disabled = !serverConfig;
   const wantServer = !!serverConfig && (params.get('run') === 'server' || params.has('join'));
@@ -443,7 +446,7 @@ async function start(): Promise<void> {
   if (params.has('name')) $<HTMLInputElement>('join-name').value = params.get('name')!;
   if (params.has('join') && serverConfig) { await joinClass(params.get('join')!); return; }
   const first = params.get('lesson') ?? lessons[0]?.id;
-  if (first) loadLesson(first, params.get('play') === '1');
+  if (first) loadLesson(first, params.get('play') === '1' && !reducedMotion());
 }
 
 // Test and debugging handle (read by tests/web): nothing here changes the simulation by itself.
@@ -454,6 +457,7 @@ Object.assign(window, {
     get classCode() { return classCode; },
     dashboard,
     plots, view, inspector, handsOn,
+    get a11y() { return a11y; },
     plotRows: () => plots.count(),
     loadLesson,
   },

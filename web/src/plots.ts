@@ -3,6 +3,7 @@
 // The series are kept here so they can be exported as CSV / JSON.
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
+import { axisColors, themedColor } from './theme';
 
 const MAX_POINTS = 4000;
 
@@ -116,11 +117,11 @@ class Plot {
     const n = spec.table.names.length - 1;
     this.order = [...Array(n).keys()].map((i) => i + 1).sort((a, b) => Number(!!spec.right?.[a - 1]) - Number(!!spec.right?.[b - 1]));
     this.order.forEach((col, k) => series.push({
-      label: spec.table.names[col], stroke: this.color(col), width: 1.4 + 0.4 * (n - 1 - k), dash: spec.dash?.[col - 1], show: false,
+      label: spec.table.names[col], stroke: () => this.color(col), width: 1.4 + 0.4 * (n - 1 - k), dash: spec.dash?.[col - 1], show: false,
       scale: spec.right?.[col - 1] ? 'y2' : 'y',
     }));
     this.shown = series.map((_, i) => i === 0);
-    const axis = { stroke: '#aab', grid: { stroke: '#2a3140', width: 1 }, ticks: { stroke: '#2a3140' } };
+    const axis = { stroke: () => axisColors().text, grid: { stroke: () => axisColors().grid, width: 1 }, ticks: { stroke: () => axisColors().grid } };
     const charW = 6.6; // px per tick-label character at the axis font
     const yAxis = (scale: string, label: string, side: number): uPlot.Axis => ({
       ...axis, scale, label, side, values: (_u, splits) => tickLabels(splits),
@@ -148,7 +149,7 @@ class Plot {
     new ResizeObserver(() => this.u.setSize({ width: Math.max(200, host.clientWidth - 8), height: two ? 200 : 170 })).observe(host);
   }
 
-  private color(i: number): string { return this.spec.colors[(i - 1) % this.spec.colors.length]; }
+  private color(i: number): string { return themedColor(this.spec.colors[(i - 1) % this.spec.colors.length]); }
 
   /// What each series looks like now (tests read the colours and plot area to find the lines).
   views(): SeriesView[] {
@@ -163,6 +164,9 @@ class Plot {
   /// The plot area in canvas pixels and the canvas itself.
   get canvas(): HTMLCanvasElement { return this.u.ctx.canvas; }
   get area(): { left: number; top: number; width: number; height: number } { return this.u.bbox; }
+
+  /// Draw again with the current theme's colours.
+  repaint(): void { this.u.redraw(false, true); }
 
   redraw(): void {
     const views = this.views();
@@ -262,6 +266,9 @@ export class Plots {
   }
 
   redraw(): void { for (const p of this.all()) p.redraw(); }
+
+  /// After a theme change: every plot redrawn in the theme's colours.
+  repaint(): void { for (const p of this.all()) { p.redraw(); p.repaint(); } }
 
   /// The plots on the page, in page order (tests read their canvases and series colours).
   all(): Plot[] { return [...this.plots, ...this.topPlots]; }

@@ -4,9 +4,9 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import type { Loaded } from './protocol';
+import { fillStrainColors, strainScale } from './strain_palette';
 
 const TRAIL = 900;          // points in the trail ring buffer
-const STRAIN_FULL = 2e-3;   // |strain| drawn at full colour [-]
 const DEFAULT_DIR = new THREE.Vector3(0.8, -1, 0.45).normalize(); // from the target to the camera on load
 const FIT_MARGIN = 1.1;     // fitted sphere radius over the body's half diagonal
 const FOLLOW_EDGE = 0.97;   // refit when a box corner projects past this (NDC) in x or y
@@ -53,6 +53,9 @@ export class View3D {
   private dragging = false;
   followOn = true;           // keep the body in view (the page's "follow" box)
   trackIndex = -1;          // particle whose trail is drawn (-1: none)
+  trailMax = TRAIL;         // points of the trail drawn (fewer with prefers-reduced-motion)
+  glideMs = GLIDE_MS;       // camera glide to a new fit (0: jump, with prefers-reduced-motion)
+  private light = false;    // the light (projector) theme's colours
 
   constructor(private host: HTMLElement) {
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
@@ -98,7 +101,7 @@ export class View3D {
     balls.frustumCulled = false;
     const c = new THREE.Color();
     for (let i = 0; i < m.ids.length; i++) {
-      c.set(opacity < 1 ? 0x88aaff : m.pinned[i] ? 0xff4455 : 0xd8dde6);
+      c.set(opacity < 1 ? 0x88aaff : m.pinned[i] ? (this.light ? 0xc0182a : 0xff4455) : (this.light ? 0x3c4350 : 0xd8dde6));
       balls.setColorAt(i, c);
     }
     const linePos = new Float32Array(m.springs.length * 6);
@@ -143,7 +146,7 @@ export class View3D {
     const isTop = m.roles.pivot !== undefined && m.roles.axis !== undefined;
     this.trackIndex = isTop ? m.roles.axis! : -1;
     this.axisArrow.visible = this.lArrow.visible = isTop;
-    if (m.reason !== 'edit') this.clearTrail();
+    if (m.reason !== 'edit') { this.clearTrail(); strainScale.reset(); }
     this.needFit = refit;
     if (positions) this.update(pos, null, null);
   }
@@ -178,17 +181,17 @@ export class View3D {
     for (const p of m.planes) {
       const n = new THREE.Vector3(p.normal[0], p.normal[1], p.normal[2]).normalize();
       const plane = new THREE.Mesh(new THREE.PlaneGeometry(extent, extent),
-        new THREE.MeshStandardMaterial({ color: 0x2a3340, side: THREE.DoubleSide, transparent: true, opacity: 0.85 }));
+        new THREE.MeshStandardMaterial({ color: this.light ? 0xc9d1dc : 0x2a3340, side: THREE.DoubleSide, transparent: true, opacity: 0.85 }));
       plane.quaternion.setFromUnitVectors(new THREE.Vector3(0, 0, 1), n);
       plane.position.set(p.point[0], p.point[1], p.point[2]);
-      const grid = new THREE.GridHelper(extent, 24, 0x556677, 0x3a4450);
+      const grid = new THREE.GridHelper(extent, 24, this.light ? 0x7d8898 : 0x556677, this.light ? 0xa9b3c1 : 0x3a4450);
       grid.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), n);
       grid.position.copy(plane.position).addScaledVector(n, 1e-3);
       this.floors.add(plane, grid);
     }
     if (m.planes.length === 0) {
       // No floor in the model: a reference grid below the body (drawn only, no physics).
-      const grid = new THREE.GridHelper(extent, 24, 0x3a4656, 0x262e3a);
+      const grid = new THREE.GridHelper(extent, 24, this.light ? 0x9aa5b4 : 0x3a4656, this.light ? 0xc3cbd6 : 0x262e3a);
       grid.rotation.x = Math.PI / 2;
       grid.position.set((box.min.x + box.max.x) / 2, (box.min.y + box.max.y) / 2, box.min.z - this.sceneSize);
       this.floors.add(grid);
@@ -276,13 +279,9 @@ export class View3D {
       const [a, c] = m.springs[s];
       lp.set(pos.subarray(3 * a, 3 * a + 3), 6 * s);
       lp.set(pos.subarray(3 * c, 3 * c + 3), 6 * s + 3);
-      if (strains) {
-        // tension red, compression blue, grey at rest
-        const e = Math.max(-1, Math.min(1, strains[s] / STRAIN_FULL));
-        const r = 0.55 + 0.45 * Math.max(0, e), g = 0.58 - 0.4 * Math.abs(e), bl = 0.6 + 0.4 * Math.max(0, -e);
-        for (const o of [0, 3]) { lc[6 * s + o] = r; lc[6 * s + o + 1] = g; lc[6 * s + o + 2] = bl; }
-      }
     }
+    // compression blue, rest neutral, tension orange, on the page's strain scale (strain_palette.ts)
+    if (strains && b === this.body) fillStrainColors(strains, lc, m.springs.length);
     b.lines.geometry.attributes.position.needsUpdate = true;
     b.lines.geometry.attributes.color.needsUpdate = true;
   }
@@ -330,9 +329,9 @@ export class View3D {
     // newest point at the front; colours fade with age
     this.trailPos.copyWithin(3, 0, (TRAIL - 1) * 3);
     this.trailPos[0] = pos[3 * i]; this.trailPos[1] = pos[3 * i + 1]; this.trailPos[2] = pos[3 * i + 2];
-    this.trailCount = Math.min(TRAIL, this.trailCount + 1);
+    this.trailCount = Math.min(this.trailMax, this.trailCount + 1);
     for (let k = 0; k < this.trailCount; k++) {
-      const a = 1 - k / TRAIL;
+      const a = 1 - k / this.trailMax;
       this.trailCol[3 * k] = 0.2 + 0.8 * a; this.trailCol[3 * k + 1] = 0.35 + 0.5 * a; this.trailCol[3 * k + 2] = 0.1 + 0.1 * a;
     }
     this.trail.geometry.setDrawRange(0, this.trailCount);
@@ -411,9 +410,47 @@ export class View3D {
     return out;
   }
 
+  /// The light (projector) theme or the dark one: background and particle colours.
+  setTheme(light: boolean): void {
+    this.light = light;
+    this.scene.background = new THREE.Color(light ? 0xf4f6f9 : 0x10141c);
+    this.selected.material.color.set(light ? 0x7a00c2 : 0xffff00);
+    (this.selectedSpring.material as THREE.LineBasicMaterial).color.set(light ? 0x7a00c2 : 0xffff00);
+    if (this.model) {
+      const m = this.model, c = new THREE.Color();
+      for (let i = 0; i < m.ids.length && this.body; i++) this.body.balls.setColorAt(i, c.set(m.pinned[i] ? (light ? 0xc0182a : 0xff4455) : (light ? 0x3c4350 : 0xd8dde6)));
+      if (this.body?.balls.instanceColor) this.body.balls.instanceColor.needsUpdate = true;
+      if (this.lastPositions) { this.floors.clear(); const box = this.bodyBox(this.lastPositions); this.addFloors(m, box); }
+    }
+  }
+
+  /// Keyboard orbit: arrow keys on the focused view rotate it (shift: pan), +/- zoom.
+  keyOrbit(key: string, shift: boolean): boolean {
+    const d = this.camera.position.clone().sub(this.controls.target);
+    const step = Math.PI / 36;
+    if (shift && key.startsWith('Arrow')) {
+      const right = new THREE.Vector3().crossVectors(d, this.camera.up).normalize().multiplyScalar(d.length() * 0.05);
+      const up = this.camera.up.clone().multiplyScalar(d.length() * 0.05);
+      const move = key === 'ArrowLeft' ? right : key === 'ArrowRight' ? right.negate() : key === 'ArrowUp' ? up.negate() : up;
+      this.controls.target.add(move); this.camera.position.add(move);
+    } else if (key === 'ArrowLeft' || key === 'ArrowRight') {
+      d.applyAxisAngle(this.camera.up, key === 'ArrowLeft' ? -step : step);
+      this.camera.position.copy(this.controls.target).add(d);
+    } else if (key === 'ArrowUp' || key === 'ArrowDown') {
+      const right = new THREE.Vector3().crossVectors(this.camera.up, d).normalize();
+      const nd = d.clone().applyAxisAngle(right, key === 'ArrowUp' ? -step : step);
+      if (Math.abs(nd.clone().normalize().dot(this.camera.up)) < 0.98) this.camera.position.copy(this.controls.target).add(nd);
+    } else if (key === '+' || key === '=' || key === '-') {
+      this.camera.position.copy(this.controls.target).addScaledVector(d, key === '-' ? 1.1 : 1 / 1.1);
+    } else return false;
+    this.goal = null;
+    this.controls.update();
+    return true;
+  }
+
   render(): void {
     if (this.goal) {
-      const g = this.goal, a = Math.min(1, (performance.now() - g.t0) / GLIDE_MS), e = a * a * (3 - 2 * a);
+      const g = this.goal, a = this.glideMs > 0 ? Math.min(1, (performance.now() - g.t0) / this.glideMs) : 1, e = a * a * (3 - 2 * a);
       if (a >= 1) this.jumpToGoal();
       else {
         this.controls.target.lerpVectors(g.fromTarget, g.target, e);
