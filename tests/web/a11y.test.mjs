@@ -214,6 +214,8 @@ async function arrowTo(page, value, max = 80) {
 }
 
 const liveText = (page) => page.evaluate(() => document.getElementById('live').textContent);
+/// Wait until the live region has said something matching `re` (the page's log of what it put there).
+const heard = (page, re, what, timeout = 15000) => until(page, ([src, flags]) => window.hooke.a11y.spoken.some((m) => new RegExp(src, flags).test(m)), [re.source, re.flags], what, timeout);
 
 test('keyboard only: open the top, select spring 3, set k, play, hear the advisor warning, use the stable dt, host a class', { skip: !haveServer && 'no hooke-server built' }, async () => {
   const srv = await startServer();
@@ -231,6 +233,7 @@ test('keyboard only: open the top, select spring 3, set k, play, hear the adviso
     assert.deepEqual(sel.viewSel, { kind: 'spring', index: 3 });
     assert.equal(sel.highlighted, true, 'the spring is highlighted in the view');
     await until(page, (id) => document.getElementById('live').textContent.includes(`Selected spring ${id}`), sel.id, 'the selection announced');
+    assert.deepEqual(await page.evaluate(() => { const l = document.getElementById('live'); return [l.getAttribute('role'), l.getAttribute('aria-live')]; }), ['status', 'polite']);
     // k x 1000 makes the step unstable: the advisor's warning is announced
     const k0 = await page.evaluate(() => window.hooke.client.model.k[3]);
     await tabTo(page, '#inspector input[data-f=k]');
@@ -238,27 +241,29 @@ test('keyboard only: open the top, select spring 3, set k, play, hear the adviso
     await page.keyboard.type(String(k0 * 1000));
     await page.keyboard.press('Tab');
     await until(page, (k) => window.hooke.client.model.k[3] === k, k0 * 1000, 'the edited k');
-    await until(page, () => /Stability warning: .*above the limit/.test(document.getElementById('live').textContent), null, 'the stability warning in the live region');
-    const warned = await liveText(page);
+    await heard(page, /Stability warning: .*above the limit/, 'the stability warning in the live region');
+    const warned = await page.evaluate(() => window.hooke.a11y.spoken.find((m) => /Stability warning/.test(m)));
     const a = await page.evaluate(() => window.hooke.client.advisor);
     assert.equal(a.level, 'unstable');
     assert.ok(warned.includes(`A stable step is dt <=`), warned);
     await tabTo(page, '#play');
     await page.keyboard.press('Enter');
-    await until(page, () => /Blow-up\./.test(document.getElementById('live').textContent), null, 'the blow-up in the live region');
+    await heard(page, /Blow-up\./, 'the blow-up in the live region');
     await tabTo(page, '#use-stable');
     const btn = await page.evaluate(() => Number(document.getElementById('use-stable').dataset.dt));
     await page.keyboard.press('Enter');
     await until(page, (dt) => window.hooke.client.model.dt === dt, btn, 'the stable dt');
     const b = await page.evaluate(() => window.hooke.client.lastBlowup);
     assert.ok(btn > 0 && btn <= b.stable_dt, `dt ${btn} within the advisor's stable step ${b.stable_dt}`);
-    await until(page, () => /Stable again/.test(document.getElementById('live').textContent), null, 'stable again, announced');
+    await heard(page, /Stable again/, 'stable again, announced');
     // host a class from the keyboard (the teacher key in the browser's prompt)
     await tabTo(page, '#host-class');
     await page.keyboard.press('Enter');
     const code = await until(page, () => window.hooke.classCode, null, 'the class code', 20000);
-    await until(page, (c) => document.getElementById('live').textContent.includes(`class ${c}`), code, 'the class announced');
+    await heard(page, new RegExp(`class ${code}`), 'the class announced');
     await page.screenshot({ path: join(shots, 'a11y-keyboard-class.png') });
+    // what the log says is what the region holds: its newest text is the newest announcement
+    await until(page, () => document.getElementById('live').textContent === window.hooke.a11y.spoken.at(-1), null, 'the region holding the newest announcement');
     assert.deepEqual(realErrors(page), []);
     await page.close();
   } finally { await srv.stop(); }
@@ -272,8 +277,8 @@ test('the live description says what the top and the cube do, as the theory has 
   await until(page, () => window.hooke.client.frame.t >= 6.2, null, '6 s of the top', 30000);
   await page.focus('#fit');
   await page.keyboard.press('d');
-  await until(page, () => /leans/.test(document.getElementById('live').textContent), null, 'the description read out');
-  const text = await liveText(page);
+  await heard(page, /leans/, 'the description read out');
+  const text = await page.evaluate(() => window.hooke.a11y.spoken.findLast((m) => /leans/.test(m)));
   const lean = Number(/leans (\d+) degrees/.exec(text)?.[1]);
   const period = Number(/once every ([\d.]+) s/.exec(text)?.[1]);
   const bob = Number(/bobs ([\d.]+) times a second/.exec(text)?.[1]);
@@ -292,10 +297,11 @@ test('the live description says what the top and the cube do, as the theory has 
   const ct = await page.evaluate(() => window.hooke.a11y.describeNow());
   const swing = Number(/once every ([\d.]+) s/.exec(ct)?.[1]);
   assert.ok(Math.abs(swing - T) / T < 0.03, `the cube swings once every ${swing} s vs ${T}: ${ct}`);
-  // its strain (~1e-4) is visible: the automatic scale is at most 2.5 times the largest strain
+  // its strain (~1e-4) is visible: the automatic scale (a 1-2-5 step, shrinking after 1 s below
+  // half of it) is at most 5 times the largest strain, where the former fixed 2e-3 was 20 times
   const s = await page.evaluate(() => ({ scale: window.hooke.a11y.strainScale.value, max: window.hooke.a11y.strainScale.maxAbs, legend: document.getElementById('strain-legend').innerText }));
   assert.ok(s.max > 1e-6 && s.max < 1e-3, `cube strain ${s.max}`);
-  assert.ok(s.scale >= s.max && s.scale <= 2.5 * s.max, `scale ${s.scale} for the largest strain ${s.max}`);
+  assert.ok(s.scale >= s.max && s.scale <= 5 * s.max, `scale ${s.scale} for the largest strain ${s.max}`);
   assert.match(s.legend, /compression/); assert.match(s.legend, /tension/); assert.match(s.legend, /largest \|strain\| \d/);
   assert.deepEqual(realErrors(page), []);
   await page.close();

@@ -70,9 +70,10 @@ export function announce(text: string): void {
 interface Sample { t: number; tilt: number; prec: number; com: [number, number, number]; total: number; ref: number; }
 const WINDOW_S = 6;      // simulated seconds of history the description looks at
 
-/// Times at which `x` crosses its mean (linear interpolation), for a period estimate.
-function meanCrossings(ts: number[], xs: number[]): number[] {
-  const mean = xs.reduce((a, b) => a + b, 0) / xs.length, out: number[] = [];
+/// Times at which `x` crosses the middle of its range (linear interpolation), for a period estimate
+/// (the midrange, unlike the mean, is the centre of a swing however many periods the window holds).
+function midCrossings(ts: number[], xs: number[]): number[] {
+  const mean = (Math.max(...xs) + Math.min(...xs)) / 2, out: number[] = [];
   for (let i = 1; i < xs.length; i++) {
     const a = xs[i - 1] - mean, b = xs[i] - mean;
     if ((a < 0 && b >= 0) || (a > 0 && b <= 0)) out.push(ts[i - 1] + (ts[i] - ts[i - 1]) * (a / (a - b)));
@@ -117,14 +118,14 @@ export function describe(hist: Sample[], status: Status, f: Frame | null, totalM
     }
     parts.push(s + ta('desc.end'));
   } else if (span >= 1) {
-    // the centre of mass' coordinate that moves most: a swing when it crosses its mean regularly
+    // the centre of mass' coordinate that moves most: a swing when it crosses its midrange regularly
     let best = -1, range = 0;
     for (let k = 0; k < 3; k++) {
       const xs = hist.map((h) => h.com[k]), r = Math.max(...xs) - Math.min(...xs);
       if (r > range) { range = r; best = k; }
     }
     const xs = best >= 0 ? hist.map((h) => h.com[best]) : [];
-    const cr = best >= 0 ? meanCrossings(ts, xs) : [];
+    const cr = best >= 0 ? midCrossings(ts, xs) : [];
     if (cr.length >= 3 && range > 1e-6) parts.push(ta('desc.swing', { period: (2 * (cr[cr.length - 1] - cr[0])) / (cr.length - 1), amp: range / 2 }));
   }
   const v = totalMass > 0 ? Math.hypot(f.named.px, f.named.py, f.named.pz) / totalMass : 0;
@@ -221,12 +222,12 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
   const pick = el('select', { id: 'model-pick' });
   modelBox.append(pickLabel, pick);
   $('inspector').before(modelBox);
-  let modelRev = '';
-  const fillModel = () => {
+  let modelSeen: unknown = null, editSeen: unknown = null;
+  /// Rebuilt when the model object changes (load, reset, restore, structural edit) or an edit arrives.
+  const fillModel = (edited: unknown) => {
     const m = host.client()?.model;
-    const key = m ? `${m.revision}:${m.ids.length}:${m.springs.length}:${m.spring_ids.join(',')}:${m.k.join(',')}` : '';
-    if (key === modelRev) return;
-    modelRev = key;
+    if (m === modelSeen && edited === editSeen) return;
+    modelSeen = m; editSeen = edited;
     const keep = pick.value;
     pick.replaceChildren(new Option(ta('model.none'), ''));
     if (!m) return;
@@ -316,7 +317,8 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
   window.setInterval(() => {
     const c = host.client();
     if (!c) return;
-    fillModel();
+    const ed = [...c.events].reverse().find((e) => e.type === 'edited');
+    fillModel(ed);
     if (pick.value !== selValue() && document.activeElement !== pick) pick.value = [...pick.options].some((o) => o.value === selValue()) ? selValue() : '';
     if (c.model && c.model !== lastModel && c.model.reason === 'load') announce(ta('live.loaded', { name: c.model.name }));
     lastModel = c.model;
@@ -349,7 +351,6 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
     }
     blowupShown = bl;
     // the teacher's edits, at a student's page
-    const ed = [...c.events].reverse().find((e) => e.type === 'edited');
     if (ed && ed !== lastEdited) {
       if (lastEdited !== null && c.readOnly) announce(ta('live.teacherEdit', { what: summarizeEdits((ed as { edits: Record<string, unknown>[] }).edits) }));
       lastEdited = ed;

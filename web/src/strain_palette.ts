@@ -4,7 +4,7 @@
 // The dark theme's map has a light centre (like "vik"), the light theme's a dark centre (like
 // "berlin"), so springs at rest stay visible on either background.
 // The scale is automatic (a 1-2-5 step at or above the largest |strain| of the frame, shrinking
-// only after the strains stayed below a fifth of it for a second) or fixed by the page's control.
+// only after the strains stayed below half of it for a second) or fixed by the page's control.
 
 import { currentTheme, type Theme } from './theme';
 
@@ -79,7 +79,7 @@ export function niceCeil(x: number): number {
 export class StrainScale {
   fixed: number | null = null;  // null: automatic
   private auto = 0;             // 0: no strain seen yet since the model (re)started
-  private lowSince = -1;        // ms since the strains fell below a fifth of the automatic scale
+  private lowSince = -1;        // when (ms) the strains fell below half of the automatic scale
   maxAbs = 0;                   // largest |strain| of the last frame
   maxIndex = -1;                // its spring (scene order)
   maxSign = 0;
@@ -95,7 +95,7 @@ export class StrainScale {
     if (mx > 0) {
       const want = niceCeil(Math.max(mx, 1e-12));
       if (this.auto === 0 || want > this.auto) { this.auto = want; this.lowSince = -1; }
-      else if (want < this.auto / 4) {
+      else if (want < this.auto / 2) {
         if (this.lowSince < 0) this.lowSince = now;
         else if (now - this.lowSince > 1000) { this.auto = want; this.lowSince = -1; }
       } else this.lowSince = -1;
