@@ -264,6 +264,12 @@ test('keyboard only: open the top, select spring 3, set k, play, hear the adviso
     await page.screenshot({ path: join(shots, 'a11y-keyboard-class.png') });
     // what the log says is what the region holds: its newest text is the newest announcement
     await until(page, () => document.getElementById('live').textContent === window.hooke.a11y.spoken.at(-1), null, 'the region holding the newest announcement');
+    // a student watching hears the teacher's edits
+    const student = await open(`${srv.url}?join=${code}`);
+    await until(student, () => window.hooke.client.role === 'viewer' && window.hooke.client.model?.ids.length > 0, null, 'the student in the class');
+    const id3 = await page.evaluate(() => { window.hooke.client.edit([{ op: 'set_spring', index: 3, k: 54321 }]); return window.hooke.client.model.spring_ids[3]; });
+    await heard(student, new RegExp(`The teacher changed the model: spring (${id3}|3): k = 54321`), "the teacher's edit announced at the student");
+    await student.close();
     assert.deepEqual(realErrors(page), []);
     await page.close();
   } finally { await srv.stop(); }

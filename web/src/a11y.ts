@@ -257,15 +257,19 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
   const fixedScales = [1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1];
   scaleSel.append(new Option('auto', 'auto'), ...fixedScales.map((s) => new Option(s.toExponential(0), String(s))));
   scaleSel.onchange = () => { strainScale.fixed = scaleSel.value === 'auto' ? null : Number(scaleSel.value); drawLegend(); };
-  let legendText = '';
+  let legendText = '', legendKey = '';
   function drawLegend(): void {
-    const stops = Array.from({ length: 9 }, (_, i) => cssOf(strainRgb(i / 4 - 1)));
-    legend.querySelector<HTMLElement>('.legend-bar')!.style.background = `linear-gradient(to right, ${stops.join(', ')})`;
     const s = strainScale.value;
-    legend.querySelector('[data-l=neg]')!.textContent = `${ta('legend.compression')} −${s.toExponential(0)}`;
-    legend.querySelector('[data-l=mid]')!.textContent = `${ta('legend.rest')} 0`;
-    legend.querySelector('[data-l=pos]')!.textContent = `${ta('legend.tension')} +${s.toExponential(0)}`;
-    (scaleSel.options[0] as HTMLOptionElement).text = strainScale.fixed === null ? ta('legend.auto', { s }) : 'auto';
+    const key = `${currentTheme()} ${s} ${strainScale.fixed}`;
+    if (key !== legendKey) {
+      legendKey = key;
+      const stops = Array.from({ length: 9 }, (_, i) => cssOf(strainRgb(i / 4 - 1)));
+      legend.querySelector<HTMLElement>('.legend-bar')!.style.background = `linear-gradient(to right, ${stops.join(', ')})`;
+      legend.querySelector('[data-l=neg]')!.textContent = `${ta('legend.compression')} −${s.toExponential(0)}`;
+      legend.querySelector('[data-l=mid]')!.textContent = `${ta('legend.rest')} 0`;
+      legend.querySelector('[data-l=pos]')!.textContent = `${ta('legend.tension')} +${s.toExponential(0)}`;
+      (scaleSel.options[0] as HTMLOptionElement).text = strainScale.fixed === null ? ta('legend.auto', { s }) : 'auto';
+    }
     const t = ta('legend.max', { s: strainScale.maxAbs });
     if (t !== legendText) { legendText = t; $('strain-max').textContent = t; }
   }
