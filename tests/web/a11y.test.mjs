@@ -155,6 +155,10 @@ test('keyboard: a Tab walk reaches every control once per round, each with a vis
   const missed = want.filter((id) => !seen.has(id));
   assert.deepEqual(missed, [], 'controls Tab never reached (a trap, or unreachable)');
   assert.deepEqual([...noOutline], [], 'focused controls without a visible focus indicator');
+  // no hover-only information: a control's title shows on keyboard focus too
+  await tabTo(page, '#share');
+  const tip = await page.evaluate(() => ({ shown: !document.getElementById('focus-tip').hidden, text: document.getElementById('focus-tip').textContent, title: document.getElementById('share').title }));
+  assert.deepEqual({ shown: tip.shown, text: tip.text }, { shown: true, text: tip.title });
   // typing in a field never fires a shortcut
   const before = await page.evaluate(() => ({ steps: window.hooke.client.frame.named.steps, status: window.hooke.client.status }));
   await page.focus('#join-code');

@@ -308,6 +308,25 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
   };
   requestAnimationFrame(sampleLoop);
 
+  // What a title says on hover is shown on keyboard focus too (and on touch, where nothing hovers):
+  // a tip under the focused control, gone on blur or Escape.
+  const tip = el('div', { id: 'focus-tip', role: 'tooltip', hidden: '' });
+  document.body.appendChild(tip);
+  const titleOf = (t: HTMLElement | null): string => t?.getAttribute('title') || t?.closest('label')?.getAttribute('title') || '';
+  document.addEventListener('focusin', (e) => {
+    const t = e.target as HTMLElement, text = titleOf(t);
+    if (!text || !t.matches(':focus-visible')) { tip.hidden = true; return; }
+    tip.textContent = text;
+    tip.hidden = false;
+    const r = t.getBoundingClientRect(), w = Math.min(320, innerWidth - 16);
+    tip.style.maxWidth = `${w}px`;
+    tip.style.left = `${Math.max(8, Math.min(r.left, innerWidth - w - 8)) + scrollX}px`;
+    const below = r.bottom + 6 + tip.offsetHeight < innerHeight;
+    tip.style.top = `${(below ? r.bottom + 6 : Math.max(8, r.top - 6 - tip.offsetHeight)) + scrollY}px`;
+  });
+  document.addEventListener('focusout', () => { tip.hidden = true; });
+  document.addEventListener('keydown', (e) => { if (e.key === 'Escape') tip.hidden = true; });
+
   // keys of this layer: ? help, d describe
   window.addEventListener('keydown', (e) => {
     if (shortcutBlocked(e)) return;
