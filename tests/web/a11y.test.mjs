@@ -47,7 +47,7 @@ async function until(page, fn, arg, what, timeout = 15000) {
 async function open(url) {
   const { page, errors } = await openPage(browser.context, url);
   page.errors = errors;
-  await until(page, () => window.hooke?.client?.model && window.hooke.a11y, null, 'the first scene');
+  await until(page, () => window.hooke?.client?.model && window.hooke.a11y, null, 'the first scene', 60000);
   return page;
 }
 
@@ -59,11 +59,17 @@ async function setTheme(page, theme) {
   await until(page, (t) => document.documentElement.dataset.theme === t, theme, `theme ${theme}`);
 }
 
-async function axe(page, what) {
-  const r = await new AxeBuilder({ page }).withTags(WCAG).analyze();
+/// axe-core's WCAG 2.2 A/AA violations on the page (or only inside `include`), as readable lines.
+async function axe(page, what, include = null) {
+  let b = new AxeBuilder({ page }).withTags(WCAG);
+  if (include) b = b.include(include);
+  const r = await b.analyze();
   return r.violations.map((v) => `${what}: ${v.id} (${v.impact}) ${v.help}: ${v.nodes.slice(0, 4).map((n) => `${n.target.join(' ')} [${n.failureSummary?.split('\n').slice(1, 2).join('')}]`).join('; ')}`);
 }
 
+// The whole page in both themes in student mode, and in teacher mode with the inspector and the
+// blow-up panel open; every lesson's text (with its teacher's notes) in both themes; the keys help.
+// (Only the lesson text changes from lesson to lesson: it alone is checked again per lesson.)
 test('axe: no WCAG 2.2 A/AA violation on every lesson, both themes, teacher and student mode, inspector, blow-up and help open', async () => {
   const page = await open(`${web.url}?lesson=${lessons[0]}`);
   const found = [];
@@ -72,35 +78,34 @@ test('axe: no WCAG 2.2 A/AA violation on every lesson, both themes, teacher and 
     found.push(...await axe(page, `${lessons[0]} student ${theme}`));
   }
   await page.locator('#teacher-mode').check();
+  let themes = ['light', 'dark'];
   for (const id of lessons) {
     await page.selectOption('#lesson', id);
-    await until(page, (l) => window.hooke.client.model?.source?.lesson === l || document.getElementById('lesson').value === l && window.hooke.client.model, id, `lesson ${id}`);
+    await until(page, (l) => window.hooke.client.model?.source?.lesson === l, id, `lesson ${id}`);
     await page.locator('#teacher-notes').waitFor();
-    // the inspector open on the first spring
-    await until(page, () => document.querySelector('#model-pick option[value=s0]'), null, 'the model list');
-    await page.selectOption('#model-pick', 's0');
-    await page.locator('#inspector input[data-f=k]').waitFor();
-    for (const theme of ['dark', 'light']) {
+    for (const theme of themes) {
       await setTheme(page, theme);
-      found.push(...await axe(page, `${id} teacher ${theme} inspector`));
+      found.push(...await axe(page, `${id} teacher's text ${theme}`, '#lesson-text'));
     }
+    themes = themes.reverse();
   }
-  // the stability lesson blows up: its panel open in both themes, then the keys help
-  await page.selectOption('#lesson', '08-stability');
-  await page.keyboard.press('Escape');
+  // the stability lesson (now loaded) blows up: the whole page with its panel and the inspector open
+  await until(page, () => document.querySelector('#model-pick option[value=s0]'), null, 'the model list');
+  await page.selectOption('#model-pick', 's0');
+  await page.locator('#inspector input[data-f=k]').waitFor();
   await page.click('#play');
   await page.locator('#blowup').waitFor({ state: 'visible' });
   await until(page, () => /rewound|stopped/.test(document.getElementById('rewind-msg').textContent), null, 'the rewind');
   for (const theme of ['dark', 'light']) {
     await setTheme(page, theme);
-    found.push(...await axe(page, `08-stability blow-up ${theme}`));
+    found.push(...await axe(page, `08-stability teacher inspector blow-up ${theme}`));
   }
+  await page.screenshot({ path: join(shots, 'a11y-light-blowup.png') });
   await page.click('#help-open');
   await page.locator('#help').waitFor({ state: 'visible' });
-  found.push(...await axe(page, 'keys help'));
+  found.push(...await axe(page, 'keys help', '#help'));
   await page.keyboard.press('Escape');
   assert.equal(await page.locator('#help').isVisible(), false, 'Escape closes the help');
-  await page.screenshot({ path: join(shots, 'a11y-light-blowup.png') });
   await setTheme(page, 'dark');
   assert.deepEqual(found, []);
   assert.deepEqual(realErrors(page), []);

@@ -10,6 +10,7 @@ import type { Inspector } from './inspector';
 import type { Plots } from './plots';
 import type { Frame, Status } from './protocol';
 import type { View3D } from './view3d';
+import { fmtNumber } from './i18n';
 import { ta, type A11yKey } from './i18n/a11y';
 import { cssOf, strainRgb, strainScale } from './strain_palette';
 import { currentTheme, initTheme, onThemeChange, setTheme } from './theme';
@@ -202,6 +203,7 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
     host.view.setTheme(t === 'light');
     host.plots.repaint();
     drawLegend();
+  strainScale.listeners.push(drawLegend);
     announce(ta(t === 'light' ? 'live.theme.light' : 'live.theme.dark'));
   });
 
@@ -255,7 +257,7 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
   $('view-wrap').appendChild(legend);
   const scaleSel = legend.querySelector<HTMLSelectElement>('#strain-scale')!;
   const fixedScales = [1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1];
-  scaleSel.append(new Option('auto', 'auto'), ...fixedScales.map((s) => new Option(s.toExponential(0), String(s))));
+  scaleSel.append(new Option('auto', 'auto'), ...fixedScales.map((s) => new Option(fmtNumber(s, "e0"), String(s))));
   scaleSel.onchange = () => { strainScale.fixed = scaleSel.value === 'auto' ? null : Number(scaleSel.value); drawLegend(); };
   let legendText = '', legendKey = '';
   function drawLegend(): void {
@@ -265,9 +267,9 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
       legendKey = key;
       const stops = Array.from({ length: 9 }, (_, i) => cssOf(strainRgb(i / 4 - 1)));
       legend.querySelector<HTMLElement>('.legend-bar')!.style.background = `linear-gradient(to right, ${stops.join(', ')})`;
-      legend.querySelector('[data-l=neg]')!.textContent = `${ta('legend.compression')} −${s.toExponential(0)}`;
+      legend.querySelector('[data-l=neg]')!.textContent = `${ta('legend.compression')} −${fmtNumber(s, "e0")}`;
       legend.querySelector('[data-l=mid]')!.textContent = `${ta('legend.rest')} 0`;
-      legend.querySelector('[data-l=pos]')!.textContent = `${ta('legend.tension')} +${s.toExponential(0)}`;
+      legend.querySelector('[data-l=pos]')!.textContent = `${ta('legend.tension')} +${fmtNumber(s, "e0")}`;
       (scaleSel.options[0] as HTMLOptionElement).text = strainScale.fixed === null ? ta('legend.auto', { s }) : 'auto';
     }
     const t = ta('legend.max', { s: strainScale.maxAbs });
@@ -302,7 +304,6 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
       if (hist.length && f.t < hist[hist.length - 1].t) hist.length = 0;  // reset, restore
       hist.push({ t: f.t, tilt: d.tilt, prec: d.precession, com: [d.comx, d.comy, d.comz], total: d.total, ref: d.energy_reference });
       while (hist.length > 2 && hist[hist.length - 1].t - hist[0].t > WINDOW_S) hist.shift();
-      drawLegend();
     }
     requestAnimationFrame(sampleLoop);
   };
