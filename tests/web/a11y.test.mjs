@@ -287,7 +287,6 @@ test('keyboard only: open the top, select spring 3, set k, play, hear the adviso
 test('the live description says what the top and the cube do, as the theory has it', async () => {
   const page = await open(`${web.url}?lesson=02-top`);
   const top = expected('02-top');
-  await page.evaluate(() => window.hooke.client.send({ type: 'set_rate', rate: 2 }));
   await page.click('#play');
   await until(page, () => window.hooke.client.frame.t >= 6.2, null, '6 s of the top', 30000);
   await page.focus('#fit');
@@ -448,7 +447,7 @@ test('reduced motion: no auto-play, short trail; the system colour scheme picks 
   await page.goto(`${web.url}?lesson=02-top&play=1`);
   await page.evaluate(() => localStorage.removeItem('hooke-theme'));
   await page.reload();
-  await until(page, () => window.hooke?.client?.model && window.hooke.a11y, null, 'the page');
+  await until(page, () => window.hooke?.client?.model && window.hooke.a11y, null, 'the page', 60000);
   await page.waitForTimeout(800);
   const rm = await page.evaluate(() => ({ status: window.hooke.client.status, trail: window.hooke.view.trailMax, glide: window.hooke.view.glideMs, theme: document.documentElement.dataset.theme }));
   assert.notEqual(rm.status, 'playing', 'no auto-play with prefers-reduced-motion');

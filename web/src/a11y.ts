@@ -295,19 +295,17 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
   $<HTMLInputElement>('describe-auto').onchange = (e) => $('description').setAttribute('aria-live', (e.target as HTMLInputElement).checked ? 'polite' : 'off');
   window.setInterval(describeNow, 2000);
 
-  // sample every new frame into the history (display rate, newest frame only)
-  const sampleLoop = () => {
-    const f = host.client()?.frame;
-    if (f && f.seq !== lastSeq) {
+  // every frame of the session into the history (the frames' rate, not the display's)
+  const sample = (f: Frame) => {
+    if (f.seq !== lastSeq) {
       lastSeq = f.seq;
       const d = f.named;
       if (hist.length && f.t < hist[hist.length - 1].t) hist.length = 0;  // reset, restore
       hist.push({ t: f.t, tilt: d.tilt, prec: d.precession, com: [d.comx, d.comy, d.comz], total: d.total, ref: d.energy_reference });
       while (hist.length > 2 && hist[hist.length - 1].t - hist[0].t > WINDOW_S) hist.shift();
     }
-    requestAnimationFrame(sampleLoop);
   };
-  requestAnimationFrame(sampleLoop);
+  let sampled: SimClient | undefined;
 
   // What a title says on hover is shown on keyboard focus too (and on touch, where nothing hovers):
   // a tip under the focused control, gone on blur or Escape.
@@ -341,6 +339,7 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
   window.setInterval(() => {
     const c = host.client();
     if (!c) return;
+    if (c !== sampled) { sampled = c; hist.length = 0; c.frameListeners.push(sample); }
     const ed = [...c.events].reverse().find((e) => e.type === 'edited');
     fillModel(ed);
     if (pick.value !== selValue() && document.activeElement !== pick) pick.value = [...pick.options].some((o) => o.value === selValue()) ? selValue() : '';

@@ -32,6 +32,8 @@ export class SimClient {
   rate = 1;
   lastBlowup: BlowupEvent | null = null;
   events: SimEvent[] = [];  // recent events (tests and debugging)
+  /// Called with every frame as it arrives (the page draws only the newest; the description needs each).
+  frameListeners: ((f: Frame) => void)[] = [];
   private nextReq = 1;
   private pending = new Map<string, { resolve: (e: SimEvent) => void; reject: (e: Error) => void; type: string }>();
   private goodSnapshot = false;
@@ -40,7 +42,7 @@ export class SimClient {
   constructor(where: 'worker' | { url: string; resume?: boolean }, private listener: AppListener, readonly name = 'main') {
     const h: SessionHandlers = {
       onEvent: (e) => this.onEvent(e),
-      onFrame: (f) => { this.frame = f; this.frameCount++; this.maybeSnapshot(f); },
+      onFrame: (f) => { this.frame = f; this.frameCount++; this.maybeSnapshot(f); for (const l of this.frameListeners) l(f); },
       onClose: (why) => listener.closed(why),
     };
     this.session = where === 'worker' ? new WorkerSession(h) : new SocketSession(where.url, h, where.resume);
