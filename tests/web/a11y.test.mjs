@@ -308,6 +308,9 @@ test('the live description says what the top and the cube do, as the theory has 
   await until(page, () => window.hooke.client.model.ids.length === 8 && window.hooke.client.frame.t < 0.1, null, 'the cube');
   await page.evaluate(() => { window.hooke.client.send({ type: 'set_rate', rate: 2 }); window.hooke.client.send({ type: 'play' }); });
   await until(page, () => window.hooke.client.frame.t >= 5.5, null, '5.5 s of the cube', 30000);
+  await page.evaluate(() => window.hooke.client.send({ type: 'pause' }));
+  await until(page, () => window.hooke.client.status === 'paused', null, 'paused');
+  await page.waitForTimeout(300);
   const ct = await page.evaluate(() => window.hooke.a11y.describeNow());
   const swing = Number(/once every ([\d.]+) s/.exec(ct)?.[1]);
   assert.ok(Math.abs(swing - T) / T < 0.03, `the cube swings once every ${swing} s vs ${T}: ${ct}`);
@@ -316,7 +319,9 @@ test('the live description says what the top and the cube do, as the theory has 
   const s = await page.evaluate(() => ({ scale: window.hooke.a11y.strainScale.value, max: window.hooke.a11y.strainScale.maxAbs, legend: document.getElementById('strain-legend').innerText }));
   assert.ok(s.max > 1e-6 && s.max < 1e-3, `cube strain ${s.max}`);
   assert.ok(s.scale >= s.max && s.scale <= 5 * s.max, `scale ${s.scale} for the largest strain ${s.max}`);
-  assert.match(s.legend, /compression/); assert.match(s.legend, /tension/); assert.match(s.legend, /largest \|strain\| \d/);
+  assert.match(s.legend, /compression/); assert.match(s.legend, /tension/);
+  const shown = Number(/largest \|strain\| ([\d.E+-]+)/.exec(s.legend)?.[1]);
+  assert.ok(Math.abs(shown - s.max) <= 0.05 * s.max, `the legend says the largest strain is ${shown}, the frame's is ${s.max}`);
   assert.deepEqual(realErrors(page), []);
   await page.close();
 });

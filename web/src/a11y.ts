@@ -203,7 +203,6 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
     host.view.setTheme(t === 'light');
     host.plots.repaint();
     drawLegend();
-  strainScale.listeners.push(drawLegend);
     announce(ta(t === 'light' ? 'live.theme.light' : 'live.theme.dark'));
   });
 
@@ -276,6 +275,7 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
     if (t !== legendText) { legendText = t; $('strain-max').textContent = t; }
   }
   drawLegend();
+  strainScale.listeners.push(drawLegend);
 
   // description, side panel top
   const desc = el('section', { id: 'describe', 'aria-labelledby': 'describe-h' });
