@@ -60,16 +60,19 @@ async function setTheme(page, theme) {
 }
 
 /// axe-core's WCAG 2.2 A/AA violations on the page (or only inside `include`), as readable lines.
-async function axe(page, what, include = null) {
+async function axe(page, what, include = null, rules = null) {
   let b = new AxeBuilder({ page }).withTags(WCAG);
   if (include) b = b.include(include);
+  if (rules) b = b.withRules(rules);
   const r = await b.analyze();
   return r.violations.map((v) => `${what}: ${v.id} (${v.impact}) ${v.help}: ${v.nodes.slice(0, 4).map((n) => `${n.target.join(' ')} [${n.failureSummary?.split('\n').slice(1, 2).join('')}]`).join('; ')}`);
 }
 
 // The whole page in both themes in student mode, and in teacher mode with the inspector and the
 // blow-up panel open; every lesson's text (with its teacher's notes) in both themes; the keys help.
-// (Only the lesson text changes from lesson to lesson: it alone is checked again per lesson.)
+// (Only the lesson text changes from lesson to lesson: it alone is checked again per lesson, and in
+// its second theme only by the rules that depend on colours: the structure is the same.)
+const COLOUR_RULES = ['color-contrast', 'link-in-text-block'];
 test('axe: no WCAG 2.2 A/AA violation on every lesson, both themes, teacher and student mode, inspector, blow-up and help open', async () => {
   const page = await open(`${web.url}?lesson=${lessons[0]}`);
   const found = [];
@@ -83,9 +86,9 @@ test('axe: no WCAG 2.2 A/AA violation on every lesson, both themes, teacher and 
     await page.selectOption('#lesson', id);
     await until(page, (l) => window.hooke.client.model?.source?.lesson === l, id, `lesson ${id}`);
     await page.locator('#teacher-notes').waitFor();
-    for (const theme of themes) {
+    for (const [k, theme] of themes.entries()) {
       await setTheme(page, theme);
-      found.push(...await axe(page, `${id} teacher's text ${theme}`, '#lesson-text'));
+      found.push(...await axe(page, `${id} teacher's text ${theme}`, '#lesson-text', k === 0 ? null : COLOUR_RULES));
     }
     themes = themes.reverse();
   }
