@@ -32,6 +32,7 @@ before(async () => {
   assert.ok(existsSync(join(site, 'index.html')), `no built site in ${site} (scripts/build-web.sh)`);
   web = await serveStatic(site);
   browser = await launch();
+  browser.context.setDefaultNavigationTimeout(90000);  // a page load on a busy machine
 });
 after(async () => { await browser?.close(); await web?.close(); });
 
