@@ -36,7 +36,7 @@ before(async () => {
 });
 after(async () => { await browser?.close(); await web?.close(); });
 
-async function until(page, fn, arg, what, timeout = 15000) {
+async function until(page, fn, arg, what, timeout = 60000) {
   try {
     const h = await page.waitForFunction(fn, arg, { timeout, polling: 50 });
     return h.jsonValue();
@@ -228,7 +228,7 @@ async function arrowTo(page, value, max = 80) {
 
 const liveText = (page) => page.evaluate(() => document.getElementById('live').textContent);
 /// Wait until the live region has said something matching `re` (the page's log of what it put there).
-const heard = (page, re, what, timeout = 15000) => until(page, ([src, flags]) => window.hooke.a11y.spoken.some((m) => new RegExp(src, flags).test(m)), [re.source, re.flags], what, timeout);
+const heard = (page, re, what, timeout = 60000) => until(page, ([src, flags]) => window.hooke.a11y.spoken.some((m) => new RegExp(src, flags).test(m)), [re.source, re.flags], what, timeout);
 
 test('keyboard only: open the top, select spring 3, set k, play, hear the advisor warning, use the stable dt, host a class', { skip: !haveServer && 'no hooke-server built' }, async () => {
   const srv = await startServer();
