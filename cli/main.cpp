@@ -32,7 +32,7 @@ const Command kCommands[] = {
     {"study", hooke::cli::cmd_study,
      "study SCENE [--integrators LIST] [--dts LIST | --tols LIST] [--duration T] [--out DIR] [--samples N] [--repeats N] [--ks LIST] [--resolution top|cube] [--no-plots]"},
     {"validate", hooke::cli::cmd_validate, "validate SCENE"},
-    {"generate", hooke::cli::cmd_generate, "generate cube|top|irregular|rope [--key value ...] [--name N] [--description D] | generate --lesson DIR"},
+    {"generate", hooke::cli::cmd_generate, "generate cube|top|irregular|rope|spring|pendulum|oscillator|chain|racket|incline [--key value ...] [--name N] [--description D] | generate --lesson DIR"},
     {"hash", hooke::cli::cmd_hash, "hash SCENE --steps N [--integrator NAME] [--dt H]"},
     {"lessons", hooke::cli::cmd_lessons, "lessons [--dir DIR] [--only ID]   (every lesson headless: observables vs theory)"},
     {"expected", hooke::cli::cmd_expected, "expected LESSON_DIR... [--write]   (check or regenerate golden expected.json)"},

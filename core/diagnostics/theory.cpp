@@ -65,6 +65,65 @@ TopMotion symmetric_top(double I1, double I3, double mgl, double theta0, double 
     return m;
 }
 
+double damped_period(double omega0, double zeta) {
+    if (!(zeta >= 0 && zeta < 1)) throw std::invalid_argument("damped_period: zeta must be in [0, 1)");
+    return 2 * 3.14159265358979323846 / (omega0 * std::sqrt(1 - zeta * zeta));
+}
+
+double damped_release(double omega0, double zeta, double t) {
+    // x(0) = 1, x'(0) = 0.
+    if (zeta < 1) {
+        const double wd = omega0 * std::sqrt(1 - zeta * zeta);
+        return std::exp(-zeta * omega0 * t) * (std::cos(wd * t) + zeta * omega0 / wd * std::sin(wd * t));
+    }
+    if (std::fabs(zeta - 1) < 1e-12) return (1 + omega0 * t) * std::exp(-omega0 * t);
+    const double s = std::sqrt(zeta * zeta - 1);
+    const double r1 = -omega0 * (zeta - s), r2 = -omega0 * (zeta + s);  // r2 < r1 < 0
+    return (r2 * std::exp(r1 * t) - r1 * std::exp(r2 * t)) / (r2 - r1);
+}
+
+double damped_settle_time(double omega0, double zeta, double fraction) {
+    if (!(zeta >= 1)) throw std::invalid_argument("damped_settle_time: zeta must be >= 1 (monotonic return)");
+    if (!(fraction > 0 && fraction < 1)) throw std::invalid_argument("damped_settle_time: fraction must be in (0, 1)");
+    double lo = 0, hi = 1 / omega0;
+    while (damped_release(omega0, zeta, hi) > fraction) hi *= 2;
+    for (int i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (damped_release(omega0, zeta, mid) > fraction ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+double simple_pendulum_period(double length, double g, double theta0) {
+    const double s = std::sin(theta0 / 2);
+    return 4 * std::sqrt(length / g) * elliptic_k(s * s);
+}
+
+double explicit_euler_growth(double h, double omega) { return (h * omega) * (h * omega); }
+
+double symplectic_euler_max_deviation(double h, double omega) {
+    const double e = 0.5 * h * omega;
+    return e / (1 - e);
+}
+
+double verlet_max_deviation(double h, double omega) { return 0.25 * (h * omega) * (h * omega); }
+
+double chain_mode_frequency(double k, double m, int n, int j) {
+    return 2 * std::sqrt(k / m) * std::sin(j * 3.14159265358979323846 / (2.0 * (n + 1)));
+}
+
+double spin_perturbation_rate(double I1, double I2, double I3, double omega, int axis) {
+    if (!(I1 < I2 && I2 < I3)) throw std::invalid_argument("spin_perturbation_rate: needs I1 < I2 < I3");
+    switch (axis) {
+        case 1: return omega * std::sqrt((I2 - I1) * (I3 - I1) / (I2 * I3));
+        case 2: return omega * std::sqrt((I2 - I1) * (I3 - I2) / (I1 * I3));
+        case 3: return omega * std::sqrt((I3 - I1) * (I3 - I2) / (I1 * I2));
+        default: throw std::invalid_argument("spin_perturbation_rate: axis must be 1, 2 or 3");
+    }
+}
+
+double incline_acceleration(double g, double theta, double mu) { return g * (std::sin(theta) - mu * std::cos(theta)); }
+
 RigidParams rigid_params(const Model& model, const State& state) {
     RigidParams r;
     const Diagnostics d = compute_diagnostics(model, state);

@@ -1,5 +1,6 @@
 // `hooke generate KIND --key value ...`: parameter tables for each builder, so the CLI, the help
 // text and the validation of values come from one place.
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -94,6 +95,71 @@ std::vector<Param> table(RopeParams& p) {
             {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt}};
 }
 
+template <>
+std::vector<Param> table(SpringParams& p) {
+    return {{"mass", "mass of each oscillator [kg]", [&](double x) { p.mass = x; }, p.mass},
+            {"k", "spring stiffness [N/m]", [&](double x) { p.k = x; }, p.k},
+            {"length", "spring rest length [m]", [&](double x) { p.length = x; }, p.length},
+            {"zeta", "damping ratio of the underdamped oscillator m1 (0 < zeta < 1)", [&](double x) { p.zeta = x; }, p.zeta},
+            {"stretch", "initial pull below equilibrium [m]", [&](double x) { p.stretch = x; }, p.stretch},
+            {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt}};
+}
+
+template <>
+std::vector<Param> table(PendulumParams& p) {
+    return {{"length", "rod length L [m]", [&](double x) { p.length = x; }, p.length},
+            {"mass", "bob mass [kg]", [&](double x) { p.mass = x; }, p.mass},
+            {"k", "rod stiffness [N/m]", [&](double x) { p.k = x; }, p.k},
+            {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt}};
+}
+
+template <>
+std::vector<Param> table(OscillatorParams& p) {
+    return {{"mass", "mass [kg]", [&](double x) { p.mass = x; }, p.mass},
+            {"k", "spring stiffness [N/m]", [&](double x) { p.k = x; }, p.k},
+            {"length", "spring rest length [m]", [&](double x) { p.length = x; }, p.length},
+            {"stretch", "initial pull [m]", [&](double x) { p.stretch = x; }, p.stretch},
+            {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt}};
+}
+
+template <>
+std::vector<Param> table(ChainParams& p) {
+    return {{"n", "moving masses (>= 2)", [&](double x) { p.n = int(x); }, double(p.n), true},
+            {"spacing", "spacing a [m]", [&](double x) { p.spacing = x; }, p.spacing},
+            {"mass", "mass of each [kg]", [&](double x) { p.mass = x; }, p.mass},
+            {"k", "spring stiffness [N/m]", [&](double x) { p.k = x; }, p.k},
+            {"pulse", "pulse amplitude [m]", [&](double x) { p.pulse = x; }, p.pulse},
+            {"width", "pulse width [spacings]", [&](double x) { p.width = x; }, p.width},
+            {"centre", "pulse centre [mass number]", [&](double x) { p.centre = x; }, p.centre},
+            {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt}};
+}
+
+template <>
+std::vector<Param> table(RacketParams& p) {
+    return {{"a", "longest side (axis 1) [m]", [&](double x) { p.a = x; }, p.a},
+            {"b", "middle side (axis 2) [m]", [&](double x) { p.b = x; }, p.b},
+            {"c", "shortest side (axis 3) [m]", [&](double x) { p.c = x; }, p.c},
+            {"mass", "mass of each box [kg]", [&](double x) { p.mass = x; }, p.mass},
+            {"k", "spring stiffness [N/m]", [&](double x) { p.k = x; }, p.k},
+            {"omega", "spin [rad/s]", [&](double x) { p.omega = x; }, p.omega},
+            {"perturbation", "extra spin of the middle-axis box, relative", [&](double x) { p.perturbation = x; }, p.perturbation},
+            {"wobble", "extra spin of the other boxes, relative", [&](double x) { p.wobble = x; }, p.wobble},
+            {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt}};
+}
+
+template <>
+std::vector<Param> table(InclineParams& p) {
+    return {{"angle", "incline angle theta [deg] (0..80)", [&](double x) { p.angle_deg = x; }, p.angle_deg},
+            {"friction", "friction coefficient mu", [&](double x) { p.friction = x; }, p.friction},
+            {"mass", "box mass [kg]", [&](double x) { p.mass = x; }, p.mass},
+            {"size", "base edge [m]", [&](double x) { p.size = x; }, p.size},
+            {"height", "box height [m]", [&](double x) { p.height = x; }, p.height},
+            {"k", "spring stiffness [N/m]", [&](double x) { p.k = x; }, p.k},
+            {"c", "spring damping [kg/s]", [&](double x) { p.c = x; }, p.c},
+            {"stop", "distance downhill to the stop plane [m]", [&](double x) { p.stop = x; }, p.stop},
+            {"dt", "time step [s]", [&](double x) { p.dt = x; }, p.dt}};
+}
+
 template <class P>
 void apply(const std::string& kind, P& params, const std::vector<std::pair<std::string, std::string>>& args) {
     auto t = table(params);
@@ -110,7 +176,7 @@ void apply(const std::string& kind, P& params, const std::vector<std::pair<std::
         if (found->integer && x != std::floor(x))
             throw std::invalid_argument("generate " + kind + ": --" + key + " expects an integer, got " + text);
         if (!found->flag && !(x > 0) && key != "tilt" && key != "precession" && key != "omega" && key != "c" &&
-            key != "angle" && key != "friction" && key != "height")
+            key != "angle" && key != "friction" && key != "height" && key != "pulse")
             throw std::invalid_argument("generate " + kind + ": --" + key + " must be > 0, got " + text);
         found->set(x);
     }
@@ -148,7 +214,50 @@ SceneSpec generate(const std::string& kind, const std::vector<std::pair<std::str
         apply(kind, p, args);
         return make_rope(p);
     }
-    throw std::invalid_argument("generate: unknown kind '" + kind + "' (known: cube, top, irregular, rope)");
+    if (kind == "spring") {
+        SpringParams p;
+        apply(kind, p, args);
+        if (!(p.zeta < 1)) throw std::invalid_argument("generate spring: --zeta must be < 1 (the underdamped oscillator), got " + std::to_string(p.zeta));
+        return make_spring(p);
+    }
+    if (kind == "pendulum") {
+        PendulumParams p;
+        apply(kind, p, args);
+        return make_pendulum(p);
+    }
+    if (kind == "oscillator") {
+        OscillatorParams p;
+        apply(kind, p, args);
+        return make_oscillator(p);
+    }
+    if (kind == "chain") {
+        ChainParams p;
+        apply(kind, p, args);
+        if (p.n < 2) throw std::invalid_argument("generate chain: --n must be >= 2, got " + std::to_string(p.n));
+        // Neighbours must stay apart: the pulse may squeeze a spring to at most half its length.
+        double squeeze = 0;
+        for (int i = 0; i <= p.n; ++i) {
+            auto u = [&](int j) { return j < 1 || j > p.n ? 0.0 : p.pulse * std::exp(-std::pow((j - p.centre) / p.width, 2)); };
+            squeeze = std::max(squeeze, std::fabs(u(i + 1) - u(i)));
+        }
+        if (!(squeeze < 0.5 * p.spacing))
+            throw std::invalid_argument("generate chain: --pulse is too large for --width and --spacing (it would squeeze a spring below half its length)");
+        return make_chain(p);
+    }
+    if (kind == "racket") {
+        RacketParams p;
+        apply(kind, p, args);
+        if (!(p.a > p.b && p.b > p.c))
+            throw std::invalid_argument("generate racket: the sides must satisfy --a > --b > --c (three unequal moments)");
+        return make_racket(p);
+    }
+    if (kind == "incline") {
+        InclineParams p;
+        apply(kind, p, args);
+        if (!(p.angle_deg >= 0 && p.angle_deg <= 80)) throw std::invalid_argument("generate incline: --angle must be in [0, 80] deg");
+        return make_incline(p);
+    }
+    throw std::invalid_argument("generate: unknown kind '" + kind + "' (known: cube, top, irregular, rope, spring, pendulum, oscillator, chain, racket, incline)");
 }
 
 std::vector<std::string> generate_parameters(const std::string& kind) {
@@ -170,6 +279,12 @@ std::string generate_help() {
     help_for<TopParams>(out, "top");
     help_for<IrregularParams>(out, "irregular");
     help_for<RopeParams>(out, "rope");
+    help_for<SpringParams>(out, "spring");
+    help_for<PendulumParams>(out, "pendulum");
+    help_for<OscillatorParams>(out, "oscillator");
+    help_for<ChainParams>(out, "chain");
+    help_for<RacketParams>(out, "racket");
+    help_for<InclineParams>(out, "incline");
     return out.str();
 }
 

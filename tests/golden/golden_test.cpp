@@ -23,9 +23,9 @@ std::vector<fs::path> lessons() {
 }
 }  // namespace
 
-TEST_CASE("there are the eight lessons, each with scene.json, lesson.md and expected.json") {
+TEST_CASE("there are the fourteen lessons, each with scene.json, lesson.md and expected.json") {
     const auto all = lessons();
-    CHECK(all.size() == 8);
+    CHECK(all.size() == 14);
     for (const auto& d : all) {
         CAPTURE(d.string());
         CHECK(fs::exists(d / "lesson.md"));

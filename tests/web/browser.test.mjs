@@ -506,6 +506,17 @@ async function seenByUser(base, mode, t) {
         await until(page, () => window.hooke.client.frame.named.steps === 0, null, 'the reset');
         await page.click('#play');
       }
+      if (/euler-gains-energy/.test(id)) {
+        // explicit Euler gains energy until the monitor stops it (about 1 s); then, as the lesson
+        // says, the student switches to symplectic Euler and plays again from the start
+        await until(page, () => !document.getElementById('blowup').hidden && /explicit/i.test(document.getElementById('blowup-msg').textContent), null, 'the monitor stopping explicit Euler', 40000);
+        await checkNumbers(page, id, where);
+        await page.selectOption('#integrator', 'symplectic_euler');
+        await until(page, () => window.hooke.client.model.integrator === 'symplectic_euler', null, 'the integrator switch');
+        await page.click('#reset');
+        await until(page, () => window.hooke.client.frame.diag[22] === 0, null, 'the reset');
+        await page.click('#play');
+      }
       await until(page, (s) => window.hooke.client.frame.t >= s, PLAY_S, `t >= ${PLAY_S} s`, 40000);
       await page.waitForTimeout(300); // one plot redraw (every 100 ms)
       const px = await litPixels(page);
@@ -513,7 +524,7 @@ async function seenByUser(base, mode, t) {
       await page.screenshot({ path: join(shots, `seen-${mode}-${id}.png`) });
       await page.locator('#plots').screenshot({ path: join(shots, `seen-${mode}-${id}-plots.png`) });
       await checkPlots(page, id, false, `${where}, no comparison`);
-      if (!/stab|blow/i.test(id)) await checkNumbers(page, id, where);
+      if (!/stab|blow|euler-gains-energy/i.test(id)) await checkNumbers(page, id, where);
       // comparison on: the compared integrator's drift and L_z join their plots
       await page.locator('#compare-on').check(); // (page.check is this file's console-error check)
       await until(page, () => window.hooke.plots.drift.cols[2].filter(Number.isFinite).length >= 15, null, 'compared rows', 45000)

@@ -52,7 +52,8 @@ struct Observable {
     double error() const;
 };
 
-/// Analysis kinds: "pendulum", "top", "top_unbalanced", "drop", "free_top", "stability".
+/// Analysis kinds: "pendulum", "top", "top_unbalanced", "drop", "free_top", "stability", and for
+/// the course lessons "spring", "pendulums", "euler_energy", "chain", "racket", "incline".
 struct LessonReport {
     std::vector<Observable> observables;
     std::string status = "ok";   ///< "ok" or "unstable"
