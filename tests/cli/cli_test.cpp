@@ -185,6 +185,14 @@ TEST_CASE("hooke lessons: a row per observable of every lesson, in course order,
     CHECK(at("01-cube-pendulum") < at("08-stability"));
     CHECK(at("08-stability") < at("02-top"));
     CHECK(at("06-free-top") < at("05-irregular-object"));
+    // the course lessons open their topics: the mass on a spring before the cube, Euler before
+    // stability, the block on an incline before the irregular object
+    CHECK(at("09-mass-on-a-spring") < at("10-pendulum"));
+    CHECK(at("10-pendulum") < at("01-cube-pendulum"));
+    CHECK(at("11-euler-gains-energy") < at("08-stability"));
+    CHECK(at("13-tennis-racket") < at("14-block-on-incline"));
+    CHECK(at("14-block-on-incline") < at("05-irregular-object"));
+    CHECK(order.size() == 14);
 }
 
 TEST_CASE("hooke generate --lesson makes the lesson's scene.json; a bad lesson.json is named with its field") {

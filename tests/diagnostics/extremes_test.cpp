@@ -372,5 +372,5 @@ TEST_CASE("every lesson at its own parameters: no warning, and a finite step for
         }
         ++lessons;
     }
-    CHECK(lessons == 8);
+    CHECK(lessons == 14);
 }

@@ -159,12 +159,15 @@ struct Quantity {
 
 std::string normal_unit(const std::string& u) {
     if (u == "degrees" || u == "degree" || u == "°") return "deg";
+    if (u == "m/s²") return "m/s^2";
+    if (u == "kg m²/s") return "kg m^2/s";
+    if (u == "kg m²") return "kg m^2";
     return u;
 }
 
 /// Numbers followed by a unit in a text ("2.56 s", "0.6 rad/s", "30 degrees").
 std::vector<Quantity> quantities(const std::string& text) {
-    static const std::vector<std::string> units = {"rad/s", "kg m^2/s", "kg m²/s", "kg m²", "kg m^2", "kg/s", "N/m", "N m",
+    static const std::vector<std::string> units = {"m/s^2", "m/s²", "m/s", "1/s", "rad/s", "kg m^2/s", "kg m²/s", "kg m²", "kg m^2", "kg/s", "N/m", "N m",
                                                    "degrees", "degree", "deg", "°", "kg", "J", "m", "s", "N", "Hz"};
     std::vector<Quantity> out;
     const std::regex num(R"((^|[^\w.])(\d+(?:\.\d+)?(?:[eE][-+]?\d+)?))");
@@ -430,13 +433,56 @@ TEST_CASE("no student text shows an answer from teacher.md") {
     }
 }
 
+TEST_CASE("a number teacher.md quotes close to a golden observable is that observable, to the digits it states") {
+    // A teacher's note that copies a golden value must follow it when the golden is regenerated:
+    // any number with a unit within 5e-5 (relative) of some lesson's measured or theory value of
+    // that unit must round to it. (Lessons quote each other: the pendulum quotes the cube.)
+    struct Golden {
+        std::string where;
+        double value;
+        std::string unit;
+    };
+    std::vector<Golden> goldens;
+    const auto all = all_lessons();
+    for (const Lesson& l : all)
+        for (auto it = l.expected.at("observables").begin(); it != l.expected.at("observables").end(); ++it)
+            for (const char* f : {"value", "theory"})
+                if (it->contains(f) && (*it)[f].is_number())
+                    goldens.push_back({l.meta.id + " " + it.key() + " " + f, (*it)[f].get<double>(), normal_unit((*it)["unit"].get<std::string>())});
+    REQUIRE(goldens.size() > 50);
+    int near = 0;
+    for (const Lesson& l : all) {
+        CAPTURE(l.meta.id);
+        for (const auto& q : quantities(l.teacher)) {
+            const double v = std::stod(q.number);
+            bool close = false, exact = false;
+            std::string which;
+            for (const auto& g : goldens) {
+                if (g.unit != q.unit || g.value == 0 || std::fabs(v - g.value) > 5e-5 * std::fabs(g.value)) continue;
+                close = true;
+                which += g.where + " = " + std::to_string(g.value) + "; ";
+                exact = exact || matches_stated(q.number, g.value);
+            }
+            if (!close) continue;
+            ++near;
+            CAPTURE(q.number + " " + q.unit);
+            CAPTURE(which);
+            CHECK(exact);
+        }
+    }
+    CHECK(near >= 20);  // the notes do quote their goldens: the check is not vacuous
+}
+
 TEST_CASE("the checks above catch what they are for") {
     CHECK(matches_stated("2.555220", 2.555219503533464));
     CHECK_FALSE(matches_stated("2.555252", 2.555219503533464));
     CHECK(matches_stated("9.46e+03", 9464.1));
     CHECK_FALSE(matches_stated("9.47e+03", 9464.1));
-    const auto q = quantities("a 2.6 s swing, 30 degrees, k = 1e5 N/m and 2 ms (no unit: 3)");
-    REQUIRE(q.size() == 3);
+    const auto q = quantities("a 2.6 s swing, 30 degrees, k = 1e5 N/m and 2 ms (no unit: 3), a = 2.36 m/s², 1 m/s");
+    REQUIRE(q.size() == 5);
+    CHECK(q[3].number == "2.36");
+    CHECK(q[3].unit == "m/s^2");
+    CHECK(q[4].unit == "m/s");
     CHECK(q[0].number == "2.6");
     CHECK(q[0].unit == "s");
     CHECK(q[1].unit == "deg");

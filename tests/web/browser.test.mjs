@@ -392,6 +392,11 @@ const WATCH = {
   '02-top': [{ quote: 'between 30 and 32.4 degrees', plot: 'Tilt of the axis', series: 'tilt [deg]', min: '30', max: '32.4' }],
   '03-elongated-top': [{ quote: 'between 20 and 51 degrees', plot: 'Tilt of the axis', series: 'tilt [deg]', min: '20', max: '51' }],
   '06-free-top': [{ quote: 'The tilt stays near 20 degrees', plot: 'Tilt of the axis', series: 'tilt [deg]', last: '20' }],
+  '11-euler-gains-energy': [
+    { quote: 'unstable at t = 0.9952', el: '#blowup-msg', text: 't = 0.9952' },
+    { quote: 'explicit Euler is unstable at every dt on undamped springs', el: '#blowup-msg', text: 'explicit Euler is unstable at every dt on undamped springs' },
+    { quote: 'use symplectic_euler, verlet or rk4', el: '#blowup-msg', text: 'use symplectic_euler, verlet or rk4' },
+  ],
   '08-stability': [
     { quote: 'stops by itself at t = 0.008 s', el: '#blowup-msg', text: '0.008' },
     { quote: 'h*omega_step = 4.78', el: '#blowup-msg', text: '4.78' },
