@@ -95,7 +95,9 @@ SceneSpec make_racket(const RacketParams& p) {
         SceneSpec b;
         b.gravity = {0, 0, 0};
         const double y0 = 1.5 * (body - 2);
-        const std::string prefix = "s" + std::to_string(body) + "_";
+        std::string prefix = std::to_string(body);  // "s1_" (appended: GCC 12 -Wrestrict misfires on "s" + string)
+        prefix.insert(prefix.begin(), 's');
+        prefix += '_';
         for (int i = 0; i < 8; ++i) {
             const Vec3 x{(i & 1 ? 0.5 : -0.5) * p.a, y0 + (i & 2 ? 0.5 : -0.5) * p.b, (i & 4 ? 0.5 : -0.5) * p.c};
             b.particles.push_back({prefix + std::to_string(i), x, {0, 0, 0}, p.mass / 8, false});
