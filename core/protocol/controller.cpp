@@ -108,6 +108,8 @@ const std::vector<Controller::Route>& Controller::routes() {
         {{"measure", {"particle", "axis"}, solo_teacher, false, true}, &Controller::on_measure},
         {{"history", {}, solo_teacher, false, true}, &Controller::on_history},
         {{"seek", {"t"}, solo_teacher}, &Controller::on_seek},
+        {{"set_param", {"name", "value"}, solo_teacher}, &Controller::on_set_param},
+        {{"watch", {"series"}, solo_teacher}, &Controller::on_watch},
         // Class mode runs in the server's hub; a Controller alone (the worker) answers "unsupported".
         {{"host", {"class", "token"}, all_roles, true}, &Controller::on_class_message},
         {{"join", {"class", "name"}, all_roles, true}, &Controller::on_class_message},
@@ -434,7 +436,7 @@ Reply Controller::do_load(const json& msg) {
     if (has_lesson == has_scene) throw MessageError("invalid", "", "give exactly one of \"lesson\" or \"scene\"");
     const bool play = protocol::get_bool(msg, "play", false);
     SceneSpec spec;
-    std::string lesson_id, title;
+    std::string lesson_id, title, lesson_json;
     if (has_lesson) {
         lesson_id = protocol::get_string(msg, "lesson", 128);
         std::optional<LessonFiles> files;
@@ -453,6 +455,7 @@ Reply Controller::do_load(const json& msg) {
             rethrow_scene_error(e, "/lesson");
         }
         title = lesson_title(*files);
+        lesson_json = files->lesson_json;
     } else {
         const json& s = msg["scene"];
         json parsed;
@@ -484,10 +487,15 @@ Reply Controller::do_load(const json& msg) {
     sim_->enable_readouts(true);
     lesson_id_ = lesson_id;
     lesson_title_ = title;
+    adopt_lesson(lesson_json);
+    const bool had_watch = !watch_.empty();
+    watch_.clear();
     snapshots_.clear();
     snapshot_order_.clear();
     behind_ = false;
-    return restarted("load", play ? SessionStatus::playing : SessionStatus::paused, true);
+    Reply out = restarted("load", play ? SessionStatus::playing : SessionStatus::paused, true);
+    if (had_watch) out.broadcast.push_back(watching_event());
+    return out;
 }
 
 Reply Controller::do_edit(const json& edits, const std::string& prefix, bool is_array) {

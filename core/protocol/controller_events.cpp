@@ -179,6 +179,7 @@ json Controller::loaded_event(const char* reason) const {
               {"planes", planes}, {"gravity", vec3(m.gravity)}, {"integrator", spec.integrator.name},
               {"dt", sim_->dt()}, {"tracked", tracked}, {"roles", roles}};
     if (!lesson_title_.empty()) e["title"] = lesson_title_;
+    add_lesson_fields(e);
     return e;
 }
 

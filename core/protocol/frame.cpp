@@ -75,10 +75,11 @@ void Controller::encode_frame(std::vector<std::uint8_t>& out, double send_ms, bo
     const std::size_t n = sim_ ? sim_->model().n : 0;
     const std::size_t s = sim_ ? sim_->model().n_springs() : 0;
     if (!sim_) strains = false;
-    const std::size_t bytes = header_bytes + 8 * d + 12 * n + (strains ? 4 * s : 0);
+    const std::size_t w = sim_ ? watch_.size() : 0;
+    const std::size_t bytes = header_bytes + 8 * d + 12 * n + (strains ? 4 * s : 0) + (w > 0 ? 8 + 8 * w : 0);
     out.resize(bytes);
     std::uint8_t* p = out.data();
-    std::uint16_t flags = (strains ? flag_strains : 0) | (behind_ ? flag_behind : 0);
+    std::uint16_t flags = (strains ? flag_strains : 0) | (behind_ ? flag_behind : 0) | (w > 0 ? flag_watch : 0);
     put<std::uint32_t>(p, 0, magic);
     put<std::uint16_t>(p, 4, version);
     put<std::uint16_t>(p, 6, flags);
@@ -142,6 +143,19 @@ void Controller::encode_frame(std::vector<std::uint8_t>& out, double send_ms, bo
             }
         }
     }
+    if (w > 0) {
+        // The watched series: u32 count, u32 0, then f64 values (read them with a DataView: the
+        // offset is a multiple of 4 only).
+        std::vector<double> values;
+        watch_values(values);
+        put<std::uint32_t>(p, off, static_cast<std::uint32_t>(w));
+        put<std::uint32_t>(p, off + 4, 0u);
+        off += 8;
+        for (double v : values) {
+            put<double>(p, off, v);
+            off += 8;
+        }
+    }
 }
 
 std::vector<std::uint8_t> Controller::frame(double send_ms, bool strains) {
@@ -166,8 +180,14 @@ std::optional<FrameView> decode_frame(const std::uint8_t* p, std::size_t size) {
     f.revision = get<std::uint32_t>(p, 44);
     f.hash = get<std::uint64_t>(p, 48);
     if (f.version != version) return std::nullopt;
-    const std::uint64_t need = header_bytes + 8 * d + 12 * std::uint64_t{f.n} +
+    const std::uint64_t body = header_bytes + 8 * d + 12 * std::uint64_t{f.n} +
                                ((f.flags & flag_strains) ? 4 * std::uint64_t{f.springs} : 0);
+    std::uint64_t need = body, w = 0;
+    if (f.flags & flag_watch) {
+        if (body + 8 > size) return std::nullopt;
+        w = get<std::uint32_t>(p, static_cast<std::size_t>(body));
+        need = body + 8 + 8 * w;
+    }
     if (need != size) return std::nullopt;
     f.diagnostics.resize(d);
     if (d > 0) std::memcpy(f.diagnostics.data(), p + header_bytes, 8 * d);
@@ -176,6 +196,10 @@ std::optional<FrameView> decode_frame(const std::uint8_t* p, std::size_t size) {
     if ((f.flags & flag_strains) && f.springs > 0) {
         f.strains.resize(f.springs);
         std::memcpy(f.strains.data(), p + header_bytes + 8 * d + 12 * std::size_t{f.n}, 4 * std::size_t{f.springs});
+    }
+    if (w > 0) {
+        f.watch.resize(static_cast<std::size_t>(w));
+        std::memcpy(f.watch.data(), p + body + 8, 8 * static_cast<std::size_t>(w));
     }
     return f;
 }

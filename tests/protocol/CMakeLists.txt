@@ -1,2 +1,3 @@
 hooke_test_sources(test_controller controller_test.cpp)
 hooke_test_sources(test_controller controller_interact_test.cpp)
+hooke_test_sources(test_controller controller_params_test.cpp)

@@ -118,6 +118,8 @@ inline constexpr std::uint16_t version = 1;
 inline constexpr std::size_t header_bytes = 56;
 inline constexpr std::uint16_t flag_strains = 1;
 inline constexpr std::uint16_t flag_behind = 2;
+/// Bit 2: the frame ends with the watched series (u32 count w, u32 0, f64[w]; docs/protocol.md "watch").
+inline constexpr std::uint16_t flag_watch = 4;
 /// Names of the float64 diagnostics, in frame order (the first 17 are the `hooke run` CSV columns).
 const std::vector<std::string>& diagnostic_names();
 /// Their units, in the same order ("-" for pure numbers and counts).
@@ -136,6 +138,18 @@ struct FrameView {
     std::vector<double> diagnostics;
     std::vector<float> positions;   ///< 3n [m]
     std::vector<float> strains;     ///< springs, when flag_strains [-]
+    std::vector<double> watch;      ///< the watched series, when flag_watch (order of "watching")
+};
+
+struct LessonMeta;
+
+/// One series of a "watch" message: a particle's coordinate or speed, or a spring's length or strain.
+struct WatchSeries {
+    bool spring = false;       ///< false: a particle
+    std::string id;            ///< particle id, or spring id
+    std::string quantity;      ///< particle: x, y, z, vx, vy, vz, speed; spring: length, strain
+    std::string key;           ///< "x:ID", "speed:ID", "length:ID" ... (the page's series key)
+    std::string unit;          ///< "m", "m/s", "-"
 };
 /// Parse a frame; nullopt when the bytes are not a well-formed version-1 frame.
 std::optional<FrameView> decode_frame(const std::uint8_t* data, std::size_t size);
@@ -241,6 +255,8 @@ private:
     /// Keep the current state in the history (dropping any entries at or after its time first).
     void record_history();
     void clear_history();
+    Reply on_set_param(const nlohmann::json& msg, Role role);  // controller_lesson.cpp
+    Reply on_watch(const nlohmann::json& msg, Role role);      // controller_watch.cpp
     void need_scene() const;
     void need_stable() const;
     Reply do_load(const nlohmann::json& msg);
@@ -253,6 +269,17 @@ private:
     /// The common end of load, reset and restore: the new status, no time or steps owed, the advisor
     /// at the new state, and the events `loaded` (reason), `status` (and `advisor`) plus a frame.
     Reply restarted(const char* reason, SessionStatus status, bool with_advisor);
+    /// The lesson's parameters (with their current values) and theory, for the loaded event.
+    void add_lesson_fields(nlohmann::json& loaded) const;
+    /// Keep the lesson.json of a loaded lesson (parameters, generator, analysis) and its defaults.
+    void adopt_lesson(const std::string& lesson_json);
+    /// Recompute the theory values of the lesson's analysis for the current scene.
+    void refresh_theory();
+    /// The particles (model order ids) or springs (ids) a live parameter edits.
+    void find_param_targets();
+    nlohmann::json watching_event() const;
+    /// The watched series' values at the current state (NaN where a target no longer exists).
+    void watch_values(std::vector<double>& out) const;
 
     // Configuration: fixed at construction.
     ControllerLimits limits_;
@@ -291,6 +318,14 @@ private:
     std::uint64_t history_rev_ = 0;
     /// After a seek: the time it went to; the next entry drops the entries after it (a new branch).
     std::optional<double> branch_t_;
+    // The loaded lesson's parameters (set_param) and the watched series (watch).
+    std::shared_ptr<const LessonMeta> lesson_meta_;   ///< lesson.json of the loaded lesson, or null
+    std::map<std::string, double> param_values_;      ///< current value of each lesson parameter
+    std::map<std::string, std::vector<std::string>> param_targets_;  ///< live m: particle ids; k, c: spring ids
+    nlohmann::json theory_ = nlohmann::json::object(); ///< observable -> {label, unit, value}
+    std::vector<WatchSeries> watch_;
+    mutable std::vector<long> watch_index_;        ///< model index of each watched target (-1: gone)
+    mutable std::uint64_t watch_revision_ = ~std::uint64_t{0};  ///< the revision watch_index_ was found at
 };
 
 }  // namespace hooke
