@@ -30,7 +30,7 @@ constexpr Channel channels[] = {
     {"Iyy", "kg m^2"}, {"Iyz", "kg m^2"}, {"Izx", "kg m^2"}, {"Izy", "kg m^2"}, {"Izz", "kg m^2"},
     {"vibration", "J"}, {"tilt", "rad"}, {"precession", "rad"}, {"ratio", "-"}, {"level", "-"},
     {"drag", "J"}, {"work", "J"}, {"period", "s"}, {"nutation_period", "s"}, {"precession_rate", "rad/s"},
-    {"history_t0", "s"}, {"history_t1", "s"}};
+    {"history_t0", "s"}, {"history_t1", "s"}, {"spin", "rad/s"}};
 template <std::size_t Field>
 std::vector<std::string> column() {
     std::vector<std::string> out;
@@ -66,6 +66,25 @@ T get(const std::uint8_t* base, std::size_t offset) {
     T value;
     std::memcpy(&value, base + offset, sizeof(T));
     return value;
+}
+
+/// The top's spin about its figure axis e3 (pivot role -> axis role): omega3 = (L . e3) / I3 with
+/// I3 = e3 . I_com . e3 (the axial moment is the same about every point of the axis, so L about
+/// the pivot or about the centre of mass gives the same omega3 for a body symmetric about e3).
+/// NaN when the scene is not a top.
+double top_spin(const Model& m, const State& s, const Diagnostics& g) {
+    if (m.role_pivot < 0 || m.role_axis < 0) return std::numeric_limits<double>::quiet_NaN();
+    const double* a = s.x.data() + 3 * static_cast<std::size_t>(m.role_pivot);
+    const double* b = s.x.data() + 3 * static_cast<std::size_t>(m.role_axis);
+    double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double len = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    if (!(len > 0)) return std::numeric_limits<double>::quiet_NaN();
+    for (double& c : e) c /= len;
+    double i3 = 0;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) i3 += e[r] * g.inertia[3 * r + c] * e[c];
+    const double l3 = g.angular_momentum[0] * e[0] + g.angular_momentum[1] * e[1] + g.angular_momentum[2] * e[2];
+    return i3 > 0 ? l3 / i3 : std::numeric_limits<double>::quiet_NaN();
 }
 }  // namespace
 
@@ -124,10 +143,11 @@ void Controller::encode_frame(std::vector<std::uint8_t>& out, double send_ms, bo
         constexpr double nan = std::numeric_limits<double>::quiet_NaN();
         diag[i++] = history_.empty() ? nan : history_.front().state.t;
         diag[i++] = history_.empty() ? nan : history_.back().state.t;
+        diag[i++] = top_spin(sim_->model(), sim_->state(), g);
     } else {
         diag[diagnostic_index("limit")] = std::numeric_limits<double>::infinity();
         diag[diagnostic_index("tilt")] = diag[diagnostic_index("precession")] = std::numeric_limits<double>::quiet_NaN();  // no top
-        for (const char* name : {"period", "nutation_period", "precession_rate", "history_t0", "history_t1"})
+        for (const char* name : {"period", "nutation_period", "precession_rate", "history_t0", "history_t1", "spin"})
             diag[diagnostic_index(name)] = std::numeric_limits<double>::quiet_NaN();
     }
     std::memcpy(p + header_bytes, diag.data(), 8 * d);

@@ -314,3 +314,17 @@ TEST_CASE("watch errors name the series and the field") {
     CHECK(send(c, {{"type", "watch"}, {"series", json::array()}}, Role::viewer).reply.at(0)["code"] == "read_only");
     CHECK(frame_of(c).watch.empty());
 }
+
+TEST_CASE("the spin diagnostic: the top's rate about its figure axis, as the generator set it") {
+    Controller c = lesson_controller();
+    const std::size_t ispin = frame_format::diagnostic_index("spin");
+    send(c, {{"type", "load"}, {"lesson", "02-top"}});
+    // started in rigid rotation at omega = 100 rad/s about the figure axis (lesson.json)
+    CHECK(frame_of(c).diagnostics[ispin] == doctest::Approx(100).epsilon(1e-3));
+    send(c, {{"type", "set_param"}, {"name", "omega"}, {"value", 150}});
+    CHECK(frame_of(c).diagnostics[ispin] == doctest::Approx(150).epsilon(1e-3));
+    send(c, {{"type", "step"}, {"n", 4000}});  // 0.5 s: L . e3 and I3 are conserved by the rigid top
+    CHECK(frame_of(c).diagnostics[ispin] == doctest::Approx(150).epsilon(1e-3));
+    send(c, {{"type", "load"}, {"lesson", "01-cube-pendulum"}});
+    CHECK(std::isnan(frame_of(c).diagnostics[ispin]));
+}

@@ -34,6 +34,7 @@ export class SimClient {
   events: SimEvent[] = [];  // recent events (tests and debugging)
   /// Called with every frame as it arrives (the page draws only the newest; the description needs each).
   frameListeners: ((f: Frame) => void)[] = [];
+  readonly eventHooks: ((e: SimEvent) => void)[] = [];  // every event, after the client's own handling
   private nextReq = 1;
   private pending = new Map<string, { resolve: (e: SimEvent) => void; reject: (e: Error) => void; type: string }>();
   private goodSnapshot = false;
@@ -115,6 +116,7 @@ export class SimClient {
       case 'error': if (!answered) this.listener.error(e.message); break;
       default: break;
     }
+    for (const hook of this.eventHooks) hook(e);
   }
 
   private onBlowup(b: BlowupEvent): void {

@@ -16,6 +16,12 @@ import { HandsOn } from './tools';
 import { theoryOf } from './theory';
 import { fetchServerConfig, savedConnection, socketUrl, type ServerConfig } from './transport';
 import { View3D } from './view3d';
+import { Sliders, type LessonTheory, type LoadedWithLesson } from './sliders';
+import { PlotBuilder } from './plot_builder';
+import { SpinBlur } from './spin_view';
+import { wideCsv, wireFiles } from './files';
+import { addServerLessons, isServerOnly } from './server_lessons';
+import { TOPICS } from './lessons';
 
 const $ = <T extends HTMLElement = HTMLElement>(id: string) => document.getElementById(id) as T;
 const lessons = lessonFiles();
@@ -24,6 +30,9 @@ const params = new URLSearchParams(location.search);
 const view = new View3D($('view'));
 const plots = new Plots($('plots'));
 const dashboard = new Dashboard($('dashboard'), () => client, (m) => toast(m));
+const sliders = new Sliders($('plots'), (m) => client.send(m), () => ro());
+const builder = new PlotBuilder($('plots'), (m) => client.send(m), () => ro());
+const spinBlur = new SpinBlur(view.scene, $('view-tools'));
 const history = new History(() => { $<HTMLButtonElement>('undo').disabled = !history.canUndo || ro(); $<HTMLButtonElement>('redo').disabled = !history.canRedo || ro(); });
 let client: SimClient;
 let compare: SimClient | null = null;
@@ -103,7 +112,9 @@ function onLoaded(m: Loaded): void {
   if (m.source?.lesson && m.source.lesson !== lessonId) { lessonId = m.source.lesson; showLessonText(lessonId); }
   view.setModel(m, client.frame && client.frame.n === m.ids.length ? client.frame.positions : null, m.reason === 'load');
   lastDrawnSeq = -1;
-  if (m.reason === 'load' || m.reason === 'reset' || m.reason === 'restore') {
+  sliders.show(m as LoadedWithLesson);
+  builder.loaded(m as LoadedWithLesson);
+  if (m.reason === 'load' || m.reason === 'reset' || m.reason === 'restore' || m.reason === 'param') {
     plots.clear();
     staleSeq = client.frame?.seq ?? -1;
     $('blowup').hidden = m.reason === 'restore' ? $('blowup').hidden : true;
@@ -112,6 +123,11 @@ function onLoaded(m: Loaded): void {
     history.clear();
     const isTop = m.roles.pivot !== undefined && m.roles.axis !== undefined;
     plots.setTop(isTop, isTop ? theoryOf(lessons.find((l) => l.id === lessonId)?.expected ?? '') : null);
+  } else if (m.reason === 'param') {
+    // built again with new parameters: the theory lines follow the core's theory for this scene
+    const th: LessonTheory = (m as LoadedWithLesson).theory ?? {};
+    const isTop = m.roles.pivot !== undefined && m.roles.axis !== undefined;
+    plots.setTop(isTop, isTop ? { tiltMinDeg: NaN, tiltMaxDeg: th.max_tilt?.value ?? NaN, precessionRate: th.mean_precession?.value ?? NaN } : null);
   }
   inspector.refresh();
   syncInputs();
@@ -161,7 +177,8 @@ function updateGauge(hOmega: number, limit: number, ratio: number, level: (typeo
 function syncInputs(): void {
   const m = client.model;
   const readOnly = ro();
-  for (const id of ['play', 'step', 'reset', 'rate', 'dt', 'integrator', 'use-stable', 'sweep-run', 'compare-on', 'lesson']) $<HTMLInputElement>(id).disabled = readOnly;
+  for (const id of ['play', 'step', 'reset', 'rate', 'dt', 'integrator', 'use-stable', 'sweep-run', 'compare-on', 'lesson', 'open-scene']) $<HTMLInputElement>(id).disabled = readOnly;
+  sliders.setReadOnly();
   if (!m) return;
   const dtIn = $<HTMLInputElement>('dt');
   if (document.activeElement !== dtIn) dtIn.value = String(m.dt);
@@ -208,12 +225,14 @@ function frameLoop(now: number): void {
         d.drift, d.Lz, cf ? [cf.named.drift, cf.named.Lz] : [NaN, NaN], top,
         [d.vibration ?? NaN, cf ? cf.named.vibration ?? NaN : NaN]);
     }
+    builder.frame(f);
+    spinBlur.update(f, m);
     updateGauge(d.h_omega, d.limit, d.ratio, LEVELS[d.level] ?? 'ok');
     $('hud-t').textContent = `t = ${f.t.toFixed(3)} s`;
     $('hud-rate').textContent = f.behind ? '(behind real time)' : '';
     inspector.tick();
   }
-  if (now - lastPlotDraw > 100) { lastPlotDraw = now; plots.redraw(); }
+  if (now - lastPlotDraw > 100) { lastPlotDraw = now; plots.redraw(); builder.redraw(); }
   view.render();
   requestAnimationFrame(frameLoop);
 }
@@ -224,7 +243,12 @@ function startSession(where: 'worker' | 'server', resume = false): SimClient {
   const c = new SimClient(where === 'worker' ? 'worker' : { url: socketUrl(serverConfig!), resume }, listener(true));
   client = c;
   c.send({ type: 'subscribe', rate_hz: 30, strains: true });
-  void c.session.hello.then((h) => { if (client === c) offerIntegrators(h); });
+  void c.session.hello.then((h) => { if (client === c) { offerIntegrators(h); builder.hello(h); } });
+  c.eventHooks.push((e) => {
+    if (client !== c) return;
+    builder.event(e);
+    if (e.type === 'param') { const p = e as unknown as { values: Record<string, number>; theory: LessonTheory }; sliders.update(p.values, p.theory); }
+  });
   $('where').textContent = where === 'worker' ? 'local (Web Worker)' : 'server';
   $('where').className = `badge ${where}`;
   $('run-here').classList.toggle('on', where === 'worker');
@@ -233,6 +257,8 @@ function startSession(where: 'worker' | 'server', resume = false): SimClient {
 }
 
 function loadLesson(id: string, play = false): void {
+  // a lesson only the server has (its lessons folder) runs there
+  if (isServerOnly(lessons.find((l) => l.id === id)) && serverConfig && client.where !== 'server') startSession('server');
   lessonId = id;
   showLessonText(id);
   client.send({ type: 'load', lesson: id, play });
@@ -377,7 +403,13 @@ function wireShare(): void {
     } catch (e) { toast(String(e)); }
   };
   const stamp = () => `${lessonId || 'scene'}-t${(client.frame?.t ?? 0).toFixed(2)}`;
-  $('csv').onclick = () => download(`${stamp()}.csv`, plots.toCsv(), 'text/csv');
+  $('csv').onclick = () => download(`${stamp()}.csv`, wideCsv(plots, builder), 'text/csv');
+  wireFiles($('share').parentElement!, {
+    open: (text) => { lessonId = ''; showLessonText(''); client.send({ type: 'load', scene: text }); },
+    scene: () => client.scene(),
+    name: () => lessonId || String(client.model?.name || 'scene').replace(/[^A-Za-z0-9_.-]+/g, '-'),
+    toast,
+  });
   $('json').onclick = () => download(`${stamp()}.json`, plots.toJson(), 'application/json');
   $('png').onclick = () => { view.render(); downloadCanvasPng(view.renderer.domElement, `${stamp()}.png`); };
 }
@@ -426,6 +458,13 @@ async function start(): Promise<void> {
   a11y = attachA11y({ client: () => client, view, inspector, plots });
   serverConfig = await fetchServerConfig();
   for (const id of ['run-server', 'save', 'host-class', 'join-class']) $<HTMLButtonElement>(id).disabled = !serverConfig;
+  if (serverConfig) {
+    // the server's lessons folder: lessons a teacher added there join the picker
+    const picked = $<HTMLSelectElement>('lesson').value;
+    await addServerLessons(lessons, TOPICS.map(([t]) => t)).then((n) => {
+      if (n > 0) { fillPicker($<HTMLSelectElement>('lesson'), lessons); $<HTMLSelectElement>('lesson').value = lessonId || picked; }
+    }).catch((e) => console.warn(`cannot list the server's lessons: ${e}`));
+  }
   const wantServer = !!serverConfig && (params.get('run') === 'server' || params.has('join'));
   // A reloaded tab that had a server connection goes back to it (its class, or its private session).
   const resume = !!serverConfig && savedConnection() !== null;

@@ -74,7 +74,7 @@ export interface Loaded {
   planes: Plane[]; gravity: number[]; integrator: string; dt: number;
   tracked: Record<string, number>;          // the role particles keyed by their ids (older pages)
   roles: { pivot?: number; axis?: number };  // model indices of the scene's role particles
-  reason: 'load' | 'reset' | 'restore' | 'edit';
+  reason: 'load' | 'reset' | 'restore' | 'edit' | 'param';  // param: built again by set_param
 }
 
 export interface StatusEvent { type: 'status'; status: Status; t: number; rate: number; dt: number; integrator: string; behind: boolean }
@@ -112,7 +112,7 @@ export interface SnapshotEvent { type: 'snapshot'; name: string; t: number; revi
 export interface SceneEvent { type: 'scene'; scene: Record<string, unknown> }
 
 export type SimEvent = Loaded | StatusEvent | AdvisorEvent | BlowupEvent | ErrorEvent | HelloEvent | ClassEvent |
-  EditedEvent | SnapshotEvent | SceneEvent | { type: 'subscribed' | 'pong'; [k: string]: unknown };
+  EditedEvent | SnapshotEvent | SceneEvent | { type: 'subscribed' | 'pong' | 'param' | 'watching'; [k: string]: unknown };
 
 /// A control message (docs/protocol.md "Client -> simulation").
 export type Control = { type: string; req?: unknown; [k: string]: unknown };

@@ -25,7 +25,7 @@ interface Body {
 
 export class View3D {
   readonly renderer: THREE.WebGLRenderer;
-  private scene = new THREE.Scene();
+  readonly scene = new THREE.Scene();  // spin_view.ts adds its trails here
   private camera: THREE.PerspectiveCamera;
   private controls: OrbitControls;
   private model: Loaded | null = null;
