@@ -65,7 +65,7 @@ void Controller::find_param_targets() {
     const SceneSpec& spec = sim_->spec();
     for (const LessonParameter& p : lesson_meta_->parameters) {
         if (!p.live || (p.name != "m" && p.name != "k" && p.name != "c")) continue;
-        const double made_with = lesson_meta_->generator_args.contains(p.name) ? param_values_[p.name] : p.def;
+        const double made_with = is_generator_arg(*lesson_meta_, p.name) ? param_values_[p.name] : p.def;
         std::vector<std::string>& ids = param_targets_[p.name];
         if (p.name == "m") {
             for (const ParticleSpec& q : spec.particles)
