@@ -19,7 +19,7 @@ export class SpinBlur {
   readonly toggle: HTMLInputElement;
 
   constructor(scene: THREE.Scene, tools: HTMLElement) {
-    this.lines = new THREE.LineSegments(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: COLOR, transparent: true, opacity: 0.85 }));
+    this.lines = new THREE.LineSegments(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: COLOR }));
     this.lines.frustumCulled = false;
     this.lines.visible = false;
     scene.add(this.lines);
