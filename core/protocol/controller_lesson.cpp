@@ -200,18 +200,11 @@ Reply Controller::on_set_param(const json& msg, Role) {
         }
         snapshots_.clear();
         snapshot_order_.clear();
-        debt_ = 0;
-        pending_steps_ = 0;
         behind_ = false;
         top_trace_ = TopTrace{};
         watch_index_.clear();
-        status_ = SessionStatus::paused;
-        refresh_advisor();
         refresh_theory();
-        out.broadcast.push_back(loaded_event("param"));
-        out.broadcast.push_back(status_event());
-        out.broadcast.push_back(advisor_event());
-        out.frame = true;
+        out = restarted("param", SessionStatus::paused, true);
     }
     if (live) refresh_theory();
     json pars = json::object();
