@@ -233,8 +233,8 @@ test('sliders, plot builder, spin blur and files on the top (local mode)', async
     return String(c.frame.hash);
   });
   const h0 = await page.evaluate(() => String(window.hooke.client.frame.hash));
-  const hA = await stepHash();
   const scene = await download(page, () => page.locator('#download-scene').click());
+  const hA = await stepHash();
   assert.equal(JSON.parse(scene.text).particles.length, await page.evaluate(() => window.hooke.client.model.ids.length));
   await page.setInputFiles('#open-scene', scene.path);
   await until(page, () => window.hooke.client.model.source?.scene === true && window.hooke.client.frame.t === 0, null, 'the opened file');
@@ -250,7 +250,7 @@ test('sliders, plot builder, spin blur and files on the top (local mode)', async
   await drop(cube, 'cube.json');
   await until(page, () => window.hooke.client.model.ids.length === 8, null, 'the dropped cube');
   await page.locator('#play').click();
-  await until(page, () => window.hooke.client.frame.t > 0.2, null, 'the dropped cube runs');
+  await until(page, () => window.hooke.client.frame.t > 0.6, null, 'the dropped cube runs');
   await page.locator('#play').click();
   await drop(cube.replace('"k": 100000.0', '"k": -1'), 'broken.json');
   await until(page, () => /\/scene\/defaults\/k/.test(document.getElementById('toast').textContent), null, 'the error naming the field');
