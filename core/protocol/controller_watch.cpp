@@ -46,6 +46,9 @@ std::string quantity_list(const Quantity (&table)[N]) {
     return s;
 }
 
+/// One entry of "series" (pointers in its errors are `ptr` + the field).
+WatchSeries read_series(const json& s, const std::string& ptr, const SceneSpec& spec);
+
 }  // namespace
 
 Reply Controller::on_watch(const json& msg, Role) {
@@ -66,35 +69,16 @@ Reply Controller::on_watch(const json& msg, Role) {
         for (auto f = s.begin(); f != s.end(); ++f)
             if (f.key() != "particle" && f.key() != "spring" && f.key() != "q")
                 throw MessageError("invalid", ptr + "/" + protocol::pointer_key(f.key()), "unknown field");
-        const bool has_p = s.contains("particle"), has_s = s.contains("spring");
-        if (has_p == has_s) throw MessageError("invalid", ptr, "give exactly one of \"particle\" or \"spring\"");
-        WatchSeries w;
-        w.spring = has_s;
-        w.quantity = protocol::get_string(s, "q", 16);
-        const Quantity* q = w.spring ? find_quantity(spring_quantities, w.quantity)
-                                     : find_quantity(particle_quantities, w.quantity);
-        if (!q)
-            throw MessageError("invalid", ptr + "/q",
-                               "unknown quantity \"" + w.quantity + "\" of a " + (w.spring ? "spring" : "particle") +
-                                   " (known: " + (w.spring ? quantity_list(spring_quantities) : quantity_list(particle_quantities)) + ")");
-        if (w.spring) {
-            const json& ref = s["spring"];
-            if (ref.is_number_integer()) {
-                const long long k = protocol::get_integer(s, "spring", 0, static_cast<long long>(spec.springs.size()) - 1);
-                w.id = spec.springs[static_cast<std::size_t>(k)].id;
-            } else {
-                w.id = protocol::get_string(s, "spring", 128);
-                if (!spec.find_spring(w.id))
-                    throw MessageError("invalid", ptr + "/spring", "no spring with id \"" + w.id + "\"");
-            }
-        } else {
-            w.id = protocol::get_string(s, "particle", 128);
-            if (!spec.find(w.id)) throw MessageError("invalid", ptr + "/particle", "no particle with id \"" + w.id + "\"");
+        try {
+            list.push_back(read_series(s, ptr, spec));
+        } catch (const MessageError& e) {
+            if (e.pointer.rfind(ptr, 0) == 0) throw;
+            // a field helper's pointer is relative to the series: make it one into the message
+            const std::string reason = std::string(e.what()).substr(e.pointer.size() + 2);
+            throw MessageError(e.code, ptr + e.pointer, reason);
         }
-        w.key = w.quantity + ":" + w.id;
-        w.unit = q->unit;
-        if (!keys.insert(w.key).second) throw MessageError("invalid", ptr, "\"" + w.key + "\" appears twice");
-        list.push_back(std::move(w));
+        if (!keys.insert(list.back().key).second)
+            throw MessageError("invalid", ptr, "\"" + list.back().key + "\" appears twice");
     }
     watch_ = std::move(list);
     watch_index_.clear();
@@ -103,6 +87,39 @@ Reply Controller::on_watch(const json& msg, Role) {
     out.frame = true;
     return out;
 }
+
+namespace {
+WatchSeries read_series(const json& s, const std::string& ptr, const SceneSpec& spec) {
+    const bool has_p = s.contains("particle"), has_s = s.contains("spring");
+    if (has_p == has_s) throw MessageError("invalid", ptr, "give exactly one of \"particle\" or \"spring\"");
+    WatchSeries w;
+    w.spring = has_s;
+    w.quantity = protocol::get_string(s, "q", 16);
+    const Quantity* q = w.spring ? find_quantity(spring_quantities, w.quantity)
+                                 : find_quantity(particle_quantities, w.quantity);
+    if (!q)
+        throw MessageError("invalid", ptr + "/q",
+                           "unknown quantity \"" + w.quantity + "\" of a " + (w.spring ? "spring" : "particle") +
+                               " (known: " + (w.spring ? quantity_list(spring_quantities) : quantity_list(particle_quantities)) + ")");
+    if (w.spring) {
+        const json& ref = s["spring"];
+        if (ref.is_number_integer()) {
+            const long long k = protocol::get_integer(s, "spring", 0, static_cast<long long>(spec.springs.size()) - 1);
+            w.id = spec.springs[static_cast<std::size_t>(k)].id;
+        } else {
+            w.id = protocol::get_string(s, "spring", 128);
+            if (!spec.find_spring(w.id))
+                throw MessageError("invalid", ptr + "/spring", "no spring with id \"" + w.id + "\"");
+        }
+    } else {
+        w.id = protocol::get_string(s, "particle", 128);
+        if (!spec.find(w.id)) throw MessageError("invalid", ptr + "/particle", "no particle with id \"" + w.id + "\"");
+    }
+    w.key = w.quantity + ":" + w.id;
+    w.unit = q->unit;
+    return w;
+}
+}  // namespace
 
 json Controller::watching_event() const {
     json series = json::array();
