@@ -148,7 +148,7 @@ TEST_CASE("set_param omega on the top: the scene is built again and precesses at
     const double measured = measured_precession(c, meta.analysis_duration, 1);
     CAPTURE(measured);
     CAPTURE(theory50);
-    MESSAGE("omega 50: measured mean precession ", measured, " rad/s, theory ", theory50, ", relative ", std::fabs(measured - theory50) / theory50, " (tolerance ", obs->tolerance, "); at omega 100 the theory is ", theory100);
+    MESSAGE("omega 50: measured mean precession " << measured << " rad/s, theory " << theory50 << ", relative " << std::fabs(measured - theory50) / theory50 << " (tolerance " << obs->tolerance << "); at omega 100 the theory is " << theory100);
     CHECK(std::fabs(measured - theory50) / theory50 <= obs->tolerance);
     CHECK(std::fabs(measured - theory100) / theory100 > 100 * obs->tolerance);
 
