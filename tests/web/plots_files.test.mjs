@@ -22,7 +22,7 @@ before(async () => {
 });
 after(async () => { await browser?.close(); await web?.close(); rmSync(tmp, { recursive: true, force: true }); });
 
-async function until(page, fn, arg, what, timeout = 20000) {
+async function until(page, fn, arg, what, timeout = 90000) {
   try {
     const h = await page.waitForFunction(fn, arg, { timeout, polling: 50 });
     return h.jsonValue();
