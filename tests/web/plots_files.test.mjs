@@ -45,7 +45,8 @@ function builderLines(page) {
       if (d[i + 3] < 96) continue;
       rgb.forEach((c, k) => { if (Math.abs(d[i] - c[0]) + Math.abs(d[i + 1] - c[1]) + Math.abs(d[i + 2] - c[2]) <= 36) cols[k][x] = 1; });
     }
-    return { title: p.title, phase: p.phase, width: w, text: p.box.innerText,
+    // uPlot draws the axis labels on the canvas: read the labels it was given
+    return { title: p.title, phase: p.phase, width: w, text: `${p.u.axes.map((x) => x.label).join(' | ')}\n${p.box.innerText}`,
       series: series.map((s, k) => ({ label: s.label, columns: cols[k].reduce((n, v) => n + v, 0) })) };
   }));
 }
