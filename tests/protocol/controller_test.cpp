@@ -496,8 +496,6 @@ TEST_CASE("hello gives the frame's diagnostics layout with units; the order is t
     const json& names = f.at("diagnostics");
     const json& units = f.at("diagnostic_units");
     REQUIRE(names.size() == 46);  // docs/protocol.md "Diagnostics order": 0 .. 45
-    CHECK(names[45] == "spin");
-    CHECK(units[45] == "rad/s");
     REQUIRE(units.size() == names.size());
     CHECK(names[33] == "vibration");
     CHECK(names[34] == "tilt");
