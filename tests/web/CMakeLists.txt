@@ -50,3 +50,8 @@ set_tests_properties(web_a11y PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600
 add_test(NAME web_plots_files COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/plots_files.test.mjs)
 set_tests_properties(web_plots_files PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
   "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};TMPDIR=${HOOKE_WEB_TMP}")
+# web_i18n: the page's languages (labels web, slow): string tables, ?lang= and the picker, no English
+# left on the Spanish page for the translated lessons, the core's coded messages in Spanish
+add_test(NAME web_i18n COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/i18n.test.mjs)
+set_tests_properties(web_i18n PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
+  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;TMPDIR=${HOOKE_WEB_TMP}")

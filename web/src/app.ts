@@ -1,7 +1,8 @@
 // The page's model of one simulation session: it sends protocol messages, keeps the newest frame
 // and the model (from `loaded`), feeds the view, plots, gauge and inspector, and handles blow-ups
 // (pause, advisor message, rewind to the last good snapshot, "use stable dt").
-import { type AdvisorEvent, type BlowupEvent, type Control, type EditedValues, type Frame, type Loaded, type SimEvent, type Status } from './protocol';
+import { type AdvisorEvent, type BlowupEvent, type Control, type EditedValues, type ErrorEvent, type Frame, type Loaded, type SimEvent, type Status } from './protocol';
+import { errorText } from './i18n_page';
 import { SocketSession, WorkerSession, type Session, type SessionHandlers } from './transport';
 import type { Edit } from './history';
 
@@ -12,7 +13,7 @@ export interface AppListener {
   status(s: Status): void;
   advisor(a: AdvisorEvent): void;
   blowup(b: BlowupEvent, rewound: Promise<number | null>): void;
-  error(message: string): void;
+  error(message: string, event?: ErrorEvent): void;
   classInfo(code: string, role: Role, viewers: number): void;
   edited(): void;
   closed(why: string): void;
@@ -91,7 +92,7 @@ export class SimClient {
     let answered = false;  // an error that a pending ask() receives is reported by its caller
     if (typeof req === 'string' && this.pending.has(req)) {
       const p = this.pending.get(req)!;
-      if (e.type === 'error') { this.pending.delete(req); answered = true; p.reject(new Error((e as { message: string }).message)); }
+      if (e.type === 'error') { this.pending.delete(req); answered = true; p.reject(new Error(errorText(e))); }
       else if (e.type === p.type) { this.pending.delete(req); p.resolve(e); }
     } else if (req === undefined && e.type !== 'error') {
       // Broadcast events (loaded, class) may come without the req: the oldest ask of that type takes it.
@@ -113,7 +114,7 @@ export class SimClient {
       case 'blowup': this.onBlowup(e); break;
       case 'edited': this.showEdited(e.values); this.listener.edited(); break;
       case 'class': this.role = e.role; this.listener.classInfo(e.code, e.role, e.viewers); break;
-      case 'error': if (!answered) this.listener.error(e.message); break;
+      case 'error': if (!answered) this.listener.error(e.message, e); break;
       default: break;
     }
     for (const hook of this.eventHooks) hook(e);

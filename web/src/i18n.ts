@@ -12,6 +12,7 @@
 //   {name:p2}    a number with 2 significant digits (any digit 1-9)
 //   {name:e3}    a number in scientific notation with 3 fraction digits
 //   {name:pct}   a fraction as a whole percent (0.8 -> 80 %)
+//   {name:pc3}   a fraction as a percent with 3 significant digits (0.01234 -> 1.23 %)
 //   {name:raw}   the parameter as given (String()), never localised (ids, codes)
 import { en, type Key, type Msg } from './i18n/en';
 import { es } from './i18n/es';
@@ -74,13 +75,14 @@ export function onLocaleChange(f: (l: Locale) => void): () => void {
 function numberFormat(spec: string): Intl.NumberFormat {
   let nf = numberFormats.get(spec);
   if (!nf) {
-    let o: Intl.NumberFormatOptions = { maximumSignificantDigits: 6 };
+    let o: Intl.NumberFormatOptions = { maximumSignificantDigits: 6 };  // no grouping (below): 1234.5, not 1,234.5
     const m = /^([fpe])(\d)$/.exec(spec);
     if (m && m[1] === 'f') o = { minimumFractionDigits: +m[2], maximumFractionDigits: +m[2] };
     else if (m && m[1] === 'p') o = { maximumSignificantDigits: Math.max(1, +m[2]) };
     else if (m && m[1] === 'e') o = { notation: 'scientific', minimumFractionDigits: +m[2], maximumFractionDigits: +m[2] };
     else if (spec === 'pct') o = { style: 'percent', maximumFractionDigits: 0 };
-    nf = new Intl.NumberFormat(current, o);
+    else if (/^pc\d$/.test(spec)) o = { style: 'percent', maximumSignificantDigits: Math.max(1, +spec[2]) };
+    nf = new Intl.NumberFormat(current, { useGrouping: false, ...o });
     numberFormats.set(spec, nf);
   }
   return nf;
@@ -105,7 +107,8 @@ export function format(msg: Msg, params?: Params): string {
   return pick(msg, params).replace(/\{(\w+)(?::(\w+))?\}/g, (whole, name: string, spec: string | undefined) => {
     if (!params || !(name in params)) return whole;
     const v = params[name];
-    if (v === null || v === undefined) return '–';
+    if (v === undefined) return '–';
+    if (v === null) return '∞';  // the protocol writes a number that is not finite (unbounded) as null
     if (typeof v === 'number' && spec !== 'raw') return fmtNumber(v, spec ?? '');
     return String(v);
   });
@@ -143,3 +146,20 @@ export function applyDom(root: ParentNode = document): void {
 
 /// Every table (the tests compare the page's text with them).
 export const tables = TABLES;
+
+/// A number already written with '.' as its decimal point (toFixed, toExponential, toPrecision) in
+/// the page's language: only the decimal separator changes (0.125 -> 0,125 in Spanish), so the
+/// digits stay exactly those of the English page.
+export function localDecimal(text: string): string {
+  const sep = decimalSeparator();
+  return sep === '.' ? text : text.replace(/(\d)\.(\d)/g, `$1${sep}$2`);
+}
+
+let sepCache: [Locale, string] | null = null;
+function decimalSeparator(): string {
+  if (!sepCache || sepCache[0] !== current) {
+    const part = new Intl.NumberFormat(current).formatToParts(1.5).find((x) => x.type === 'decimal');
+    sepCache = [current, part?.value ?? '.'];
+  }
+  return sepCache[1];
+}

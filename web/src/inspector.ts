@@ -3,6 +3,7 @@
 import type { Loaded } from './protocol';
 import type { Edit } from './history';
 import type { Pick } from './view3d';
+import { localDecimal, t } from './i18n';
 
 export interface InspectorHost {
   model(): Loaded | null;
@@ -15,6 +16,8 @@ export interface InspectorHost {
 }
 
 const fmt = (v: number) => (Number.isFinite(v) ? Number(v.toPrecision(6)).toString() : '');
+/// Text for innerHTML (particle and spring ids come from the scene file).
+const esc = (s: string) => s.replace(/[&<>"]/g, (c) => `&#${c.charCodeAt(0)};`);
 
 export class Inspector {
   private sel: Pick = null;
@@ -74,19 +77,19 @@ export class Inspector {
     if (this.sel.kind === 'particle') {
       const i = this.sel.index, id = m.ids[i];
       const x = pos ? [pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]] : [NaN, NaN, NaN];
-      this.box.innerHTML = `<h3>Particle ${id}</h3><table>
-        ${this.field('mass [kg]', 'm', m.mass[i])}
-        <tr><td>pinned</td><td><input type="checkbox" data-f="pinned" aria-label="pinned" ${m.pinned[i] ? 'checked' : ''} ${ro}></td></tr>
-        ${this.field('x [m]', 'x0', x[0])}${this.field('y [m]', 'x1', x[1])}${this.field('z [m]', 'x2', x[2])}
-        </table><div class="row"><button data-a="connect" ${ro}>Add spring to…</button><button data-a="close">Close</button></div>
-        <p class="muted" data-a="hint" ${this.connectFrom >= 0 ? '' : 'hidden'}>click a second particle</p>`;
+      this.box.innerHTML = `<h3>${esc(t('insp.particle', { id }))}</h3><table>
+        ${this.field(t('insp.mass'), 'm', m.mass[i])}
+        <tr><td>${t('insp.pinned')}</td><td><input type="checkbox" data-f="pinned" aria-label="${t('insp.pinned')}" ${m.pinned[i] ? 'checked' : ''} ${ro}></td></tr>
+        ${this.field(t('insp.x'), 'x0', x[0])}${this.field(t('insp.y'), 'x1', x[1])}${this.field(t('insp.z'), 'x2', x[2])}
+        </table><div class="row"><button data-a="connect" ${ro}>${t('insp.connect')}</button><button data-a="close">${t('insp.close')}</button></div>
+        <p class="muted" data-a="hint" ${this.connectFrom >= 0 ? '' : 'hidden'}>${t('insp.hint')}</p>`;
     } else {
       const s = this.sel.index, [a, b] = m.springs[s];
       const strain = this.host.strains()?.[s];
-      this.box.innerHTML = `<h3>Spring ${m.spring_ids[s]}: ${m.ids[a]} – ${m.ids[b]}</h3><table>
-        ${this.field('k [N/m]', 'k', m.k[s])}${this.field('c [kg/s]', 'c', m.c[s])}${this.field('rest [m]', 'rest', m.rest[s])}
-        <tr><td>strain</td><td data-a="strain">${strain !== undefined ? strain.toExponential(3) : '–'}</td></tr>
-        </table><div class="row"><button data-a="delete" ${ro}>Delete spring</button><button data-a="close">Close</button></div>`;
+      this.box.innerHTML = `<h3>${esc(t('insp.spring', { id: m.spring_ids[s], a: m.ids[a], b: m.ids[b] }))}</h3><table>
+        ${this.field(t('insp.k'), 'k', m.k[s])}${this.field(t('insp.c'), 'c', m.c[s])}${this.field(t('insp.rest'), 'rest', m.rest[s])}
+        <tr><td>${t('insp.strain')}</td><td data-a="strain">${strain !== undefined ? localDecimal(strain.toExponential(3)) : '–'}</td></tr>
+        </table><div class="row"><button data-a="delete" ${ro}>${t('insp.delete')}</button><button data-a="close">${t('insp.close')}</button></div>`;
     }
     this.box.querySelectorAll<HTMLInputElement>('input').forEach((el) => el.addEventListener('change', () => this.apply(el)));
     this.box.querySelectorAll<HTMLButtonElement>('button').forEach((el) => el.addEventListener('click', () => this.action(el.dataset.a!)));
@@ -97,7 +100,7 @@ export class Inspector {
     if (this.sel?.kind !== 'spring') return;
     const cell = this.box.querySelector('[data-a=strain]');
     const v = this.host.strains()?.[this.sel.index];
-    if (cell && v !== undefined) cell.textContent = v.toExponential(3);
+    if (cell && v !== undefined) cell.textContent = localDecimal(v.toExponential(3));
   }
 
   private action(a: string): void {

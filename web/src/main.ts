@@ -22,6 +22,9 @@ import { SpinBlur } from './spin_view';
 import { wideCsv, wireFiles } from './files';
 import { addServerLessons, isServerOnly } from './server_lessons';
 import { TOPICS } from './lessons';
+import * as i18n from './i18n';
+import { fmtNumber, t } from './i18n';
+import { advisorText, autoText, blowupText, errorText, wireLanguage } from './i18n_page';
 
 const $ = <T extends HTMLElement = HTMLElement>(id: string) => document.getElementById(id) as T;
 const lessons = lessonFiles();
@@ -77,19 +80,20 @@ function listener(main: boolean): AppListener {
     status: (s) => { if (main) onStatus(s); },
     advisor: (a) => { if (main) onAdvisor(a); },
     blowup: (b, rewound) => {
-      if (!main) { toast(`the compared integrator stopped: ${b.message}`, 8000); return; }
+      if (!main) { toast(t('stab.compareStopped', { message: blowupText(b) }), 8000); return; }
       $('blowup').hidden = false;
-      $('blowup-msg').textContent = b.message;
-      $('rewind-msg').textContent = 'rewinding…';
+      $('blowup-msg').textContent = blowupText(b);
+      rewindText = null;
+      $('rewind-msg').textContent = t('stab.rewinding');
       const stable = b.stable_dt && b.stable_dt > 0 ? b.stable_dt : null;
       const btn = $<HTMLButtonElement>('use-stable');
       btn.disabled = !stable || ro();
       btn.dataset.dt = stable ? String(Number((0.75 * stable).toPrecision(2))) : '';
-      btn.textContent = stable ? `Use stable dt (${btn.dataset.dt} s)` : 'Use stable dt';
-      void rewound.then((t) => { $('rewind-msg').textContent = t === null ? `stopped at the last good state, t = ${b.t_good.toFixed(4)} s` : `rewound to the last good snapshot, t = ${t.toFixed(4)} s`; });
+      btn.textContent = stable ? t('stab.useStableDt', { dt: Number(btn.dataset.dt) }) : t('stab.useStable');
+      void rewound.then((tr) => { rewindText = () => (tr === null ? t('stab.stoppedAt', { t: b.t_good }) : t('stab.rewoundTo', { t: tr })); $('rewind-msg').textContent = rewindText(); });
       compare?.send({ type: 'pause' });
     },
-    error: (msg) => { console.warn(`[${main ? 'session' : 'compare'}] ${msg}`); toast(msg); },
+    error: (msg, e) => { console.warn(`[${main ? 'session' : 'compare'}] ${msg}`); toast(e ? errorText(e) : msg); },
     classInfo: (code, role, viewers) => onClassInfo(code, role, viewers),
     edited: () => { if (main) { inspector.render(); syncInputs(); } },
     closed: (why) => { if (main) toast(why, 8000); },
@@ -134,9 +138,9 @@ function onLoaded(m: Loaded): void {
 }
 
 function onStatus(s: Status): void {
-  $('hud-status').textContent = s;
+  $('hud-status').textContent = t(`status.${s}`);
   $('hud-status').className = `status ${s}`;
-  $('play').textContent = s === 'playing' ? 'Pause' : 'Play';
+  $('play').textContent = t(s === 'playing' ? 'ctl.pause' : 'ctl.play');
   syncInputs();
 }
 
@@ -148,11 +152,11 @@ function onAdvisor(a: AdvisorEvent): void {
     const li = document.createElement('li');
     li.className = 'advisor-warning';
     li.dataset.code = w.code;
-    li.textContent = `⚠ ${w.message}`;
+    li.textContent = t('warn.prefix', { message: advisorText(w) });
     return li;
   }));
   box.hidden = !(a.warnings?.length);
-  $('accuracy-choice').textContent = a.auto ? a.auto.summary : '';
+  $('accuracy-choice').textContent = a.auto ? autoText(a.auto) : '';
 }
 
 /// The accuracy dial: reload the current scene with integrator "auto" and this target [m].
@@ -161,17 +165,19 @@ async function setAccuracy(target: number): Promise<void> {
   const scene = await client.scene();
   const integ = (scene.integrator ?? {}) as { dt?: number };
   scene.integrator = { name: 'auto', dt: integ.dt ?? 2.5e-4, options: { target } };
-  $('accuracy-choice').textContent = 'running pilots…';
+  $('accuracy-choice').textContent = t('ctl.accuracy.pilots');
   client.send({ type: 'load', scene });
 }
 
 /// The stability gauge: h·ω_max against the integrator's limit, ratio and level from the core.
 function updateGauge(hOmega: number, limit: number, ratio: number, level: (typeof LEVELS)[number]): void {
+  lastGauge = [hOmega, limit, ratio, level];
   const g = $('gauge');
   g.className = level === 'ok' ? '' : level;
   $('gauge-fill').style.width = `${Math.min(100, ratio * 100)}%`;
-  const lim = Number.isFinite(limit) ? limit.toFixed(2) : '∞ (unconditionally stable)';
-  $('gauge-text').textContent = `dt·(ω_max + |ω_body|) = ${hOmega.toFixed(3)} of limit ${lim}: ${Number.isFinite(ratio) ? `${(ratio * 100).toFixed(0)} %` : "no step is stable"}${level === 'unstable' ? ' — UNSTABLE: above the limit' : level === 'warning' ? ' — WARNING: close to the stability limit' : ''}`;
+  const lim = Number.isFinite(limit) ? fmtNumber(limit, 'f2') : t('stab.unbounded');
+  $('gauge-text').textContent = t('stab.gauge', { h: hOmega, limit: lim, ratio: Number.isFinite(ratio) ? t('stab.ratio', { pct: ratio * 100 }) : t('stab.noStable'),
+    level: level === 'unstable' ? t('stab.unstable') : level === 'warning' ? t('stab.warning') : '' });
 }
 
 function syncInputs(): void {
@@ -192,12 +198,13 @@ function onClassInfo(code: string, role: Role, viewers: number): void {
   const exploring = role === 'solo' && !!code;
   classCode = role === 'solo' && !code ? '' : code;
   // the host always sees the teacher's notes; a student in a class cannot open them
+  lastClass = { code, role, viewers };
   const toggle = $<HTMLInputElement>('teacher-mode'), before = teacherMode();
   hosting = role === 'teacher';
   if (role === 'viewer' || exploring) toggle.checked = false;
   toggle.disabled = role !== 'solo' || exploring;
   if (teacherMode() !== before && lessonId) showLessonText(lessonId);
-  $('class-info').textContent = role === 'teacher' ? `class ${code}: ${viewers} student(s)` : role === 'viewer' ? `watching class ${code} (read-only)` : exploring ? `exploring in class ${code}` : '';
+  $('class-info').textContent = role === 'teacher' ? t('class.teacher', { code, count: viewers }) : role === 'viewer' ? t('class.viewer', { code }) : exploring ? t('class.exploring', { code }) : '';
   syncInputs();
   history.clear();
   inspector.render();
@@ -228,8 +235,8 @@ function frameLoop(now: number): void {
     builder.frame(f);
     spinBlur.update(f, m);
     updateGauge(d.h_omega, d.limit, d.ratio, LEVELS[d.level] ?? 'ok');
-    $('hud-t').textContent = `t = ${f.t.toFixed(3)} s`;
-    $('hud-rate').textContent = f.behind ? '(behind real time)' : '';
+    $('hud-t').textContent = t('hud.t', { t: f.t });
+    $('hud-rate').textContent = f.behind ? t('hud.behind') : '';
     inspector.tick();
   }
   if (now - lastPlotDraw > 100) { lastPlotDraw = now; plots.redraw(); builder.redraw(); }
@@ -249,7 +256,7 @@ function startSession(where: 'worker' | 'server', resume = false): SimClient {
     builder.event(e);
     if (e.type === 'param') { const p = e as unknown as { values: Record<string, number>; theory: LessonTheory }; sliders.update(p.values, p.theory); }
   });
-  $('where').textContent = where === 'worker' ? 'local (Web Worker)' : 'server';
+  $('where').textContent = t(where === 'worker' ? 'where.worker' : 'where.server');
   $('where').className = `badge ${where}`;
   $('run-here').classList.toggle('on', where === 'worker');
   $('run-server').classList.toggle('on', where === 'server');
@@ -301,9 +308,10 @@ let integrators: HelloEvent['integrators'] = [];
 /// The integrator menus offer every integrator of the session's core (its hello), labelled with its
 /// kind and stability limit; the choice made so far is kept when it is still offered.
 function offerIntegrators(h: HelloEvent): void {
+  lastHello = h;
   integrators = h.integrators ?? [];
   const kind = (i: HelloEvent['integrators'][number]) =>
-    [i.adaptive ? 'adaptive' : '', i.implicit ? 'implicit' : '', i.limit === null ? 'any dt' : i.limit > 0 ? `hω < ${i.limit.toFixed(2)}` : 'needs damping'].filter(Boolean).join(', ');
+    [i.adaptive ? t('integ.adaptive') : '', i.implicit ? t('integ.implicit') : '', i.limit === null ? t('integ.anyDt') : i.limit > 0 ? t('integ.limit', { limit: i.limit }) : t('integ.needsDamping')].filter(Boolean).join(', ');
   for (const sel of [$<HTMLSelectElement>('integrator'), $<HTMLSelectElement>('compare-integrator')]) {
     const keep = sel.value;
     sel.replaceChildren(...integrators.map((i) => new Option(`${i.name} (${kind(i)})`, i.name)));
@@ -391,7 +399,7 @@ function wireShare(): void {
     const url = `${location.origin}${location.pathname}#${await encodeShare({ scene, lesson: lessonId, rate: client.rate, compare: compare ? $<HTMLSelectElement>('compare-integrator').value : null })}`;
     window.history.replaceState(null, '', url);
     await navigator.clipboard?.writeText(url).catch(() => undefined);
-    toast('link with this scene copied to the clipboard (and in the address bar)');
+    toast(t('share.copied'));
   };
   $('save').onclick = async () => {
     try {
@@ -399,7 +407,7 @@ function wireShare(): void {
       const url = `${location.origin}${location.pathname}?scene=${encodeURIComponent(id)}`;
       window.history.replaceState(null, '', url);
       await navigator.clipboard?.writeText(url).catch(() => undefined);
-      toast(`saved: ${url}`, 8000);
+      toast(t('share.saved', { url }), 8000);
     } catch (e) { toast(String(e)); }
   };
   const stamp = () => `${lessonId || 'scene'}-t${(client.frame?.t ?? 0).toFixed(2)}`;
@@ -420,12 +428,12 @@ function wireServer(): void {
   $('host-class').onclick = async () => {
     try {
       // The server's teacher key (printed at its first start): asked once per browser tab.
-      const teacherKey = sessionStorage.getItem('hooke-teacher-key') ?? prompt('Teacher key of this server (printed when it first started):');
+      const teacherKey = sessionStorage.getItem('hooke-teacher-key') ?? prompt(t('class.keyPrompt'));
       if (!teacherKey) return;
       const r = await fetch('api/classes', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ teacher_key: teacherKey }) });
       const body = (await r.json()) as { code?: string; token?: string; error?: { message?: string } };
       if (r.status === 401) sessionStorage.removeItem('hooke-teacher-key');
-      if (!r.ok || !body.code || !body.token) throw new Error(`cannot create a class: ${body.error?.message ?? `HTTP ${r.status}`}`);
+      if (!r.ok || !body.code || !body.token) throw new Error(t('class.cannotCreate', { why: body.error?.message ?? `HTTP ${r.status}` }));
       sessionStorage.setItem('hooke-teacher-key', teacherKey);
       // the class session starts empty: take the current scene along
       const scene = client.model ? await client.scene() : null;
@@ -435,7 +443,7 @@ function wireServer(): void {
       else if (lessonId) client.send({ type: 'load', lesson: lessonId });
       dashboard.hosted(body.code, body.token);
       $<HTMLInputElement>('join-code').value = body.code;
-      toast(`class ${body.code}: students open this page and join with the code`, 10000);
+      toast(t('class.created', { code: body.code }), 10000);
     } catch (e) { toast(String(e)); }
   };
   $('join-class').onclick = () => void joinClass($<HTMLInputElement>('join-code').value.trim());
@@ -452,8 +460,41 @@ async function joinClass(code: string): Promise<void> {
 }
 
 let a11y: ReturnType<typeof attachA11y>;
+// ---- language: what this file wrote, again in the page's new language ----
+let rewindText: (() => string) | null = null;
+let lastGauge: Parameters<typeof updateGauge> | null = null;
+let lastClass: { code: string; role: Role; viewers: number } | null = null;
+let lastHello: HelloEvent | null = null;
+
+function relabel(): void {
+  const lessonSel = $<HTMLSelectElement>('lesson'), chosen = lessonSel.value;
+  fillPicker(lessonSel, lessons);
+  lessonSel.value = chosen;
+  if (lessonId) showLessonText(lessonId);
+  plots.relabel();
+  (window as unknown as { hookeSweep?: SweepPanel }).hookeSweep?.relabel();
+  if (!client) return;
+  onStatus(client.status);
+  $('where').textContent = t(client.where === 'worker' ? 'where.worker' : 'where.server');
+  if (lastHello) offerIntegrators(lastHello);
+  if (client.advisor) onAdvisor(client.advisor);
+  if (lastGauge) updateGauge(...lastGauge);
+  if (client.frame) { $('hud-t').textContent = t('hud.t', { t: client.frame.t }); $('hud-rate').textContent = client.frame.behind ? t('hud.behind') : ''; }
+  if (client.lastBlowup && !$('blowup').hidden) {
+    $('blowup-msg').textContent = blowupText(client.lastBlowup);
+    const btn = $<HTMLButtonElement>('use-stable');
+    btn.textContent = btn.dataset.dt ? t('stab.useStableDt', { dt: Number(btn.dataset.dt) }) : t('stab.useStable');
+    $('rewind-msg').textContent = rewindText ? rewindText() : t('stab.rewinding');
+  }
+  if (lastClass) {
+    const { code, role, viewers } = lastClass;
+    $('class-info').textContent = role === 'teacher' ? t('class.teacher', { code, count: viewers }) : role === 'viewer' ? t('class.viewer', { code }) : '';
+  }
+  inspector.render();
+}
 
 async function start(): Promise<void> {
+  wireLanguage($<HTMLSelectElement>('lang'), relabel);
   wireControls();
   a11y = attachA11y({ client: () => client, view, inspector, plots });
   serverConfig = await fetchServerConfig();
@@ -481,7 +522,7 @@ async function start(): Promise<void> {
       return;
     }
     if (params.has('scene') && serverConfig) { client.send({ type: 'load', scene: await loadSavedScene(params.get('scene')!) }); return; }
-  } catch (e) { toast(`cannot open the link: ${e}`); }
+  } catch (e) { toast(t('share.cannotOpen', { why: String(e) })); }
   if (params.has('name')) $<HTMLInputElement>('join-name').value = params.get('name')!;
   if (params.has('join') && serverConfig) { await joinClass(params.get('join')!); return; }
   const first = params.get('lesson') ?? lessons[0]?.id;
@@ -499,6 +540,7 @@ Object.assign(window, {
     get a11y() { return a11y; },
     plotRows: () => plots.count(),
     loadLesson,
+    i18n,
   },
 });
 

@@ -4,6 +4,23 @@
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import { axisColors, themedColor } from './theme';
+import { localDecimal, t, type Key } from './i18n';
+
+/// The string-table keys of the plots' titles, axis units and series, by their English names (the
+/// names stay the series' identifiers: CSV and JSON columns, data-plot, the tests).
+const LABEL_KEYS: Record<string, Key> = {
+  'Energy': 'plot.energy', 'Energy drift E + W - E0': 'plot.drift', 'Angular momentum L_z': 'plot.lz',
+  'Energy in the spring vibrations': 'plot.vibration', 'Tilt of the axis': 'plot.tilt', 'Precession angle': 'plot.precession',
+  'J (log): spring, contact, W': 'plot.units.logEnergy', 'deg': 'unit.deg', 't [s]': 'plot.t',
+  'kinetic': 'series.kinetic', 'spring': 'series.spring', 'gravity': 'series.gravity', 'contact': 'series.contact',
+  'dissipated W': 'series.dissipated', 'E + W': 'series.total', 'E + W - E0': 'series.drift',
+  'E + W - E0 (compare)': 'series.driftCompare', 'L_z': 'series.lz', 'L_z (compare)': 'series.lzCompare',
+  'spring vibrations': 'series.vibration', 'spring vibrations (compare)': 'series.vibrationCompare',
+  'tilt [deg]': 'series.tilt', 'rigid tilt min': 'series.tiltMin', 'rigid tilt max': 'series.tiltMax',
+  'precession [rad]': 'series.precession', 'rigid mean precession': 'series.precessionTheory',
+};
+/// A plot's title, unit or series name in the page's language.
+const label = (name: string): string => (LABEL_KEYS[name] ? t(LABEL_KEYS[name]) : name);
 
 const MAX_POINTS = 4000;
 
@@ -109,7 +126,7 @@ class Plot {
     box.className = 'plot';
     box.dataset.plot = spec.title;
     host.appendChild(box);
-    const series: uPlot.Series[] = [{ label: 't [s]' }];
+    const series: uPlot.Series[] = [{ label: label('t [s]') }];
     // Drawing order: the left axis' series first, then the right axis' (small values that would
     // otherwise sit under a large one near its axis' zero). Earlier series are drawn wider, so a line
     // that coincides with a later one still shows as a border around it. uPlot marks the points
@@ -117,14 +134,14 @@ class Plot {
     const n = spec.table.names.length - 1;
     this.order = [...Array(n).keys()].map((i) => i + 1).sort((a, b) => Number(!!spec.right?.[a - 1]) - Number(!!spec.right?.[b - 1]));
     this.order.forEach((col, k) => series.push({
-      label: spec.table.names[col], stroke: () => this.color(col), width: 1.4 + 0.4 * (n - 1 - k), dash: spec.dash?.[col - 1], show: false,
+      label: label(spec.table.names[col]), stroke: () => this.color(col), width: 1.4 + 0.4 * (n - 1 - k), dash: spec.dash?.[col - 1], show: false,
       scale: spec.right?.[col - 1] ? 'y2' : 'y',
     }));
     this.shown = series.map((_, i) => i === 0);
     const axis = { stroke: () => axisColors().text, grid: { stroke: () => axisColors().grid, width: 1 }, ticks: { stroke: () => axisColors().grid } };
     const charW = 6.6; // px per tick-label character at the axis font
-    const yAxis = (scale: string, label: string, side: number): uPlot.Axis => ({
-      ...axis, scale, label, side, values: (_u, splits) => tickLabels(splits),
+    const yAxis = (scale: string, unit: string, side: number): uPlot.Axis => ({
+      ...axis, scale, label: label(unit), side, values: (_u, splits) => tickLabels(splits),
       ...(side === 1 ? {
         grid: { show: false },
         splits: (u: uPlot) => logSplits(u.scales[scale].min ?? 1e-6, u.scales[scale].max ?? 1),
@@ -136,7 +153,7 @@ class Plot {
     const two = !!spec.right?.some(Boolean);
     const range = (band: 'full' | 'upper' | 'lower') => (_u: uPlot, dmin: number, dmax: number) => yRange(dmin, dmax, band);
     this.u = new uPlot({
-      title: spec.title, width: Math.max(200, host.clientWidth - 8), height: two ? 200 : 170, series,
+      title: label(spec.title), width: Math.max(200, host.clientWidth - 8), height: two ? 200 : 170, series,
       scales: {
         x: { time: false }, y: { range: range(two ? 'upper' : 'full') },
         ...(two ? { y2: { distr: 3, log: 10, range: (_u: uPlot, dmin: number, dmax: number) => logRange(dmin, dmax) } } : {}),
@@ -186,23 +203,33 @@ class Plot {
     views.forEach((v, k) => {
       const c = this.spec.table.cols[k + 1];
       let text: string;
-      if (v.finite === 0) text = 'none';
-      else if (v.zero) text = '= 0';
+      if (v.finite === 0) text = t('readout.none');
+      else if (v.zero) text = t('readout.zero');
       else {
         let lo = Infinity, hi = -Infinity, last = NaN;
         for (const x of c) if (Number.isFinite(x)) { lo = Math.min(lo, x); hi = Math.max(hi, x); last = x; }
         // as many digits as it takes to tell min from max (a quantity conserved to 1e-6)
         let p = 5;
         while (p < 12 && lo !== hi && fmtNum(lo, p) === fmtNum(hi, p)) p++;
-        text = lo === hi ? fmtNum(last, p) : `${fmtNum(last, p)} (min ${fmtNum(lo, p)}, max ${fmtNum(hi, p)})`;
+        text = localDecimal(lo === hi ? fmtNum(last, p) : t('readout.range', { last: fmtNum(last, p), lo: fmtNum(lo, p), hi: fmtNum(hi, p) }));
       }
-      parts.push(`<span class="ro${v.finite ? '' : ' off'}"><i style="background:${v.color}"></i>${v.label}: ${text}</span>`);
+      parts.push(`<span class="ro${v.finite ? '' : ' off'}"><i style="background:${v.color}"></i>${label(v.label)}: ${text}</span>`);
     });
     const html = parts.join(' ');
     if (this.readout.innerHTML !== html) this.readout.innerHTML = html;
   }
 
   get readoutText(): string { return this.readout.textContent ?? ''; }
+
+  /// Title, axis labels and series names again, in the page's language.
+  relabel(): void {
+    const title = this.u.root.querySelector('.u-title');
+    if (title) title.textContent = label(this.spec.title);
+    this.u.series.forEach((s, i) => { s.label = i === 0 ? label('t [s]') : label(this.spec.table.names[this.order[i - 1]]); });
+    this.u.axes.forEach((a, i) => { if (i === 1) a.label = label(this.spec.units); else if (i === 2) a.label = label(this.spec.units2 ?? this.spec.units); });
+    this.u.redraw(false, true);
+    this.renderReadout(this.views());
+  }
 
   destroy(): void { this.u.root.parentElement?.remove(); this.u.destroy(); }
 }
@@ -269,6 +296,8 @@ export class Plots {
 
   /// After a theme change: every plot redrawn in the theme's colours.
   repaint(): void { for (const p of this.all()) { p.redraw(); p.repaint(); } }
+  /// After a change of language.
+  relabel(): void { for (const p of this.all()) p.relabel(); }
 
   /// The plots on the page, in page order (tests read their canvases and series colours).
   all(): Plot[] { return [...this.plots, ...this.topPlots]; }

@@ -79,7 +79,9 @@ export interface Loaded {
 
 export interface StatusEvent { type: 'status'; status: Status; t: number; rate: number; dt: number; integrator: string; behind: boolean }
 /// The advisor's warning that its advice may not hold (docs/protocol.md, "advisor").
-export interface AdvisorWarning { code: string; message: string; value: number | null; limit: number }
+/// A coded message's numbers (null: not finite) and texts by name (docs/protocol.md, "Message codes").
+export type MessageParams = Record<string, number | string | null>;
+export interface AdvisorWarning { code: string; message: string; value: number | null; limit: number; params?: MessageParams }
 export interface AdvisorEvent {
   type: 'advisor'; omega_max: number; omega_body: number; omega_step: number; zeta: number; dt: number; t: number;
   integrator: string; h_omega: number; basis: string | null; stable_basis: Record<string, string>;
@@ -87,9 +89,9 @@ export interface AdvisorEvent {
   limit: number | null; ratio: number; stable_dt: number | null; stable: Record<string, number | null>;
   level: 'ok' | 'warning' | 'unstable';
   /// The accuracy dial's choice (scene loaded with integrator "auto").
-  auto?: { target: number; horizon: number; met: boolean; predicted_error: number; evals_per_second: number; summary: string };
+  auto?: { target: number; horizon: number; met: boolean; predicted_error: number; evals_per_second: number; summary: string; code?: string; params?: MessageParams };
 }
-export interface BlowupEvent { type: 'blowup'; t_detected: number; t_good: number; h: number; omega_max: number; stable_dt: number | null; reason: string; message: string }
+export interface BlowupEvent { type: 'blowup'; t_detected: number; t_good: number; h: number; omega_max: number; stable_dt: number | null; reason: string; message: string; code?: string; reason_code?: string; params?: MessageParams }
 export interface ErrorEvent { type: 'error'; code: string; message: string; pointer?: string; req?: unknown; issues?: { pointer: string; message: string }[] }
 /// One integrator of the core (hello.integrators): `limit` is its h*omega stability limit on the
 /// undamped mode (0: no step is stable, null: every step is).

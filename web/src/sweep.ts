@@ -1,6 +1,7 @@
 // The speed-vs-accuracy panel: runs the sweep worker and draws error against cost (log-log), one
 // line per integrator.
 import type { SweepMessage, SweepPoint, SweepRequest } from './sweep_worker';
+import { t } from './i18n';
 
 /// Line colours, by the integrator's position in the sweep's request (the order of hello).
 const PALETTE = ['#a8e05f', '#4fa3ff', '#ffd23f', '#ff4f7a', '#c08cff', '#4fe0d0', '#ff9f43', '#dddddd'];
@@ -28,21 +29,24 @@ export class SweepPanel {
         const m = e.data;
         if (m.type === 'progress') { this.progress.max = m.total; this.progress.value = m.done; }
         else if (m.type === 'point') { this.points.push(m.point); this.draw(); }
-        else { this.running = false; if (m.type === 'error') this.onError(`sweep: ${m.message}`); this.worker?.terminate(); resolve(); }
+        else { this.running = false; if (m.type === 'error') this.onError(t('sweep.error', { message: m.message })); this.worker?.terminate(); resolve(); }
       };
       this.worker!.postMessage({ scene, integrators, levels, duration } satisfies SweepRequest);
     });
   }
+
+  /// Draw again in the page's language.
+  relabel(): void { this.draw(); }
 
   private draw(): void {
     const c = this.canvas, g = c.getContext('2d')!;
     const W = c.width, H = c.height, L = 46, B = 30, R = 8, T = 8;
     g.fillStyle = '#0e131b'; g.fillRect(0, 0, W, H);
     g.fillStyle = '#8b95a7'; g.font = '11px system-ui';
-    g.fillText('force evaluations', L + 40, H - 4);
-    g.save(); g.translate(11, H / 2 + 40); g.rotate(-Math.PI / 2); g.fillText('max position error [m]', 0, 0); g.restore();
+    g.fillText(t('sweep.xLabel'), L + 40, H - 4);
+    g.save(); g.translate(11, H / 2 + 40); g.rotate(-Math.PI / 2); g.fillText(t('sweep.yLabel'), 0, 0); g.restore();
     const pts = this.points.filter((p) => p.error > 0 && Number.isFinite(p.error));
-    if (!pts.length) { g.fillText(this.running ? 'running…' : 'press "Run sweep"', L + 30, H / 2); return; }
+    if (!pts.length) { g.fillText(t(this.running ? 'sweep.running' : 'sweep.press'), L + 30, H / 2); return; }
     const lx = pts.map((p) => Math.log10(p.evals)), ly = pts.map((p) => Math.log10(p.error));
     const x0 = Math.floor(Math.min(...lx)), x1 = Math.ceil(Math.max(...lx)), y0 = Math.floor(Math.min(...ly)), y1 = Math.ceil(Math.max(...ly));
     const X = (v: number) => L + ((v - x0) / Math.max(1, x1 - x0)) * (W - L - R);
