@@ -53,7 +53,7 @@ function englishLines(id) {
   for (const f of ['lesson.md', 'teacher.md']) {
     for (const raw of readFileSync(join(lessonsDir, id, f), 'utf8').split('\n')) {
       if (raw.startsWith('|') || raw.startsWith('<!--')) continue;  // the observables table: numbers and ids
-      const line = raw.replace(/^#+\s*|^\s*[-*]\s+|^\s*\d+\.\s+/g, '').replace(/\*\*|`|\[|\]\([^)]*\)/g, '').trim();
+      const line = raw.replace(/^#+\s*|^\s*[-*]\s+|^\s*\d+\.\s+/g, '').replace(/\*\*|`|\[|\]\([^)]*\)/g, '').replace(/\s+/g, ' ').trim();
       if ((line.match(/\b[A-Za-z]{3,}\b/g) ?? []).length >= 4) out.push(line);
     }
   }
@@ -73,9 +73,9 @@ async function englishLeft(lines) {
       for (const form of typeof en === 'string' ? [en] : Object.values(en)) {
         const other = typeof es === 'string' ? es : es?.[Object.keys(en).find((k) => en[k] === form)];
         if (other === form) continue;  // the same in both languages ("dt", "E + W", "CSV")
-        // an entry alone, or an entry inside a text (a placeholder's value)
-        const body = form.split(/\{\w+(?::\w+)?\}/).map((p) => esc(p.trim())).filter(Boolean).join('.*?');
-        if (!/[A-Za-z]{3,}/.test(body)) continue;  // units and symbols
+        // the whole text of a node is the entry, its placeholders standing for anything
+        if (!/[A-Za-z]{3,}/.test(form.replace(/\{\w+(?::\w+)?\}/g, ''))) continue;  // units and symbols
+        const body = form.trim().split(/\{\w+(?::\w+)?\}/).map(esc).join('.+?').replace(/\s+/g, '\\s+');
         patterns.push({ key, re: new RegExp(`^\\s*${body}\\s*$`) });
       }
     }
@@ -85,7 +85,6 @@ async function englishLeft(lines) {
       const s = text.replace(/\s+/g, ' ').trim();
       if (!s) return;
       for (const p of patterns) if (p.re.test(s)) { found.push(`${where(el)} ${what} "${s}" is the English "${p.key}"`); return; }
-      for (const l of lines) if (s.includes(l)) { found.push(`${where(el)} ${what} "${s.slice(0, 80)}" has the English lesson line "${l.slice(0, 60)}"`); return; }
     };
     const walker = document.createTreeWalker(document.documentElement, NodeFilter.SHOW_TEXT);
     for (let n = walker.nextNode(); n; n = walker.nextNode()) {
@@ -97,6 +96,10 @@ async function englishLeft(lines) {
       for (const a of ['aria-label', 'title', 'placeholder', 'alt']) if (el.hasAttribute(a)) check(el.getAttribute(a), el, a);
     }
     check(document.title, document.documentElement, 'document.title');
+    // the lesson's English lines in what the page shows (markdown splits a line into several text
+    // nodes: bold, code; the rendered text joins them again)
+    const shown = document.body.innerText.replace(/\s+/g, ' ');
+    for (const l of lines) if (shown.includes(l)) found.push(`the page shows the English lesson line "${l.slice(0, 70)}"`);
     return { found, patterns: patterns.length, lesson: document.getElementById('lesson-text').innerText.length };
   }, lines);
 }
@@ -229,6 +232,23 @@ test('Spanish page: the advisor warning and the blow-up come from their codes, i
   // the same event on an English page is the core's own message
   const en = await page.evaluate(() => { window.hooke.i18n.setLocale('en', false); const s = document.getElementById('blowup-msg').textContent; window.hooke.i18n.setLocale('es', false); return s; });
   assert.equal(en, b.ev.message);
+});
+
+test('the check finds English: the same walk on the English page', async () => {
+  await page.selectOption('#lesson', TRANSLATED[0]);
+  await until((id) => window.hooke.client.model?.source?.lesson === id, TRANSLATED[0], 'the cube');
+  await page.evaluate(() => window.hooke.i18n.setLocale('en', false));
+  if (!(await page.isChecked('#teacher-mode'))) await page.click('#teacher-mode');
+  const r = await englishLeft(englishLines(TRANSLATED[0]));
+  await page.click('#teacher-mode');
+  await page.evaluate(() => window.hooke.i18n.setLocale('es', false));
+  const table = r.found.filter((f) => f.includes('is the English')), lines = r.found.filter((f) => f.includes('lesson line'));
+  // the controls of the page (play, step, reset, the plots' titles, ...) and most lines of the lesson
+  assert.ok(table.length >= 40, `only ${table.length} English table texts found on the English page:\n${table.join('\n')}`);
+  assert.ok(lines.length >= 0.8 * englishLines(TRANSLATED[0]).length, `only ${lines.length} of ${englishLines(TRANSLATED[0]).length} English lesson lines found`);
+  for (const key of ['ctl.play', 'ctl.reset', 'bar.teacher', 'plot.energy', 'cmp.on', 'lesson.teacherNotes', 'bar.code.label']) {
+    assert.ok(table.some((f) => f.includes(`"${key}"`)), `the walk does not find "${key}" on the English page`);
+  }
 });
 
 test('the picker switches the language in place and saves the choice', async () => {

@@ -1,6 +1,7 @@
 // Share and export: the scene and settings compressed into the URL (deflate + base64url in the
 // fragment, so it never reaches a server log), "save" to a short link on hooke-server
 // (POST /api/scenes), downloads of the plotted series (CSV, JSON) and a PNG of the view.
+import { t } from './i18n';
 
 export interface Shared {
   scene: unknown;          // the scene object (scene format), edits included
@@ -40,7 +41,7 @@ export async function decodeShare(hash: string): Promise<Shared | null> {
   if (!m) return null;
   const bytes = await pipe(fromBase64Url(m[1]), new DecompressionStream('deflate-raw'));
   const s = JSON.parse(new TextDecoder().decode(bytes)) as Shared;
-  if (!s || typeof s !== 'object' || !('scene' in s)) throw new Error('share link has no scene');
+  if (!s || typeof s !== 'object' || !('scene' in s)) throw new Error(t('share.noScene'));
   return s;
 }
 
@@ -50,16 +51,16 @@ export async function saveScene(scene: unknown): Promise<string> {
   const body = (await r.json().catch(() => ({}))) as { id?: string; error?: { message?: string } | string };
   if (!r.ok) {
     const why = typeof body.error === 'string' ? body.error : body.error?.message ?? '';
-    throw new Error(`save failed (HTTP ${r.status}): ${why}`);
+    throw new Error(t('share.saveFailed', { status: r.status, why }));
   }
   const id = body.id;
-  if (!id) throw new Error('save: the server returned no id');
+  if (!id) throw new Error(t('share.noId'));
   return id;
 }
 
 export async function loadSavedScene(id: string): Promise<unknown> {
   const r = await fetch(`api/scenes/${encodeURIComponent(id)}`);
-  if (!r.ok) throw new Error(`saved scene ${id}: HTTP ${r.status}`);
+  if (!r.ok) throw new Error(t('share.loadFailed', { id, status: r.status }));
   const body = (await r.json()) as { scene?: unknown };
   return body.scene ?? body;
 }

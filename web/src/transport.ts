@@ -2,6 +2,7 @@
 // backed either by a Web Worker running the wasm core or by a WebSocket to hooke-server.
 // The page never needs to know which, except to show where the simulation runs.
 import { decodeFrame, type Control, type Frame, type HelloEvent, type SimEvent } from './protocol';
+import { t } from './i18n';
 
 export type Where = 'worker' | 'server';
 
@@ -63,7 +64,7 @@ export class WorkerSession implements Session {
       this.queue = [];
     });
     this.worker.onmessage = (e: MessageEvent) => rx.dispatch(e.data);
-    this.worker.onerror = (e) => { console.error('worker error', e.message); h.onClose?.(`worker failed: ${e.message}`); };
+    this.worker.onerror = (e) => { console.error('worker error', e.message); h.onClose?.(t('conn.workerFailed', { why: e.message })); };
   }
 
   send(msg: Control): void {
@@ -145,7 +146,7 @@ export class SocketSession implements Session {
       this.queue = [];
       this.opened();
     };
-    ws.onerror = () => { if (this.reconnects === 0 && !this.connected) this.failed(new Error(`cannot connect to ${this.url}`)); };
+    ws.onerror = () => { if (this.reconnects === 0 && !this.connected) this.failed(new Error(t('conn.cannotConnect', { url: this.url }))); };
     ws.onmessage = (e: MessageEvent) => {
       if (typeof e.data === 'string') this.observe(e.data);
       this.rx.dispatch(e.data);
@@ -155,7 +156,7 @@ export class SocketSession implements Session {
       this.connected = false;
       if (this.closed || ws !== this.ws) return;
       const delay = reconnectDelayMs(this.attempt++);
-      if (was) this.h.onClose?.(`server connection lost (${e.code}${e.reason ? ': ' + e.reason : ''}); reconnecting`);
+      if (was) this.h.onClose?.(t('conn.closed', { code: e.code, reason: e.reason ? `: ${e.reason}` : '' }));
       this.timer = setTimeout(() => { this.timer = null; this.reconnects++; this.connect(true); }, delay);
     };
   }

@@ -170,6 +170,13 @@ export const en = {
   'share.copied': 'link with this scene copied to the clipboard (and in the address bar)',
   'share.saved': 'saved: {url}',
   'share.cannotOpen': 'cannot open the link: {why}',
+  'share.noScene': 'the share link has no scene',
+  'share.saveFailed': 'save failed (HTTP {status:raw}): {why}',
+  'share.noId': 'save: the server returned no id',
+  'share.loadFailed': 'saved scene {id}: HTTP {status:raw}',
+  'conn.workerFailed': 'the simulation worker failed: {why}',
+  'conn.cannotConnect': 'cannot connect to {url}',
+  'conn.closed': 'server connection lost ({code:raw}{reason}); reconnecting',
   // ---- advisor, blow-up and errors: by the codes and params of docs/protocol.md ("Message
   // codes"). The English page shows the core's own `message`; these are its words, the reference
   // the other tables translate.
@@ -196,6 +203,7 @@ export const en = {
   'error.bad_json': 'the message is not valid JSON',
   'error.invalid': 'invalid value at {pointer}',
   'error.too_large': 'the message is too large',
+  'error.too_deep': 'the message is nested too deeply',
   'error.unknown_type': 'unknown message type',
   'error.read_only': 'a student watching a class cannot change the simulation',
   'error.not_loaded': 'no scene loaded yet',
