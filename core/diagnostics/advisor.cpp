@@ -249,8 +249,9 @@ constexpr double kBoundHOmega = 2;         // pilot-basis limit when no pilot wa
 constexpr std::size_t kPilotMaxDofs = 600; // implicit pilots only up to this many unknowns (else the bound)
 constexpr double kPilotStepWork = 40;      // force evaluations + solver iterations per implicit pilot step
 
-void warn(StabilityReport& r, const char* code, double value, double limit, const std::string& message) {
-    r.warnings.push_back(AdvisorWarning{code, message, value, limit});
+void warn(StabilityReport& r, const char* code, double value, double limit, const std::string& message,
+          MessageParams params) {
+    r.warnings.push_back(AdvisorWarning{code, message, value, limit, std::move(params)});
 }
 
 std::string pct(double x) {
@@ -334,7 +335,8 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
         if (r.max_strain > kStrainAtRest)
             warn(r, "strain_at_rest", r.max_strain, kStrainAtRest,
                  "springs are strained by " + pct(r.max_strain) + " in the initial state (above " + pct(kStrainAtRest) +
-                     "): the body is not near its rest shape; set the rest lengths to the current lengths or raise k");
+                     "): the body is not near its rest shape; set the rest lengths to the current lengths or raise k",
+                 {num_param("strain", r.max_strain), num_param("limit", kStrainAtRest)});
         if (r.pilot_strain > kStrainInRun) {
             // Which load: the same pilot without the initial velocities (gravity alone).
             bool sag = false;
@@ -348,11 +350,13 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
             if (sag)
                 warn(r, "collapse_under_gravity", r.pilot_strain, kStrainInRun,
                      "the body sags under its own weight: springs stretch by " + found + " (above " + pct(kStrainInRun) +
-                         "); raise k or lower the mass, or expect a soft body rather than a rigid one");
+                         "); raise k or lower the mass, or expect a soft body rather than a rigid one",
+                     {num_param("strain", r.pilot_strain), num_param("limit", kStrainInRun)});
             else
                 warn(r, "strain_under_spin", r.pilot_strain, kStrainInRun,
                      "the motion stretches the springs by " + found + " (above " + pct(kStrainInRun) +
-                         "); raise k, lower the spin or the mass, or use implicit_euler with a small dt");
+                         "); raise k, lower the spin or the mass, or use implicit_euler with a small dt",
+                     {num_param("strain", r.pilot_strain), num_param("limit", kStrainInRun)});
         }
     }
     if (r.omega_body > 0 && r.omega_max < kSpinRatio * r.omega_body) {
@@ -361,7 +365,9 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
                       "omega_max = %.3g rad/s is only %.2g times the rotation rate %.3g rad/s (below %g): the body is "
                       "soft relative to its spin; raise k or lower the spin",
                       r.omega_max, r.omega_max / r.omega_body, r.omega_body, kSpinRatio);
-        warn(r, "spin_near_omega_max", r.omega_max / r.omega_body, kSpinRatio, b);
+        warn(r, "spin_near_omega_max", r.omega_max / r.omega_body, kSpinRatio, b,
+             {num_param("omega_max", r.omega_max), num_param("ratio", r.omega_max / r.omega_body),
+              num_param("omega_body", r.omega_body), num_param("limit", kSpinRatio)});
     }
 
     const double scale = energy_scale(m, s);
@@ -447,32 +453,50 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
     return r;
 }
 
-std::string instability_message(double t, double h, const StabilityReport& r, std::string_view integrator) {
+CodedMessage instability_report(double t, double h, const StabilityReport& r, std::string_view integrator) {
     const auto* l = r.find(integrator);
     const double ho = h * r.omega_step;
     char buf[768];
     const std::string label = l ? l->label : std::string(integrator);
     const std::string possessive = label + (label.back() == 's' ? "'" : "'s");
+    CodedMessage out;
+    out.params = {num_param("t", t), num_param("dt", h), num_param("h_omega", ho), text_param("integrator", label)};
     if (l && !l->note.empty()) {
+        out.code = "unstable_constraint";
+        out.params.push_back(num_param("stable_dt", l->stable_dt));
+        out.params.insert(out.params.end(), l->note_params.begin(), l->note_params.end());
         std::snprintf(buf, sizeof buf, "unstable at t = %.6g: dt = %.3g against %s stable dt %.2e; %s", t, h,
                       possessive.c_str(), l->stable_dt, l->note.c_str());
     } else if (!l) {
+        out.code = "unstable_unknown_integrator";
         std::snprintf(buf, sizeof buf, "unstable at t = %.6g: h*omega_step = %.3g with %s", t, ho, label.c_str());
     } else if (l->h_omega == 0) {
+        out.code = "unstable_every_dt";
         std::snprintf(buf, sizeof buf,
                       "unstable at t = %.6g: %s is unstable at every dt on undamped springs (h*omega_step = %.3g); "
                       "use symplectic_euler, verlet or rk4",
                       t, label.c_str(), ho);
     } else if (ho > l->h_omega) {
+        out.code = "unstable_above_limit";
+        out.params.push_back(num_param("limit", l->h_omega));
+        out.params.push_back(num_param("stable_dt", l->stable_dt));
         std::snprintf(buf, sizeof buf, "unstable at t = %.6g: h*omega_step = %.3g exceeds %s limit %.3g; stable for dt <= %.2e",
                       t, ho, possessive.c_str(), l->h_omega, l->stable_dt);
     } else {
+        out.code = "unstable_within_limit";
+        out.params.push_back(num_param("limit", l->h_omega));
+        out.params.push_back(num_param("try_dt", 0.5 * h));
         std::snprintf(buf, sizeof buf,
                       "unstable at t = %.6g: h*omega_step = %.3g is within %s limit %.3g, so the growth comes from "
                       "contact or large deformation; try dt <= %.2e",
                       t, ho, possessive.c_str(), l->h_omega, 0.5 * h);
     }
-    return buf;
+    out.message = buf;
+    return out;
+}
+
+std::string instability_message(double t, double h, const StabilityReport& r, std::string_view integrator) {
+    return instability_report(t, h, r, integrator).message;
 }
 
 }  // namespace hooke

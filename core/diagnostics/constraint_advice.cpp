@@ -431,6 +431,10 @@ void constraint_limit(const Model& m, const State& s, double omega_max, double o
                   l.label.c_str(), c.constraints, limiter, c.omega_soft, c.omega_load, c.omega_contact, c.omega_body, z,
                   c.omega_step, kTurn, omega_turn, dt_turn, c.impact_speed, dt_layer, omega_max);
     l.note = buf;
+    l.note_params = {num_param("constraints", double(c.constraints)), num_param("omega_soft", c.omega_soft),
+                     num_param("omega_contact", c.omega_contact), num_param("omega_body", c.omega_body),
+                     num_param("h_omega_limit", z), num_param("omega_step", c.omega_step), num_param("turn", kTurn),
+                     num_param("dt_turn", dt_turn), num_param("omega_max", omega_max)};
 }
 
 }  // namespace hooke::detail

@@ -58,7 +58,8 @@ std::string lesson_title(const LessonFiles& f) {
 json blowup_event(const BlowUp& b) {
     return json{{"type", "blowup"}, {"t_detected", b.t_detected}, {"t_good", b.t_good}, {"h", b.h},
                 {"omega_max", b.omega_max}, {"stable_dt", b.stable_dt}, {"reason", b.reason},
-                {"message", b.message}};
+                {"message", b.message}, {"code", b.code}, {"reason_code", b.reason_code},
+                {"params", Controller::message_params_json(b.params)}};
 }
 
 /// Longest accepted "req", as JSON text [characters].

@@ -33,6 +33,16 @@ const char* role_name(Role r) {
 }
 /// JSON has no infinity: unconditional limits are written as null.
 json finite_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+/// The numbers of AutoChoice::summary() (codes "auto_met", "auto_not_met"): an adaptive method's
+/// tolerance as "tol", a fixed-step one's step as "dt".
+json auto_params(const AutoChoice& a) {
+    json p = {{"integrator", a.spec.name}, {"predicted_error", finite_or_null(a.predicted_error)},
+              {"horizon", a.horizon}, {"target", a.target}, {"evals_per_second", finite_or_null(a.work_per_second)},
+              {"pilots", a.pilots.size()}};
+    if (const auto it = a.spec.options.find("rtol"); it != a.spec.options.end()) p["tol"] = it->second;
+    else p["dt"] = a.spec.dt;
+    return p;
+}
 json vec3(const Vec3& v) { return json::array({v[0], v[1], v[2]}); }
 }  // namespace
 
@@ -41,6 +51,12 @@ void Reply::merge(Reply&& other) {
     for (auto& e : other.broadcast) broadcast.push_back(std::move(e));
     frame = frame || other.frame;
     if (other.subscribe) subscribe = other.subscribe;
+}
+
+json Controller::message_params_json(const MessageParams& params) {
+    json out = json::object();
+    for (const MessageParam& p : params) out[p.name] = p.is_text ? json(p.text) : finite_or_null(p.number);
+    return out;
 }
 
 json Controller::error_event(std::string_view code, std::string_view pointer, std::string_view message,
@@ -132,7 +148,8 @@ json Controller::advisor_event() const {
     const char* level = stability_level_name(stability_level(ratio));
     json warnings = json::array();
     for (const auto& w : r.warnings)
-        warnings.push_back({{"code", w.code}, {"message", w.message}, {"value", finite_or_null(w.value)}, {"limit", w.limit}});
+        warnings.push_back({{"code", w.code}, {"message", w.message}, {"value", finite_or_null(w.value)}, {"limit", w.limit},
+                            {"params", message_params_json(w.params)}});
     json basis = json::object();
     for (const auto& l : r.limits) basis[l.integrator] = l.basis;
     json e = {{"type", "advisor"}, {"omega_max", r.omega_max}, {"omega_body", r.omega_body},
@@ -152,7 +169,8 @@ json Controller::advisor_event() const {
     if (const auto& a = sim_->auto_choice(); a && a->spec.name == name && a->spec.dt == dt)
         e["auto"] = {{"target", a->target}, {"horizon", a->horizon}, {"met", a->met},
                      {"predicted_error", a->predicted_error}, {"evals_per_second", a->work_per_second},
-                     {"summary", a->summary()}};
+                     {"summary", a->summary()}, {"code", a->met ? "auto_met" : "auto_not_met"},
+                     {"params", auto_params(*a)}};
     return e;
 }
 

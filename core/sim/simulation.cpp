@@ -124,20 +124,25 @@ void Simulation::follow_advice() {
 }
 
 std::string Simulation::problem(const State& s, bool energy) const {
-    if (!all_finite(s)) return "non-finite state";
+    return problem_report(s, energy).message;
+}
+
+CodedMessage Simulation::problem_report(const State& s, bool energy) const {
+    if (!all_finite(s)) return {"non_finite", {}, "non-finite state"};
     if (!energy) return {};
     const double e = mechanical_energy(model_, s.x.data(), s.v.data()) + s.dissipated;
     const double excess = e - energy_reference_;
     if (std::isfinite(e) && excess <= kEnergyMargin * energy_scale_) return {};
     char buf[160];
     std::snprintf(buf, sizeof buf, "energy E + W grew by %.3g J (limit %.3g J)", excess, kEnergyMargin * energy_scale_);
-    return buf;
+    return {"energy_grew", {num_param("excess", excess), num_param("excess_limit", kEnergyMargin * energy_scale_)}, buf};
 }
 
 void Simulation::check_monitor(bool energy) {
     const std::uint64_t since_checkpoint = steps_since_check_;
     if (energy) steps_since_check_ = 0;
-    const std::string reason = problem(state_, energy);
+    const CodedMessage why = problem_report(state_, energy);
+    const std::string& reason = why.message;
     if (reason.empty()) {
         if (energy) {
             checkpoint_ = state_;
@@ -161,7 +166,12 @@ void Simulation::check_monitor(bool energy) {
         }
     }
     const StabilityReport report = stop(b, reason);
-    b.message = instability_message(b.t_detected, b.h, report, spec_.integrator.name) + " (" + reason + ")";
+    CodedMessage coded = instability_report(b.t_detected, b.h, report, spec_.integrator.name);
+    b.message = coded.message + " (" + reason + ")";
+    b.code = std::move(coded.code);
+    b.reason_code = why.code;
+    b.params = std::move(coded.params);
+    b.params.insert(b.params.end(), why.params.begin(), why.params.end());
     blowup_ = std::move(b);
 }
 
@@ -188,6 +198,8 @@ void Simulation::fail_step(const std::string& why) {
     char t[32];
     std::snprintf(t, sizeof t, "%.6g", b.t_detected);
     b.message = std::string("step failed at t = ") + t + ": " + why;
+    b.code = b.reason_code = "step_failed";
+    b.params = {num_param("t", b.t_detected), text_param("why", why)};
     blowup_ = std::move(b);
 }
 

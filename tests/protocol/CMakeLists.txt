@@ -1,3 +1,4 @@
 hooke_test_sources(test_controller controller_test.cpp)
 hooke_test_sources(test_controller controller_interact_test.cpp)
 hooke_test_sources(test_controller controller_params_test.cpp)
+hooke_test_sources(test_controller message_codes_test.cpp)

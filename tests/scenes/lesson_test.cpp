@@ -41,6 +41,19 @@ std::string trim(const std::string& s) {
     return s.substr(a, s.find_last_not_of(" \t\r\n") - a + 1);
 }
 
+/// The texts of the page's string table for a language (web/src/i18n/LANG.ts: 'key': 'text'),
+/// lower case: the labels a lesson in that language may name in bold.
+std::set<std::string> table_labels(const std::string& lang) {
+    std::set<std::string> out;
+    const std::string text = test::read_text(test::source_dir() + "/web/src/i18n/" + lang + ".ts");
+    const std::regex entry(R"re('[A-Za-z0-9_.-]+':\s*(?:'((?:[^'\\]|\\.)*)'|"((?:[^"\\]|\\.)*)"))re");
+    for (std::sregex_iterator it(text.begin(), text.end(), entry), end; it != end; ++it) {
+        const std::string l = trim((*it)[1].matched ? (*it)[1].str() : (*it)[2].str());
+        if (!l.empty()) out.insert(lower(l));
+    }
+    return out;
+}
+
 /// The labels of the page's controls, plots and panels, read from the page's own source: buttons,
 /// labels and headings of web/index.html and of the markup web/src builds (the inspector's fields),
 /// and the plot titles. A lesson names a control by writing its label in bold.
@@ -52,7 +65,7 @@ std::set<std::string> page_labels() {
     const std::regex button(R"(<button[^>]*>([^<]+)</button>)");
     const std::regex label_text(R"(<label[^>]*>([^<]+)<)");                    // <label>Rate <input ...
     const std::regex label_after(R"(<label[^>]*>\s*<input[^>]*>\s*([^<]+)</label>)");  // <label><input ...> follow</label>
-    const std::regex heading(R"(<h3>([^<]+)</h3>)");
+    const std::regex heading(R"(<h3[^>]*>([^<]+)</h3>)");
     const std::regex field(R"(this\.field\('([^']+)')");                       // inspector number fields
     const std::regex cell(R"(<td>([^<]+)</td><td><input type="checkbox")");    // inspector check boxes
     const std::regex plot(R"(new Plot\([^{]*\{ title: '([^']+)')");
@@ -64,6 +77,7 @@ std::set<std::string> page_labels() {
                 if (!l.empty() && l.find('$') == std::string::npos) out.insert(lower(l));
             }
     }
+    for (const auto& l : table_labels("en")) out.insert(l);  // the texts of the page's string table
     return out;
 }
 
@@ -521,4 +535,233 @@ TEST_CASE("lesson.json errors name the file, the field and what is wrong") {
     } catch (const LessonError& e) {
         CHECK(std::string(e.what()).rfind("f.json: not valid JSON", 0) == 0);
     }
+}
+
+// ---- translations: lesson.xx.md, teacher.xx.md and lesson.xx.json (the page shows them in language xx)
+
+namespace {
+
+/// The words of the lesson format in a language: lesson.xx.md and teacher.xx.md follow lesson.md's
+/// and teacher.md's format with these in place of the English ones.
+struct LessonWords {
+    std::string level, time, teacher_title, predict, observe, explain, try_it, answers, theory, misconceptions, running;
+};
+const std::map<std::string, LessonWords>& lesson_words() {
+    static const std::map<std::string, LessonWords> w = {
+        {"es", {"**Nivel:** ", " · **Duración:** ", ": notas docentes", "Predice", "Observa", "Explica", "Qué probar",
+                "## Respuestas", "## Teoría y medida", "## Errores frecuentes", "## Cómo llevarla a clase"}},
+    };
+    return w;
+}
+
+/// A text with decimal commas ("0,125 kg") written with decimal points, for the number checks.
+std::string decimal_points(const std::string& s) { return std::regex_replace(s, std::regex(R"((\d),(\d))"), "$1.$2"); }
+
+struct Translation {
+    std::string lang;
+    json meta;  // lesson.xx.json
+    std::string md, teacher;
+};
+
+/// The translations of a lesson folder: each language with a lesson.xx.json, lesson.xx.md or teacher.xx.md.
+std::vector<Translation> translations(const Lesson& l) {
+    std::set<std::string> langs;
+    const std::regex name(R"((lesson|teacher)\.([a-z]{2})\.(md|json))");
+    for (const auto& e : fs::directory_iterator(l.dir)) {
+        std::smatch m;
+        const std::string f = e.path().filename().string();
+        if (std::regex_match(f, m, name)) langs.insert(m[2].str());
+    }
+    std::vector<Translation> out;
+    for (const auto& lang : langs) {
+        Translation t{lang, json(), "", ""};
+        for (const char* f : {"lesson.", "teacher."})
+            for (const char* ext : {".md", ".json"}) {
+                if (std::string(f) == "teacher." && std::string(ext) == ".json") continue;
+                const fs::path p = l.dir / (f + lang + ext);
+                CAPTURE(p.string());
+                REQUIRE(fs::is_regular_file(p));  // all three files, or none
+            }
+        t.meta = json::parse(test::read_text((l.dir / ("lesson." + lang + ".json")).string()));
+        t.md = test::read_text((l.dir / ("lesson." + lang + ".md")).string());
+        t.teacher = test::read_text((l.dir / ("teacher." + lang + ".md")).string());
+        out.push_back(std::move(t));
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("the four core lessons are in Spanish; every translation has lesson.xx.md, teacher.xx.md and lesson.xx.json") {
+    std::set<std::string> spanish;
+    for (const Lesson& l : all_lessons()) {
+        CAPTURE(l.meta.id);
+        for (const Translation& t : translations(l)) {
+            CAPTURE(t.lang);
+            CHECK(lesson_words().count(t.lang) == 1);  // a language the format check knows
+            if (t.lang == "es") spanish.insert(l.meta.id);
+        }
+    }
+    CHECK(spanish == std::set<std::string>{"01-cube-pendulum", "02-top", "04-unbalanced-top", "05-irregular-object"});
+}
+
+TEST_CASE("lesson.xx.json: lesson.json's title, level, goals and the labels of its observables and parameters") {
+    for (const Lesson& l : all_lessons())
+        for (const Translation& t : translations(l)) {
+            CAPTURE(l.meta.id);
+            CAPTURE(t.lang);
+            const json& j = t.meta;
+            REQUIRE(j.is_object());
+            std::set<std::string> keys;
+            for (const auto& [k, v] : j.items()) keys.insert(k);
+            CHECK(keys == std::set<std::string>{"title", "level", "goals", "observables", "parameters"});
+            CHECK(!j.value("title", std::string()).empty());
+            CHECK(j.value("title", std::string()) != l.meta.title);  // translated
+            CHECK(!j.value("level", std::string()).empty());
+            REQUIRE(j["goals"].is_array());
+            CHECK(j["goals"].size() == l.meta.goals.size());
+            std::set<std::string> obs, par, obs_t, par_t;
+            for (const auto& o : l.meta.observables) obs.insert(o.name);
+            for (const auto& p : l.meta.parameters) par.insert(p.name);
+            for (const auto& [k, v] : j["observables"].items()) { CHECK(!v.get<std::string>().empty()); obs_t.insert(k); }
+            for (const auto& [k, v] : j["parameters"].items()) { CHECK(!v.get<std::string>().empty()); par_t.insert(k); }
+            CHECK(obs_t == obs);
+            CHECK(par_t == par);
+        }
+}
+
+TEST_CASE("lesson.xx.md follows lesson.md's format in its language and names the page's controls in that language") {
+    for (const Lesson& l : all_lessons())
+        for (const Translation& t : translations(l)) {
+            CAPTURE(l.meta.id);
+            CAPTURE(t.lang);
+            const LessonWords& w = lesson_words().at(t.lang);
+            const auto labels = table_labels(t.lang);
+            CHECK(t.md.rfind("# " + t.meta["title"].get<std::string>() + "\n", 0) == 0);
+            std::ostringstream minutes;
+            minutes << l.meta.minutes;
+            CHECK(t.md.find(w.level + t.meta["level"].get<std::string>() + w.time + minutes.str() + " min") != std::string::npos);
+            for (const auto& g : t.meta["goals"]) {
+                CAPTURE(g.get<std::string>());
+                CHECK(t.md.find("\n- " + g.get<std::string>() + "\n") != std::string::npos);
+            }
+            const auto s = sections(t.md), en = sections(l.md);
+            std::size_t last = 0;
+            const std::vector<std::pair<std::string, const char*>> parts = {
+                {w.predict, "Predict"}, {w.observe, "Observe"}, {w.explain, "Explain"}, {w.try_it, "What to try"}};
+            for (const auto& [name, english] : parts) {
+                CAPTURE(name);
+                const auto at = t.md.find("\n## " + name);
+                REQUIRE(at != std::string::npos);
+                CHECK(at > last);
+                last = at;
+                // as many questions and suggestions as the English text
+                CHECK(items(section(s, name)).size() == items(section(en, english)).size());
+            }
+            for (const std::string& asks : {w.predict, w.explain})
+                for (const auto& it : items(section(s, asks))) {
+                    CAPTURE(it);
+                    CHECK(it.find('?') != std::string::npos);
+                }
+            for (const std::string& name : {w.observe, w.try_it})
+                for (const auto& term : bold_terms(section(s, name))) {
+                    CAPTURE(term);
+                    CHECK(labels.count(lower(term)) == 1);  // a control of the page, in this language
+                }
+            for (const auto& it : items(section(s, w.try_it))) {
+                CAPTURE(it);
+                CHECK(!bold_terms(it).empty());
+            }
+            for (const char* dev : {"PHYSICS.md", "docs/", "`hooke", "--", "Smallest model"}) {
+                CAPTURE(dev);
+                CHECK(t.md.find(dev) == std::string::npos);
+            }
+        }
+}
+
+TEST_CASE("teacher.xx.md: answers in its language, its observables table and quoted numbers match expected.json") {
+    for (const Lesson& l : all_lessons())
+        for (const Translation& t : translations(l)) {
+            CAPTURE(l.meta.id);
+            CAPTURE(t.lang);
+            const LessonWords& w = lesson_words().at(t.lang);
+            CHECK(t.teacher.rfind("# " + t.meta["title"].get<std::string>() + w.teacher_title + "\n", 0) == 0);
+            for (const std::string& part : {w.answers, "**" + w.predict + "**", "**" + w.explain + "**", w.theory,
+                                            w.misconceptions, w.running}) {
+                CAPTURE(part);
+                CHECK(t.teacher.find(part) != std::string::npos);
+            }
+            const std::string teacher = decimal_points(t.teacher);
+            const json& obs = l.expected.at("observables");
+            std::set<std::string> keys;
+            for (const auto& r : teacher_table(teacher)) {
+                CAPTURE(r.key);
+                keys.insert(r.key);
+                REQUIRE(obs.contains(r.key));
+                const json& o = obs[r.key];
+                CHECK(r.unit == o.at("unit").get<std::string>());
+                if (o.contains("theory")) {
+                    CAPTURE(r.theory);
+                    CHECK(matches_stated(r.theory, o["theory"].get<double>()));
+                } else {
+                    CHECK(r.theory == "-");
+                }
+                CAPTURE(r.measured);
+                CHECK(matches_stated(r.measured, o.at("value").get<double>()));
+            }
+            for (const LessonObservable& o : l.meta.observables) {
+                CAPTURE(o.name);
+                CHECK(keys.count(o.name) == 1);
+            }
+            const std::string theory = section(sections(teacher), w.theory.substr(3));
+            const std::regex dt_re(R"(dt = (\d+(?:\.\d+)?(?:e-?\d+)?) s)");
+            std::size_t dts = 0;
+            for (std::sregex_iterator it(theory.begin(), theory.end(), dt_re), end; it != end; ++it, ++dts) {
+                CAPTURE((*it)[0].str());
+                CHECK(std::stod((*it)[1].str()) == l.meta.generator_args["dt"].get<double>());
+            }
+            CHECK(dts >= 1);
+            const std::regex quoted(R"(\*\*(-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)[^*]*\*\*\s*\(`([a-z0-9_]+)`)");
+            for (std::sregex_iterator it(teacher.begin(), teacher.end(), quoted), end; it != end; ++it) {
+                const std::string num = (*it)[1].str(), key = (*it)[2].str();
+                CAPTURE(num);
+                CAPTURE(key);
+                REQUIRE(obs.contains(key));
+                const json& o = obs[key];
+                CHECK((matches_stated(num, o.at("value").get<double>()) ||
+                       (o.contains("theory") && matches_stated(num, o["theory"].get<double>()))));
+            }
+            // the student's text in this language gives away none of these answers
+            std::vector<Quantity> answers;
+            for (const auto& term : bold_terms(teacher))
+                for (const auto& q : quantities(term)) answers.push_back(q);
+            for (const auto& r : teacher_table(teacher))
+                for (const std::string* cellp : {&r.theory, &r.measured})
+                    if (*cellp != "-") answers.push_back({*cellp, normal_unit(r.unit)});
+            for (const auto& q : quantities(decimal_points(t.md)))
+                for (const auto& a : answers) {
+                    if (a.unit != q.unit) continue;
+                    const double av = std::stod(a.number), qv = std::stod(q.number);
+                    const bool same = significant_digits(q.number) >= 2 ? matches_stated(q.number, av)
+                                                                         : std::fabs(av - qv) <= 1e-12 * std::fabs(qv);
+                    CAPTURE(q.number + " " + q.unit);
+                    CAPTURE(a.number + " " + a.unit);
+                    CHECK_FALSE(same);
+                }
+        }
+}
+
+TEST_CASE("the translation checks catch what they are for") {
+    CHECK(decimal_points("0,125 kg, (0,5, 0,5) and 1, 2") == "0.125 kg, (0.5, 0.5) and 1, 2");
+    const auto es = table_labels("es"), en = table_labels("en");
+    // the string tables are read: controls the Spanish lessons name, and the English ones
+    for (const char* must : {"iniciar", "reiniciar", "masa [kg]", "fija", "segundo integrador", "destensar muelles"}) {
+        CAPTURE(must);
+        CHECK(es.count(must) == 1);
+    }
+    CHECK(en.count("play") == 1);
+    CHECK(en.count("iniciar") == 0);
+    const auto q = quantities(decimal_points("cae 0,92 m en 0,434 s"));
+    REQUIRE(q.size() == 2);
+    CHECK(q[1].number == "0.434");
 }

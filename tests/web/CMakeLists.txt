@@ -54,4 +54,4 @@ set_tests_properties(web_plots_files PROPERTIES FIXTURES_REQUIRED hooke_web TIME
 # left on the Spanish page for the translated lessons, the core's coded messages in Spanish
 add_test(NAME web_i18n COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/i18n.test.mjs)
 set_tests_properties(web_i18n PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
-  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;TMPDIR=${HOOKE_WEB_TMP}")
+  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")

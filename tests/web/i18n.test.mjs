@@ -6,14 +6,16 @@
 // - With ?lang=es no English text is left on the page for the four translated lessons, in student
 //   and in teacher mode: every text node and every aria-label / title / placeholder / alt is
 //   compared with the English table (each entry a pattern, its placeholders matching anything) and
-//   with the lines of the lesson's English lesson.md and teacher.md.
+//   searched for English words no Spanish text has (a control added without a table entry), and
+//   the page's text for the lines of the lesson's English lesson.md and teacher.md. The same walk
+//   on the English page must find them (the check is not blind).
 // - The core's coded messages in Spanish: an advisor warning (a scene strained at rest) and a
 //   blow-up (the stability lesson), formatted from their codes and params.
 // - The picker switches the language in place and saves the choice.
 // Run: node --test tests/web/i18n.test.mjs (env as web_browser: HOOKE_SITE, HOOKE_WEB_DIR, ...)
 import test, { after, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, readFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { launch, openPage } from './browser.mjs';
 import { serveStatic } from './static_server.mjs';
@@ -21,6 +23,8 @@ import { serveStatic } from './static_server.mjs';
 const src = process.env.HOOKE_SOURCE_DIR;
 const site = process.env.HOOKE_SITE;
 const lessonsDir = join(src, 'lessons');
+const shots = process.env.HOOKE_SHOTS ?? join(site, '..', 'screenshots');
+mkdirSync(shots, { recursive: true });
 /// The four lessons translated into Spanish.
 const TRANSLATED = ['01-cube-pendulum', '02-top', '04-unbalanced-top', '05-irregular-object'];
 
@@ -81,10 +85,16 @@ async function englishLeft(lines) {
     }
     const found = [];
     const where = (el) => `${el.tagName.toLowerCase()}${el.id ? `#${el.id}` : ''}${el.className && typeof el.className === 'string' ? `.${el.className.split(' ')[0]}` : ''}`;
+    // English words no Spanish text has: they find English that never went through the table
+    // (controls added without an entry). The lesson text is left to the line check (its Spanish
+    // cites the paper's English title).
+    const words = /\b(the|and|with|from|this|that|your|you|of|is|are|for|to|click|press|play|pause|reset|step|run|save|share|join|host|lesson|spring|springs|mass|energy|class|teacher|stable|rate|integrator|none|off)\b/i;
     const check = (text, el, what) => {
       const s = text.replace(/\s+/g, ' ').trim();
       if (!s) return;
       for (const p of patterns) if (p.re.test(s)) { found.push(`${where(el)} ${what} "${s}" is the English "${p.key}"`); return; }
+      const w = el.closest('#lesson-text') ? null : words.exec(s);
+      if (w) found.push(`${where(el)} ${what} "${s.slice(0, 80)}" has the English word "${w[1]}"`);
     };
     const walker = document.createTreeWalker(document.documentElement, NodeFilter.SHOW_TEXT);
     for (let n = walker.nextNode(); n; n = walker.nextNode()) {
@@ -174,6 +184,7 @@ test('?lang=es: no English string left for the four translated lessons, in stude
       const mode = teacher ? 'teacher' : 'student';
       assert.ok(r.patterns >= 100, `${r.patterns} English patterns`);
       assert.ok(r.lesson > 1500, `${id} (${mode}): the lesson text is missing (${r.lesson} characters)`);
+      await page.screenshot({ path: join(shots, `i18n-es-${id}-${mode}.png`) });
       assert.deepEqual(r.found, [], `${id} (${mode} mode): English left on the Spanish page`);
       const shown = await page.locator('#lesson-text').innerText();
       assert.match(shown, /Predice/, `${id}: the Spanish lesson text`);
@@ -229,6 +240,7 @@ test('Spanish page: the advisor warning and the blow-up come from their codes, i
   assert.doesNotMatch(b.text, /unstable|exceeds|stable for/, 'no English in the blow-up text');
   assert.match(b.button, /^Usar un dt estable \(\d+,\d+(E-\d+)? s\)$/, b.button);
   assert.match(b.rewind, /t = \d+,\d{4} s$/, b.rewind);
+  await page.screenshot({ path: join(shots, 'i18n-es-blowup.png') });
   // the same event on an English page is the core's own message
   const en = await page.evaluate(() => { window.hooke.i18n.setLocale('en', false); const s = document.getElementById('blowup-msg').textContent; window.hooke.i18n.setLocale('es', false); return s; });
   assert.equal(en, b.ev.message);

@@ -218,6 +218,9 @@ public:
     /// names the bad field of the document.
     Reply restore_saved(const nlohmann::json& doc);
 
+    /// The "params" object of a coded message (docs/protocol.md, "Message codes"): each parameter by
+    /// name, a number (null where it is not finite: an unbounded value) or a text.
+    static nlohmann::json message_params_json(const MessageParams& params);
     /// An "error" event. `pointer` is a JSON pointer into the message.
     static nlohmann::json error_event(std::string_view code, std::string_view pointer,
                                       std::string_view message, const nlohmann::json* req = nullptr);

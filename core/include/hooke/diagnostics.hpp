@@ -42,12 +42,25 @@ double spring_strain(const Model& model, const double* x, std::size_t s);
 /// Inertia tensor of the particles about a point [kg m^2].
 Mat3 inertia_about(const Model& model, const State& state, const Vec3& point);
 
+/// One parameter of a coded message: a page formats the message in its own language from the
+/// message's code and these (docs/protocol.md, "Message codes"). A number, or a text (a name).
+struct MessageParam {
+    std::string name;
+    double number = 0;
+    std::string text;     ///< the value of a text parameter (is_text)
+    bool is_text = false;
+};
+using MessageParams = std::vector<MessageParam>;
+inline MessageParam num_param(std::string name, double x) { return {std::move(name), x, {}, false}; }
+inline MessageParam text_param(std::string name, std::string s) { return {std::move(name), 0, std::move(s), true}; }
+
 /// Why the advisor's prediction may not hold for a scene, with what to do about it.
 struct AdvisorWarning {
     std::string code;     ///< "strain_at_rest", "collapse_under_gravity", "strain_under_spin", "spin_near_omega_max"
     std::string message;  ///< one sentence: what was found and what to do
     double value = 0;     ///< the measured quantity (strain, or omega_max / |omega_body|) [-]
     double limit = 0;     ///< the threshold it crossed [-]
+    MessageParams params; ///< the numbers of `message`, by name (docs/protocol.md, "Message codes")
 };
 
 /// The stability advisor's findings for one model at one state.
@@ -100,6 +113,7 @@ struct StabilityReport {
         std::string basis;      ///< "linear", "pilot" or "bound" (see above)
         double linear_dt = 0;   ///< the linear map's limit / omega_step (linear-map methods; 0 otherwise) [s]
         std::string note;       ///< what sets the limit, where it is not omega_max (constraint methods)
+        MessageParams note_params;  ///< the numbers of `note` (code "constraint_limit")
     };
     std::vector<Limit> limits;  ///< one per integrator name
     std::vector<AdvisorWarning> warnings;  ///< model outside the regime where the advice is reliable
@@ -135,8 +149,19 @@ const char* stability_level_name(StabilityLevel level);
 /// +inf for unconditionally stable methods, 0 when no step is stable (explicit Euler, zeta = 0).
 double stability_limit(std::string_view integrator, double zeta);
 
-/// Text of the blow-up report, e.g.
+/// A message as a code with its parameters (for a page's string tables) and its English text.
+struct CodedMessage {
+    std::string code;
+    MessageParams params;
+    std::string message;
+};
+
+/// The blow-up report: code "unstable_above_limit", "unstable_within_limit", "unstable_every_dt",
+/// "unstable_constraint" or "unstable_unknown_integrator" with its numbers (docs/protocol.md, "Message
+/// codes"), and its text, e.g.
 /// "unstable at t = 0.0085: h*omega_max = 4.73 exceeds RK4's limit 2.83; stable for dt <= 3.07e-04".
+CodedMessage instability_report(double t, double h, const StabilityReport& report, std::string_view integrator);
+/// The text of instability_report().
 std::string instability_message(double t, double h, const StabilityReport& report, std::string_view integrator);
 
 }  // namespace hooke

@@ -31,6 +31,12 @@ struct BlowUp {
     double stable_dt = 0;    ///< largest stable step for the integrator in use [s]
     std::string reason;      ///< "non-finite state" or "energy grew by ... J"
     std::string message;     ///< the full report (instability_message)
+    /// `message` as a code and its numbers (docs/protocol.md, "Message codes"): an
+    /// instability_report() code, or "step_failed"; the reason's code in reason_code
+    /// ("non_finite", "energy_grew" with params excess and excess_limit, or "step_failed").
+    std::string code;
+    std::string reason_code;
+    MessageParams params;
 };
 
 /// A copy of everything needed to come back to this moment (state and model revision).
@@ -192,6 +198,8 @@ private:
     void check_monitor(bool energy);
     /// Why `s` is not a good state (empty when it is): non-finite, or (with `energy`) E + W too high.
     std::string problem(const State& s, bool energy) const;
+    /// problem() as a code ("non_finite", "energy_grew"; empty: none) with its numbers.
+    CodedMessage problem_report(const State& s, bool energy) const;
     /// The integrator could not take a step: stop at the last good state with its reason.
     void fail_step(const std::string& why);
     /// Common end of a stop: the current state becomes the checkpoint; fills `b` from the advisor.
