@@ -699,7 +699,7 @@ TEST_CASE("teacher.xx.md: answers in its language, its observables table and quo
                 keys.insert(r.key);
                 REQUIRE(obs.contains(r.key));
                 const json& o = obs[r.key];
-                CHECK(r.unit == o.at("unit").get<std::string>());
+                CHECK(normal_unit(r.unit) == normal_unit(o.at("unit").get<std::string>()));  // "°" for "deg"
                 if (o.contains("theory")) {
                     CAPTURE(r.theory);
                     CHECK(matches_stated(r.theory, o["theory"].get<double>()));

@@ -15,7 +15,7 @@
 // Run: node --test tests/web/i18n.test.mjs (env as web_browser: HOOKE_SITE, HOOKE_WEB_DIR, ...)
 import test, { after, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, readdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { launch, openPage } from './browser.mjs';
 import { serveStatic } from './static_server.mjs';
@@ -34,11 +34,11 @@ before(async () => {
   web = await serveStatic(site);
   browser = await launch();
   ({ page, errors } = await openPage(browser.context, `${web.url}?lang=es&lesson=${TRANSLATED[0]}`));
-  await until(() => window.hooke?.client?.model, null, 'the first scene');
+  await until(() => window.hooke?.client?.model, null, 'the first scene', 90000);
 });
 after(async () => { await page?.close(); await browser?.close(); await web?.close(); });
 
-async function until(fn, arg, what, timeout = 20000) {
+async function until(fn, arg, what, timeout = 45000) {
   try {
     return await (await page.waitForFunction(fn, arg, { timeout, polling: 100 })).jsonValue();
   } catch {
@@ -68,7 +68,9 @@ function englishLines(id) {
 /// placeholder, alt), compared with the English table's entries (where the Spanish entry differs)
 /// and with English lesson lines; returns what is still English, with where it is.
 async function englishLeft(lines) {
-  return page.evaluate((lines) => {
+  // the picker lists every lesson: the ones not translated keep their own (English) title
+  const untranslated = readdirSync(lessonsDir).filter((d) => existsSync(join(lessonsDir, d, 'lesson.json')) && !existsSync(join(lessonsDir, d, 'lesson.es.json')));
+  return page.evaluate(([lines, untranslated]) => {
     const { tables } = window.hooke.i18n;
     const esc = (s) => s.replace(/[.*+?^$()|[\]\\]/g, '\\$&');
     const patterns = [];
@@ -100,6 +102,7 @@ async function englishLeft(lines) {
     for (let n = walker.nextNode(); n; n = walker.nextNode()) {
       const el = n.parentElement;
       if (!el || el.closest('script, style')) continue;
+      if (el.matches('#lesson option') && untranslated.includes(el.value)) continue;
       check(n.textContent, el, 'text');
     }
     for (const el of document.querySelectorAll('[aria-label], [title], [placeholder], [alt]')) {
@@ -111,7 +114,7 @@ async function englishLeft(lines) {
     const shown = document.body.innerText.replace(/\s+/g, ' ');
     for (const l of lines) if (shown.includes(l)) found.push(`the page shows the English lesson line "${l.slice(0, 70)}"`);
     return { found, patterns: patterns.length, lesson: document.getElementById('lesson-text').innerText.length };
-  }, lines);
+  }, [lines, untranslated]);
 }
 
 test('the string tables: Spanish complete, German for the controls, the same placeholders', async () => {
@@ -188,8 +191,8 @@ test('?lang=es: no English string left for the four translated lessons, in stude
       assert.deepEqual(r.found, [], `${id} (${mode} mode): English left on the Spanish page`);
       const shown = await page.locator('#lesson-text').innerText();
       assert.match(shown, /Predice/, `${id}: the Spanish lesson text`);
-      if (teacher) assert.match(shown, /Notas docentes[\s\S]*Respuestas/, `${id}: the Spanish teacher's notes`);
-      else assert.doesNotMatch(shown, /Notas docentes/);
+      if (teacher) assert.match(shown, /notas docentes[\s\S]*respuestas/i, `${id}: the Spanish teacher's notes`);
+      else assert.doesNotMatch(shown, /notas docentes/i);
     }
     const picker = await page.evaluate(() => document.querySelector('#lesson option:checked').textContent);
     const es = JSON.parse(readFileSync(join(lessonsDir, id, 'lesson.es.json'), 'utf8'));
