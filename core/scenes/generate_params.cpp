@@ -269,6 +269,12 @@ std::vector<std::string> generate_parameters(const std::string& kind) {
     if (kind == "top") keys_of(TopParams{});
     if (kind == "irregular") keys_of(IrregularParams{});
     if (kind == "rope") keys_of(RopeParams{});
+    if (kind == "spring") keys_of(SpringParams{});
+    if (kind == "pendulum") keys_of(PendulumParams{});
+    if (kind == "oscillator") keys_of(OscillatorParams{});
+    if (kind == "chain") keys_of(ChainParams{});
+    if (kind == "racket") keys_of(RacketParams{});
+    if (kind == "incline") keys_of(InclineParams{});
     return keys;
 }
 

@@ -19,6 +19,7 @@
 
 #include <doctest/doctest.h>
 
+#include "hooke/constraints.hpp"
 #include "hooke/diagnostics.hpp"
 #include "hooke/generators.hpp"
 #include "hooke/simulation.hpp"
@@ -370,9 +371,15 @@ TEST_CASE("every lesson at its own parameters: no warning, and a finite step for
             CAPTURE(w.message);
             CHECK((w.code.empty() || soft));
         }
+        // With every spring a constraint, a body with no gravity, no plane and no rotation has no
+        // motion left (Euler's single spring, the chain held at both ends): the constraint methods
+        // are exact at any step there, and say so with an infinite step.
+        const Model& model = sim.model();
+        const bool nothing_moves = model.gravity[0] == 0 && model.gravity[1] == 0 && model.gravity[2] == 0 &&
+                                   model.planes.empty() && r.omega_body == 0;
         for (const auto& l : r.limits) {
             CAPTURE(l.integrator);
-            CHECK(std::isfinite(l.stable_dt));
+            CHECK((std::isfinite(l.stable_dt) || (is_constraint_method(l.integrator) && nothing_moves)));
         }
         ++lessons;
     }
