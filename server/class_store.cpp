@@ -2,6 +2,8 @@
 
 #include <sqlite3.h>
 
+#include "sqlite_util.hpp"
+
 #include <chrono>
 #include <filesystem>
 #include <stdexcept>
@@ -15,24 +17,8 @@ namespace hooke::server {
 
 namespace {
 
-void exec(sqlite3* db, const char* sql) {
-    char* err = nullptr;
-    if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-        std::string msg = err ? err : sqlite3_errmsg(db);
-        sqlite3_free(err);
-        throw std::runtime_error(std::string("sqlite: ") + msg);
-    }
-}
-
-struct Stmt {
-    sqlite3_stmt* s = nullptr;
-    Stmt(sqlite3* db, const char* sql) {
-        if (sqlite3_prepare_v2(db, sql, -1, &s, nullptr) != SQLITE_OK)
-            throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db));
-    }
-    ~Stmt() { sqlite3_finalize(s); }
-    void text(int i, const std::string& v) { sqlite3_bind_text(s, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT); }
-};
+using sql::exec;
+using sql::Stmt;
 
 long long now_ms() {
     using namespace std::chrono;

@@ -4,6 +4,8 @@
 // through parse_json_guarded, runs behind a bounded gate, JSON errors for every failure.
 #include "http_api.hpp"
 
+#include <optional>
+
 #include <httplib.h>
 
 #include <chrono>
@@ -101,6 +103,23 @@ Limits scene_limits(const Options& o) {
     l.max_particles = o.max_particles;
     l.max_springs = o.max_springs;
     return l;
+}
+
+/// The teacher token of a request whose JSON body is {"token": ...}; none after answering 400 (bad
+/// JSON, or no token), so the caller just returns.
+std::optional<std::string> teacher_token(const httplib::Request& req, httplib::Response& res) {
+    json body;
+    try {
+        body = parse_json_guarded(req.body, 4096);
+    } catch (const JsonInputError& e) {
+        send_error(res, 400, e.code, e.what());
+        return std::nullopt;
+    }
+    if (!body.is_object() || !body.contains("token") || !body["token"].is_string()) {
+        send_error(res, 400, "invalid", "/token: required, the teacher token of the class", "/token");
+        return std::nullopt;
+    }
+    return body["token"].get<std::string>();
 }
 }  // namespace
 
@@ -482,16 +501,10 @@ void HttpApi::routes() {
     });
 
     s.Post(R"(/api/classes/([A-Za-z0-9]{1,16})/end)", [this](const httplib::Request& req, httplib::Response& res) {
-        json body;
-        try {
-            body = parse_json_guarded(req.body, 4096);
-        } catch (const JsonInputError& e) {
-            return send_error(res, 400, e.code, e.what());
-        }
-        if (!body.is_object() || !body.contains("token") || !body["token"].is_string())
-            return send_error(res, 400, "invalid", "/token: required, the teacher token of the class", "/token");
+        const std::optional<std::string> token = teacher_token(req, res);
+        if (!token) return;
         const std::string code = ClassRegistry::normalise(req.matches[1]);
-        switch (classes_.end(code, body["token"].get<std::string>())) {
+        switch (classes_.end(code, *token)) {
             case ClassRegistry::Check::unknown: return send_error(res, 404, "not_found", "no class " + code);
             case ClassRegistry::Check::forbidden:
                 ++metrics_.refused;
@@ -504,19 +517,13 @@ void HttpApi::routes() {
 
     // A class's hand-ins and activity log as CSV, for its teacher (the token in the body, never in the URL).
     s.Post(R"(/api/classes/([A-Za-z0-9]{1,16})/(handins|activity))", [this](const httplib::Request& req, httplib::Response& res) {
-        json body;
-        try {
-            body = parse_json_guarded(req.body, 4096);
-        } catch (const JsonInputError& e) {
-            return send_error(res, 400, e.code, e.what());
-        }
-        if (!body.is_object() || !body.contains("token") || !body["token"].is_string())
-            return send_error(res, 400, "invalid", "/token: required, the teacher token of the class", "/token");
+        const std::optional<std::string> token = teacher_token(req, res);
+        if (!token) return;
         const std::string code = ClassRegistry::normalise(req.matches[1]), what = req.matches[2];
         std::string csv;
         const auto check = !records_ ? ClassRecords::Check::unknown
-                           : what == "handins" ? records_->handins_csv(code, body["token"].get<std::string>(), csv)
-                                               : records_->activity_csv(code, body["token"].get<std::string>(), csv);
+                           : what == "handins" ? records_->handins_csv(code, *token, csv)
+                                               : records_->activity_csv(code, *token, csv);
         switch (check) {
             case ClassRecords::Check::unknown: return send_error(res, 404, "not_found", "no records of class " + code);
             case ClassRecords::Check::forbidden:

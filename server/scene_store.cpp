@@ -2,6 +2,8 @@
 
 #include <sqlite3.h>
 
+#include "sqlite_util.hpp"
+
 #include <chrono>
 #include <filesystem>
 #include <stdexcept>
@@ -10,26 +12,8 @@
 
 namespace hooke::server {
 
-namespace {
-void exec(sqlite3* db, const char* sql) {
-    char* err = nullptr;
-    if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-        std::string msg = err ? err : "unknown error";
-        sqlite3_free(err);
-        throw std::runtime_error(std::string("sqlite: ") + msg + " in: " + sql);
-    }
-}
-
-/// A prepared statement that finalizes itself.
-struct Stmt {
-    sqlite3_stmt* s = nullptr;
-    Stmt(sqlite3* db, const char* sql) {
-        if (sqlite3_prepare_v2(db, sql, -1, &s, nullptr) != SQLITE_OK)
-            throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db));
-    }
-    ~Stmt() { sqlite3_finalize(s); }
-};
-}  // namespace
+using sql::exec;
+using sql::Stmt;
 
 SceneStore::SceneStore(const std::string& data_dir) {
     std::filesystem::create_directories(data_dir);
