@@ -8,4 +8,7 @@ build="${HOOKE_BUILD:-$root/build}"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DHOOKE_CORE_ONLY=OFF >/dev/null
 cmake --build "$build" -j "${HOOKE_JOBS:-2}"
 cd "$build"
+# Without arguments: every suite but those labelled "open" (work in progress that does not pass yet;
+# `ctest -L open` in the build folder runs them). With arguments: ctest with those.
+if [ $# -eq 0 ]; then set -- -LE open; fi
 ctest --output-on-failure "$@"

@@ -147,9 +147,16 @@ export class Dashboard {
         const k = s.k_min === undefined ? '–' : s.k_min === s.k_max ? fmt(s.k_min) : `${fmt(s.k_min)}…${fmt(s.k_max)}`;
         for (const v of [s.name, k, fmt(s.t), fmt(s.energy, 6), s.connected ? s.status ?? '' : 'offline']) tr.append(el('td', v));
         const td = el('td');
-        const show = el('button', this.shown === s.name ? 'shown' : 'Show');
-        show.title = `show ${s.name}'s session to the class`;
-        show.onclick = () => this.send({ type: 'class_show', name: s.name });
+        // The same button element every second, so a click or the keyboard focus on it survives the redraw.
+        let show = this.showButtons.get(s.name);
+        if (!show) {
+          show = el('button', '');
+          show.title = `show ${s.name}'s session to the class`;
+          const name = s.name;
+          show.onclick = () => this.send({ type: 'class_show', name });
+          this.showButtons.set(s.name, show);
+        }
+        show.textContent = this.shown === s.name ? 'shown' : 'Show';
         td.append(show);
         tr.append(td);
         table.append(tr);
@@ -169,6 +176,7 @@ export class Dashboard {
   }
 
   private bar: HTMLElement | null = null;
+  private showButtons = new Map<string, HTMLButtonElement>();
 
   private makeBar(): HTMLElement {
     const bar = el('div', undefined, 'row');
