@@ -46,7 +46,7 @@ set_tests_properties(web_interact PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT
 # (with a test hooke-server for the class), live region and description, strain palette under
 # colour-vision deficiency, layouts at tablet / Chromebook / phone sizes and 200 % zoom, embed mode
 add_test(NAME web_a11y COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/a11y.test.mjs)
-set_tests_properties(web_a11y PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
+set_tests_properties(web_a11y PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 RUN_SERIAL ON LABELS "web;slow;open" ENVIRONMENT
   "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")
 # web_plots_files: lesson sliders, plot builder, spin blur, scene files, the server's lessons
 add_test(NAME web_plots_files COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/plots_files.test.mjs)

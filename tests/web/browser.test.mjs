@@ -194,7 +194,7 @@ test('the top starts without ringing; "Unstretch springs" makes its springs ring
   const id = lessons.find((l) => /^02-top$/.test(l));
   assert.ok(id, 'no 02-top lesson');
   const page = await open(`${web.url}?lesson=${id}`);
-  const title = 'Energy in the spring vibrations', pink = [0xff, 0x4f, 0x7a];
+  const title = 'Energy in the spring vibrations';
   // 400 steps (0.1 s) from the lesson's equilibrium start: the vibration energy stays below 0.01 J
   let peak = 0;
   for (let n = 40; n <= 400; n += 40) {
@@ -216,7 +216,10 @@ test('the top starts without ringing; "Unstretch springs" makes its springs ring
   // `hooke` measures on the same edit)
   assert.ok(rung > 0.1, `after "Unstretch springs" the vibration energy is only ${rung} J`);
   await page.waitForTimeout(400);  // the plots redraw every 100 ms
-  const px = await plotPixels(page, title, pink);
+  // the series' colour as the page draws it (the theme picks it: dark or light/projector)
+  const hex = await page.evaluate((t) => window.hooke.plots.all().find((p) => p.spec.title === t).views()[0].color, title);
+  const rgb = [1, 3, 5].map((o) => parseInt(hex.slice(o, o + 2), 16));
+  const px = await plotPixels(page, title, rgb);
   assert.ok(px > 30, `the vibration series is not drawn (${px} pixels of its colour)`);
   await page.screenshot({ path: join(shots, 'unstretch-ringing.png') });
   assert.deepEqual(page.check(), []);
