@@ -156,7 +156,8 @@ TEST_CASE("constraint advice: a rigid double pendulum's fastest mode, sqrt((2 + 
         CHECK(c.constraints == 2);
         CHECK(c.load_projected);
         CHECK(c.omega_load == doctest::Approx(std::sqrt((2 + std::sqrt(2.0)) * kG / L)).epsilon(1e-8));
-        const auto* l = Simulation(spec).advisor().find("rattle");
+        const StabilityReport advice = Simulation(spec).advisor();  // a copy: the Simulation is a temporary
+        const auto* l = advice.find("rattle");
         REQUIRE(l);
         // The advice: Verlet's 2 / omega_load, or the turn bound 0.8 / (2 omega_fall) with
         // omega_fall^2 = g / d (the masses' centre 1.5 L below the pin; collinear: no r_g bound).
@@ -202,7 +203,8 @@ TEST_CASE("constraint advice: soft springs left as force elements and a free fal
         CHECK(c.constraints == 1);
         CHECK(c.omega_soft > std::sqrt(100 / 0.5));  // m1 moves too: above sqrt(k/m2)
         CHECK(c.omega_soft < std::sqrt(100 / 0.5 + 100 / 0.5) * (1 + 1e-9));
-        const auto* l = Simulation(spec).advisor().find("rattle");
+        const StabilityReport advice = Simulation(spec).advisor();  // a copy: the Simulation is a temporary
+        const auto* l = advice.find("rattle");
         REQUIRE(l);
         CHECK(l->note.find("here the soft springs") != std::string::npos);
     }
