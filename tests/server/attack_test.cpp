@@ -175,7 +175,11 @@ TEST_CASE("headless runs: a bounded queue answers 429 when full; the work budget
                             [&] { return post(srv.http_port, "/api/runs", long_run.dump(), "", "application/json", 120); });
     bool refused = false;
     std::string second;
-    for (int i = 0; i < 100 && !refused; ++i) {
+    // Until the long run has taken the slot (its 1000-particle body is parsed before the gate, which
+    // takes seconds under the sanitizers at -O0), the short runs go through: keep asking until one is
+    // refused or the long run is over.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(100);
+    while (!refused && std::chrono::steady_clock::now() < deadline) {
         if (first.wait_for(std::chrono::milliseconds(50)) == std::future_status::ready) break;
         second = post(srv.http_port, "/api/runs", json{{"scene", json::parse(cube_scene())}, {"duration", 0.01}}.dump());
         refused = raw_status(second) == 429;
