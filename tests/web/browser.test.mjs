@@ -494,8 +494,15 @@ async function stepTo(page, t) {
   throw new Error(`could not step to t = ${t}`);
 }
 
+// Server mode runs the same core behind a WebSocket: it checks the transport, so it plays the lessons
+// whose frames take the paths that differ (a rigid body swinging, a spinning top, floor contact, the
+// advisor's rewind, the explicit-Euler monitor) and leaves the other nine to local mode, which plays
+// every lesson. HOOKE_WEB_ALL_LESSONS=1 plays all of them in server mode too.
+const SERVER_LESSONS = /^(01|02|05|08|11)-/;
+const serverLessons = process.env.HOOKE_WEB_ALL_LESSONS === '1' ? lessons : lessons.filter((id) => SERVER_LESSONS.test(id));
+
 async function seenByUser(base, mode, t) {
-  for (const id of lessons) {
+  for (const id of mode === 'server' ? serverLessons : lessons) {
     await t.test(`${mode}: ${id}`, async () => {
       const where = `${mode} ${id}`;
       const page = await open(`${base}?lesson=${encodeURIComponent(id)}&play=1${mode === 'server' ? '&run=server' : ''}`, { staticHost: mode === 'local' });
