@@ -24,36 +24,44 @@ set(HOOKE_WEB_SERVER "")
 if(TARGET hooke-server)
   set(HOOKE_WEB_SERVER "$<TARGET_FILE:hooke-server>")
 endif()
-add_test(NAME web_browser COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/browser.test.mjs)
-set_tests_properties(web_browser PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 1500 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
-  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")
+# hooke_browser_suite(NAME file.test.mjs [TIMEOUT s] [LABELS ...] [SERVER] [SHOTS]): one browser suite,
+# run by node's test runner after web_build, alone (RUN_SERIAL), labels "web;slow" plus LABELS.
+# SERVER passes the test hooke-server (HOOKE_SERVER), SHOTS the screenshot folder (HOOKE_SHOTS).
+function(hooke_browser_suite name file)
+  cmake_parse_arguments(ARG "SERVER;SHOTS" "TIMEOUT" "LABELS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
+  set(env "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web" "HOOKE_SITE=${HOOKE_WEB_BUILD}/site")
+  if(ARG_SERVER)
+    list(APPEND env "HOOKE_SERVER=${HOOKE_WEB_SERVER}")
+  endif()
+  if(ARG_SHOTS)
+    list(APPEND env "HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots")
+  endif()
+  list(APPEND env "TMPDIR=${HOOKE_WEB_TMP}")
+  set(labels web slow ${ARG_LABELS})
+  add_test(NAME ${name} COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/${file})
+  set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT ${ARG_TIMEOUT} RUN_SERIAL ON
+    LABELS "${labels}" ENVIRONMENT "${env}")
+endfunction()
+
+hooke_browser_suite(web_browser browser.test.mjs TIMEOUT 1500 SERVER SHOTS)
 
 # The class dashboard (tests/web/class_dashboard.test.mjs): teacher and two students, one test.
-add_test(NAME web_dashboard COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/class_dashboard.test.mjs)
-set_tests_properties(web_dashboard PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 300 RUN_SERIAL ON LABELS "web;slow;open" ENVIRONMENT
-  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")
+hooke_browser_suite(web_dashboard class_dashboard.test.mjs TIMEOUT 300 LABELS open SERVER SHOTS)
 # web_reconnect (labels web, slow): the page reconnects by itself into its class or private session
-add_test(NAME web_reconnect COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/reconnect.test.mjs)
-set_tests_properties(web_reconnect PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 300 RUN_SERIAL ON LABELS "web;slow" ENVIRONMENT
-  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};TMPDIR=${HOOKE_WEB_TMP}")
+hooke_browser_suite(web_reconnect reconnect.test.mjs TIMEOUT 300 SERVER)
 
 # The hands-on tools (drag, bulk edits, readouts, steps, rates, history scrubber, snapshots, build,
 # planes): one page, many checks (about a minute on an idle machine).
-add_test(NAME web_interact COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/interact.test.mjs)
-set_tests_properties(web_interact PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 RUN_SERIAL ON LABELS "web;slow;open" ENVIRONMENT
-  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")
+hooke_browser_suite(web_interact interact.test.mjs LABELS open SHOTS)
 # web_a11y (labels web, slow): axe-core WCAG 2.2 A/AA on every lesson and theme, keyboard-only use
 # (with a test hooke-server for the class), live region and description, strain palette under
 # colour-vision deficiency, layouts at tablet / Chromebook / phone sizes and 200 % zoom, embed mode
-add_test(NAME web_a11y COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/a11y.test.mjs)
-set_tests_properties(web_a11y PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 RUN_SERIAL ON LABELS "web;slow;open" ENVIRONMENT
-  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")
+hooke_browser_suite(web_a11y a11y.test.mjs LABELS open SERVER SHOTS)
 # web_plots_files: lesson sliders, plot builder, spin blur, scene files, the server's lessons
-add_test(NAME web_plots_files COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/plots_files.test.mjs)
-set_tests_properties(web_plots_files PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 RUN_SERIAL ON LABELS "web;slow;open" ENVIRONMENT
-  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SERVER=${HOOKE_WEB_SERVER};TMPDIR=${HOOKE_WEB_TMP}")
+hooke_browser_suite(web_plots_files plots_files.test.mjs LABELS open SERVER)
 # web_i18n: the page's languages (labels web, slow): string tables, ?lang= and the picker, no English
 # left on the Spanish page for the translated lessons, the core's coded messages in Spanish
-add_test(NAME web_i18n COMMAND ${HOOKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/i18n.test.mjs)
-set_tests_properties(web_i18n PROPERTIES FIXTURES_REQUIRED hooke_web TIMEOUT 600 RUN_SERIAL ON LABELS "web;slow;open" ENVIRONMENT
-  "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_WEB_DIR=${PROJECT_SOURCE_DIR}/web;HOOKE_SITE=${HOOKE_WEB_BUILD}/site;HOOKE_SHOTS=${HOOKE_WEB_BUILD}/screenshots;TMPDIR=${HOOKE_WEB_TMP}")
+hooke_browser_suite(web_i18n i18n.test.mjs LABELS open SHOTS)

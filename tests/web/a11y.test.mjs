@@ -8,12 +8,11 @@
 // Run: node --test --test-concurrency=1 tests/web/a11y.test.mjs (env as web_a11y in CMakeLists.txt)
 import test, { after, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
+import { existsSync, mkdirSync, readdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { createRequire } from 'node:module';
-import { launch, openPage } from './browser.mjs';
-import { serveStatic } from './static_server.mjs';
+import { openReady, startSite, until as untilIn, withoutConfig404 } from './browser.mjs';
+import { haveServer, startServer as startTestServer } from './server.mjs';
 
 const require = createRequire(join(process.env.HOOKE_WEB_DIR, 'package.json'));
 const AxeBuilder = require('@axe-core/playwright').default;
@@ -29,31 +28,14 @@ const WCAG = ['wcag2a', 'wcag2aa', 'wcag21a', 'wcag21aa', 'wcag22aa'];
 
 let web, browser;
 before(async () => {
-  assert.ok(existsSync(join(site, 'index.html')), `no built site in ${site} (scripts/build-web.sh)`);
-  web = await serveStatic(site);
-  browser = await launch();
+  ({ web, browser } = await startSite());
   browser.context.setDefaultNavigationTimeout(90000);  // a page load on a busy machine
 });
 after(async () => { await browser?.close(); await web?.close(); });
 
-async function until(page, fn, arg, what, timeout = 60000) {
-  try {
-    const h = await page.waitForFunction(fn, arg, { timeout, polling: 50 });
-    return h.jsonValue();
-  } catch {
-    throw new Error(`timed out waiting for ${what}`);
-  }
-}
-
-async function open(url) {
-  const { page, errors } = await openPage(browser.context, url);
-  page.errors = errors;
-  await until(page, () => window.hooke?.client?.model && window.hooke.a11y, null, 'the first scene', 60000);
-  return page;
-}
-
-/// Console errors other than the api/config probe a static server answers with 404.
-const realErrors = (page) => page.errors.filter((e) => !(e.includes('Failed to load resource') && e.includes('404')));
+const until = (page, fn, arg, what, timeout = 60000) => untilIn(page, fn, arg, what, timeout, 50);
+const open = (url) => openReady(browser.context, url, { ready: () => window.hooke?.client?.model && window.hooke.a11y, timeout: 60000 });
+const realErrors = (page) => withoutConfig404(page.errors);
 
 async function setTheme(page, theme) {
   if (await page.evaluate(() => document.documentElement.dataset.theme) !== theme) await page.click('#theme-toggle');
@@ -199,22 +181,7 @@ test('keyboard: a Tab walk reaches every control once per round, each with a vis
 });
 
 const TEACHER_KEY = 'a11y-test-teacher-key';
-async function startServer() {
-  const bin = process.env.HOOKE_SERVER;
-  const data = mkdtempSync(join(process.env.TMPDIR ?? '/tmp', 'hooke-a11y-srv-'));
-  const proc = spawn(bin, ['--host', '127.0.0.1', '--port', '0', '--ws-port', '0', '--web-root', site,
-    '--data-dir', data, '--lessons-dir', lessonsDir, '--teacher-key', TEACHER_KEY], { stdio: ['ignore', 'pipe', 'pipe'] });
-  let log = '';
-  proc.stderr.on('data', (d) => { log += d; });
-  const url = await new Promise((ok, fail) => {
-    let out = '';
-    proc.stdout.on('data', (d) => { out += d; const m = /hooke-server: (http:\/\/[^/\s]+\/)/.exec(out); if (m) ok(m[1]); });
-    proc.on('exit', (c) => fail(new Error(`hooke-server exited (${c}): ${log}`)));
-    setTimeout(() => fail(new Error(`hooke-server did not start: ${log}`)), 10000);
-  });
-  return { url, stop: async () => { proc.kill('SIGTERM'); await new Promise((r) => proc.once('exit', r)); rmSync(data, { recursive: true, force: true }); } };
-}
-const haveServer = !!process.env.HOOKE_SERVER && existsSync(process.env.HOOKE_SERVER);
+const startServer = () => startTestServer({ teacherKey: TEACHER_KEY, lessonsDir, tag: 'a11y' });
 
 /// Choose `value` in the focused <select> with the arrow keys only.
 async function arrowTo(page, value, max = 80) {

@@ -1,7 +1,9 @@
 // Launch Debian's Chromium through playwright-core, exactly as DEVELOPERS.md / the brief says.
+import { existsSync } from 'node:fs';
 import { mkdtemp, rm } from 'node:fs/promises';
 import { join } from 'node:path';
 import { createRequire } from 'node:module';
+import { serveStatic } from './static_server.mjs';
 
 const require = createRequire(join(process.env.HOOKE_WEB_DIR, 'package.json'));
 const { chromium } = require('playwright-core');
@@ -29,20 +31,36 @@ export async function openPage(context, url) {
   return { page, errors };
 }
 
-/// Lit pixels of the 3D canvas: pixels whose colour differs clearly from the background.
-export async function litPixels(page) {
-  return page.evaluate(() => {
+/// Pixels of the 3D view that count, and all of them: with `hex` ('#rrggbb') those within 60 of that
+/// colour, without it those that differ from the background (the top-left pixel) by more than 60
+/// (differences summed over R, G, B).
+async function viewPixels(page, hex = null) {
+  return page.evaluate((hex) => {
     const src = document.querySelector('#view canvas');
     const c = document.createElement('canvas');
     c.width = src.width; c.height = src.height;
     const g = c.getContext('2d');
     g.drawImage(src, 0, 0);
     const d = g.getImageData(0, 0, c.width, c.height).data;
-    const bg = [d[0], d[1], d[2]];
-    let lit = 0;
-    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - bg[0]) + Math.abs(d[i + 1] - bg[1]) + Math.abs(d[i + 2] - bg[2]) > 60) lit++;
-    return { lit, total: c.width * c.height };
-  });
+    const ref = hex ? [1, 3, 5].map((o) => parseInt(hex.slice(o, o + 2), 16)) : [d[0], d[1], d[2]];
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      const diff = Math.abs(d[i] - ref[0]) + Math.abs(d[i + 1] - ref[1]) + Math.abs(d[i + 2] - ref[2]);
+      if (hex ? diff <= 60 : diff > 60) n++;
+    }
+    return { n, total: c.width * c.height };
+  }, hex);
+}
+
+/// Lit pixels of the 3D canvas: pixels whose colour differs clearly from the background.
+export async function litPixels(page) {
+  const { n, total } = await viewPixels(page);
+  return { lit: n, total };
+}
+
+/// Pixels of the 3D view within 60 of the colour `hex` ('#rrggbb'), summed over R, G, B.
+export async function colourPixels(page, hex) {
+  return (await viewPixels(page, hex)).n;
 }
 
 /// What each plot draws: for every series its colour, whether it is drawn, and in how many pixel
@@ -85,4 +103,37 @@ export async function readout(page, title) {
   const loc = page.locator(`.plot[data-plot="${title}"] .readout`);
   if (!(await loc.count()) || !(await loc.isVisible())) return '';
   return loc.innerText();
+}
+
+/// Poll `fn(arg)` in the page every `polling` ms until it returns a truthy value; resolves to that
+/// value, or fails after `timeout` ms with "timed out waiting for <what>".
+export async function until(page, fn, arg, what, timeout = 15000, polling = 100) {
+  try {
+    return await (await page.waitForFunction(fn, arg, { timeout, polling })).jsonValue();
+  } catch {
+    throw new Error(`timed out waiting for ${what}`);
+  }
+}
+
+/// Open `url` in a new page of `context` (as openPage: it records console and page errors, kept as
+/// `page.errors`) and wait until `ready` holds in it (by default: the first scene is loaded).
+export async function openReady(context, url, { ready = () => window.hooke?.client?.model, what = 'the first scene', timeout = 15000 } = {}) {
+  const { page, errors } = await openPage(context, url);
+  page.errors = errors;
+  await until(page, ready, null, what, timeout);
+  return page;
+}
+
+/// Console errors other than the api/config probe that a static server answers with 404 (the
+/// page then knows it runs without a server).
+export const withoutConfig404 = (errors) => errors.filter((e) => !(e.includes('Failed to load resource') && e.includes('404')));
+
+/// The browser tests' start: the built site (HOOKE_SITE) must exist; it is served on 127.0.0.1
+/// (unless `serve` is false: the test's hooke-server serves it) and Chromium is launched.
+/// Resolves to { web, browser } (web null when not served).
+export async function startSite({ serve = true } = {}) {
+  const site = process.env.HOOKE_SITE;
+  if (!existsSync(join(site, 'index.html'))) throw new Error(`no built site in ${site} (scripts/build-web.sh)`);
+  const web = serve ? await serveStatic(site) : null;
+  return { web, browser: await launch() };
 }

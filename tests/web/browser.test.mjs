@@ -5,11 +5,10 @@
 // Run: node --test --test-concurrency=1 tests/web/browser.test.mjs
 import test, { after, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
+import { existsSync, mkdirSync, readdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { launch, litPixels, openPage, plotLines, readout } from './browser.mjs';
-import { serveStatic } from './static_server.mjs';
+import { litPixels, openPage, plotLines, readout, startSite, until } from './browser.mjs';
+import { haveServer, startServer as startTestServer } from './server.mjs';
 
 const src = process.env.HOOKE_SOURCE_DIR;
 const site = process.env.HOOKE_SITE;
@@ -20,21 +19,9 @@ mkdirSync(shots, { recursive: true });
 
 let web, browser;
 before(async () => {
-  assert.ok(existsSync(join(site, 'index.html')), `no built site in ${site} (scripts/build-web.sh)`);
-  web = await serveStatic(site);
-  browser = await launch();
+  ({ web, browser } = await startSite());
 });
 after(async () => { await browser?.close(); await web?.close(); });
-
-/// Poll `fn` in the page until it returns a truthy value.
-async function until(page, fn, arg, what, timeout = 15000) {
-  try {
-    const h = await page.waitForFunction(fn, arg, { timeout, polling: 100 });
-    return h.jsonValue();
-  } catch {
-    throw new Error(`timed out waiting for ${what}`);
-  }
-}
 
 /// Console errors, except the api/config probe that a static server answers with 404 (the page
 /// then knows it runs without a server).
@@ -314,23 +301,7 @@ test('the lesson picker groups the lessons by topic in course order; teacher mod
 
 // ---- with a server ----
 const TEACHER_KEY = 'browser-test-teacher-key';
-async function startServer() {
-  const bin = process.env.HOOKE_SERVER;
-  const data = mkdtempSync(join(process.env.TMPDIR ?? '/tmp', 'hooke-web-srv-'));
-  const proc = spawn(bin, ['--host', '127.0.0.1', '--port', '0', '--ws-port', '0', '--web-root', site,
-    '--data-dir', data, '--lessons-dir', lessonsDir, '--teacher-key', TEACHER_KEY], { stdio: ['ignore', 'pipe', 'pipe'] });
-  let log = '';
-  proc.stderr.on('data', (d) => { log += d; });
-  const url = await new Promise((ok, fail) => {
-    let out = '';
-    proc.stdout.on('data', (d) => { out += d; const m = /hooke-server: (http:\/\/[^/\s]+\/)/.exec(out); if (m) ok(m[1]); });
-    proc.on('exit', (c) => fail(new Error(`hooke-server exited (${c}): ${log}`)));
-    setTimeout(() => fail(new Error(`hooke-server did not start: ${log}`)), 10000);
-  });
-  return { url, stop: async () => { proc.kill('SIGTERM'); await new Promise((r) => proc.once('exit', r)); rmSync(data, { recursive: true, force: true }); } };
-}
-
-const haveServer = !!process.env.HOOKE_SERVER && existsSync(process.env.HOOKE_SERVER);
+const startServer = () => startTestServer({ teacherKey: TEACHER_KEY, lessonsDir });
 
 test('remote mode: the page runs the lesson on hooke-server and shows its frames', { skip: !haveServer && 'no hooke-server built' }, async () => {
   const srv = await startServer();

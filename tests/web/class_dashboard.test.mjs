@@ -5,10 +5,10 @@
 // Run: node --test --test-concurrency=1 tests/web/class_dashboard.test.mjs
 import test, { after, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { mkdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { launch, litPixels, openPage } from './browser.mjs';
+import { litPixels, openReady, startSite, until as untilIn } from './browser.mjs';
+import { haveServer, startServer } from './server.mjs';
 
 const src = process.env.HOOKE_SOURCE_DIR;
 const site = process.env.HOOKE_SITE;
@@ -17,47 +17,17 @@ const lessonsDir = process.env.HOOKE_LESSONS_DIR ?? join(src, 'lessons');
 const LESSON = '01-cube-pendulum';
 const TEACHER_KEY = 'dashboard-test-teacher-key';
 mkdirSync(shots, { recursive: true });
-const haveServer = !!process.env.HOOKE_SERVER && existsSync(process.env.HOOKE_SERVER);
 
 let browser, srv;
-async function startServer() {
-  const data = mkdtempSync(join(process.env.TMPDIR ?? '/tmp', 'hooke-dash-srv-'));
-  const proc = spawn(process.env.HOOKE_SERVER, ['--host', '127.0.0.1', '--port', '0', '--ws-port', '0', '--web-root', site,
-    '--data-dir', data, '--lessons-dir', lessonsDir, '--teacher-key', TEACHER_KEY], { stdio: ['ignore', 'pipe', 'pipe'] });
-  let log = '';
-  proc.stderr.on('data', (d) => { log += d; });
-  const url = await new Promise((ok, fail) => {
-    let out = '';
-    proc.stdout.on('data', (d) => { out += d; const m = /hooke-server: (http:\/\/[^/\s]+\/)/.exec(out); if (m) ok(m[1]); });
-    proc.on('exit', (c) => fail(new Error(`hooke-server exited (${c}): ${log}`)));
-    setTimeout(() => fail(new Error(`hooke-server did not start: ${log}`)), 10000);
-  });
-  return { url, stop: async () => { proc.kill('SIGTERM'); await new Promise((r) => proc.once('exit', r)); rmSync(data, { recursive: true, force: true }); } };
-}
-
 before(async () => {
   if (!haveServer) return;
-  assert.ok(existsSync(join(site, 'index.html')), `no built site in ${site} (scripts/build-web.sh)`);
-  browser = await launch();
-  srv = await startServer();
+  ({ browser } = await startSite({ serve: false }));
+  srv = await startServer({ teacherKey: TEACHER_KEY, lessonsDir, tag: 'dash' });
 });
 after(async () => { await browser?.close(); await srv?.stop(); });
 
-async function until(page, fn, arg, what, timeout = 45000) {
-  try {
-    const h = await page.waitForFunction(fn, arg, { timeout, polling: 100 });
-    return h.jsonValue();
-  } catch {
-    throw new Error(`timed out waiting for ${what}`);
-  }
-}
-
-async function open(url) {
-  const { page, errors } = await openPage(browser.context, url);
-  page.errors = errors;
-  await until(page, () => window.hooke?.client?.model, null, 'the first scene', 90000);  // wasm start and the advisor's pilot runs: seconds on a busy machine
-  return page;
-}
+const until = (page, fn, arg, what, timeout = 45000) => untilIn(page, fn, arg, what, timeout);
+const open = (url) => openReady(browser.context, url, { timeout: 90000 });  // wasm start and the advisor's pilot runs: seconds on a busy machine
 
 /// Visible text of a locator ('' when absent or hidden).
 async function visibleText(loc) {

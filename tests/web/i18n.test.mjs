@@ -17,8 +17,7 @@ import test, { after, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync, mkdirSync, readFileSync, readdirSync } from 'node:fs';
 import { join } from 'node:path';
-import { launch, openPage } from './browser.mjs';
-import { serveStatic } from './static_server.mjs';
+import { openPage, startSite, until as untilIn, withoutConfig404 } from './browser.mjs';
 
 const src = process.env.HOOKE_SOURCE_DIR;
 const site = process.env.HOOKE_SITE;
@@ -30,24 +29,15 @@ const TRANSLATED = ['01-cube-pendulum', '02-top', '04-unbalanced-top', '05-irreg
 
 let web, browser, page, errors;
 before(async () => {
-  assert.ok(existsSync(join(site, 'index.html')), `no built site in ${site} (scripts/build-web.sh)`);
-  web = await serveStatic(site);
-  browser = await launch();
+  ({ web, browser } = await startSite());
   ({ page, errors } = await openPage(browser.context, `${web.url}?lang=es&lesson=${TRANSLATED[0]}`));
   await until(() => window.hooke?.client?.model, null, 'the first scene', 90000);
 });
 after(async () => { await page?.close(); await browser?.close(); await web?.close(); });
 
-async function until(fn, arg, what, timeout = 45000) {
-  try {
-    return await (await page.waitForFunction(fn, arg, { timeout, polling: 100 })).jsonValue();
-  } catch {
-    throw new Error(`timed out waiting for ${what}`);
-  }
-}
-
-/// Console errors other than the api/config probe a static server answers with 404.
-const realErrors = () => errors.filter((e) => !(e.includes('Failed to load resource') && e.includes('404')));
+/// (this file's one page)
+const until = (fn, arg, what, timeout = 45000) => untilIn(page, fn, arg, what, timeout);
+const realErrors = () => withoutConfig404(errors);
 
 /// The English lines of a lesson's markdown files worth looking for on the page: markdown syntax
 /// removed, only lines with at least four words of letters (formulas and numbers read the same in

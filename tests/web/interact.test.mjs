@@ -10,8 +10,7 @@ import test, { after, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync, mkdirSync } from 'node:fs';
 import { join } from 'node:path';
-import { launch, openPage } from './browser.mjs';
-import { serveStatic } from './static_server.mjs';
+import { openPage, startSite, until as untilIn } from './browser.mjs';
 
 const site = process.env.HOOKE_SITE;
 const shots = process.env.HOOKE_SHOTS ?? join(site, '..', 'screenshots');
@@ -19,19 +18,11 @@ mkdirSync(shots, { recursive: true });
 
 let web, browser;
 before(async () => {
-  assert.ok(existsSync(join(site, 'index.html')), `no built site in ${site} (scripts/build-web.sh)`);
-  web = await serveStatic(site);
-  browser = await launch();
+  ({ web, browser } = await startSite());
 });
 after(async () => { await browser?.close(); await web?.close(); });
 
-async function until(page, fn, arg, what, timeout = 20000) {
-  try {
-    return await (await page.waitForFunction(fn, arg, { timeout, polling: 50 })).jsonValue();
-  } catch {
-    throw new Error(`timed out waiting for ${what}`);
-  }
-}
+const until = (page, fn, arg, what, timeout = 20000) => untilIn(page, fn, arg, what, timeout, 50);
 const named = (page) => page.evaluate(() => ({ ...window.hooke.client.frame.named, t: window.hooke.client.frame.t, hash: window.hooke.client.frame.hash.toString(), seq: window.hooke.client.frame.seq }));
 /// Send a step message and wait for its frame (t moved by n dt).
 async function step(page, n) {

@@ -4,11 +4,10 @@
 // Run: node --test --test-concurrency=1 tests/web/plots_files.test.mjs
 import test, { after, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
 import { cpSync, existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { launch, openPage } from './browser.mjs';
-import { serveStatic } from './static_server.mjs';
+import { colourPixels, openPage, startSite, until as untilIn } from './browser.mjs';
+import { haveServer, startServer } from './server.mjs';
 
 const src = process.env.HOOKE_SOURCE_DIR;
 const site = process.env.HOOKE_SITE;
@@ -16,20 +15,11 @@ const tmp = mkdtempSync(join(process.env.TMPDIR ?? '/tmp', 'hooke-plots-files-')
 
 let web, browser;
 before(async () => {
-  assert.ok(existsSync(join(site, 'index.html')), `no built site in ${site} (scripts/build-web.sh)`);
-  web = await serveStatic(site);
-  browser = await launch();
+  ({ web, browser } = await startSite());
 });
 after(async () => { await browser?.close(); await web?.close(); rmSync(tmp, { recursive: true, force: true }); });
 
-async function until(page, fn, arg, what, timeout = 90000) {
-  try {
-    const h = await page.waitForFunction(fn, arg, { timeout, polling: 50 });
-    return h.jsonValue();
-  } catch {
-    throw new Error(`timed out waiting for ${what}`);
-  }
-}
+const until = (page, fn, arg, what, timeout = 90000) => untilIn(page, fn, arg, what, timeout, 50);
 
 /// Pixel columns of each series' colour in each builder plot (as browser.mjs plotLines does for
 /// the fixed plots: a pixel counts when within 36 of the colour, summed over R, G, B).
@@ -49,22 +39,6 @@ function builderLines(page) {
     return { title: p.title, phase: p.phase, width: w, text: `${p.u.axes.map((x) => x.label).join(' | ')}\n${p.box.innerText}`,
       series: series.map((s, k) => ({ label: s.label, columns: cols[k].reduce((n, v) => n + v, 0) })) };
   }));
-}
-
-/// Pixels of the 3D view within 60 of a colour.
-function colourPixels(page, hex) {
-  return page.evaluate((hex) => {
-    const src = document.querySelector('#view canvas');
-    const c = document.createElement('canvas');
-    c.width = src.width; c.height = src.height;
-    const g = c.getContext('2d');
-    g.drawImage(src, 0, 0);
-    const d = g.getImageData(0, 0, c.width, c.height).data;
-    const want = [1, 3, 5].map((o) => parseInt(hex.slice(o, o + 2), 16));
-    let n = 0;
-    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - want[0]) + Math.abs(d[i + 1] - want[1]) + Math.abs(d[i + 2] - want[2]) <= 60) n++;
-    return n;
-  }, hex);
 }
 
 /// Step the session `n` steps at a time to `duration`, collecting (t, tilt, precession) of every frame.
@@ -278,23 +252,13 @@ test('sliders, plot builder, spin blur and files on the top (local mode)', async
 });
 
 // ---- the server's lessons folder ----
-const haveServer = !!process.env.HOOKE_SERVER && existsSync(process.env.HOOKE_SERVER);
 
 test('a lesson folder the teacher adds to the server appears in the picker and runs', { skip: !haveServer && 'no hooke-server built' }, async () => {
   const lessonsDir = join(tmp, 'lessons');
   cpSync(join(src, 'lessons'), lessonsDir, { recursive: true });
-  const data = mkdtempSync(join(tmp, 'data-'));
-  const proc = spawn(process.env.HOOKE_SERVER, ['--host', '127.0.0.1', '--port', '0', '--ws-port', '0', '--web-root', site,
-    '--data-dir', data, '--lessons-dir', lessonsDir, '--teacher-key', 'plots-files-key'], { stdio: ['ignore', 'pipe', 'pipe'] });
-  let log = '';
-  proc.stderr.on('data', (d) => { log += d; });
+  const srv = await startServer({ teacherKey: 'plots-files-key', lessonsDir, tag: 'plots-files', timeout: 15000 });
+  const url = srv.url;
   try {
-    const url = await new Promise((ok, fail) => {
-      let out = '';
-      proc.stdout.on('data', (d) => { out += d; const m = /hooke-server: (http:\/\/[^/\s]+\/)/.exec(out); if (m) ok(m[1]); });
-      proc.on('exit', (c) => fail(new Error(`hooke-server exited (${c}): ${log}`)));
-      setTimeout(() => fail(new Error(`hooke-server did not start: ${log}`)), 15000);
-    });
     // added while the server runs: the teacher's own lesson (the cube, under another title)
     const id = '09-teacher-cube';
     cpSync(join(lessonsDir, '01-cube-pendulum'), join(lessonsDir, id), { recursive: true });
@@ -319,7 +283,6 @@ test('a lesson folder the teacher adds to the server appears in the picker and r
     assert.deepEqual(errors.filter((e) => !/api\/config/.test(e)), []);
     await page.close();
   } finally {
-    proc.kill('SIGTERM');
-    await new Promise((r) => proc.once('exit', r));
+    await srv.stop();
   }
 });

@@ -6,57 +6,24 @@
 // Run: node --test --test-concurrency=1 tests/web/reconnect.test.mjs
 import test, { after, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { existsSync, mkdtempSync, rmSync } from 'node:fs';
 import { join } from 'node:path';
-import { launch, litPixels, openPage } from './browser.mjs';
+import { litPixels, openReady, startSite, until } from './browser.mjs';
+import { haveServer, startServer } from './server.mjs';
 
 const src = process.env.HOOKE_SOURCE_DIR;
 const site = process.env.HOOKE_SITE;
 const lessonsDir = process.env.HOOKE_LESSONS_DIR ?? join(src, 'lessons');
-const bin = process.env.HOOKE_SERVER;
-const haveServer = !!bin && existsSync(bin);
 const TEACHER_KEY = 'reconnect-test-teacher-key';
 
 let browser, srv;
 before(async () => {
   if (!haveServer) return;
-  assert.ok(existsSync(join(site, 'index.html')), `no built site in ${site} (scripts/build-web.sh)`);
-  browser = await launch();
-  srv = await startServer();
+  ({ browser } = await startSite({ serve: false }));
+  srv = await startServer({ teacherKey: TEACHER_KEY, lessonsDir, tag: 'reconnect' });
 });
 after(async () => { await browser?.close(); await srv?.stop(); });
 
-async function startServer() {
-  const data = mkdtempSync(join(process.env.TMPDIR ?? '/tmp', 'hooke-reconnect-srv-'));
-  const proc = spawn(bin, ['--host', '127.0.0.1', '--port', '0', '--ws-port', '0', '--web-root', site,
-    '--data-dir', data, '--lessons-dir', lessonsDir, '--teacher-key', TEACHER_KEY], { stdio: ['ignore', 'pipe', 'pipe'] });
-  let log = '';
-  proc.stderr.on('data', (d) => { log += d; });
-  const url = await new Promise((ok, fail) => {
-    let out = '';
-    proc.stdout.on('data', (d) => { out += d; const m = /hooke-server: (http:\/\/[^/\s]+\/)/.exec(out); if (m) ok(m[1]); });
-    proc.on('exit', (c) => fail(new Error(`hooke-server exited (${c}): ${log}`)));
-    setTimeout(() => fail(new Error(`hooke-server did not start: ${log}`)), 10000);
-  });
-  return { url, log: () => log, stop: async () => { proc.kill('SIGTERM'); await new Promise((r) => proc.once('exit', r)); rmSync(data, { recursive: true, force: true }); } };
-}
-
-async function until(page, fn, arg, what, timeout = 15000) {
-  try {
-    const h = await page.waitForFunction(fn, arg, { timeout, polling: 100 });
-    return h.jsonValue();
-  } catch {
-    throw new Error(`timed out waiting for ${what}`);
-  }
-}
-
-async function open(url) {
-  const { page, errors } = await openPage(browser.context, url);
-  page.errors = errors;
-  await until(page, () => window.hooke?.client?.model, null, 'the first scene');
-  return page;
-}
+const open = (url) => openReady(browser.context, url);
 
 /// The newest frame as the page has it: state hash (hex), time, step count.
 const frameOf = (page) => page.evaluate(() => {
