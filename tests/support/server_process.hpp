@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "time_scale.hpp"
+
 namespace hooke::test {
 
 /// A fresh folder under the build tree's test scratch area.
@@ -59,7 +61,7 @@ public:
         }
         close(out[1]);
         std::string line;
-        const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+        const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(15.0 * time_scale());
         while (line.find('\n') == std::string::npos && std::chrono::steady_clock::now() < end) {
             pollfd p{out[0], POLLIN, 0};
             if (poll(&p, 1, 200) > 0) {
@@ -99,7 +101,7 @@ public:
     int stop() {
         if (pid <= 0) return -1;
         ::kill(pid, SIGTERM);
-        return wait_exit(10.0);
+        return wait_exit(10.0 * time_scale());
     }
     /// SIGKILL: the process gets no chance to flush anything.
     void kill_now() {

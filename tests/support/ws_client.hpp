@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hooke/controller.hpp"
+#include "time_scale.hpp"
 
 namespace hooke::test {
 
@@ -54,7 +55,7 @@ public:
     }
 
     /// The next message, or nullopt after `timeout_s` (the connection is then unusable) or on close.
-    std::optional<WsMessage> read(double timeout_s = 5.0) {
+    std::optional<WsMessage> read(double timeout_s = default_wait_s()) {
         if (dead_) return std::nullopt;
         beast::flat_buffer buf;
         bool done = false;
@@ -85,7 +86,7 @@ public:
     }
 
     /// Next JSON event of this type (frames and other events are skipped). Null on timeout.
-    nlohmann::json event(const std::string& type, double timeout_s = 5.0) {
+    nlohmann::json event(const std::string& type, double timeout_s = default_wait_s()) {
         const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
         while (std::chrono::steady_clock::now() < end) {
             auto m = read(std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count());
@@ -99,7 +100,7 @@ public:
     }
 
     /// Next binary frame, decoded (events in between are kept in `events`).
-    std::optional<FrameView> frame(double timeout_s = 5.0) {
+    std::optional<FrameView> frame(double timeout_s = default_wait_s()) {
         const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
         while (std::chrono::steady_clock::now() < end) {
             auto m = read(std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count());
