@@ -10,7 +10,8 @@ import type { Inspector } from './inspector';
 import type { Plots } from './plots';
 import type { Frame, Status } from './protocol';
 import type { View3D } from './view3d';
-import { fmtNumber } from './i18n';
+import { fmtNumber, onLocaleChange } from './i18n';
+import { advisorText } from './i18n_page';
 import { ta, type A11yKey } from './i18n/a11y';
 import { cssOf, strainRgb, strainScale } from './strain_palette';
 import { currentTheme, initTheme, onThemeChange, setTheme } from './theme';
@@ -163,7 +164,7 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
   const lessonText = $('lesson-text');
   lessonText.tabIndex = 0;
   lessonText.setAttribute('aria-label', ta('lessonText.label'));
-  $('side').setAttribute('aria-label', 'Controls');
+  $('side').setAttribute('aria-label', ta('side.label'));
   $('gauge').setAttribute('aria-hidden', 'true');
   $('sweep-progress').setAttribute('aria-label', ta('sweep.progress'));
   $('sweep-plot').setAttribute('role', 'img');
@@ -180,10 +181,12 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
       if (p.tabIndex !== 0) {
         p.tabIndex = 0;
         p.setAttribute('role', 'group');
-        p.setAttribute('aria-label', ta('plot.label', { title: p.dataset.plot ?? '' }));
         const ro = p.querySelector<HTMLElement>('.readout');
         if (ro) { ro.id ||= `plot-readout-${plotSeq++}`; p.setAttribute('aria-describedby', ro.id); }
       }
+      // named by the title it shows (in the page's language), the English name when it has none yet
+      const label = ta('plot.label', { title: p.querySelector('.u-title')?.textContent || (p.dataset.plot ?? '') });
+      if (p.getAttribute('aria-label') !== label) p.setAttribute('aria-label', label);
       // embed mode keeps the lesson's main plot: the tilt for a top, else the energy
       const main = document.querySelector('#plots .plot[data-plot="Tilt of the axis"]') ? 'Tilt of the axis' : 'Energy';
       p.toggleAttribute('data-main', p.dataset.plot === main);
@@ -210,10 +213,11 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
   const help = el('dialog', { id: 'help', 'aria-labelledby': 'help-title' });
   const rows: [string, A11yKey][] = [['Space', 'help.space'], ['s', 'help.s'], ['r', 'help.r'], ['f', 'help.f'], ['d', 'help.d'],
     ['Ctrl+Z / Ctrl+Y', 'help.undo'], ['?', 'help.help'], ['← → ↑ ↓, + −', 'help.arrows'], ['Tab', 'help.select']];
-  help.innerHTML = `<h2 id="help-title">${ta('help.title')}</h2><p>${ta('help.note')}</p>
+  const fillHelp = () => { help.innerHTML = `<h2 id="help-title">${ta('help.title')}</h2><p>${ta('help.note')}</p>
     <table><thead><tr><th scope="col">${ta('help.keys')}</th><th scope="col">${ta('help.action')}</th></tr></thead><tbody>${
   rows.map(([k, a]) => `<tr><td><kbd>${k}</kbd></td><td>${ta(a)}</td></tr>`).join('')}</tbody></table>
-    <form method="dialog"><button id="help-close">${ta('help.close')}</button></form>`;
+    <form method="dialog"><button id="help-close">${ta('help.close')}</button></form>`; };
+  fillHelp();
   document.body.appendChild(help);
   helpBtn.onclick = () => help.showModal();
 
@@ -252,11 +256,11 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
   const legend = el('div', { id: 'strain-legend', role: 'group', 'aria-label': ta('legend.label') });
   legend.innerHTML = `<div class="legend-bar" aria-hidden="true"></div>
     <div class="legend-labels"><span data-l="neg"></span><span data-l="mid"></span><span data-l="pos"></span></div>
-    <label>${ta('legend.scale')} <select id="strain-scale"></select></label><div id="strain-max"></div>`;
+    <label><span data-l="scale">${ta('legend.scale')}</span> <select id="strain-scale"></select></label><div id="strain-max"></div>`;
   $('view-wrap').appendChild(legend);
   const scaleSel = legend.querySelector<HTMLSelectElement>('#strain-scale')!;
   const fixedScales = [1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1];
-  scaleSel.append(new Option('auto', 'auto'), ...fixedScales.map((s) => new Option(fmtNumber(s, "e0"), String(s))));
+  scaleSel.append(new Option(ta('legend.autoShort'), 'auto'), ...fixedScales.map((s) => new Option(fmtNumber(s, "e0"), String(s))));
   scaleSel.onchange = () => { strainScale.fixed = scaleSel.value === 'auto' ? null : Number(scaleSel.value); drawLegend(); };
   let legendText = '', legendKey = '';
   function drawLegend(): void {
@@ -269,7 +273,7 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
       legend.querySelector('[data-l=neg]')!.textContent = `${ta('legend.compression')} −${fmtNumber(s, "e0")}`;
       legend.querySelector('[data-l=mid]')!.textContent = `${ta('legend.rest')} 0`;
       legend.querySelector('[data-l=pos]')!.textContent = `${ta('legend.tension')} +${fmtNumber(s, "e0")}`;
-      (scaleSel.options[0] as HTMLOptionElement).text = strainScale.fixed === null ? ta('legend.auto', { s }) : 'auto';
+      (scaleSel.options[0] as HTMLOptionElement).text = strainScale.fixed === null ? ta('legend.auto', { s }) : ta('legend.autoShort');
     }
     const t = ta('legend.max', { s: strainScale.maxAbs });
     if (t !== legendText) { legendText = t; $('strain-max').textContent = t; }
@@ -364,7 +368,7 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
       }
       const w = (a.warnings ?? []).map((x) => x.code).join(',');
       if (w !== lastWarnings) {
-        for (const x of a.warnings ?? []) if (!lastWarnings.split(',').includes(x.code)) announce(ta('live.advisor', { message: x.message }));
+        for (const x of a.warnings ?? []) if (!lastWarnings.split(',').includes(x.code)) announce(ta('live.advisor', { message: advisorText(x) }));
         lastWarnings = w;
       }
     }
@@ -381,6 +385,32 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
     const ci = $('class-info').textContent ?? '';
     if (ci !== lastClass) { if (ci) announce(ta('live.class', { text: ci })); lastClass = ci; }
   }, 250);
+
+  // the language changes in place: every text this layer wrote, again
+  onLocaleChange(() => {
+    canvas.setAttribute('aria-label', ta('view.label'));
+    lessonText.setAttribute('aria-label', ta('lessonText.label'));
+    $('side').setAttribute('aria-label', ta('side.label'));
+    $('sweep-progress').setAttribute('aria-label', ta('sweep.progress'));
+    $('sweep-plot').setAttribute('aria-label', ta('sweep.plot'));
+    $('compare-integrator').setAttribute('aria-label', ta('compare.integrator'));
+    $('accuracy-target').setAttribute('aria-label', ta('accuracy.target'));
+    helpBtn.textContent = ta('help.button'); helpBtn.title = ta('help.button.title');
+    themeBtn.textContent = ta('theme.button'); themeBtn.title = ta('theme.button.title');
+    fillHelp();
+    pickLabel.textContent = ta('model.label');
+    modelSeen = {};
+    fillModel(editSeen);
+    legend.setAttribute('aria-label', ta('legend.label'));
+    legend.querySelector('[data-l=scale]')!.textContent = ta('legend.scale');
+    legendKey = ''; legendText = '';
+    drawLegend();
+    $('describe-h').textContent = ta('desc.heading');
+    $('describe-now').textContent = ta('desc.now'); $('describe-now').title = ta('desc.now.title');
+    $('describe-auto').nextSibling!.textContent = ` ${ta('desc.auto')}`;
+    describeNow();
+    namePlots();
+  });
 
   return { announce, spoken, describeNow, strainRgb, strainScale };
 }

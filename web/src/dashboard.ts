@@ -4,18 +4,17 @@
 // downloads (hand-ins, activity log); for a named student, the hand-in form and its answers.
 // Every name and answer is shown as text (textContent), never as markup.
 import type { SimClient } from './app';
+import { localDecimal, t } from './i18n';
 
 type Json = Record<string, unknown>;
 interface RosterStudent { name: string; connected: boolean; exploring: boolean }
 interface StudentRow { name: string; connected: boolean; status?: string; t?: number; k_min?: number; k_max?: number; energy?: number; dt?: number; integrator?: string; hash?: string }
 interface Handin { id: number; student: string; answer?: string; quantity?: string; value?: number; status: string; computed?: number | null; reason?: string }
 
-const QUANTITIES: [string, string][] = [
-  ['total', 'E + W [J]'], ['kinetic', 'kinetic energy [J]'], ['t', 'time [s]'], ['comz', 'centre of mass z [m]'],
-  ['Lz', 'L_z [kg m²/s]'], ['max_strain', 'max strain'], ['period', 'pendulum period [s] (analysis)'],
-];
+/// The quantities a hand-in can name (their labels: the string table's dash.q.<name>).
+const QUANTITIES = ['total', 'kinetic', 't', 'comz', 'Lz', 'max_strain', 'period'] as const;
 
-const fmt = (x: number | undefined | null, digits = 4) => (x === undefined || x === null || !Number.isFinite(x) ? '–' : Number(x.toPrecision(digits)).toString());
+const fmt = (x: number | undefined | null, digits = 4) => (x === undefined || x === null || !Number.isFinite(x) ? '–' : localDecimal(Number(x.toPrecision(digits)).toString()));
 
 function el<K extends keyof HTMLElementTagNameMap>(tag: K, text?: string, cls?: string): HTMLElementTagNameMap[K] {
   const e = document.createElement(tag);
@@ -91,7 +90,7 @@ export class Dashboard {
       a.click();
       a.remove();
       setTimeout(() => URL.revokeObjectURL(a.href), 1000);
-    } catch (err) { this.toast(`cannot download the ${what}: ${err}`); }
+    } catch (err) { this.toast(t('dash.download', { what: t(what === 'handins' ? 'dash.what.handins' : 'dash.what.activity'), error: String(err) })); }
   }
 
   /// The hand-in of the student's current run: the session's scene, the steps taken so far, dt,
@@ -99,9 +98,9 @@ export class Dashboard {
   async handIn(answer: string, quantity: string, value: number): Promise<void> {
     const c = this.client();
     const f = c.frame, m = c.model;
-    if (!f || !m) { this.toast('nothing to hand in yet: load and run a scene'); return; }
+    if (!f || !m) { this.toast(t('dash.nothing')); return; }
     const steps = Math.round(f.named.steps ?? 0);
-    if (steps < 1) { this.toast('run the scene first: a hand-in needs at least one step'); return; }
+    if (steps < 1) { this.toast(t('dash.runFirst')); return; }
     const scene = await c.scene();
     const run: Json = { scene, steps, dt: m.dt, integrator: m.integrator, hash: f.hash.toString(16).padStart(16, '0') };
     if (quantity === 'period') run.analysis = 'pendulum';
@@ -117,7 +116,7 @@ export class Dashboard {
   }
 
   private renderTeacher(r: HTMLElement): void {
-    r.append(el('h3', `Class ${this.code} · ${this.mode === 'show' ? `showing ${this.shown}` : this.mode}`));
+    r.append(el('h3', t('dash.class', { code: this.code, mode: this.mode === 'show' ? t('dash.mode.show', { name: this.shown }) : this.mode === 'follow' || this.mode === 'explore' ? t(`dash.mode.${this.mode}`) : this.mode })));
     r.append(this.bar ??= this.makeBar());
     // the buttons stay the same elements across renders (the table below is redrawn every second)
     this.bar.querySelector('#dash-follow')!.className = this.mode === 'follow' ? 'on' : '';
@@ -125,11 +124,11 @@ export class Dashboard {
     (this.bar.querySelector('#dash-unshow') as HTMLElement).hidden = this.mode !== 'show';
 
     const connected = this.roster.filter((s) => s.connected).length;
-    r.append(el('h4', `Students: ${connected} connected of ${this.roster.length}`));
+    r.append(el('h4', t('dash.students', { connected, count: this.roster.length })));
     const ul = el('ul');
     ul.id = 'dash-roster';
     for (const s of this.roster) {
-      const li = el('li', `${s.connected ? '●' : '○'} ${s.name}${s.exploring ? ' (exploring)' : ''}`, s.connected ? 'on' : 'off');
+      const li = el('li', `${s.connected ? '●' : '○'} ${s.name}${s.exploring ? t('dash.exploring') : ''}`, s.connected ? 'on' : 'off');
       li.dataset.name = s.name;
       ul.append(li);
     }
@@ -139,24 +138,24 @@ export class Dashboard {
       const table = el('table');
       table.id = 'dash-students';
       const head = el('tr');
-      for (const h of ['name', 'k [N/m]', 't [s]', 'E + W [J]', 'status', '']) head.append(el('th', h));
+      for (const h of [t('dash.col.name'), 'k [N/m]', 't [s]', 'E + W [J]', t('dash.col.status'), '']) head.append(el('th', h));
       table.append(head);
       for (const s of this.rows) {
         const tr = el('tr');
         tr.dataset.name = s.name;
         const k = s.k_min === undefined ? '–' : s.k_min === s.k_max ? fmt(s.k_min) : `${fmt(s.k_min)}…${fmt(s.k_max)}`;
-        for (const v of [s.name, k, fmt(s.t), fmt(s.energy, 6), s.connected ? s.status ?? '' : 'offline']) tr.append(el('td', v));
+        for (const v of [s.name, k, fmt(s.t), fmt(s.energy, 6), s.connected ? s.status ?? '' : t('dash.offline')]) tr.append(el('td', v));
         const td = el('td');
         // The same button element every second, so a click or the keyboard focus on it survives the redraw.
         let show = this.showButtons.get(s.name);
         if (!show) {
           show = el('button', '');
-          show.title = `show ${s.name}'s session to the class`;
+          show.title = t('dash.show.title', { name: s.name });
           const name = s.name;
           show.onclick = () => this.send({ type: 'class_show', name });
           this.showButtons.set(s.name, show);
         }
-        show.textContent = this.shown === s.name ? 'shown' : 'Show';
+        show.textContent = this.shown === s.name ? t('dash.shown') : t('dash.show');
         td.append(show);
         tr.append(td);
         table.append(tr);
@@ -165,10 +164,10 @@ export class Dashboard {
     }
     this.renderHandins(r, true);
     const dl = el('div', undefined, 'row');
-    const b1 = el('button', 'Hand-ins CSV');
+    const b1 = el('button', t('dash.handinsCsv'));
     b1.id = 'dash-handins-csv';
     b1.onclick = () => void this.download('handins');
-    const b2 = el('button', 'Activity CSV');
+    const b2 = el('button', t('dash.activityCsv'));
     b2.id = 'dash-activity-csv';
     b2.onclick = () => void this.download('activity');
     dl.append(b1, b2);
@@ -187,21 +186,21 @@ export class Dashboard {
       b.onclick = fn;
       bar.append(b);
     };
-    button('dash-follow', 'Follow me', 'every student watches your session (brings everyone back)', () => this.send({ type: 'class_mode', mode: 'follow' }));
-    button('dash-explore', 'Explore', 'every student gets a private copy of your scene to change', () => this.send({ type: 'class_mode', mode: 'explore' }));
-    button('dash-push', 'Push my scene', 'every exploring student starts again from your current scene', () => this.send({ type: 'class_push' }));
-    button('dash-pause', 'Pause all', "pause your session and every student's", () => this.send({ type: 'class_pause' }));
-    button('dash-unshow', 'Stop showing', 'everyone back to their own copy', () => this.send({ type: 'class_show', name: null }));
+    button('dash-follow', t('dash.follow'), t('dash.follow.title'), () => this.send({ type: 'class_mode', mode: 'follow' }));
+    button('dash-explore', t('dash.explore'), t('dash.explore.title'), () => this.send({ type: 'class_mode', mode: 'explore' }));
+    button('dash-push', t('dash.push'), t('dash.push.title'), () => this.send({ type: 'class_push' }));
+    button('dash-pause', t('dash.pause'), t('dash.pause.title'), () => this.send({ type: 'class_pause' }));
+    button('dash-unshow', t('dash.unshow'), t('dash.unshow.title'), () => this.send({ type: 'class_show', name: null }));
     return bar;
   }
 
   private renderHandins(r: HTMLElement, withStudent: boolean): void {
     if (!this.handins.size) return;
-    r.append(el('h4', 'Hand-ins'));
+    r.append(el('h4', t('dash.handins')));
     const table = el('table');
     table.id = 'dash-handin-list';
     const head = el('tr');
-    for (const h of [...(withStudent ? ['student'] : []), 'answer', 'value', 'server', '']) head.append(el('th', h));
+    for (const h of [...(withStudent ? [t('dash.col.student')] : []), t('dash.col.answer'), t('dash.col.value'), t('dash.col.server'), '']) head.append(el('th', h));
     table.append(head);
     for (const h of this.handins.values()) {
       const tr = el('tr');
@@ -209,7 +208,7 @@ export class Dashboard {
       tr.dataset.status = h.status;
       if (withStudent) tr.append(el('td', h.student));
       tr.append(el('td', h.answer ?? ''), el('td', fmt(h.value, 6)), el('td', fmt(h.computed, 6)));
-      const mark = el('td', h.status === 'verified' ? '✓ verified' : h.status === 'not_verified' ? '✗ not verified' : 'checking…',
+      const mark = el('td', h.status === 'verified' ? t('dash.verified') : h.status === 'not_verified' ? t('dash.notVerified') : t('dash.checking'),
         h.status === 'verified' ? 'ok' : h.status === 'not_verified' ? 'bad' : '');
       if (h.reason) mark.title = h.reason;
       tr.append(mark);
@@ -221,7 +220,7 @@ export class Dashboard {
   private form: HTMLFormElement | null = null;  // kept across renders: what the student typed stays
 
   private renderStudent(r: HTMLElement): void {
-    r.append(el('h3', `Class ${this.code} · ${this.mode === 'explore' ? 'exploring your own copy' : this.mode === 'show' ? `watching ${this.shown}` : 'following the teacher'}`));
+    r.append(el('h3', t('dash.class', { code: this.code, mode: this.mode === 'explore' ? t('dash.student.explore') : this.mode === 'show' ? t('dash.student.show', { name: this.shown }) : t('dash.student.follow') })));
     r.append(this.form ??= this.makeForm());
     this.renderHandins(r, false);
   }
@@ -231,24 +230,27 @@ export class Dashboard {
     form.id = 'handin-form';
     const answer = el('input');
     answer.id = 'handin-answer';
-    answer.placeholder = 'your answer, e.g. period 2.56 s at k = 1e4';
+    answer.placeholder = t('dash.answer');
+    answer.setAttribute('aria-label', t('dash.answer.label'));
     answer.maxLength = 500;
     const quantity = el('select');
     quantity.id = 'handin-quantity';
-    for (const [v, label] of QUANTITIES) { const o = el('option', label); o.value = v; quantity.append(o); }
+    quantity.setAttribute('aria-label', t('dash.quantity.label'));
+    for (const v of QUANTITIES) { const o = el('option', t(`dash.q.${v}`)); o.value = v; quantity.append(o); }
     const value = el('input');
     value.id = 'handin-value';
     value.type = 'number';
     value.step = 'any';
-    value.placeholder = 'value';
-    const submit = el('button', 'Hand in');
+    value.placeholder = t('dash.value');
+    value.setAttribute('aria-label', t('dash.value'));
+    const submit = el('button', t('dash.handIn'));
     submit.id = 'handin-submit';
     submit.type = 'submit';
     form.append(answer, quantity, value, submit);
     form.onsubmit = (ev) => {
       ev.preventDefault();
       const v = Number(value.value);
-      if (!answer.value.trim() || !Number.isFinite(v)) { this.toast('write your answer and its value'); return; }
+      if (!answer.value.trim() || !Number.isFinite(v)) { this.toast(t('dash.needAnswer')); return; }
       void this.handIn(answer.value.trim(), quantity.value, v);
     };
     return form;

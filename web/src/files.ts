@@ -5,6 +5,7 @@
 import type { Plots } from './plots';
 import type { PlotBuilder } from './plot_builder';
 import { download } from './share';
+import { t } from './i18n';
 
 /// Units of the built-in plots' series, by their column name in plots.ts.
 const UNITS: Record<string, string> = {
@@ -35,7 +36,7 @@ export function wideCsv(plots: Plots, builder: PlotBuilder | null): string {
     p.allSeries().forEach((s, k) => {
       const at = new Map<number, number>();
       p.xs.forEach((time, r) => at.set(time, p.cols[k][r]));
-      columns.push({ name: s.label, unit: s.unit, at });
+      columns.push({ name: s.name, unit: s.unit, at });
     });
   }
   const times = [...new Set(columns.flatMap((c) => [...c.at.keys()]))].sort((a, b) => a - b);
@@ -68,12 +69,12 @@ export interface FileHooks {
 export function wireFiles(host: HTMLElement, hooks: FileHooks): void {
   const span = document.createElement('span');
   span.className = 'group';
-  span.innerHTML = `<label class="file-open" title="open a scene file (.json) from this computer; or drop one on the page">Open scene <input id="open-scene" type="file" accept=".json,application/json"></label>
-    <button id="download-scene" title="download the current (edited) scene as a scene file">Download scene</button>`;
+  span.innerHTML = `<label class="file-open" title="${t('files.open.title')}">${t('files.open')} <input id="open-scene" type="file" accept=".json,application/json"></label>
+    <button id="download-scene" title="${t('files.download.title')}">${t('files.download')}</button>`;
   host.appendChild(span);
   const input = span.querySelector<HTMLInputElement>('#open-scene')!;
   const read = async (file: File) => {
-    if (file.size > 64 * 1024 * 1024) { hooks.toast(`${file.name}: ${file.size} bytes is too large for a scene file`); return; }
+    if (file.size > 64 * 1024 * 1024) { hooks.toast(t('files.tooLarge', { name: file.name, size: file.size })); return; }
     hooks.open(await file.text(), file.name);
   };
   input.onchange = () => { const f = input.files?.[0]; if (f) void read(f); input.value = ''; };

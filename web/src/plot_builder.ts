@@ -11,6 +11,13 @@ import './hands_on.css';
 import { fmtNum, yRange } from './plots';
 import type { Control, Frame, HelloEvent, Loaded, SimEvent } from './protocol';
 import type { LessonTheory, LoadedWithLesson } from './sliders';
+import { has, t } from './i18n';
+
+/// A quantity's English name (CSV and JSON columns).
+const nameOf = (q: Quantity): string => (q.kind === 'diag' ? q.name : `${q.name} of ${q.kind === 'spring' ? 'spring ' : ''}${q.id}`);
+
+/// A frame diagnostic's name as the builder shows it (its own name where the table has none).
+const diagLabel = (n: string): string => (has(`pb.diag.${n}`) ? t(`pb.diag.${n}` as never) : n);
 
 export const PARTICLE_QUANTITIES: [string, string][] = [['x', 'm'], ['y', 'm'], ['z', 'm'], ['vx', 'm/s'], ['vy', 'm/s'], ['vz', 'm/s'], ['speed', 'm/s']];
 export const SPRING_QUANTITIES: [string, string][] = [['length', 'm'], ['strain', '-']];
@@ -37,7 +44,9 @@ export function watchValues(f: Frame): Float64Array | null {
   return out;
 }
 
-interface Series { q: Quantity; label: string; unit: string; color: string; theory?: 'precession' | 'tilt' }
+/// `label` is shown (in the page's language); `name` is the series' English name, the column of the
+/// CSV and JSON downloads (the same whatever the language).
+interface Series { q: Quantity; label: string; name: string; unit: string; color: string; theory?: 'precession' | 'tilt' }
 
 class CustomPlot {
   readonly box: HTMLDivElement;
@@ -55,9 +64,9 @@ class CustomPlot {
     this.readout.className = 'readout';
     this.hover = document.createElement('div');
     this.hover.className = 'readout hover';
-    this.hover.textContent = 'hover the plot for values';
+    this.hover.textContent = t('pb.hover');
     const remove = document.createElement('button');
-    remove.textContent = 'Remove plot';
+    remove.textContent = t('pb.remove');
     remove.className = 'remove-plot';
     remove.onclick = () => this.onRemove?.();
     this.box.append(this.readout, this.hover, remove);
@@ -65,13 +74,14 @@ class CustomPlot {
   }
   onRemove?: () => void;
   get phase(): boolean { return !(this.x.kind === 'diag' && this.x.name === 't'); }
-  get title(): string { return `${this.series.map((s) => s.label).join(', ')} vs ${this.xLabel}`; }
+  get title(): string { return t('pb.vs', { y: this.series.map((s) => s.label).join(', '), x: this.xLabel }); }
   /// Theory lines drawn (the top's mean precession, its max tilt) for time plots.
   theoryLines(): Series[] {
     if (this.phase) return [];
     const th = this.theory();
     return this.series.filter((s) => s.theory && th[s.theory === 'precession' ? 'mean_precession' : 'max_tilt']).map((s) => ({
-      q: s.q, label: `theory: ${s.theory === 'precession' ? 'rigid mean precession' : 'rigid max tilt'}`, unit: s.unit, color: THEORY_COLOR, theory: s.theory }));
+      q: s.q, label: t(s.theory === 'precession' ? 'pb.theory.precession' : 'pb.theory.tilt'),
+      name: `theory: ${s.theory === 'precession' ? 'rigid mean precession' : 'rigid max tilt'}`, unit: s.unit, color: THEORY_COLOR, theory: s.theory }));
   }
   allSeries(): Series[] { return [...this.series, ...this.theoryLines()]; }
 
@@ -130,7 +140,7 @@ class CustomPlot {
       let lo = Infinity, hi = -Infinity, last = NaN;
       for (const v of c) if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); last = v; }
       const unit = s.unit === '-' ? '' : ` ${s.unit}`;
-      const text = Number.isFinite(last) ? `${fmtNum(last)}${unit} (min ${fmtNum(lo)}, max ${fmtNum(hi)})` : 'none';
+      const text = Number.isFinite(last) ? t('pb.readout', { last: fmtNum(last), unit, lo: fmtNum(lo), hi: fmtNum(hi) }) : t('pb.none');
       return `<span class="ro"><i style="background:${s.color}"></i>${s.label}: ${text}</span>`;
     });
     const html = parts.join(' ');
@@ -142,7 +152,7 @@ class CustomPlot {
     if (left < 0 || top < 0) return;
     const xv = u.posToVal(left, 'x'), yv = u.posToVal(top, 'y');
     if (this.phase) {
-      this.hover.textContent = `at the pointer: ${this.xLabel} = ${fmtNum(xv)} ${this.xUnit}, y = ${fmtNum(yv)}`;
+      this.hover.textContent = t('pb.atPointer', { x: this.xLabel, xv: fmtNum(xv), unit: this.xUnit, yv: fmtNum(yv) });
       return;
     }
     const i = u.cursor.idx;
@@ -168,10 +178,10 @@ export class PlotBuilder {
   constructor(before: HTMLElement, private send: (m: Control) => void, private readOnly: () => boolean) {
     this.box = document.createElement('section');
     this.box.id = 'plot-builder';
-    this.box.innerHTML = `<h3>Plot builder</h3>
-      <div class="pb-row"><label for="pb-y">Plot</label> <select id="pb-y"></select> <select id="pb-y-id" aria-label="particle or spring of the plotted quantity"></select> <select id="pb-y-q" aria-label="quantity of that particle or spring"></select></div>
-      <div class="pb-row"><label for="pb-x">against</label> <select id="pb-x"></select> <select id="pb-x-id" aria-label="particle or spring of the horizontal axis"></select> <select id="pb-x-q" aria-label="quantity of that particle or spring"></select></div>
-      <div class="pb-row"><label for="pb-into">into</label> <select id="pb-into"><option value="new">a new plot</option></select> <button id="pb-add">Add</button></div>
+    this.box.innerHTML = `<h3>${t('pb.title')}</h3>
+      <div class="pb-row"><label for="pb-y">${t('pb.plot')}</label> <select id="pb-y"></select> <select id="pb-y-id" aria-label="${t('pb.yId')}"></select> <select id="pb-y-q" aria-label="${t('pb.q')}"></select></div>
+      <div class="pb-row"><label for="pb-x">${t('pb.against')}</label> <select id="pb-x"></select> <select id="pb-x-id" aria-label="${t('pb.xId')}"></select> <select id="pb-x-q" aria-label="${t('pb.q')}"></select></div>
+      <div class="pb-row"><label for="pb-into">${t('pb.into')}</label> <select id="pb-into"><option value="new">${t('pb.newPlot')}</option></select> <button id="pb-add">${t('pb.add')}</button></div>
       <div id="pb-plots"></div>`;
     before.parentElement!.insertBefore(this.box, before);
     for (const axis of ['y', 'x'] as const) {
@@ -194,8 +204,8 @@ export class PlotBuilder {
     for (const axis of ['y', 'x'] as const) {
       const s = this.sel(`pb-${axis}`);
       const keep = s.value;
-      const opts = this.names.map((n, i) => new Option(`${n} [${this.units[i] ?? '-'}]`, `diag:${n}`));
-      s.replaceChildren(new Option('a particle…', 'particle'), new Option('a spring…', 'spring'), ...opts);
+      const opts = this.names.map((n, i) => new Option(`${diagLabel(n)} [${this.units[i] ?? '-'}]`, `diag:${n}`));
+      s.replaceChildren(new Option(t('pb.aParticle'), 'particle'), new Option(t('pb.aSpring'), 'spring'), ...opts);
       s.value = keep || (axis === 'x' ? 'diag:t' : 'diag:kinetic');
       if (!s.value) s.selectedIndex = 2;
       this.syncPicker(axis);
@@ -211,7 +221,7 @@ export class PlotBuilder {
     if (!(isP || isS) || !m) return;
     if (!keepId) {
       const ids = isP ? m.ids : m.spring_ids;
-      idSel.replaceChildren(...ids.map((id) => new Option(isP ? `particle ${id}` : `spring ${id}`, id)));
+      idSel.replaceChildren(...ids.map((id) => new Option(t(isP ? 'pb.particle' : 'pb.spring', { id }), id)));
       qSel.replaceChildren(...(isP ? PARTICLE_QUANTITIES : SPRING_QUANTITIES).map(([q, u]) => new Option(`${q} [${u}]`, q)));
     }
   }
@@ -226,7 +236,7 @@ export class PlotBuilder {
     if (q.kind === 'diag') return this.units[this.names.indexOf(q.name)] ?? '-';
     return (q.kind === 'particle' ? PARTICLE_QUANTITIES : SPRING_QUANTITIES).find(([n]) => n === q.name)?.[1] ?? '-';
   }
-  private labelOf(q: Quantity): string { return q.kind === 'diag' ? q.name : `${q.name} of ${q.kind === 'spring' ? 'spring ' : ''}${q.id}`; }
+  private labelOf(q: Quantity): string { return q.kind === 'diag' ? diagLabel(q.name) : t(q.kind === 'spring' ? 'pb.ofSpring' : 'pb.of', { q: q.name, id: q.id }); }
 
   private addFromPicker(): void {
     const into = this.sel('pb-into').value;
@@ -236,7 +246,7 @@ export class PlotBuilder {
   /// Add quantity y to plot `index` (-1: a new plot against x). Returns the plot's index.
   add(y: Quantity, x: Quantity | null, index = -1): number {
     let plot = this.plots[index];
-    const s: Series = { q: y, label: this.labelOf(y), unit: this.unitOf(y), color: COLORS[0],
+    const s: Series = { q: y, label: this.labelOf(y), name: nameOf(y), unit: this.unitOf(y), color: COLORS[0],
       theory: y.kind === 'diag' && (y.name === 'precession' || y.name === 'tilt') ? y.name : undefined };
     if (!plot) {
       const xq = x ?? { kind: 'diag', name: 't' };
@@ -256,7 +266,7 @@ export class PlotBuilder {
 
   private fillInto(): void {
     const s = this.sel('pb-into');
-    s.replaceChildren(new Option('a new plot', 'new'), ...this.plots.map((p, i) => new Option(`plot ${i + 1}: ${p.title}`, String(i))));
+    s.replaceChildren(new Option(t('pb.newPlot'), 'new'), ...this.plots.map((p, i) => new Option(t('pb.plotN', { n: i + 1, title: p.title }), String(i))));
   }
 
   /// Ask the core for every particle / spring series the plots use.

@@ -4,6 +4,7 @@
 // before that time; Resume plays on from there, bit-identically to a run that never went back.
 import type { SimClient } from './app';
 import type { Frame, SnapshotEvent } from './protocol';
+import { localDecimal, t } from './i18n';
 
 const SEEK_MS = 80;  // at most ~12 seeks per second while the slider moves
 
@@ -17,15 +18,15 @@ export class Scrubber {
 
   constructor(parent: HTMLElement, private client: () => SimClient, private readOnly: () => boolean) {
     const h = document.createElement('h3');
-    h.textContent = 'Time';
+    h.textContent = t('scrub.title');
     const label = document.createElement('label');
-    label.append('History ');
+    label.append(`${t('scrub.history')} `);
     this.slider = Object.assign(document.createElement('input'), { id: 'scrub', type: 'range', min: '0', max: '0', step: '0.01', value: '0' });
-    this.slider.setAttribute('aria-label', 'history: simulated time to go back to');
+    this.slider.setAttribute('aria-label', t('scrub.label'));
     label.append(this.slider);
     this.text = Object.assign(document.createElement('div'), { id: 'scrub-text', className: 'muted' });
     const row = Object.assign(document.createElement('div'), { className: 'row' });
-    const resume = Object.assign(document.createElement('button'), { id: 'scrub-resume', type: 'button', textContent: 'Resume from here' });
+    const resume = Object.assign(document.createElement('button'), { id: 'scrub-resume', type: 'button', textContent: t('scrub.resume') });
     resume.onclick = () => { this.scrubbing = false; if (!this.readOnly()) this.client().send({ type: 'play' }); };
     row.append(resume);
     this.slider.oninput = () => { this.scrubbing = true; this.seekSoon(); };
@@ -33,8 +34,8 @@ export class Scrubber {
     const snapRow = Object.assign(document.createElement('div'), { className: 'row' });
     const name = Object.assign(document.createElement('input'), { id: 'snap-name', type: 'text', value: 'A', size: 8 });
     const nameLabel = document.createElement('label');
-    nameLabel.append('Snapshot name ', name);
-    const save = Object.assign(document.createElement('button'), { id: 'snap-save', type: 'button', textContent: 'Save snapshot' });
+    nameLabel.append(`${t('scrub.snapName')} `, name);
+    const save = Object.assign(document.createElement('button'), { id: 'snap-save', type: 'button', textContent: t('scrub.save') });
     save.onclick = () => void this.save(name.value.trim() || 'default');
     snapRow.append(nameLabel, save);
     this.list = Object.assign(document.createElement('div'), { id: 'snap-list', className: 'row' });
@@ -61,7 +62,7 @@ export class Scrubber {
 
   private showNames(names: string[]): void {
     this.list.replaceChildren(...names.filter((n) => n !== 'good').map((n) => {
-      const b = Object.assign(document.createElement('button'), { type: 'button', className: 'snap-restore', textContent: `Restore ${n}` });
+      const b = Object.assign(document.createElement('button'), { type: 'button', className: 'snap-restore', textContent: t('scrub.restore', { name: n }) });
       b.onclick = () => { if (!this.readOnly()) this.client().send({ type: 'restore', name: n }); };
       return b;
     }));
@@ -70,11 +71,11 @@ export class Scrubber {
   /// Follow the run: the slider spans the history, and sits at the current time.
   update(f: Frame): void {
     const t0 = f.named.history_t0, t1 = f.named.history_t1;
-    if (!Number.isFinite(t0) || !Number.isFinite(t1)) { this.text.textContent = 'history: –'; return; }
+    if (!Number.isFinite(t0) || !Number.isFinite(t1)) { this.text.textContent = t('scrub.none'); return; }
     this.slider.min = String(t0);
     this.slider.max = String(t1);
     if (f.status === 'playing') this.scrubbing = false;
     if (!this.scrubbing && document.activeElement !== this.slider) this.slider.value = String(f.t);
-    this.text.textContent = `history ${t0.toFixed(2)} – ${t1.toFixed(2)} s, at t = ${f.t.toFixed(3)} s`;
+    this.text.textContent = t('scrub.text', { t0: localDecimal(t0.toFixed(2)), t1: localDecimal(t1.toFixed(2)), t: localDecimal(f.t.toFixed(3)) });
   }
 }

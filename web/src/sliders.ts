@@ -6,6 +6,8 @@
 import './hands_on.css';
 import { fmtNum } from './plots';
 import type { Control, Loaded } from './protocol';
+import { locale, t } from './i18n';
+import { lessonFiles, type LessonTranslation } from './lessons';
 
 export interface LessonParam {
   name: string; label: string; unit: string; min: number; max: number; default: number;
@@ -30,17 +32,23 @@ export function fromPos(p: LessonParam, pos: number): number {
   return Number(v.toPrecision(4));
 }
 
+/// The loaded lesson's texts in the page's language (lesson.xx.json), if it has them.
+function translationOf(id: string | undefined): LessonTranslation | undefined {
+  return id ? lessonFiles().find((l) => l.id === id)?.translations[locale()]?.meta : undefined;
+}
+
 export class Sliders {
   readonly box: HTMLElement;
   private list: HTMLElement;
   private theoryBox: HTMLElement;
   private params: LessonParam[] = [];
+  private tr: LessonTranslation | undefined;
 
   constructor(before: HTMLElement, private send: (m: Control) => void, private readOnly: () => boolean) {
     this.box = document.createElement('section');
     this.box.id = 'sliders';
     this.box.hidden = true;
-    this.box.innerHTML = '<h3>Lesson parameters</h3><div class="slider-list"></div><div id="lesson-theory" class="theory-readout"></div>';
+    this.box.innerHTML = `<h3>${t('slider.title')}</h3><div class="slider-list"></div><div id="lesson-theory" class="theory-readout"></div>`;
     before.parentElement!.insertBefore(this.box, before);
     this.list = this.box.querySelector('.slider-list')!;
     this.theoryBox = this.box.querySelector('#lesson-theory')!;
@@ -49,6 +57,7 @@ export class Sliders {
   /// The parameters and theory of a `loaded` event (nothing shown for a scene not from a lesson).
   show(m: LoadedWithLesson): void {
     this.params = m.parameters ?? [];
+    this.tr = translationOf(m.source?.lesson);
     this.box.hidden = this.params.length === 0;
     this.list.replaceChildren(...this.params.map((p) => this.row(p)));
     this.showTheory(m.theory ?? {});
@@ -70,10 +79,11 @@ export class Sliders {
     div.dataset.param = p.name;
     const id = `param-${p.name}`;
     const unit = p.unit && p.unit !== '-' ? ` [${p.unit}]` : '';
-    div.innerHTML = `<label for="${id}">${p.label} (${p.name})${unit} <span class="kind">${p.live ? 'live' : 'restarts the run'}</span></label>
+    const label = this.tr?.parameters?.[p.name] ?? p.label;
+    div.innerHTML = `<label for="${id}">${label} (${p.name})${unit} <span class="kind">${p.live ? t('slider.live') : t('slider.restarts')}</span></label>
       <div class="slider-row"><input id="${id}" type="range" min="0" max="${STEPS}" step="1">
-      <input id="${id}-value" type="number" step="any" min="${p.min}" max="${p.max}" aria-label="${p.label} value${unit}"></div>
-      <div class="range muted">${fmtNum(p.min, 4)} … ${fmtNum(p.max, 4)}${p.unit && p.unit !== '-' ? ` ${p.unit}` : ''}${p.scale === 'log' ? ' (log scale)' : ''}</div>`;
+      <input id="${id}-value" type="number" step="any" min="${p.min}" max="${p.max}" aria-label="${t('slider.value', { label, unit })}"></div>
+      <div class="range muted">${fmtNum(p.min, 4)} … ${fmtNum(p.max, 4)}${p.unit && p.unit !== '-' ? ` ${p.unit}` : ''}${p.scale === 'log' ? t('slider.log') : ''}</div>`;
     const range = div.querySelector<HTMLInputElement>(`#${id}`)!;
     const num = div.querySelector<HTMLInputElement>(`#${id}-value`)!;
     range.setAttribute('aria-valuetext', `${p.value} ${p.unit}`);
@@ -81,7 +91,7 @@ export class Sliders {
     range.onchange = () => this.set(p, fromPos(p, Number(range.value)));
     num.onchange = () => {
       const v = Number(num.value);
-      if (!Number.isFinite(v) || v < p.min || v > p.max) { num.setCustomValidity(`between ${p.min} and ${p.max}`); num.reportValidity(); return; }
+      if (!Number.isFinite(v) || v < p.min || v > p.max) { num.setCustomValidity(t('slider.between', { min: p.min, max: p.max })); num.reportValidity(); return; }
       num.setCustomValidity('');
       this.set(p, v);
     };
@@ -105,9 +115,10 @@ export class Sliders {
   }
 
   private showTheory(theory: LessonTheory): void {
-    const rows = Object.entries(theory).map(([name, t]) => {
-      const tol = t.tolerance !== null ? ` (± ${fmtNum(t.tolerance * 100, 2)} %)` : t.tolerance_abs !== null ? ` (± ${fmtNum(t.tolerance_abs, 2)} ${t.unit})` : '';
-      return `<div class="theory" data-observable="${name}">theory: ${t.label} = <b>${fmtNum(t.value, 6)}</b> ${t.unit === '-' ? '' : t.unit}${tol}</div>`;
+    const rows = Object.entries(theory).map(([name, th]) => {
+      const tol = th.tolerance !== null ? ` (± ${fmtNum(th.tolerance * 100, 2)} %)` : th.tolerance_abs !== null ? ` (± ${fmtNum(th.tolerance_abs, 2)} ${th.unit})` : '';
+      const label = this.tr?.observables?.[name] ?? th.label;
+      return `<div class="theory" data-observable="${name}">${t('slider.theory', { label })} <b>${fmtNum(th.value, 6)}</b> ${th.unit === '-' ? '' : th.unit}${tol}</div>`;
     });
     this.theoryBox.innerHTML = rows.join('');
   }

@@ -5,6 +5,7 @@
 // a full circle once that angle passes one turn. A readout gives the spin and the angle per frame.
 import * as THREE from 'three';
 import type { Frame, Loaded } from './protocol';
+import { localDecimal, t } from './i18n';
 
 const SEGMENTS = 24;      // per arc
 const COLOR = 0x7fd4ff;
@@ -24,8 +25,8 @@ export class SpinBlur {
     this.lines.visible = false;
     scene.add(this.lines);
     const label = document.createElement('label');
-    label.title = 'draw the arc each particle swept since the last frame shown, so a fast spin does not alias into a slow or backward one';
-    label.innerHTML = '<input id="spin-blur" type="checkbox"> spin blur';
+    label.title = t('spin.title');
+    label.innerHTML = `<input id="spin-blur" type="checkbox"> ${t('spin.blur')}`;
     this.toggle = label.querySelector('input')!;
     this.toggle.onchange = () => { this.enabled = this.toggle.checked; this.lines.visible = false; };
     this.readout = document.createElement('span');
@@ -45,7 +46,7 @@ export class SpinBlur {
     else if (!(f.t >= this.lastT)) this.sweep = 0;
     this.lastT = f.t;
     const turns = Math.abs(spin) / (2 * Math.PI);
-    this.readout.textContent = `spin ${spin.toFixed(1)} rad/s = ${turns.toFixed(2)} turns/s; ${(this.sweep * 180 / Math.PI).toFixed(0)}° between frames shown`;
+    this.readout.textContent = t('spin.readout', { spin: localDecimal(spin.toFixed(1)), turns: localDecimal(turns.toFixed(2)), deg: (this.sweep * 180 / Math.PI).toFixed(0) });
     if (!this.enabled) { this.lines.visible = false; return; }
     const p = f.positions;
     const v = new THREE.Vector3().fromArray(p, 3 * iv);

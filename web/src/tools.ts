@@ -9,6 +9,7 @@ import type { SimClient } from './app';
 import { DragTool } from './drag';
 import { Scrubber } from './scrubber';
 import type { View3D } from './view3d';
+import { localDecimal, t } from './i18n';
 
 const COM_TRAIL = 600;  // points of the centre-of-mass trail
 
@@ -35,7 +36,7 @@ function num(id: string, value: string, step = 'any'): HTMLInputElement {
   return el('input', { id, type: 'number', step, value });
 }
 function fmt(x: number | undefined, digits = 6): string {
-  return x === undefined || !Number.isFinite(x) ? '–' : Number(x.toPrecision(digits)).toString();
+  return x === undefined || !Number.isFinite(x) ? '–' : localDecimal(Number(x.toPrecision(digits)).toString());
 }
 
 export class HandsOn {
@@ -103,37 +104,37 @@ export class HandsOn {
 
   private build(): void {
     const r = this.root;
-    r.append(el('h3', {}, 'Hands on'));
+    r.append(el('h3', {}, t('ho.title')));
     // drag
     const dragOn = el('input', { id: 'drag-on', type: 'checkbox', checked: '' });
     dragOn.onchange = () => { this.drag.enabled = dragOn.checked; };
-    r.append(labelled('', dragOn, 'drag particles with the pointer (press on the body and pull: the nearest free particle is grabbed)'));
+    r.append(labelled('', dragOn, t('ho.drag')));
     // step and rate
     const steps = el('div', { class: 'row' });
-    const stepFrame = button('step-frame', 'Step 1 frame', 'advance 1/30 s of simulated time');
-    const step10 = button('step-10ms', 'Step 10 ms', 'advance 10 ms of simulated time');
-    const stepPeriod = button('step-period', 'Step 1 period', 'advance one measured period');
+    const stepFrame = button('step-frame', t('ho.stepFrame'), t('ho.stepFrame.title'));
+    const step10 = button('step-10ms', t('ho.step10'), t('ho.step10.title'));
+    const stepPeriod = button('step-period', t('ho.stepPeriod'), t('ho.stepPeriod.title'));
     stepFrame.onclick = () => this.stepBy(1 / 30);
     step10.onclick = () => this.stepBy(0.01);
     stepPeriod.onclick = () => { const p = this.client().frame?.named.period; if (p && Number.isFinite(p)) this.stepBy(p); };
     steps.append(stepFrame, step10, stepPeriod);
     r.append(steps);
-    const rates = el('div', { class: 'row', role: 'group', 'aria-label': 'rate presets' });
-    rates.append(el('span', { class: 'muted' }, 'Rate'));
+    const rates = el('div', { class: 'row', role: 'group', 'aria-label': t('ho.rates') });
+    rates.append(el('span', { class: 'muted' }, t('ho.rate')));
     for (const [label, v, id] of [['1/100', 0.01, 'rate-1-100'], ['1/10', 0.1, 'rate-1-10'], ['1/2', 0.5, 'rate-1-2'], ['1', 1, 'rate-1']] as const) {
-      const b = button(id, label, `${v} x real time`);
+      const b = button(id, label, t('ho.rate.title', { v }));
       b.onclick = () => this.setRate(v);
       rates.append(b);
     }
     r.append(rates);
     const slider = el('input', { id: 'rate-slider', type: 'range', min: '-3', max: '1', step: '0.1', value: '0' });
     slider.oninput = () => this.setRate(Number((10 ** Number(slider.value)).toPrecision(3)));
-    r.append(labelled('Slow motion', slider), el('span', { id: 'rate-text', class: 'muted' }, '1 x real time'));
+    r.append(labelled(t('ho.slowMotion'), slider), el('span', { id: 'rate-text', class: 'muted' }, t('ho.rateText', { rate: 1 })));
     // readouts
     const src = el('select', { id: 'measure-source' });
-    src.append(el('option', { value: '' }, 'centre of mass'), el('option', { value: 'selected' }, 'first selected particle'));
+    src.append(el('option', { value: '' }, t('ho.src.com')), el('option', { value: 'selected' }, t('ho.src.selected')));
     const axis = el('select', { id: 'measure-axis' });
-    for (const a of ['auto', 'x', 'y', 'z']) axis.append(el('option', { value: a }, a));
+    for (const a of ['auto', 'x', 'y', 'z']) axis.append(el('option', { value: a }, a === 'auto' ? t('ho.axis.auto') : a));
     const measure = () => {
       const m = this.client().model;
       const first = [...this.selParticles][0];
@@ -143,30 +144,30 @@ export class HandsOn {
     src.onchange = measure;
     axis.onchange = measure;
     const ro = el('div', { id: 'readouts', class: 'readout' });
-    ro.append(el('div', { id: 'readout-period' }, 'period –'), el('div', { id: 'readout-nutation' }, ''),
-      el('div', { id: 'readout-precession' }, ''), el('div', { id: 'readout-work' }, 'work by the hand –'));
-    r.append(labelled('Period of', src), labelled('along', axis), ro);
+    ro.append(el('div', { id: 'readout-period' }, t('ho.period.none')), el('div', { id: 'readout-nutation' }, ''),
+      el('div', { id: 'readout-precession' }, ''), el('div', { id: 'readout-work' }, t('ho.work.none')));
+    r.append(labelled(t('ho.periodOf'), src), labelled(t('ho.along'), axis), ro);
     // view tools
     const com = el('input', { id: 'com-on', type: 'checkbox' });
     com.onchange = () => { this.comCount = 0; };
     const rulerOn = el('input', { id: 'ruler-on', type: 'checkbox' });
-    r.append(labelled('', com, 'centre-of-mass marker and trail'), labelled('', rulerOn, 'ruler: distance between the first two selected particles'));
+    r.append(labelled('', com, t('ho.com')), labelled('', rulerOn, t('ho.ruler')));
     const watch = el('div', { class: 'row' });
-    const wt = button('stopwatch-toggle', 'Start stopwatch', 'measures simulated time');
-    const wr = button('stopwatch-reset', 'Reset stopwatch');
+    const wt = button('stopwatch-toggle', t('ho.watch.start'), t('ho.watch.title'));
+    const wr = button('stopwatch-reset', t('ho.watch.reset'));
     wt.onclick = () => {
-      const t = this.client().frame?.t ?? 0, w = this.watch;
-      if (w.running) { w.running = false; w.stop = t; } else { w.start = t - (w.stop - w.start); w.running = true; }
-      wt.textContent = w.running ? 'Stop stopwatch' : 'Start stopwatch';
+      const now = this.client().frame?.t ?? 0, w = this.watch;
+      if (w.running) { w.running = false; w.stop = now; } else { w.start = now - (w.stop - w.start); w.running = true; }
+      wt.textContent = w.running ? t('ho.watch.stop') : t('ho.watch.start');
     };
     wr.onclick = () => { const t = this.client().frame?.t ?? 0; this.watch.start = this.watch.stop = t; };
     watch.append(wt, wr);
     r.append(watch);
     // selection and bulk edits
-    r.append(el('h3', {}, 'Select and edit'));
-    r.append(el('div', { id: 'sel-text', class: 'muted' }, 'shift-click or shift-drag a box in the view to select'));
+    r.append(el('h3', {}, t('ho.select')));
+    r.append(el('div', { id: 'sel-text', class: 'muted' }, t('ho.selHint')));
     const selRow = el('div', { class: 'row' });
-    const allS = button('sel-all-springs', 'All springs'), allP = button('sel-all-particles', 'All particles'), clear = button('sel-clear', 'Clear');
+    const allS = button('sel-all-springs', t('ho.allSprings')), allP = button('sel-all-particles', t('ho.allParticles')), clear = button('sel-clear', t('ho.clear'));
     allS.onclick = () => { const m = this.client().model; if (m) m.springs.forEach((_, i) => this.selSprings.add(i)); this.selChanged(); };
     allP.onclick = () => { const m = this.client().model; if (m) m.ids.forEach((_, i) => this.selParticles.add(i)); this.selChanged(); };
     clear.onclick = () => { this.selParticles.clear(); this.selSprings.clear(); this.selChanged(); };
@@ -175,27 +176,27 @@ export class HandsOn {
     const kf = num('bulk-kfactor', '2'), kv = num('bulk-k', '1e5'), cv = num('bulk-c', '0'), mv = num('bulk-m', '0.1');
     const springIds = () => { const m = this.client().model; return m ? [...this.selSprings].sort((a, b) => a - b).map((i) => m.spring_ids[i]) : []; };
     const particleIds = () => { const m = this.client().model; return m ? [...this.selParticles].sort((a, b) => a - b).map((i) => m.ids[i]) : []; };
-    const needS = (f: (ids: string[]) => void) => () => { const ids = springIds(); if (ids.length) f(ids); else this.toast('select springs first'); };
-    const needP = (f: (ids: string[]) => void) => () => { const ids = particleIds(); if (ids.length) f(ids); else this.toast('select particles first'); };
+    const needS = (f: (ids: string[]) => void) => () => { const ids = springIds(); if (ids.length) f(ids); else this.toast(t('ho.needSprings')); };
+    const needP = (f: (ids: string[]) => void) => () => { const ids = particleIds(); if (ids.length) f(ids); else this.toast(t('ho.needParticles')); };
     const row = (...els: El[]) => { const d = el('div', { class: 'row' }); d.append(...els); return d; };
-    const sk = button('bulk-scale-k', 'Multiply k'), setk = button('bulk-set-k', 'Set k'), setc = button('bulk-set-c', 'Set c');
+    const sk = button('bulk-scale-k', t('ho.scaleK')), setk = button('bulk-set-k', t('ho.setK')), setc = button('bulk-set-c', t('ho.setC'));
     sk.onclick = needS((ids) => this.edit([{ op: 'set_springs', ids, scale_k: Number(kf.value) }]));
     setk.onclick = needS((ids) => this.edit([{ op: 'set_springs', ids, k: Number(kv.value) }]));
     setc.onclick = needS((ids) => this.edit([{ op: 'set_springs', ids, c: Number(cv.value) }]));
-    const setm = button('bulk-set-m', 'Set m'), pin = button('bulk-pin', 'Pin'), unpin = button('bulk-unpin', 'Unpin');
+    const setm = button('bulk-set-m', t('ho.setM')), pin = button('bulk-pin', t('ho.pin')), unpin = button('bulk-unpin', t('ho.unpin'));
     setm.onclick = needP((ids) => this.edit([{ op: 'set_particles', ids, m: Number(mv.value) }]));
     pin.onclick = needP((ids) => this.edit([{ op: 'set_particles', ids, pinned: true }]));
     unpin.onclick = needP((ids) => this.edit([{ op: 'set_particles', ids, pinned: false }]));
     r.append(row(labelled('k ×', kf), sk), row(labelled('k', kv, 'N/m'), setk), row(labelled('c', cv, 'kg/s'), setc),
       row(labelled('m', mv, 'kg'), setm), row(pin, unpin));
     // build
-    r.append(el('h3', {}, 'Build'));
+    r.append(el('h3', {}, t('ho.build')));
     const add = el('input', { id: 'build-add', type: 'checkbox' });
     add.onchange = () => { this.drag.enabled = !add.checked && (this.q('drag-on') as HTMLInputElement).checked; };
     const bm = num('build-m', '0.1'), bk = num('build-k', '1e4');
-    const connect = button('build-connect', 'Connect the two selected'), del = button('build-delete', 'Delete selected');
+    const connect = button('build-connect', t('ho.connect')), del = button('build-delete', t('ho.delete'));
     connect.onclick = needP((ids) => {
-      if (ids.length !== 2) { this.toast('select exactly two particles to connect'); return; }
+      if (ids.length !== 2) { this.toast(t('ho.needTwo')); return; }
       this.edit([{ op: 'add_spring', a: ids[0], b: ids[1], k: Number(bk.value) }]);
     });
     del.onclick = () => {
@@ -207,22 +208,22 @@ export class HandsOn {
       this.edit([...springs, ...p]);
       this.selParticles.clear(); this.selSprings.clear(); this.selChanged();
     };
-    r.append(labelled('', add, 'click in the view adds a particle'), row(labelled('m', bm, 'kg')),
+    r.append(labelled('', add, t('ho.add')), row(labelled('m', bm, 'kg')),
       row(labelled('k', bk, 'N/m'), connect), row(del));
     // planes
-    r.append(el('h3', {}, 'Planes'));
+    r.append(el('h3', {}, t('ho.planes')));
     const pi = el('select', { id: 'plane-index' });
     const pf = num('plane-friction', '0'), ps = num('plane-strength', '0.001'), pd = num('plane-damping', '0'), pr = num('plane-reach', '0.05');
     const pn = el('input', { id: 'plane-normal', type: 'text', value: '0, 0, 1', size: '10' });
-    const apply = button('plane-apply', 'Apply to plane');
+    const apply = button('plane-apply', t('ho.apply'));
     pi.onchange = () => this.showPlane();
     apply.onclick = () => {
       const normal = pn.value.split(',').map((x) => Number(x.trim()));
       this.edit([{ op: 'set_plane', index: Number(pi.value), friction: Number(pf.value), strength: Number(ps.value),
         damping: Number(pd.value), reach: Number(pr.value), normal }]);
     };
-    r.append(labelled('Plane', pi), labelled('friction μ', pf), labelled('strength K', ps, 'N m²'), labelled('damping', pd, 'kg/s'),
-      labelled('reach Δ', pr, 'm'), labelled('normal', pn), row(apply));
+    r.append(labelled(t('ho.plane'), pi), labelled(t('ho.friction'), pf), labelled(t('ho.strength'), ps, 'N m²'), labelled(t('ho.damping'), pd, 'kg/s'),
+      labelled(t('ho.reach'), pr, 'm'), labelled(t('ho.normal'), pn), row(apply));
   }
 
   private showPlane(): void {
@@ -255,7 +256,7 @@ export class HandsOn {
       for (const i of this.selParticles) if (i >= m.ids.length) this.selParticles.delete(i);
       for (const i of this.selSprings) if (i >= m.springs.length) this.selSprings.delete(i);
     }
-    this.q('sel-text').textContent = `selected: ${this.selParticles.size} particles, ${this.selSprings.size} springs`;
+    this.q('sel-text').textContent = t('ho.selected', { p: this.selParticles.size, s: this.selSprings.size });
   }
 
   // ---- pointer: shift-click toggles, shift-drag selects a box, a click in build mode adds ----
@@ -325,7 +326,7 @@ export class HandsOn {
     if (m.revision !== this.modelRev) {  // a new model: plane list, selection bounds
       this.modelRev = m.revision;
       const pi = this.q<HTMLSelectElement>('plane-index'), keep = pi.value;
-      pi.replaceChildren(...m.planes.map((_, i) => el('option', { value: String(i) }, `plane ${i}`)));
+      pi.replaceChildren(...m.planes.map((_, i) => el('option', { value: String(i) }, t('ho.planeN', { i }))));
       if (keep && Number(keep) < m.planes.length) pi.value = keep;
       this.showPlane();
       this.selChanged();
@@ -334,11 +335,11 @@ export class HandsOn {
     this.lastSeq = f.seq;
     const d = f.named, pos = f.positions;
     this.scrubber.update(f);
-    this.q('readout-period').textContent = `period ${fmt(d.period)} s`;
-    this.q('readout-nutation').textContent = Number.isFinite(d.nutation_period) ? `nutation period ${fmt(d.nutation_period)} s` : '';
-    this.q('readout-precession').textContent = Number.isFinite(d.precession_rate) ? `precession rate ${fmt(d.precession_rate)} rad/s` : '';
-    this.q('readout-work').textContent = `work by the hand ${fmt(d.work, 4)} J (drag spring ${fmt(d.drag, 4)} J)`;
-    this.q('rate-text').textContent = `${fmt(c.rate, 3)} x real time`;
+    this.q('readout-period').textContent = t('ho.period', { v: fmt(d.period) });
+    this.q('readout-nutation').textContent = Number.isFinite(d.nutation_period) ? t('ho.nutation', { v: fmt(d.nutation_period) }) : '';
+    this.q('readout-precession').textContent = Number.isFinite(d.precession_rate) ? t('ho.precession', { v: fmt(d.precession_rate) }) : '';
+    this.q('readout-work').textContent = t('ho.work', { w: fmt(d.work, 4), d: fmt(d.drag, 4) });
+    this.q('rate-text').textContent = t('ho.rateText', { rate: fmt(c.rate, 3) });
     // selection markers
     const sel = [...this.selParticles].filter((i) => i < m.ids.length);
     const sp = new Float32Array(3 * (sel.length + 2 * this.selSprings.size));
@@ -366,18 +367,18 @@ export class HandsOn {
     }
     // overlay: period, stopwatch, ruler
     const lines: string[] = [];
-    if (Number.isFinite(d.period)) lines.push(`T = ${fmt(d.period)} s`);
+    if (Number.isFinite(d.period)) lines.push(t('ho.overlay.period', { v: fmt(d.period) }));
     const w = this.watch, shown = (w.running ? f.t : w.stop) - w.start;
-    if (w.running || shown > 0) lines.push(`stopwatch ${shown.toFixed(3)} s`);
+    if (w.running || shown > 0) lines.push(t('ho.overlay.watch', { v: localDecimal(shown.toFixed(3)) }));
     const rulerOn = (this.q('ruler-on') as HTMLInputElement).checked && sel.length >= 2;
     this.ruler.visible = rulerOn;
     if (rulerOn) {
       const [a, b] = sel;
       const pa = new THREE.Vector3().fromArray(pos, 3 * a), pb = new THREE.Vector3().fromArray(pos, 3 * b);
       this.ruler.geometry.setFromPoints([pa, pb]);
-      lines.push(`ruler ${m.ids[a]}–${m.ids[b]}: ${pa.distanceTo(pb).toFixed(4)} m`);
+      lines.push(t('ho.overlay.ruler', { a: m.ids[a], b: m.ids[b], d: localDecimal(pa.distanceTo(pb).toFixed(4)) }));
     }
-    if (Number.isFinite(d.work) && d.work !== 0) lines.push(`W_hand = ${fmt(d.work, 4)} J`);
+    if (Number.isFinite(d.work) && d.work !== 0) lines.push(t('ho.overlay.work', { w: fmt(d.work, 4) }));
     this.overlay.textContent = lines.join('  ·  ');
     this.overlay.hidden = lines.length === 0;
   }

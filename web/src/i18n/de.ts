@@ -1,5 +1,6 @@
 // Deutsch: the page's controls (the same keys as en.ts; a missing key falls back to English).
 import type { Key, Msg } from './en';
+import { handsOnDe } from './hands_on';
 
 export const de: Partial<Record<Key, Msg>> = {
   'page.title': 'hooke: starre Körper aus Federn',
@@ -166,4 +167,5 @@ export const de: Partial<Record<Key, Msg>> = {
   'series.lz': 'L_z',
   'readout.zero': '= 0',
   'warn.prefix': '⚠ {message}',
+  ...handsOnDe,
 };

@@ -1,6 +1,7 @@
 // English: the page's reference table. Every key of the page is here; the other languages'
 // tables are checked against it (same keys, same placeholders) and fall back to it.
 // Placeholders and plural forms: see web/src/i18n.ts.
+import { handsOnEn } from './hands_on';
 
 /// One entry: a text, or plural forms by Intl.PluralRules category (chosen by the `count` parameter).
 export type Msg = string | { zero?: string; one?: string; two?: string; few?: string; many?: string; other: string };
@@ -215,6 +216,8 @@ export const en = {
   'error.forbidden': 'not allowed',
   'error.internal': 'internal error of the server',
   'error.generic': 'error: {message}',
+  // ---- hands-on modules and the class dashboard (hands_on.ts) ----
+  ...handsOnEn,
 } satisfies Record<string, Msg>;
 
 export type Key = keyof typeof en;

@@ -1,5 +1,6 @@
 // Español: the whole page (the same keys as en.ts).
 import type { Key, Msg } from './en';
+import { handsOnEs } from './hands_on';
 
 export const es: Record<Key, Msg> = {
   // ---- barra superior ----
@@ -209,4 +210,5 @@ export const es: Record<Key, Msg> = {
   'error.forbidden': 'no permitido',
   'error.internal': 'error interno del servidor',
   'error.generic': 'error: {message}',
+  ...handsOnEs,
 };
