@@ -200,6 +200,10 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
   const helpBtn = el('button', { id: 'help-open', type: 'button', title: ta('help.button.title'), 'aria-haspopup': 'dialog', 'aria-keyshortcuts': 'Shift+?' }, ta('help.button'));
   const themeBtn = el('button', { id: 'theme-toggle', type: 'button', title: ta('theme.button.title'), 'aria-pressed': String(currentTheme() === 'light') }, ta('theme.button'));
   bar.append(themeBtn, helpBtn);
+  // a phone's top bar (style.css, max-width 480px): the lesson picker and "More", which shows the rest
+  const moreBtn = el('button', { id: 'bar-more', type: 'button', title: ta('bar.more.title'), 'aria-expanded': 'false', 'aria-controls': 'bar' }, ta('bar.more'));
+  bar.querySelector('label:has(#lesson)')?.after(moreBtn);
+  moreBtn.onclick = () => moreBtn.setAttribute('aria-expanded', String(bar.classList.toggle('open')));
   themeBtn.onclick = () => setTheme(currentTheme() === 'light' ? 'dark' : 'light', true);
   onThemeChange((t) => {
     themeBtn.setAttribute('aria-pressed', String(t === 'light'));
@@ -397,6 +401,7 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
     $('accuracy-target').setAttribute('aria-label', ta('accuracy.target'));
     helpBtn.textContent = ta('help.button'); helpBtn.title = ta('help.button.title');
     themeBtn.textContent = ta('theme.button'); themeBtn.title = ta('theme.button.title');
+    moreBtn.textContent = ta('bar.more'); moreBtn.title = ta('bar.more.title');
     fillHelp();
     pickLabel.textContent = ta('model.label');
     modelSeen = {};

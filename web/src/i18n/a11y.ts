@@ -90,6 +90,8 @@ const en = {
   'compare.integrator': 'Integrator to compare with',
   'accuracy.target': 'Accuracy target in metres',
   'side.label': 'Controls',
+  'bar.more': 'More',
+  'bar.more.title': 'the other controls of the top bar: mode, class, language, share and files',
   'legend.autoShort': 'auto',
 } satisfies Record<string, Msg>;
 
@@ -182,6 +184,8 @@ const es: Record<A11yKey, Msg> = {
   'compare.integrator': 'Integrador con el que comparar',
   'accuracy.target': 'Precisión deseada en metros',
   'side.label': 'Controles',
+  'bar.more': 'Más',
+  'bar.more.title': 'los demás controles de la barra superior: modo, clase, idioma, compartir y archivos',
   'legend.autoShort': 'automática',
 };
 
@@ -272,6 +276,8 @@ const de: Record<A11yKey, Msg> = {
   'compare.integrator': 'Integrator zum Vergleich',
   'accuracy.target': 'Genauigkeitsziel in Metern',
   'side.label': 'Bedienelemente',
+  'bar.more': 'Mehr',
+  'bar.more.title': 'die übrigen Bedienelemente der oberen Leiste: Modus, Klasse, Sprache, Teilen und Dateien',
   'legend.autoShort': 'automatisch',
 };
 
