@@ -64,4 +64,4 @@ hooke_browser_suite(web_a11y a11y.test.mjs LABELS open SERVER SHOTS)
 hooke_browser_suite(web_plots_files plots_files.test.mjs LABELS open SERVER)
 # web_i18n: the page's languages (labels web, slow): string tables, ?lang= and the picker, no English
 # left on the Spanish page for the translated lessons, the core's coded messages in Spanish
-hooke_browser_suite(web_i18n i18n.test.mjs LABELS open SHOTS)
+hooke_browser_suite(web_i18n i18n.test.mjs SHOTS)

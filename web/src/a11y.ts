@@ -12,6 +12,7 @@ import type { Frame, Status } from './protocol';
 import type { View3D } from './view3d';
 import { fmtNumber, onLocaleChange } from './i18n';
 import { advisorText } from './i18n_page';
+import { lessonFiles, lessonTitle } from './lessons';
 import { ta, type A11yKey } from './i18n/a11y';
 import { cssOf, strainRgb, strainScale } from './strain_palette';
 import { currentTheme, initTheme, onThemeChange, setTheme } from './theme';
@@ -351,7 +352,11 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
     const ed = [...c.events].reverse().find((e) => e.type === 'edited');
     fillModel(ed);
     if (pick.value !== selValue() && document.activeElement !== pick) pick.value = [...pick.options].some((o) => o.value === selValue()) ? selValue() : '';
-    if (c.model && c.model !== lastModel && c.model.reason === 'load') announce(ta('live.loaded', { name: c.model.name }));
+    if (c.model && c.model !== lastModel && c.model.reason === 'load') {
+      // a lesson by its title in the page's language, another scene by its own name
+      const l = c.model.source?.lesson ? lessonFiles().find((x) => x.id === c.model!.source!.lesson) : undefined;
+      announce(ta('live.loaded', { name: l ? lessonTitle(l) : c.model.name }));
+    }
     lastModel = c.model;
     if (c.status !== lastStatus) {
       if (lastStatus !== '' || c.status === 'playing') {

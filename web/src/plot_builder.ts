@@ -11,13 +11,14 @@ import './hands_on.css';
 import { fmtNum, yRange } from './plots';
 import type { Control, Frame, HelloEvent, Loaded, SimEvent } from './protocol';
 import type { LessonTheory, LoadedWithLesson } from './sliders';
-import { has, t } from './i18n';
+import { locale, t } from './i18n';
+import { diagnosticLabels } from './i18n/hands_on';
 
 /// A quantity's English name (CSV and JSON columns).
 const nameOf = (q: Quantity): string => (q.kind === 'diag' ? q.name : `${q.name} of ${q.kind === 'spring' ? 'spring ' : ''}${q.id}`);
 
-/// A frame diagnostic's name as the builder shows it (its own name where the table has none).
-const diagLabel = (n: string): string => (has(`pb.diag.${n}`) ? t(`pb.diag.${n}` as never) : n);
+/// A frame diagnostic's name as the builder shows it (in English, and where a language has no label, its own name).
+const diagLabel = (n: string): string => diagnosticLabels[locale()]?.[n] ?? n;
 
 export const PARTICLE_QUANTITIES: [string, string][] = [['x', 'm'], ['y', 'm'], ['z', 'm'], ['vx', 'm/s'], ['vy', 'm/s'], ['vz', 'm/s'], ['speed', 'm/s']];
 export const SPRING_QUANTITIES: [string, string][] = [['length', 'm'], ['strain', '-']];

@@ -121,18 +121,6 @@ export const handsOnEn = {
   'files.open.title': 'open a scene file (.json) from this computer; or drop one on the page',
   'files.download': 'Download scene',
   'files.download.title': 'download the current (edited) scene as a scene file',
-  // the frame diagnostics the builder lists by name (docs/protocol.md); the others keep their symbol
-  'pb.diag.kinetic': 'kinetic',
-  'pb.diag.spring': 'spring',
-  'pb.diag.gravity': 'gravity',
-  'pb.diag.contact': 'contact',
-  'pb.diag.dissipated': 'dissipated',
-  'pb.diag.vibration': 'vibration',
-  'pb.diag.tilt': 'tilt',
-  'pb.diag.precession': 'precession',
-  'pb.diag.period': 'period',
-  'pb.diag.work': 'work',
-  'pb.diag.spin': 'spin',
   'files.tooLarge': '{name}: {size:raw} bytes is too large for a scene file',
   // ---- class dashboard (dashboard.ts) ----
   'dash.q.total': 'E + W [J]',
@@ -302,17 +290,6 @@ export const handsOnEs: Record<HandsOnKey, Msg> = {
   'files.open.title': 'abrir un archivo de escena (.json) de este ordenador; o soltarlo sobre la página',
   'files.download': 'Descargar escena',
   'files.download.title': 'descargar la escena actual (editada) como archivo de escena',
-  'pb.diag.kinetic': 'cinética',
-  'pb.diag.spring': 'muelles',
-  'pb.diag.gravity': 'gravedad',
-  'pb.diag.contact': 'contacto',
-  'pb.diag.dissipated': 'disipada',
-  'pb.diag.vibration': 'vibración',
-  'pb.diag.tilt': 'inclinación',
-  'pb.diag.precession': 'precesión',
-  'pb.diag.period': 'periodo',
-  'pb.diag.work': 'trabajo',
-  'pb.diag.spin': 'giro',
   'files.tooLarge': '{name}: {size:raw} bytes es demasiado grande para un archivo de escena',
   'dash.q.total': 'E + W [J]',
   'dash.q.kinetic': 'energía cinética [J]',
@@ -479,17 +456,6 @@ export const handsOnDe: Record<HandsOnKey, Msg> = {
   'files.open.title': 'eine Szenendatei (.json) von diesem Rechner öffnen; oder eine auf die Seite ziehen',
   'files.download': 'Szene herunterladen',
   'files.download.title': 'die aktuelle (bearbeitete) Szene als Szenendatei herunterladen',
-  'pb.diag.kinetic': 'kinetisch',
-  'pb.diag.spring': 'Federn',
-  'pb.diag.gravity': 'Schwerkraft',
-  'pb.diag.contact': 'Kontakt',
-  'pb.diag.dissipated': 'dissipiert',
-  'pb.diag.vibration': 'Schwingung',
-  'pb.diag.tilt': 'Neigung',
-  'pb.diag.precession': 'Präzession',
-  'pb.diag.period': 'Periode',
-  'pb.diag.work': 'Arbeit',
-  'pb.diag.spin': 'Drehung',
   'files.tooLarge': '{name}: {size:raw} Bytes sind zu groß für eine Szenendatei',
   'dash.q.total': 'E + W [J]',
   'dash.q.kinetic': 'kinetische Energie [J]',
@@ -544,4 +510,12 @@ export const handsOnDe: Record<HandsOnKey, Msg> = {
   'dash.value': 'Wert',
   'dash.handIn': 'Abgeben',
   'dash.needAnswer': 'Antwort und ihren Wert eintragen',
+};
+
+/// The frame diagnostics the plot builder lists, in languages other than English (where a
+/// diagnostic is shown by its own name, the identifier the lessons and the CSV columns use; a name
+/// missing here is shown as it is).
+export const diagnosticLabels: Record<string, Record<string, string>> = {
+  es: { kinetic: 'cinética', spring: 'muelles', gravity: 'gravedad', contact: 'contacto', dissipated: 'disipada', vibration: 'vibración', tilt: 'inclinación', precession: 'precesión', period: 'periodo', work: 'trabajo', spin: 'giro' },
+  de: { kinetic: 'kinetisch', spring: 'Federn', gravity: 'Schwerkraft', contact: 'Kontakt', dissipated: 'dissipiert', vibration: 'Schwingung', tilt: 'Neigung', precession: 'Präzession', period: 'Periode', work: 'Arbeit', spin: 'Drehung' },
 };
