@@ -51,11 +51,12 @@ async function axe(page, what, include = null, rules = null) {
   return r.violations.map((v) => `${what}: ${v.id} (${v.impact}) ${v.help}: ${v.nodes.slice(0, 4).map((n) => `${n.target.join(' ')} [${n.failureSummary?.split('\n').slice(1, 2).join('')}]`).join('; ')}`);
 }
 
-// The whole page in both themes in student mode, and in teacher mode with the inspector and the
-// blow-up panel open; every lesson's text (with its teacher's notes) in both themes; the keys help.
-// (Only the lesson text changes from lesson to lesson: it alone is checked again per lesson, and in
-// its second theme only by the rules that depend on colours: the structure is the same.)
-const COLOUR_RULES = ['color-contrast', 'link-in-text-block'];
+// The whole page in both themes in student mode (the first lesson), and in teacher mode with the
+// inspector and the blow-up panel open (the stability lesson); every lesson's text (with its
+// teacher's notes) once, the themes taking turns from lesson to lesson; the keys help. Only the
+// lesson text changes from lesson to lesson, so it alone is checked per lesson, in one theme: the
+// whole page in both themes is checked on the two lessons above (one full axe run of the page takes
+// several seconds, of the lesson text about one: this keeps the sweep near a minute).
 test('axe: no WCAG 2.2 A/AA violation on every lesson, both themes, teacher and student mode, inspector, blow-up and help open', async () => {
   const page = await open(`${web.url}?lesson=${lessons[0]}`);
   const found = [];
@@ -69,13 +70,14 @@ test('axe: no WCAG 2.2 A/AA violation on every lesson, both themes, teacher and 
     await page.selectOption('#lesson', id);
     await until(page, (l) => window.hooke.client.model?.source?.lesson === l, id, `lesson ${id}`);
     await page.locator('#teacher-notes').waitFor();
-    for (const [k, theme] of themes.entries()) {
-      await setTheme(page, theme);
-      found.push(...await axe(page, `${id} teacher's text ${theme}`, '#lesson-text', k === 0 ? null : COLOUR_RULES));
-    }
+    await setTheme(page, themes[0]);
+    found.push(...await axe(page, `${id} teacher's text ${themes[0]}`, '#lesson-text'));
     themes = themes.reverse();
   }
-  // the stability lesson (now loaded) blows up: the whole page with its panel and the inspector open
+  // the stability lesson blows up: the whole page with its panel and the inspector open
+  const stab = lessons.find((l) => /stability/.test(l));
+  await page.selectOption('#lesson', stab);
+  await until(page, (l) => window.hooke.client.model?.source?.lesson === l, stab, `lesson ${stab}`);
   await until(page, () => document.querySelector('#model-pick option[value=s0]'), null, 'the model list');
   await page.selectOption('#model-pick', 's0');
   await page.locator('#inspector input[data-f=k]').waitFor();

@@ -25,6 +25,7 @@ import { TOPICS } from './lessons';
 import * as i18n from './i18n';
 import { fmtNumber, t } from './i18n';
 import { advisorText, autoText, blowupText, errorText, wireLanguage } from './i18n_page';
+import { actOnSettledChoice } from './select_commit';
 
 const $ = <T extends HTMLElement = HTMLElement>(id: string) => document.getElementById(id) as T;
 const lessons = lessonFiles();
@@ -330,7 +331,7 @@ function sweepIntegrators(): string[] {
 function wireControls(): void {
   const lessonSel = $<HTMLSelectElement>('lesson');
   fillPicker(lessonSel, lessons);
-  lessonSel.onchange = () => loadLesson(lessonSel.value);
+  actOnSettledChoice(lessonSel, (v) => loadLesson(v));
   $('teacher-mode').onchange = () => { if (lessonId) showLessonText(lessonId); };
   const playPause = () => both({ type: client.status === 'playing' ? 'pause' : 'play' });
   $('play').onclick = playPause;
