@@ -428,7 +428,7 @@ export function attachA11y(host: A11yHost): { announce: typeof announce; spoken:
 /// A short text of what a list of protocol edits changed.
 function summarizeEdits(edits: Record<string, unknown>[]): string {
   const out = edits.slice(0, 3).map((e) => {
-    const fields = Object.entries(e).filter(([k]) => !['op', 'id', 'index'].includes(k)).map(([k, v]) => `${k} = ${typeof v === 'number' ? Number(v.toPrecision(4)) : String(v)}`).join(', ');
+    const fields = Object.entries(e).filter(([k]) => !['op', 'id', 'index'].includes(k)).map(([k, v]) => `${k} = ${typeof v === 'number' ? fmtNumber(v) : String(v)}`).join(', ');
     if (e.op === 'set_spring') return ta('edit.spring', { id: String(e.id ?? e.index), fields });
     if (e.op === 'set_particle') return ta('edit.particle', { id: String(e.id ?? e.index), fields });
     if (e.op === 'set_dt') return ta('edit.dt', { dt: Number(e.dt) });
