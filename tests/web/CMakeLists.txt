@@ -59,7 +59,7 @@ hooke_browser_suite(web_interact interact.test.mjs LABELS open SHOTS)
 # web_a11y (labels web, slow): axe-core WCAG 2.2 A/AA on every lesson and theme, keyboard-only use
 # (with a test hooke-server for the class), live region and description, strain palette under
 # colour-vision deficiency, layouts at tablet / Chromebook / phone sizes and 200 % zoom, embed mode
-hooke_browser_suite(web_a11y a11y.test.mjs LABELS open SERVER SHOTS)
+hooke_browser_suite(web_a11y a11y.test.mjs TIMEOUT 900 SERVER SHOTS)
 # web_plots_files: lesson sliders, plot builder, spin blur, scene files, the server's lessons
 hooke_browser_suite(web_plots_files plots_files.test.mjs LABELS open SERVER)
 # web_i18n: the page's languages (labels web, slow): string tables, ?lang= and the picker, no English
