@@ -86,6 +86,15 @@ void ClassStore::open_db() {
          "CREATE TABLE IF NOT EXISTS classes (code TEXT PRIMARY KEY, token_hash TEXT NOT NULL, "
          "created_ms INTEGER NOT NULL, last_active_ms INTEGER NOT NULL, state TEXT, state_ms INTEGER, "
          "roster TEXT NOT NULL DEFAULT '[]')");
+    exec(db_,
+         "CREATE TABLE IF NOT EXISTS records (code TEXT PRIMARY KEY, token_hash TEXT NOT NULL, ended_ms INTEGER, "
+         "expires_ms INTEGER NOT NULL, log_dropped INTEGER NOT NULL DEFAULT 0)");
+    exec(db_,
+         "CREATE TABLE IF NOT EXISTS handins (code TEXT NOT NULL, id INTEGER NOT NULL, record TEXT NOT NULL, "
+         "PRIMARY KEY (code, id))");
+    exec(db_,
+         "CREATE TABLE IF NOT EXISTS activity (code TEXT NOT NULL, seq INTEGER NOT NULL, time_ms INTEGER NOT NULL, "
+         "kind TEXT NOT NULL, student TEXT NOT NULL, detail TEXT NOT NULL, PRIMARY KEY (code, seq))");
 }
 
 ClassStore::~ClassStore() { close(); }
@@ -162,6 +171,7 @@ void ClassStore::insert(const StoredClass& c) {
         std::lock_guard<std::mutex> lock(queue_mutex_);
         removes_.erase(c.code);
         saves_.erase(c.code);
+        rosters_.erase(c.code);
     }
     std::lock_guard<std::mutex> lock(db_mutex_);
     if (!db_) throw std::runtime_error("class store is closed");
@@ -179,7 +189,26 @@ void ClassStore::remove(const std::string& code) {
     {
         std::lock_guard<std::mutex> lock(queue_mutex_);
         saves_.erase(code);
+        rosters_.erase(code);
         removes_.insert(code);
+    }
+    cv_.notify_one();
+}
+
+void ClassStore::save_roster(const std::string& code, std::string roster_json) {
+    if (roster_json.size() > max_state_bytes_) return;
+    {
+        std::lock_guard<std::mutex> lock(queue_mutex_);
+        if (removes_.count(code)) return;
+        rosters_[code] = std::move(roster_json);
+    }
+    cv_.notify_one();
+}
+
+void ClassStore::queue_op(std::function<void(sqlite3*)> op) {
+    {
+        std::lock_guard<std::mutex> lock(queue_mutex_);
+        ops_.push_back(std::move(op));
     }
     cv_.notify_one();
 }
@@ -205,12 +234,21 @@ void ClassStore::writer() {
     for (;;) {
         std::map<std::string, Save> saves;
         std::set<std::string> removes;
+        std::map<std::string, std::string> rosters;
+        std::map<std::string, long long> dropped;
+        std::deque<std::function<void(sqlite3*)>> ops;
         bool stop = false;
         {
             std::unique_lock<std::mutex> lock(queue_mutex_);
-            cv_.wait(lock, [this] { return stopping_ || !saves_.empty() || !removes_.empty(); });
+            cv_.wait(lock, [this] {
+                return stopping_ || !saves_.empty() || !removes_.empty() || !rosters_.empty() || !dropped_.empty() ||
+                       !ops_.empty();
+            });
             saves.swap(saves_);
             removes.swap(removes_);
+            rosters.swap(rosters_);
+            dropped.swap(dropped_);
+            ops.swap(ops_);
             stop = stopping_;
         }
         std::lock_guard<std::mutex> lock(db_mutex_);
@@ -229,9 +267,22 @@ void ClassStore::writer() {
                     if (!save.state.empty()) sqlite3_bind_int64(st.s, 4, now_ms());
                     sqlite3_step(st.s);
                 }
+                for (const auto& [code, roster] : rosters) {
+                    Stmt st(db_, "UPDATE classes SET roster = ?2 WHERE code = ?1");
+                    st.text(1, code);
+                    st.text(2, roster);
+                    sqlite3_step(st.s);
+                }
                 for (const std::string& code : removes) {
                     Stmt st(db_, "DELETE FROM classes WHERE code = ?1");
                     st.text(1, code);
+                    sqlite3_step(st.s);
+                }
+                for (auto& op : ops) op(db_);
+                for (const auto& [code, n] : dropped) {
+                    Stmt st(db_, "UPDATE records SET log_dropped = ?2 WHERE code = ?1");
+                    st.text(1, code);
+                    sqlite3_bind_int64(st.s, 2, n);
                     sqlite3_step(st.s);
                 }
                 exec(db_, "COMMIT");
@@ -241,7 +292,7 @@ void ClassStore::writer() {
         }
         if (stop) {
             std::lock_guard<std::mutex> q(queue_mutex_);
-            if (saves_.empty() && removes_.empty()) return;
+            if (saves_.empty() && removes_.empty() && rosters_.empty() && dropped_.empty() && ops_.empty()) return;
         }
     }
 }

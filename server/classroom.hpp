@@ -28,6 +28,7 @@ struct ClassRoom {
     std::map<std::string, nlohmann::json> rows;    ///< student name -> last table row (a busy session keeps it)
     std::set<std::uint64_t> handin_clients;        ///< connections with a hand-in being checked
     double next_table_s = 0;                       ///< when the next `students` event is due [s]
+    std::string saved_roster;                      ///< the roster the class store holds (JSON text)
 };
 
 inline const char* mode_name(ClassRoom::Mode m) {

@@ -10,6 +10,8 @@
 #include "hooke/model.hpp"
 #include "hooke/observables.hpp"
 #include "hooke/simulation.hpp"
+#include "class_store.hpp"
+#include "digest.hpp"
 #include "secure_random.hpp"
 
 namespace hooke::server {
@@ -226,23 +228,31 @@ ClassRecords::Entry* ClassRecords::find_locked(const std::string& code) {
 
 void ClassRecords::purge(std::chrono::system_clock::time_point now) {
     std::lock_guard<std::mutex> lock(mutex_);
-    for (auto it = classes_.begin(); it != classes_.end();)
-        it = (std::min(it->second.ended.value_or(it->second.expires), it->second.expires) + retention_ <= now)
-                 ? classes_.erase(it) : std::next(it);
+    for (auto it = classes_.begin(); it != classes_.end();) {
+        const bool gone = std::min(it->second.ended.value_or(it->second.expires), it->second.expires) + retention_ <= now;
+        if (gone && store_) store_->records_remove(it->first);
+        it = gone ? classes_.erase(it) : std::next(it);
+    }
 }
 
 void ClassRecords::open(const std::string& code, const std::string& token) {
     purge(std::chrono::system_clock::now());
     std::lock_guard<std::mutex> lock(mutex_);
     Entry e;
-    e.token = token;
+    e.token_hash = sha256_hex(token);
     e.expires = std::chrono::system_clock::now() + lifetime_;
+    if (store_)
+        store_->records_open(code, e.token_hash,
+                             std::chrono::duration_cast<std::chrono::milliseconds>(e.expires.time_since_epoch()).count());
     classes_[code] = std::move(e);
 }
 
 void ClassRecords::close(const std::string& code) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (Entry* e = find_locked(code); e && !e->ended) e->ended = std::chrono::system_clock::now();
+    if (Entry* e = find_locked(code); e && !e->ended) {
+        e->ended = std::chrono::system_clock::now();
+        if (store_) store_->records_ended(code, std::chrono::duration_cast<std::chrono::milliseconds>(e->ended->time_since_epoch()).count());
+    }
 }
 
 void ClassRecords::log(const std::string& code, std::string kind, std::string student, std::string detail) {
@@ -251,6 +261,7 @@ void ClassRecords::log(const std::string& code, std::string kind, std::string st
     if (!e) return;
     if (e->log.size() >= max_log_) {
         ++e->log_dropped;
+        if (store_) store_->records_dropped(code, static_cast<long long>(e->log_dropped));
         return;
     }
     if (detail.size() > 200) {
@@ -259,6 +270,10 @@ void ClassRecords::log(const std::string& code, std::string kind, std::string st
         detail = detail.substr(0, cut) + "...";
     }
     e->log.push_back({now_ms(), std::move(kind), std::move(student), std::move(detail)});
+    if (store_) {
+        const ActivityRecord& a = e->log.back();
+        store_->records_log(code, static_cast<long long>(e->next_seq++), a.time_ms, a.kind, a.student, a.detail);
+    }
 }
 
 std::optional<std::uint64_t> ClassRecords::add_handin(const std::string& code, const std::string& student,
@@ -273,6 +288,7 @@ std::optional<std::uint64_t> ClassRecords::add_handin(const std::string& code, c
     h.request = r;
     h.request.scene_text.clear();  // the scene is not kept: the run is described by its fields
     e->handins.push_back(std::move(h));
+    if (store_) store_->records_handin(code, static_cast<long long>(e->handins.back().id), handin_record_json(e->handins.back()).dump());
     return e->handins.back().id;
 }
 
@@ -284,6 +300,7 @@ void ClassRecords::set_result(const std::string& code, std::uint64_t id, const H
         if (h.id == id) {
             h.result = r;
             h.checked = true;
+            if (store_) store_->records_handin(code, static_cast<long long>(id), handin_record_json(h).dump());
         }
 }
 
@@ -312,7 +329,7 @@ ClassRecords::Check ClassRecords::handins_csv(const std::string& code, const std
     std::lock_guard<std::mutex> lock(mutex_);
     Entry* e = find_locked(code);
     if (!e) return Check::unknown;
-    if (!constant_time_equal(e->token, token)) return Check::forbidden;
+    if (!constant_time_equal(e->token_hash, sha256_hex(token))) return Check::forbidden;
     out = "id,time_utc,student,answer,quantity,value,computed,verified,reason,steps,dt,integrator,analysis,lesson,hash,computed_hash\n";
     for (const auto& h : e->handins) {
         const auto& q = h.request;
@@ -331,7 +348,7 @@ ClassRecords::Check ClassRecords::activity_csv(const std::string& code, const st
     std::lock_guard<std::mutex> lock(mutex_);
     Entry* e = find_locked(code);
     if (!e) return Check::unknown;
-    if (!constant_time_equal(e->token, token)) return Check::forbidden;
+    if (!constant_time_equal(e->token_hash, sha256_hex(token))) return Check::forbidden;
     out = "time_utc,kind,student,detail\n";
     for (const auto& a : e->log)
         out += iso_time(a.time_ms) + "," + csv_text(a.kind) + "," + csv_text(a.student) + "," + csv_text(a.detail) + "\n";

@@ -80,8 +80,18 @@ struct ActivityRecord {
     std::string detail;
 };
 
+/// A hand-in record as JSON (what the class store keeps) and back; the latter throws
+/// std::invalid_argument naming the field that is missing or of the wrong type or size.
+nlohmann::json handin_record_json(const HandinRecord& h);
+HandinRecord handin_record_from_json(const nlohmann::json& j);
+
+class ClassStore;
+struct StoredRecords;
+
 /// Per class: its hand-ins and activity log, kept while the class lives and `retention_days`
-/// after it ended, then deleted. Downloads need the class's teacher token.
+/// after it ended, then deleted. Downloads need the class's teacher token (only its SHA-256 is
+/// kept). With a class store, every change is also queued to DATA_DIR/classes.db, so the records
+/// survive a restart or kill -9.
 class ClassRecords {
 public:
     ClassRecords(double retention_days, std::size_t max_handins, std::size_t max_log, double class_hours = 12);
@@ -101,22 +111,30 @@ public:
     /// Delete what is past its retention (called by every method; exposed for the tests' clock).
     void purge(std::chrono::system_clock::time_point now);
     std::size_t class_count();
+    /// Write every change to this store from now on (null: memory only).
+    void set_store(ClassStore* store) { store_ = store; }
+    /// A class's records read back from the store at start. Hand-ins whose check had not
+    /// finished when the server stopped are marked not verified (their run is not kept to re-run).
+    /// Returns what was refused ("" when nothing).
+    std::string restore(const StoredRecords& r);
 
 private:
     struct Entry {
-        std::string token;
+        std::string token_hash;  ///< SHA-256 of the teacher token
         std::optional<std::chrono::system_clock::time_point> ended;
         std::chrono::system_clock::time_point expires;  ///< latest end: creation + class lifetime
         std::vector<HandinRecord> handins;
         std::vector<ActivityRecord> log;
         std::size_t log_dropped = 0;
         std::uint64_t next_id = 1;
+        std::uint64_t next_seq = 1;  ///< the next log line's number in the class store
     };
     Entry* find_locked(const std::string& code);
     std::mutex mutex_;
     std::map<std::string, Entry> classes_;
     std::chrono::system_clock::duration retention_, lifetime_;
     std::size_t max_handins_, max_log_;
+    ClassStore* store_ = nullptr;
 };
 
 /// One CSV field: quoted when needed (RFC 4180); a text field that starts with = + - @ or a tab

@@ -58,17 +58,28 @@ std::string resolve_teacher_key(const Options& opt, bool& generated) {
 }
 /// The classes of the class store back in the registry and the hub (at their saved state); then
 /// the registry's hooks keep the store up to date. Expired and rejected rows are deleted.
-void restore_classes(ClassStore& store, ClassRegistry& classes, SessionHub& hub) {
+void restore_classes(ClassStore& store, ClassRegistry& classes, SessionHub& hub, ClassRecords& records,
+                     const Options& opt) {
     std::vector<std::string> problems;
+    // Hand-ins and activity logs first (they outlive their class by --retention-days).
+    for (const StoredRecords& r : store.load_records(problems, opt.max_handins, 10000)) {
+        const std::string why = records.restore(r);
+        if (!why.empty()) problems.push_back("records of class " + r.code + ": " + why);
+    }
+    records.set_store(&store);
+    records.purge(std::chrono::system_clock::now());
     const std::vector<StoredClass> rows = store.load_all(problems);
     for (const auto& p : problems) log_line("classes", p);
     for (const StoredClass& c : rows) {
         if (!classes.restore(c.code, c.token_hash, c.created_ms, c.last_active_ms)) {
             store.remove(c.code);
+            records.close(c.code);
             log_line("classes", "class " + c.code + " ended while the server was down (expired, or over --max-classes); deleted");
             continue;
         }
-        const std::string why = hub.restore_class(c.code, c.state);
+        std::string why = hub.restore_class(c.code, c.state);
+        const std::string roster_why = hub.restore_roster(c.code, c.roster);
+        if (!roster_why.empty()) why += (why.empty() ? "" : "; ") + roster_why;
         log_line("classes", "class " + c.code + " restored" + (why.empty() ? std::string() : ": " + why));
     }
     classes.set_hooks(
@@ -130,7 +141,7 @@ int main(int argc, char** argv) {
         ClassRecords records(opt.retention_days, opt.max_handins, 10000, opt.class_hours);
         SessionHub hub(opt, lessons, classes, metrics);
         hub.set_records(&records);
-        if (class_store) restore_classes(*class_store, classes, hub);
+        if (class_store) restore_classes(*class_store, classes, hub, records, opt);
         WsServer ws(opt, hub, metrics);
         HttpApi http(opt, lessons, store, classes, metrics);
         http.set_records(&records);

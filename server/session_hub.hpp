@@ -144,6 +144,10 @@ public:
     /// Create the session of a class restored from the store, at its saved state (before serving).
     /// Returns "" or what was wrong with the saved state (the class then starts empty).
     std::string restore_class(const std::string& code, const std::string& saved_json);
+    /// The roster of a class restored from the store (JSON array of {name, joined_ms, last_seen_ms}
+    /// or of names): every student not connected until they join again with the same name.
+    /// Returns "" or what was refused.
+    std::string restore_roster(const std::string& code, const std::string& roster_json);
 
     std::size_t session_count() const { return sessions_.size(); }
     /// Where hand-ins and the activity log go (server/handins.hpp); none: not recorded.
@@ -182,6 +186,7 @@ private:
     void forget_resume(Session* s);
     // persistence (server/class_persist.cpp)
     void persist_classes(double now_s);
+    void persist_rosters();
 
     std::size_t viewers_of(const Session& s) const;
     void notify_viewer_count(Session& s);

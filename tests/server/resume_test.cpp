@@ -1,13 +1,16 @@
 // Reconnect and persistence over real sockets: a private session resumed with its token (same
 // state hash), wrong, used and expired tokens, the bounds on parked sessions; a teacher and a
 // student reconnecting into a class; a class that survives kill -9 and a restart at its last
-// saved state; forged rows, an oversized state and a corrupt classes.db; persisted classes expire.
+// saved state, with its roster, hand-ins and activity log; forged rows, an oversized state and a
+// corrupt classes.db; persisted classes expire; hand-ins are bounded and kept --retention-days.
 #include <doctest/doctest.h>
 
 #include <httplib.h>
 #include <sqlite3.h>
 
 #include <nlohmann/json.hpp>
+#include <algorithm>
+#include <sstream>
 #include <thread>
 
 #include "hooke/simulation.hpp"
@@ -80,6 +83,57 @@ long long sql_count(const fs::path& db, const std::string& where = "1") {
     sqlite3_finalize(st);
     sqlite3_close(h);
     return n;
+}
+
+/// One number from the database (-1 when the query fails).
+long long sql_number(const fs::path& db, const std::string& query) {
+    sqlite3* h = nullptr;
+    REQUIRE(sqlite3_open(db.c_str(), &h) == SQLITE_OK);
+    sqlite3_stmt* st = nullptr;
+    long long n = -1;
+    if (sqlite3_prepare_v2(h, query.c_str(), -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
+        n = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    sqlite3_close(h);
+    return n;
+}
+
+std::string lesson_file(const std::string& lesson, const std::string& file) {
+    const char* src = std::getenv("HOOKE_SOURCE_DIR");
+    REQUIRE(src);
+    return read_file(fs::path(src) / "lessons" / lesson / file);
+}
+
+/// Next event of `type` that satisfies `pred` (others skipped), or null after `timeout_s`.
+json event_where(WsClient& c, const std::string& type, const std::function<bool(const json&)>& pred, double timeout_s = 10) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < end) {
+        json e = c.event(type, std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count());
+        if (e.is_null() || pred(e)) return e;
+    }
+    return nullptr;
+}
+
+/// CSV rows (header left out) of a class's hand-ins or activity, with the HTTP status.
+std::vector<std::string> csv_rows(int http_port, const std::string& code, const std::string& what, const std::string& token,
+                                  int& status) {
+    httplib::Client http("127.0.0.1", http_port);
+    auto r = http.Post(("/api/classes/" + code + "/" + what).c_str(), json{{"token", token}}.dump(), "application/json");
+    REQUIRE(r);
+    status = r->status;
+    std::vector<std::string> rows;
+    std::istringstream lines(r->body);
+    std::string line;
+    std::getline(lines, line);
+    while (std::getline(lines, line)) rows.push_back(line);
+    return rows;
+}
+
+/// Hand in E + W of the cube pendulum lesson after `steps`, claiming `value`; the final answer.
+json hand_in(WsClient& c, std::uint64_t steps, const std::string& hash, double value, const std::string& answer) {
+    c.send({{"type", "handin"}, {"answer", answer}, {"quantity", "total"}, {"value", value},
+            {"run", {{"lesson", "01-cube-pendulum"}, {"steps", steps}, {"hash", hash}}}});
+    return event_where(c, "handin", [](const json& e) { return e["status"] != "checking"; }, 60);
 }
 
 bool wait_for(const std::function<bool()>& ok, double seconds) {
@@ -235,6 +289,14 @@ TEST_CASE("kill -9 during a class: after a restart the class is back at its last
     std::string code, token, scene_id;
     FrameView saved_frame;
     json edited_k;
+    // The hand-ins' reference: the lesson's golden hash after hash_steps, and E + W from the core.
+    const json expected = json::parse(lesson_file("01-cube-pendulum", "expected.json"));
+    const auto handin_steps = expected["hash_steps"].get<std::uint64_t>();
+    const std::string handin_hash = expected["hash"];
+    Simulation reference = Simulation::from_json_text(lesson_file("01-cube-pendulum", "scene.json"));
+    reference.step(handin_steps);
+    REQUIRE(hash_hex(reference.hash()) == handin_hash);
+    const double handin_total = reference.diagnostics().total;
     {
         ServerProcess srv(data, {"--class-save-seconds", "0.5"});
         httplib::Client http("127.0.0.1", srv.http_port);
@@ -262,10 +324,32 @@ TEST_CASE("kill -9 during a class: after a restart the class is back at its last
         student.event("hello");
         student.send({{"type", "join"}, {"class", code}});
         REQUIRE(student.event("class")["role"] == "viewer");
+        // Two named students hand in E + W of the lesson's run: Ada the true value, Grace a forged one.
+        WsClient ada(srv.ws_port), grace(srv.ws_port);
+        for (auto [c, name] : {std::pair<WsClient*, const char*>{&ada, "Ada"}, {&grace, "Grace H."}}) {
+            c->event("hello");
+            c->send({{"type", "join"}, {"class", code}, {"name", name}});
+            REQUIRE(c->event("class")["role"] == "viewer");
+        }
+        json done = hand_in(ada, handin_steps, handin_hash, handin_total, "E + W after 2000 steps");
+        REQUIRE(done.is_object());
+        REQUIRE(done["verified"] == true);
+        done = hand_in(grace, handin_steps, handin_hash, handin_total + 1.0, "E + W = 1 J more");
+        REQUIRE(done.is_object());
+        REQUIRE(done["verified"] == false);
+        grace.close();  // Grace left before the crash, Ada is still there
+        REQUIRE(event_where(teacher, "roster", [](const json& r) {
+                    return r["students"].size() == 2 && r["students"][1]["connected"] == false;
+                }).is_object());
         // Saved within a second or so (the hub looks each second; the store writes at once).
         REQUIRE(wait_for([&] { return sql_count(data / "classes.db", "state LIKE '%12345.5%' AND state LIKE '%\"t\":" +
                                                                      json(saved_frame.t).dump() + "%'") == 1; },
                          10.0));
+        REQUIRE(wait_for([&] { return sql_count(data / "classes.db", "roster LIKE '%\"Ada\"%' AND roster LIKE '%\"Grace H.\"%'") == 1; },
+                         10.0));
+        REQUIRE(wait_for([&] {
+            return sql_number(data / "classes.db", "SELECT COUNT(*) FROM handins WHERE record LIKE '%\"checked\":true%'") == 2;
+        }, 10.0));
         srv.kill_now();
     }
     // The database holds the token's hash, never the token.
@@ -280,6 +364,17 @@ TEST_CASE("kill -9 during a class: after a restart the class is back at its last
     json role = teacher.event("class");
     REQUIRE(role.is_object());
     CHECK(role["role"] == "teacher");
+    // The roster is back, every student not connected, in order of first join.
+    json roster = teacher.event("roster");
+    REQUIRE(roster.is_object());
+    REQUIRE(roster["students"].size() == 2);
+    CHECK(roster["students"][0]["name"] == "Ada");
+    CHECK(roster["students"][1]["name"] == "Grace H.");
+    for (const auto& st : roster["students"]) {
+        CHECK(st["connected"] == false);
+        CHECK(st["joined_ms"].get<long long>() > 0);
+        CHECK(st["last_seen_ms"].get<long long>() >= st["joined_ms"].get<long long>());
+    }
     json loaded = teacher.event("loaded");
     REQUIRE(loaded.is_object());
     CHECK(loaded["source"]["lesson"] == "01-cube-pendulum");
@@ -293,6 +388,39 @@ TEST_CASE("kill -9 during a class: after a restart the class is back at its last
     REQUIRE(student.event("class")["role"] == "viewer");
     CHECK(next_frame(student).hash == saved_frame.hash);
     CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5));
+    // Ada reconnects with her name: the same roster entry, connected again.
+    WsClient ada(srv.ws_port);
+    ada.event("hello");
+    ada.send({{"type", "join"}, {"class", code}, {"name", "Ada"}});
+    REQUIRE(ada.event("class")["role"] == "viewer");
+    json back = event_where(teacher, "roster", [](const json& r) { return r["students"].size() == 2 && r["students"][0]["connected"] == true; });
+    REQUIRE(back.is_object());
+    CHECK(back["students"][0]["name"] == "Ada");
+    CHECK(back["students"][0]["joined_ms"] == roster["students"][0]["joined_ms"]);
+    CHECK(back["students"][1]["connected"] == false);
+    // The hand-ins made before kill -9 are in the CSV, verified and not; the activity log too.
+    int status = 0;
+    const std::vector<std::string> handins = csv_rows(srv.http_port, code, "handins", token, status);
+    REQUIRE(status == 200);
+    REQUIRE(handins.size() == 2);
+    CHECK(handins[0].rfind("1,", 0) == 0);
+    CHECK(handins[0].find(",Ada,E + W after 2000 steps,total,") != std::string::npos);
+    CHECK(handins[0].find(",yes,") != std::string::npos);
+    CHECK(handins[0].find(handin_hash + "," + handin_hash) != std::string::npos);
+    CHECK(handins[1].rfind("2,", 0) == 0);
+    CHECK(handins[1].find(",Grace H.,E + W = 1 J more,total,") != std::string::npos);
+    CHECK(handins[1].find(",no,") != std::string::npos);
+    const std::vector<std::string> activity = csv_rows(srv.http_port, code, "activity", token, status);
+    REQUIRE(status == 200);
+    auto logged = [&](const std::string& what) {
+        return std::any_of(activity.begin(), activity.end(), [&](const std::string& l) { return l.find(what) != std::string::npos; });
+    };
+    CHECK(logged(",join,Ada,"));
+    CHECK(logged(",handin,Grace H.,E + W = 1 J more"));
+    CHECK(logged(",disconnect,Grace H.,"));
+    CHECK(logged(",rejoin,Ada,"));  // after the restart, on the same log
+    CHECK(csv_rows(srv.http_port, code, "handins", std::string(64, '0'), status).empty());
+    CHECK(status == 403);
     // A wrong token is still refused; the teacher still drives.
     WsClient intruder(srv.ws_port);
     intruder.event("hello");
@@ -419,4 +547,69 @@ TEST_CASE("persisted classes expire after --class-idle-minutes and leave the dat
     late.event("hello");
     late.send({{"type", "join"}, {"class", code}});
     CHECK(late.event("error")["code"] == "not_found");
+}
+
+TEST_CASE("hand-ins in classes.db: bounded per class, forged rows refused, deleted --retention-days after the class ends") {
+    const fs::path tmp = scratch_dir("resume_handins");
+    const fs::path data = tmp / "data";
+    const std::vector<std::string> args = {"--max-handins", "2", "--retention-days", "0"};
+    const json expected = json::parse(lesson_file("01-cube-pendulum", "expected.json"));
+    const auto steps = expected["hash_steps"].get<std::uint64_t>();
+    std::string code, token;
+    {
+        ServerProcess srv(data, args);
+        const json cls = create_class(srv.http_port);
+        code = cls["code"];
+        token = cls["token"];
+        WsClient ada(srv.ws_port);
+        ada.event("hello");
+        ada.send({{"type", "join"}, {"class", code}, {"name", "Ada"}});
+        REQUIRE(ada.event("class").is_object());
+        for (int i = 0; i < 2; ++i) REQUIRE(hand_in(ada, steps, expected["hash"], 1.0, "try " + std::to_string(i)).is_object());
+        // The third is over --max-handins: refused at once, nothing stored.
+        ada.send({{"type", "handin"}, {"answer", "try 2"}, {"quantity", "total"}, {"value", 1},
+                  {"run", {{"lesson", "01-cube-pendulum"}, {"steps", steps}}}});
+        CHECK(ada.event("error")["code"] == "limit");
+        REQUIRE(wait_for([&] { return sql_number(data / "classes.db", "SELECT COUNT(*) FROM handins WHERE record LIKE '%\"checked\":true%'") == 2; }, 10.0));
+        REQUIRE(srv.stop() == 0);
+    }
+    CHECK(sql_number(data / "classes.db", "SELECT COUNT(*) FROM handins") == 2);
+    // Rows no server wrote: a hand-in that is not JSON, one beyond --max-handins, a log line over
+    // the size the server writes, records of a forged class.
+    sql(data / "classes.db",
+        "INSERT INTO handins (code, id, record) VALUES ('" + code + "', 7, '{oops'), ('" + code + "', 8, "
+        "'{\"id\":8,\"time_ms\":0,\"student\":\"Eve\",\"answer\":\"x\",\"quantity\":\"total\",\"value\":1,\"lesson\":\"\","
+        "\"steps\":1,\"analysis\":\"\",\"checked\":false}');"
+        "INSERT INTO activity (code, seq, time_ms, kind, student, detail) VALUES ('" + code + "', 900, 0, 'edit', 'Eve', "
+        "hex(zeroblob(4000)));"
+        "INSERT INTO records (code, token_hash, ended_ms, expires_ms, log_dropped) VALUES ('QQQQQ9', 'not-a-hash', NULL, 0, 0)");
+    {
+        ServerProcess srv(data, args);
+        const std::string log = read_file(srv.log_path);
+        CHECK(log.find("records of class \"QQQQQ9\" rejected and deleted: token_hash is not 64 hex digits") != std::string::npos);
+        CHECK(log.find("records of class " + code + ": 1 activity rows of the wrong types or over 1024 bytes; deleted") != std::string::npos);
+        CHECK(log.find("records of class " + code + ": 2 hand-ins beyond --max-handins 2; left out") != std::string::npos);
+        int status = 0;
+        const std::vector<std::string> rows = csv_rows(srv.http_port, code, "handins", token, status);
+        REQUIRE(status == 200);
+        REQUIRE(rows.size() == 2);
+        CHECK(rows[0].find(",Ada,try 0,") != std::string::npos);
+        CHECK(rows[1].find(",Ada,try 1,") != std::string::npos);
+        // The class ends; with --retention-days 0 its records leave memory and the database.
+        httplib::Client http("127.0.0.1", srv.http_port);
+        auto ended = http.Post(("/api/classes/" + code + "/end").c_str(), json{{"token", token}}.dump(), "application/json");
+        REQUIRE(ended);
+        REQUIRE(ended->status == 200);
+        CHECK(wait_for([&] {
+            return sql_number(data / "classes.db", "SELECT (SELECT COUNT(*) FROM handins) + (SELECT COUNT(*) FROM activity) + "
+                                                   "(SELECT COUNT(*) FROM records)") == 0;
+        }, 10.0));
+        csv_rows(srv.http_port, code, "handins", token, status);
+        CHECK(status == 404);
+        REQUIRE(srv.stop() == 0);
+    }
+    ServerProcess srv(data, args);
+    int status = 0;
+    csv_rows(srv.http_port, code, "activity", token, status);
+    CHECK(status == 404);
 }

@@ -1,7 +1,8 @@
 // The class dashboard in Debian's Chromium (npm playwright-core) against a test hooke-server:
 // what the teacher and two named students see. One server, three pages, one test of many checks
 // (it must stay well under 90 s): the roster, explore mode with two different k in the teacher's
-// table, showing one student's session, "bring back", a verified and a forged hand-in, the CSV.
+// table, showing one student's session, "bring back", a verified and a forged hand-in, the CSV,
+// pushing a lesson to every student in one step.
 // Run: node --test --test-concurrency=1 tests/web/class_dashboard.test.mjs
 import test, { after, before } from 'node:test';
 import assert from 'node:assert/strict';
@@ -35,7 +36,7 @@ async function visibleText(loc) {
   return loc.first().innerText();
 }
 
-test('class dashboard: roster, explore with two k, show, bring back, verified hand-ins, CSV', { skip: !haveServer && 'no hooke-server built' }, async () => {
+test('class dashboard: roster, explore with two k, show, bring back, verified hand-ins, CSV, push a lesson', { skip: !haveServer && 'no hooke-server built' }, async () => {
   const teacher = await open(`${srv.url}?lesson=${LESSON}`);
   teacher.once('dialog', (d) => d.accept(TEACHER_KEY));
   await teacher.click('#host-class');
@@ -119,8 +120,11 @@ test('class dashboard: roster, explore with two k, show, bring back, verified ha
   assert.equal(rows.length, 3, csv);
   assert.match(rows[1], /,Ada,.*,total,.*,yes,/);
   assert.match(rows[2], /,Grace H\.,.*,total,.*,no,/);
-  const [dl2] = await Promise.all([teacher.waitForEvent('download'), teacher.click('#dash-activity-csv')]);
-  const activity = readFileSync(await dl2.path(), 'utf8');
+  const readCsv = async (button) => {
+    const [dl] = await Promise.all([teacher.waitForEvent('download'), teacher.click(button)]);
+    return readFileSync(await dl.path(), 'utf8');
+  };
+  const activity = await readCsv('#dash-activity-csv');
   assert.match(activity, /,join,Ada,/);
   assert.match(activity, /,mode,,explore/);
   assert.match(activity, /,handin,Grace H\.,E \+ W = 1 J/);
@@ -130,6 +134,21 @@ test('class dashboard: roster, explore with two k, show, bring back, verified ha
     const px = await litPixels(p);
     assert.ok(px.lit > px.total * 0.005, 'canvas not blank');
   }
+  // Push a lesson in one step: in explore mode the teacher picks the top and pushes it; the
+  // teacher's session loads it and both students' copies start again from it.
+  await teacher.click('#dash-explore');
+  for (const p of [ada, grace]) await until(p, () => window.hooke.client.role === 'solo', null, 'explore mode again');
+  const cubeParticles = await ada.evaluate(() => window.hooke.client.model.ids.length);
+  await teacher.selectOption('#dash-lesson', '02-top');
+  await teacher.click('#dash-push-lesson');
+  const topParticles = await until(teacher, () => window.hooke.client.model?.source?.lesson === '02-top' && window.hooke.client.model.ids.length, null, 'the top in the teacher\'s session');
+  assert.notEqual(topParticles, cubeParticles);
+  for (const p of [ada, grace])
+    await until(p, (n) => window.hooke.client.role === 'solo' && window.hooke.client.model?.ids.length === n, topParticles, 'the pushed lesson at the student');
+  assert.match(await visibleText(teacher.locator('#lesson-text')), /top/i);
+  const pushed = await readCsv('#dash-activity-csv');
+  assert.match(pushed, /,load,,02-top/);
+  assert.match(pushed, /,push,,/);
   for (const p of [teacher, ada, grace]) assert.deepEqual(p.errors.filter((e) => !e.includes('Failed to load resource')), []);
   for (const p of [teacher, ada, grace]) await p.close();
 });

@@ -1,5 +1,5 @@
 // The class dashboard: for the teacher, who is connected (roster), the modes (follow me, explore,
-// show one student, bring back, push my scene, pause all), each exploring student's parameters and
+// show one student, bring back, push my scene, push a lesson, pause all), each exploring student's parameters and
 // readouts (the server's `students` table, 1 Hz), the hand-ins as they are checked, and the CSV
 // downloads (hand-ins, activity log); for a named student, the hand-in form and its answers.
 // Every name and answer is shown as text (textContent), never as markup.
@@ -57,6 +57,13 @@ export class Dashboard {
   }
 
   onEvent(e: Json): void {
+    if (e.type === 'loaded' && this.pushLesson && (e.source as Json | undefined)?.lesson === this.pushLesson) {
+      // "Push lesson": the lesson is loaded in the teacher's session; exploring students start
+      // again from it (following students see it already).
+      this.pushLesson = '';
+      if (this.mode !== 'follow') this.send({ type: 'class_push' });
+      return;
+    }
     switch (e.type) {
       case 'roster': this.roster = e.students as RosterStudent[]; this.mode = String(e.mode); break;
       case 'students': this.rows = e.students as StudentRow[]; this.mode = String(e.mode); break;
@@ -123,6 +130,7 @@ export class Dashboard {
     this.bar.querySelector('#dash-follow')!.className = this.mode === 'follow' ? 'on' : '';
     this.bar.querySelector('#dash-explore')!.className = this.mode === 'explore' ? 'on' : '';
     (this.bar.querySelector('#dash-unshow') as HTMLElement).hidden = this.mode !== 'show';
+    this.fillLessons();
 
     const connected = this.roster.filter((s) => s.connected).length;
     r.append(el('h4', `Students: ${connected} connected of ${this.roster.length}`));
@@ -176,6 +184,17 @@ export class Dashboard {
   }
 
   private bar: HTMLElement | null = null;
+  private pushLesson = '';  // a lesson being loaded by "Push lesson", pushed once it is loaded
+
+  /// The lesson picker of "Push lesson" offers the page's lessons (the bar's lesson menu).
+  private fillLessons(): void {
+    const pick = this.bar?.querySelector('#dash-lesson') as HTMLSelectElement | null;
+    const page = document.getElementById('lesson') as HTMLSelectElement | null;
+    if (!pick || !page || pick.options.length === page.options.length) return;
+    const keep = pick.value;
+    pick.replaceChildren(...[...page.options].map((o) => { const c = el('option', o.textContent ?? o.value); c.value = o.value; return c; }));
+    if (keep) pick.value = keep;
+  }
   private showButtons = new Map<string, HTMLButtonElement>();
 
   private makeBar(): HTMLElement {
@@ -190,6 +209,16 @@ export class Dashboard {
     button('dash-follow', 'Follow me', 'every student watches your session (brings everyone back)', () => this.send({ type: 'class_mode', mode: 'follow' }));
     button('dash-explore', 'Explore', 'every student gets a private copy of your scene to change', () => this.send({ type: 'class_mode', mode: 'explore' }));
     button('dash-push', 'Push my scene', 'every exploring student starts again from your current scene', () => this.send({ type: 'class_push' }));
+    const pick = el('select');
+    pick.id = 'dash-lesson';
+    pick.title = 'a lesson to push to every student';
+    pick.setAttribute('aria-label', 'lesson to push');
+    bar.append(pick);
+    button('dash-push-lesson', 'Push lesson', 'load this lesson in your session and start every student on it, in one step', () => {
+      if (!pick.value) { this.toast('no lesson to push'); return; }
+      this.pushLesson = pick.value;
+      this.send({ type: 'load', lesson: pick.value });
+    });
     button('dash-pause', 'Pause all', "pause your session and every student's", () => this.send({ type: 'class_pause' }));
     button('dash-unshow', 'Stop showing', 'everyone back to their own copy', () => this.send({ type: 'class_show', name: null }));
     return bar;
