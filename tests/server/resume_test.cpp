@@ -85,6 +85,13 @@ long long sql_count(const fs::path& db, const std::string& where = "1") {
     return n;
 }
 
+/// The first event of `type` this client has received already, else the next one.
+json seen_or_next(WsClient& c, const std::string& type) {
+    for (const auto& e : c.events)
+        if (e.value("type", "") == type) return e;
+    return c.event(type);
+}
+
 /// One number from the database (-1 when the query fails).
 long long sql_number(const fs::path& db, const std::string& query) {
     sqlite3* h = nullptr;
@@ -364,8 +371,15 @@ TEST_CASE("kill -9 during a class: after a restart the class is back at its last
     json role = teacher.event("class");
     REQUIRE(role.is_object());
     CHECK(role["role"] == "teacher");
+    json loaded = teacher.event("loaded");
+    REQUIRE(loaded.is_object());
+    CHECK(loaded["source"]["lesson"] == "01-cube-pendulum");
+    CHECK(loaded["k"][3] == 12345.5);
+    FrameView tf = next_frame(teacher);
+    CHECK(tf.hash == saved_frame.hash);  // the state round-trips bit for bit
+    CHECK(tf.t == saved_frame.t);
     // The roster is back, every student not connected, in order of first join.
-    json roster = teacher.event("roster");
+    json roster = seen_or_next(teacher, "roster");
     REQUIRE(roster.is_object());
     REQUIRE(roster["students"].size() == 2);
     CHECK(roster["students"][0]["name"] == "Ada");
@@ -375,13 +389,6 @@ TEST_CASE("kill -9 during a class: after a restart the class is back at its last
         CHECK(st["joined_ms"].get<long long>() > 0);
         CHECK(st["last_seen_ms"].get<long long>() >= st["joined_ms"].get<long long>());
     }
-    json loaded = teacher.event("loaded");
-    REQUIRE(loaded.is_object());
-    CHECK(loaded["source"]["lesson"] == "01-cube-pendulum");
-    CHECK(loaded["k"][3] == 12345.5);
-    FrameView tf = next_frame(teacher);
-    CHECK(tf.hash == saved_frame.hash);  // the state round-trips bit for bit
-    CHECK(tf.t == saved_frame.t);
     WsClient student(srv.ws_port);
     student.event("hello");
     student.send({{"type", "join"}, {"class", code}});

@@ -23,6 +23,9 @@ let browser, srv;
 before(async () => {
   if (!haveServer) return;
   ({ browser } = await startSite({ serve: false }));
+  // Three pages start the wasm core and WebGL in software: on a busy 2-core machine a page's load
+  // event can take longer than playwright's default 30 s.
+  browser.context.setDefaultNavigationTimeout(120000);
   srv = await startServer({ teacherKey: TEACHER_KEY, lessonsDir, tag: 'dash' });
 });
 after(async () => { await browser?.close(); await srv?.stop(); });
