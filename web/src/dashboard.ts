@@ -1,5 +1,5 @@
 // The class dashboard: for the teacher, who is connected (roster), the modes (follow me, explore,
-// show one student, bring back, push my scene, pause all), each exploring student's parameters and
+// show one student, bring back, push my scene, push a lesson, pause all), each exploring student's parameters and
 // readouts (the server's `students` table, 1 Hz), the hand-ins as they are checked, and the CSV
 // downloads (hand-ins, activity log); for a named student, the hand-in form and its answers.
 // Every name and answer is shown as text (textContent), never as markup.
@@ -56,6 +56,13 @@ export class Dashboard {
   }
 
   onEvent(e: Json): void {
+    if (e.type === 'loaded' && this.pushLesson && (e.source as Json | undefined)?.lesson === this.pushLesson) {
+      // "Push lesson": the lesson is loaded in the teacher's session; exploring students start
+      // again from it (following students see it already).
+      this.pushLesson = '';
+      if (this.mode !== 'follow') this.send({ type: 'class_push' });
+      return;
+    }
     switch (e.type) {
       case 'roster': this.roster = e.students as RosterStudent[]; this.mode = String(e.mode); break;
       case 'students': this.rows = e.students as StudentRow[]; this.mode = String(e.mode); break;
@@ -122,6 +129,7 @@ export class Dashboard {
     this.bar.querySelector('#dash-follow')!.className = this.mode === 'follow' ? 'on' : '';
     this.bar.querySelector('#dash-explore')!.className = this.mode === 'explore' ? 'on' : '';
     (this.bar.querySelector('#dash-unshow') as HTMLElement).hidden = this.mode !== 'show';
+    this.fillLessons();
 
     const connected = this.roster.filter((s) => s.connected).length;
     r.append(el('h4', t('dash.students', { connected, count: this.roster.length })));
@@ -175,6 +183,17 @@ export class Dashboard {
   }
 
   private bar: HTMLElement | null = null;
+  private pushLesson = '';  // a lesson being loaded by "Push lesson", pushed once it is loaded
+
+  /// The lesson picker of "Push lesson" offers the page's lessons (the bar's lesson menu).
+  private fillLessons(): void {
+    const pick = this.bar?.querySelector('#dash-lesson') as HTMLSelectElement | null;
+    const page = document.getElementById('lesson') as HTMLSelectElement | null;
+    if (!pick || !page || pick.options.length === page.options.length) return;
+    const keep = pick.value;
+    pick.replaceChildren(...[...page.options].map((o) => { const c = el('option', o.textContent ?? o.value); c.value = o.value; return c; }));
+    if (keep) pick.value = keep;
+  }
   private showButtons = new Map<string, HTMLButtonElement>();
 
   private makeBar(): HTMLElement {
@@ -189,6 +208,16 @@ export class Dashboard {
     button('dash-follow', t('dash.follow'), t('dash.follow.title'), () => this.send({ type: 'class_mode', mode: 'follow' }));
     button('dash-explore', t('dash.explore'), t('dash.explore.title'), () => this.send({ type: 'class_mode', mode: 'explore' }));
     button('dash-push', t('dash.push'), t('dash.push.title'), () => this.send({ type: 'class_push' }));
+    const pick = el('select');
+    pick.id = 'dash-lesson';
+    pick.title = t('dash.lesson.title');
+    pick.setAttribute('aria-label', t('dash.lesson.label'));
+    bar.append(pick);
+    button('dash-push-lesson', t('dash.pushLesson'), t('dash.pushLesson.title'), () => {
+      if (!pick.value) { this.toast(t('dash.noLesson')); return; }
+      this.pushLesson = pick.value;
+      this.send({ type: 'load', lesson: pick.value });
+    });
     button('dash-pause', t('dash.pause'), t('dash.pause.title'), () => this.send({ type: 'class_pause' }));
     button('dash-unshow', t('dash.unshow'), t('dash.unshow.title'), () => this.send({ type: 'class_show', name: null }));
     return bar;
