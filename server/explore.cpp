@@ -2,7 +2,6 @@
 // (docs/protocol.md "Classes"). Every function runs on the io thread; a session's controller is
 // read only while no worker owns it (when_idle).
 #include <algorithm>
-#include <chrono>
 
 #include <nlohmann/json.hpp>
 
@@ -17,10 +16,6 @@ namespace hooke::server {
 using nlohmann::json;
 
 namespace {
-std::int64_t now_ms() {
-    using namespace std::chrono;
-    return duration_cast<milliseconds>(system_clock::now().time_since_epoch()).count();
-}
 /// Rows of one `students` event at most (the roster holds at most twice --max-viewers).
 constexpr double table_period_s = 1.0;
 }  // namespace
@@ -200,15 +195,7 @@ void SessionHub::follow_student(ClassRoom& room, Client& c, Session& target, Rol
             attach(c, &target, role, 0);
         }
     }
-    if (target.busy || !target.inbox.empty()) {
-        Pending p;
-        p.kind = Pending::Kind::describe;
-        p.client = c.id;
-        target.inbox.push_back(std::move(p));
-        pump(target);
-    } else {
-        send_describe(target, c);
-    }
+    describe_when_idle(target, c);
     (void)room;
 }
 

@@ -16,12 +16,12 @@ namespace hooke::server {
 
 using nlohmann::json;
 
-namespace {
-
 std::int64_t now_ms() {
     using namespace std::chrono;
     return duration_cast<milliseconds>(system_clock::now().time_since_epoch()).count();
 }
+
+namespace {
 
 [[noreturn]] void bad(const std::string& pointer, const std::string& message) {
     throw std::invalid_argument(pointer + ": " + message);

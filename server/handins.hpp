@@ -19,6 +19,10 @@
 
 namespace hooke::server {
 
+/// Milliseconds since the Unix epoch (system clock): the time stamp of class records (hand-ins,
+/// the activity log, the roster's joined and last-seen times).
+std::int64_t now_ms();
+
 /// A hand-in's run, read from the message on the io thread (cheap checks only).
 struct HandinRequest {
     std::string answer;           ///< the student's words, e.g. "period 2.56 s at k = 1e4"

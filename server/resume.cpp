@@ -123,14 +123,7 @@ void SessionHub::handle_resume(Client& c, const Message& m, double now_s) {
     offer_resume(c, *s);
     c.send_text(event_text(e));
     if (!opt_.quiet) log_line("ws", c.peer + " #" + std::to_string(c.id) + " resumed a private session");
-    if (s->busy || !s->inbox.empty()) {
-        Pending p;
-        p.kind = Pending::Kind::describe;
-        p.client = c.id;
-        s->inbox.push_back(std::move(p));
-    } else {
-        send_describe(*s, c);
-    }
+    describe_when_idle(*s, c);
 }
 
 }  // namespace hooke::server

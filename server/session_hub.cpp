@@ -314,6 +314,15 @@ void SessionHub::finish(Session* s, std::uint64_t client, Reply&& r, double ns) 
     pump(*s);
 }
 
+void SessionHub::describe_when_idle(Session& s, Client& c) {
+    if (!s.busy && s.inbox.empty()) return send_describe(s, c);
+    Pending p;
+    p.kind = Pending::Kind::describe;
+    p.client = c.id;
+    s.inbox.push_back(std::move(p));
+    pump(s);
+}
+
 void SessionHub::send_describe(Session& s, Client& c) {
     for (const auto& e : s.controller->describe()) c.send_text(event_text(e));
     if (s.controller->loaded()) send_frame_now(s, &c);
@@ -440,14 +449,7 @@ void SessionHub::handle_class_message(Client& c, const Message& m, double now_s)
         log_line("class", code + " #" + std::to_string(c.id) + " " + (role == Role::teacher ? "teacher" : "viewer") +
                               " joined (" + std::to_string(viewers_of(*s)) + " viewers)");
     reply_class(code, role == Role::teacher ? "teacher" : "viewer", viewers_of(*s));
-    if (s->busy || !s->inbox.empty()) {
-        Pending p;
-        p.kind = Pending::Kind::describe;
-        p.client = c.id;
-        s->inbox.push_back(std::move(p));
-    } else {
-        send_describe(*s, c);
-    }
+    describe_when_idle(*s, c);
     if (role == Role::viewer) notify_viewer_count(*s);
     if (role == Role::teacher) room_hosted(c, code);
     if (!name.empty()) room_joined(c, code, name, now_s);

@@ -165,6 +165,9 @@ private:
     void finish(Session* s, std::uint64_t client, Reply&& r, double ns);
     void drop_session(Session* s);
     void send_describe(Session& s, Client& c);
+    /// Send `c` the session's describe now, or queue it behind the work the session has queued
+    /// (its worker is busy): `c` then sees the state that work leaves.
+    void describe_when_idle(Session& s, Client& c);
     bool join_allowed(Client& c, double now_s);
     void end_gone_classes();
     void error(Client& c, const std::string& code, const std::string& pointer, const std::string& message,
