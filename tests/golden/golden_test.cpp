@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "golden_folder.hpp"
 #include "hooke/observables.hpp"
 #include "support/scenes.hpp"
 
@@ -41,14 +42,9 @@ TEST_CASE("there are the fourteen lessons, each with scene.json, lesson.md and e
 TEST_CASE("golden expected.json of every lesson matches: state hash and observables") {
     for (const auto& d : lessons()) {
         CAPTURE(d.filename().string());
-        const auto golden = nlohmann::json::parse(test::read_text((d / "expected.json").string()));
-        const SceneSpec spec = parse_scene(test::read_text((d / "scene.json").string()));
-        Simulation sim(spec);
-        sim.step(golden.at("hash_steps").get<std::size_t>());
-        CHECK(hash_hex(sim.hash()) == golden.at("hash").get<std::string>());
-        const auto& an = golden.at("analysis");
-        const LessonReport r = analyze_lesson(spec, an.at("kind").get<std::string>(), an.at("duration").get<double>());
-        CHECK(r.status == golden.at("status").get<std::string>());
+        const test::GoldenFolderRun run = test::run_golden_folder(d);
+        const auto& golden = run.golden;
+        const LessonReport& r = run.report;
         for (const auto& o : r.observables) {
             CAPTURE(o.key);
             const auto& g = golden.at("observables").at(o.key).at("value");

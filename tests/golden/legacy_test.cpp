@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "golden_folder.hpp"
 #include "hooke/observables.hpp"
 #include "support/scenes.hpp"
 
@@ -23,14 +24,9 @@ TEST_CASE("legacy (unstretched) top scenes: state hash and observables unchanged
     REQUIRE(dirs.size() == 4);  // 02-top, 03-elongated-top, 04-unbalanced-top, 06-free-top
     for (const auto& d : dirs) {
         CAPTURE(d.filename().string());
-        const auto golden = nlohmann::json::parse(test::read_text((d / "expected.json").string()));
-        const SceneSpec spec = parse_scene(test::read_text((d / "scene.json").string()));
-        Simulation sim(spec);
-        sim.step(golden.at("hash_steps").get<std::size_t>());
-        CHECK(hash_hex(sim.hash()) == golden.at("hash").get<std::string>());
-        const auto& an = golden.at("analysis");
-        const LessonReport r = analyze_lesson(spec, an.at("kind").get<std::string>(), an.at("duration").get<double>());
-        CHECK(r.status == golden.at("status").get<std::string>());
+        const test::GoldenFolderRun run = test::run_golden_folder(d);
+        const auto& golden = run.golden;
+        const LessonReport& r = run.report;
         CHECK(r.steps == golden.at("steps").get<std::uint64_t>());
         const auto& old_obs = golden.at("observables");
         for (auto it = old_obs.begin(); it != old_obs.end(); ++it) CHECK(r.find(it.key()) != nullptr);

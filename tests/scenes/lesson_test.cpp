@@ -235,6 +235,49 @@ std::vector<Lesson> all_lessons() {
     return out;
 }
 
+/// Every number a teacher.md quotes in bold with its observable, **2.555 s** (`period`), is that
+/// observable's measured or theory value (expected.json's `obs`) to the digits it states.
+void check_quoted_numbers(const std::string& teacher, const json& obs) {
+    const std::regex quoted(R"(\*\*(-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)[^*]*\*\*\s*\(`([a-z0-9_]+)`)");
+    for (std::sregex_iterator it(teacher.begin(), teacher.end(), quoted), end; it != end; ++it) {
+        const std::string num = (*it)[1].str(), key = (*it)[2].str();
+        CAPTURE(num);
+        CAPTURE(key);
+        REQUIRE(obs.contains(key));
+        const json& o = obs[key];
+        const bool value_ok = matches_stated(num, o.at("value").get<double>());
+        const bool theory_ok = o.contains("theory") && matches_stated(num, o["theory"].get<double>());
+        CHECK((value_ok || theory_ok));
+    }
+}
+
+/// The answers of a teacher.md: the numbers in bold, and the theory and measured values of its table.
+std::vector<Quantity> teacher_answers(const std::string& teacher) {
+    std::vector<Quantity> answers;
+    for (const auto& term : bold_terms(teacher))
+        for (const auto& q : quantities(term)) answers.push_back(q);
+    for (const auto& r : teacher_table(teacher))
+        for (const std::string* cellp : {&r.theory, &r.measured})
+            if (*cellp != "-") answers.push_back({*cellp, normal_unit(r.unit)});
+    return answers;
+}
+
+/// No number of the student's text gives away one of `answers` (same unit, and the same number to
+/// the digits the text states: "2.6 s" gives away 2.555 s; "1 m", one significant digit, only an exact 1 m).
+void check_gives_away_none(const std::string& student_text, const std::vector<Quantity>& answers) {
+    for (const auto& q : quantities(student_text)) {
+        for (const auto& a : answers) {
+            if (a.unit != q.unit) continue;
+            const double av = std::stod(a.number), qv = std::stod(q.number);
+            const bool same = significant_digits(q.number) >= 2 ? matches_stated(q.number, av)
+                                                                 : std::fabs(av - qv) <= 1e-12 * std::fabs(qv);
+            CAPTURE(q.number + " " + q.unit);
+            CAPTURE(a.number + " " + a.unit);
+            CHECK_FALSE(same);
+        }
+    }
+}
+
 }  // namespace
 
 TEST_CASE("every lesson folder has lesson.md, teacher.md, lesson.json, scene.json and expected.json") {
@@ -407,43 +450,16 @@ TEST_CASE("teacher.md: answers to predict and explain, its observables table mat
             CHECK(std::stod((*it)[1].str()) == l.meta.generator_args["dt"].get<double>());
         }
         // numbers quoted in the text with their observable, **2.555 s** (`period`), match it too
-        const std::regex quoted(R"(\*\*(-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)[^*]*\*\*\s*\(`([a-z0-9_]+)`)");
-        for (std::sregex_iterator it(l.teacher.begin(), l.teacher.end(), quoted), end; it != end; ++it) {
-            const std::string num = (*it)[1].str(), key = (*it)[2].str();
-            CAPTURE(num);
-            CAPTURE(key);
-            REQUIRE(obs.contains(key));
-            const json& o = obs[key];
-            const bool value_ok = matches_stated(num, o.at("value").get<double>());
-            const bool theory_ok = o.contains("theory") && matches_stated(num, o["theory"].get<double>());
-            CHECK((value_ok || theory_ok));
-        }
+        check_quoted_numbers(l.teacher, obs);
     }
 }
 
 TEST_CASE("no student text shows an answer from teacher.md") {
     for (const Lesson& l : all_lessons()) {
         CAPTURE(l.meta.id);
-        // the answers: numbers in bold in teacher.md, and the theory and measured values of its table
-        std::vector<Quantity> answers;
-        for (const auto& term : bold_terms(l.teacher))
-            for (const auto& q : quantities(term)) answers.push_back(q);
-        for (const auto& r : teacher_table(l.teacher))
-            for (const std::string* cellp : {&r.theory, &r.measured})
-                if (*cellp != "-") answers.push_back({*cellp, normal_unit(r.unit)});
+        const std::vector<Quantity> answers = teacher_answers(l.teacher);
         CHECK(!answers.empty());
-        for (const auto& q : quantities(l.md)) {
-            for (const auto& a : answers) {
-                if (a.unit != q.unit) continue;
-                // "2.6 s" gives away 2.555 s; "1 m" (one significant digit) only an exact 1 m
-                const double av = std::stod(a.number), qv = std::stod(q.number);
-                const bool same = significant_digits(q.number) >= 2 ? matches_stated(q.number, av)
-                                                                     : std::fabs(av - qv) <= 1e-12 * std::fabs(qv);
-                CAPTURE(q.number + " " + q.unit);
-                CAPTURE(a.number + " " + a.unit);
-                CHECK_FALSE(same);
-            }
-        }
+        check_gives_away_none(l.md, answers);
     }
 }
 
@@ -721,33 +737,9 @@ TEST_CASE("teacher.xx.md: answers in its language, its observables table and quo
                 CHECK(std::stod((*it)[1].str()) == l.meta.generator_args["dt"].get<double>());
             }
             CHECK(dts >= 1);
-            const std::regex quoted(R"(\*\*(-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)[^*]*\*\*\s*\(`([a-z0-9_]+)`)");
-            for (std::sregex_iterator it(teacher.begin(), teacher.end(), quoted), end; it != end; ++it) {
-                const std::string num = (*it)[1].str(), key = (*it)[2].str();
-                CAPTURE(num);
-                CAPTURE(key);
-                REQUIRE(obs.contains(key));
-                const json& o = obs[key];
-                CHECK((matches_stated(num, o.at("value").get<double>()) ||
-                       (o.contains("theory") && matches_stated(num, o["theory"].get<double>()))));
-            }
+            check_quoted_numbers(teacher, obs);
             // the student's text in this language gives away none of these answers
-            std::vector<Quantity> answers;
-            for (const auto& term : bold_terms(teacher))
-                for (const auto& q : quantities(term)) answers.push_back(q);
-            for (const auto& r : teacher_table(teacher))
-                for (const std::string* cellp : {&r.theory, &r.measured})
-                    if (*cellp != "-") answers.push_back({*cellp, normal_unit(r.unit)});
-            for (const auto& q : quantities(decimal_points(t.md)))
-                for (const auto& a : answers) {
-                    if (a.unit != q.unit) continue;
-                    const double av = std::stod(a.number), qv = std::stod(q.number);
-                    const bool same = significant_digits(q.number) >= 2 ? matches_stated(q.number, av)
-                                                                         : std::fabs(av - qv) <= 1e-12 * std::fabs(qv);
-                    CAPTURE(q.number + " " + q.unit);
-                    CAPTURE(a.number + " " + a.unit);
-                    CHECK_FALSE(same);
-                }
+            check_gives_away_none(decimal_points(t.md), teacher_answers(teacher));
         }
 }
 

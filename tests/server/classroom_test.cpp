@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hooke/simulation.hpp"
+#include "support/scenes.hpp"
 #include "support/server_process.hpp"
 #include "support/server_util.hpp"
 #include "support/ws_client.hpp"
@@ -65,12 +66,6 @@ double first_k(const json& scene) {
     return s0.contains("k") ? s0["k"].get<double>() : scene["defaults"]["k"].get<double>();
 }
 
-std::string lesson_file(const std::string& lesson, const std::string& file) {
-    const char* src = std::getenv("HOOKE_SOURCE_DIR");
-    REQUIRE(src);
-    return read_file(fs::path(src) / "lessons" / lesson / file);
-}
-
 std::string post_csv(int http_port, const std::string& path, const std::string& token, int& status) {
     httplib::Client http("127.0.0.1", http_port);
     auto r = http.Post(path.c_str(), json{{"token", token}}.dump(), "application/json");
@@ -86,9 +81,7 @@ TEST_CASE("roster: named students, hostile names refused, the teacher sees who i
     ServerProcess srv(tmp / "data");
     const ClassInfo cls = create_class(srv.http_port);
     WsClient teacher(srv.ws_port);
-    teacher.event("hello");
-    teacher.send({{"type", "host"}, {"class", cls.code}, {"token", cls.token}});
-    REQUIRE(teacher.event("class")["role"] == "teacher");
+    REQUIRE(host_class(teacher, cls.code, cls.token)["role"] == "teacher");
     json roster = teacher.event("roster");
     REQUIRE(roster.is_object());
     CHECK(roster["students"].empty());
@@ -149,9 +142,7 @@ TEST_CASE("explore: two students edit different k, the teacher's table shows bot
     ServerProcess srv(tmp / "data");
     const ClassInfo cls = create_class(srv.http_port);
     WsClient teacher(srv.ws_port);
-    teacher.event("hello");
-    teacher.send({{"type", "host"}, {"class", cls.code}, {"token", cls.token}});
-    REQUIRE(teacher.event("class")["role"] == "teacher");
+    REQUIRE(host_class(teacher, cls.code, cls.token)["role"] == "teacher");
     teacher.send({{"type", "class_mode"}, {"mode", "explore"}, {"req", "x"}});
     CHECK(teacher.event("error")["code"] == "not_loaded");  // nothing to explore yet
     teacher.send({{"type", "load"}, {"scene", json::parse(cube_scene())}});
@@ -256,20 +247,17 @@ TEST_CASE("hand-ins: a true value is verified, a forged one not, a hostile one b
     ServerProcess srv(tmp / "data", {"--max-run-work", "1e6"});
     const ClassInfo cls = create_class(srv.http_port);
     WsClient teacher(srv.ws_port);
-    teacher.event("hello");
-    teacher.send({{"type", "host"}, {"class", cls.code}, {"token", cls.token}});
-    REQUIRE(teacher.event("class").is_object());
+    REQUIRE(host_class(teacher, cls.code, cls.token).is_object());
     teacher.send({{"type", "load"}, {"lesson", "01-cube-pendulum"}});
     REQUIRE(teacher.event("loaded", 60).is_object());
 
     // The reference: the lesson's golden hash after hash_steps, and E + W from the core here.
-    const std::string scene = lesson_file("01-cube-pendulum", "scene.json");
-    const json expected = json::parse(lesson_file("01-cube-pendulum", "expected.json"));
-    const auto steps = expected["hash_steps"].get<std::uint64_t>();
-    Simulation sim = Simulation::from_json_text(scene);
-    sim.step(steps);
-    REQUIRE(hash_hex(sim.hash()) == expected["hash"].get<std::string>());
-    const double total = sim.diagnostics().total;
+    const GoldenRun golden = golden_run("01-cube-pendulum");
+    REQUIRE(golden.hash_matches);
+    const std::string& scene = golden.scene;
+    const json& expected = golden.expected;
+    const std::uint64_t steps = golden.steps;
+    const double total = golden.total;
 
     WsClient ada(srv.ws_port), grace(srv.ws_port), anon(srv.ws_port);
     for (WsClient* c : {&ada, &grace, &anon}) c->event("hello");

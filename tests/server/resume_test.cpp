@@ -246,9 +246,7 @@ TEST_CASE("kill -9 during a class: after a restart the class is back at its last
         code = cls["code"];
         token = cls["token"];
         WsClient teacher(srv.ws_port);
-        teacher.event("hello");
-        teacher.send({{"type", "host"}, {"class", code}, {"token", token}});
-        REQUIRE(teacher.event("class")["role"] == "teacher");
+        REQUIRE(host_class(teacher, code, token)["role"] == "teacher");
         teacher.send({{"type", "load"}, {"lesson", "01-cube-pendulum"}});
         REQUIRE(teacher.event("loaded", 60.0).is_object());
         teacher.send({{"type", "edit"}, {"edit", {{"op", "set_spring"}, {"index", 3}, {"k", 12345.5}}}});
@@ -275,9 +273,7 @@ TEST_CASE("kill -9 during a class: after a restart the class is back at its last
     const auto t0 = std::chrono::steady_clock::now();
     ServerProcess srv(data);
     WsClient teacher(srv.ws_port);
-    teacher.event("hello");
-    teacher.send({{"type", "host"}, {"class", code}, {"token", token}});
-    json role = teacher.event("class");
+    json role = host_class(teacher, code, token);
     REQUIRE(role.is_object());
     CHECK(role["role"] == "teacher");
     json loaded = teacher.event("loaded");
@@ -355,9 +351,7 @@ TEST_CASE("forged class rows, an oversized state and a corrupt classes.db: clear
         CHECK(log.find("class " + code + " restored") != std::string::npos);
         // The real class works, and its teacher drives it.
         WsClient teacher(srv.ws_port);
-        teacher.event("hello");
-        teacher.send({{"type", "host"}, {"class", code}, {"token", token}});
-        CHECK(teacher.event("class")["role"] == "teacher");
+        CHECK(host_class(teacher, code, token)["role"] == "teacher");
         // A forged class starts empty; nobody knows a token for it.
         WsClient s(srv.ws_port);
         s.event("hello");
@@ -406,9 +400,7 @@ TEST_CASE("persisted classes expire after --class-idle-minutes and leave the dat
     REQUIRE(sql_count(data / "classes.db", "code = '" + code + "'") == 1);
     {
         WsClient teacher(srv.ws_port);
-        teacher.event("hello");
-        teacher.send({{"type", "host"}, {"class", code}, {"token", cls["token"]}});
-        REQUIRE(teacher.event("class")["role"] == "teacher");
+        REQUIRE(host_class(teacher, code, cls["token"].get<std::string>())["role"] == "teacher");
         // Connected: not idle, however long it takes.
         std::this_thread::sleep_for(std::chrono::milliseconds(2500));
         CHECK(sql_count(data / "classes.db", "code = '" + code + "'") == 1);

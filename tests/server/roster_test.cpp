@@ -14,20 +14,13 @@
 #include "hooke/model.hpp"
 #include "hooke/simulation.hpp"
 #include "roster.hpp"
+#include "support/scenes.hpp"
 
 using namespace hooke;
 using namespace hooke::server;
 using nlohmann::json;
 
 namespace {
-std::string lesson_file(const std::string& lesson, const std::string& file) {
-    const char* src = std::getenv("HOOKE_SOURCE_DIR");
-    REQUIRE(src);
-    std::ifstream in(std::filesystem::path(src) / "lessons" / lesson / file, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
 std::optional<std::string> no_lessons(const std::string&) { return std::nullopt; }
 }  // namespace
 
@@ -115,14 +108,13 @@ TEST_CASE("CSV fields: quoted, and never read as a formula") {
 }
 
 TEST_CASE("a hand-in is re-run: a true value and hash are verified, a forged one is not") {
-    const std::string scene = lesson_file("01-cube-pendulum", "scene.json");
-    const json expected = json::parse(lesson_file("01-cube-pendulum", "expected.json"));
-    const auto steps = expected["hash_steps"].get<std::uint64_t>();
     // The independent reference: the core stepped here, and the golden hash of expected.json.
-    Simulation sim = Simulation::from_json_text(scene);
-    sim.step(steps);
-    REQUIRE(hash_hex(sim.hash()) == expected["hash"].get<std::string>());
-    const double total = sim.diagnostics().total;
+    const test::GoldenRun golden = test::golden_run("01-cube-pendulum");
+    REQUIRE(golden.hash_matches);
+    const std::string& scene = golden.scene;
+    const json& expected = golden.expected;
+    const std::uint64_t steps = golden.steps;
+    const double total = golden.total;
     auto lessons = [&](const std::string& id) -> std::optional<std::string> {
         return id == "01-cube-pendulum" ? std::optional<std::string>(scene) : std::nullopt;
     };

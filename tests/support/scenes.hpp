@@ -4,7 +4,10 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <cstdint>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "hooke/generators.hpp"
 #include "hooke/simulation.hpp"
@@ -44,6 +47,33 @@ inline std::string read_text(const std::string& path) {
 
 inline SceneSpec lesson_scene(const std::string& id) {
     return parse_scene(read_text(source_dir() + "/lessons/" + id + "/scene.json"));
+}
+
+/// A file of a lesson folder: lessons/ID/FILE of the source tree ("" when absent).
+inline std::string lesson_file(const std::string& id, const std::string& file) {
+    return read_text(source_dir() + "/lessons/" + id + "/" + file);
+}
+
+/// A lesson's golden run, stepped here: its scene.json, expected.json, the hash_steps of
+/// expected.json, the total energy after them, and whether the state hash after them is
+/// expected.json's (the independent reference a server's re-run is compared with).
+struct GoldenRun {
+    std::string scene;
+    nlohmann::json expected;
+    std::uint64_t steps = 0;
+    double total = 0;
+    bool hash_matches = false;
+};
+inline GoldenRun golden_run(const std::string& id) {
+    GoldenRun g;
+    g.scene = lesson_file(id, "scene.json");
+    g.expected = nlohmann::json::parse(lesson_file(id, "expected.json"));
+    g.steps = g.expected["hash_steps"].get<std::uint64_t>();
+    Simulation sim = Simulation::from_json_text(g.scene);
+    sim.step(g.steps);
+    g.hash_matches = hash_hex(sim.hash()) == g.expected["hash"].get<std::string>();
+    g.total = sim.diagnostics().total;
+    return g;
 }
 
 }  // namespace hooke::test

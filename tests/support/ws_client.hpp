@@ -128,4 +128,12 @@ private:
     bool dead_ = false;
 };
 
+/// Host class `code` on `teacher`'s fresh connection: read its hello, send `host` with the teacher
+/// `token`, and return the `class` event (null when none came).
+inline nlohmann::json host_class(WsClient& teacher, const std::string& code, const std::string& token) {
+    teacher.event("hello");
+    teacher.send({{"type", "host"}, {"class", code}, {"token", token}});
+    return teacher.event("class");
+}
+
 }  // namespace hooke::test
