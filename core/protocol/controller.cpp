@@ -106,7 +106,7 @@ const std::vector<Controller::Route>& Controller::routes() {
         {{"grab", {"particle", "target", "k", "c"}, solo_teacher}, &Controller::on_grab},
         {{"drag", {"target"}, solo_teacher, false, true}, &Controller::on_drag},
         {{"release", {}, solo_teacher}, &Controller::on_release},
-        {{"measure", {"particle", "axis"}, solo_teacher, false, true}, &Controller::on_measure},
+        {{"measure", {"particle", "axis", "on"}, solo_teacher, false, true}, &Controller::on_measure},
         {{"history", {}, solo_teacher, false, true}, &Controller::on_history},
         {{"seek", {"t"}, solo_teacher}, &Controller::on_seek},
         {{"set_param", {"name", "value"}, solo_teacher}, &Controller::on_set_param},
@@ -324,6 +324,7 @@ Reply Controller::restarted(const char* reason, SessionStatus status, bool with_
     status_ = status;
     debt_ = 0;
     pending_steps_ = 0;
+    apply_readouts();
     refresh_advisor();
     // a load or reset starts a new history; a restore keeps it (its next entry drops the later ones)
     if (std::string_view(reason) != "restore") clear_history();
@@ -485,7 +486,6 @@ Reply Controller::do_load(const json& msg) {
         rethrow_scene_error(e, has_lesson ? "/lesson" : "/scene");
     }
     sim_ = std::move(sim);
-    sim_->enable_readouts(true);
     lesson_id_ = lesson_id;
     lesson_title_ = title;
     adopt_lesson(lesson_json);

@@ -107,11 +107,25 @@ Reply Controller::on_release(const json&, Role) {
     return out;
 }
 
+void Controller::apply_readouts() {
+    if (!sim_) return;
+    const bool want = lesson_readouts_ || readouts_asked_;
+    if (want && !readouts_on()) sim_->readouts().restart(sim_->model());
+    sim_->enable_readouts(want);
+    readouts_sim_ = sim_.get();
+    readouts_live_ = want;
+}
+
+ReadoutValues Controller::readout_values() const {
+    return readouts_on() ? sim_->readouts().values() : ReadoutValues{};
+}
+
 json Controller::readouts_event() const {
-    const ReadoutValues r = sim_->readouts().values();
+    const ReadoutValues r = readout_values();
     static const char* axes[] = {"x", "y", "z"};
     return json{{"type", "readouts"},
                 {"t", sim_->state().t},
+                {"on", readouts_on()},
                 {"period", finite_or_null(r.period)},
                 {"period_cycles", r.period_cycles},
                 {"period_axis", r.period_axis >= 0 ? json(axes[r.period_axis]) : json(nullptr)},
@@ -123,6 +137,13 @@ json Controller::readouts_event() const {
 
 Reply Controller::on_measure(const json& msg, Role) {
     need_scene();
+    readouts_asked_ = protocol::get_bool(msg, "on", true);
+    if (!readouts_asked_) {
+        apply_readouts();
+        Reply out;
+        out.reply.push_back(readouts_event());
+        return out;
+    }
     std::string particle;
     if (msg.contains("particle") && !msg["particle"].is_null()) {
         particle = protocol::get_string(msg, "particle", 128);
@@ -140,6 +161,7 @@ Reply Controller::on_measure(const json& msg, Role) {
     }
     sim_->readouts().choose(particle, axis);
     sim_->readouts().restart(sim_->model());
+    apply_readouts();
     Reply out;
     out.reply.push_back(readouts_event());
     return out;

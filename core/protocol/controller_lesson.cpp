@@ -42,6 +42,7 @@ std::string parameter_list(const LessonMeta& meta) {
 
 void Controller::adopt_lesson(const std::string& lesson_json) {
     lesson_meta_.reset();
+    lesson_readouts_ = false;
     param_values_.clear();
     param_targets_.clear();
     theory_ = json::object();
@@ -52,6 +53,10 @@ void Controller::adopt_lesson(const std::string& lesson_json) {
         return;  // the scene still runs; a lesson.json that does not parse offers no parameters
     }
     for (const LessonParameter& p : lesson_meta_->parameters) param_values_[p.name] = p.def;
+    // the live readouts measure periods, a top's nutation and its precession
+    for (const LessonObservable& o : lesson_meta_->observables)
+        for (const char* word : {"period", "nutation", "precession"})
+            if (o.name.find(word) != std::string::npos) lesson_readouts_ = true;
     find_param_targets();
     refresh_theory();
 }

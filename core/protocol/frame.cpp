@@ -136,7 +136,7 @@ void Controller::encode_frame(std::vector<std::uint8_t>& out, double send_ms, bo
         diag[i++] = static_cast<double>(stability_level(ratio));
         diag[i++] = g.drag;
         diag[i++] = sim_->user_work();
-        const ReadoutValues r = sim_->readouts().values();
+        const ReadoutValues r = readout_values();
         diag[i++] = r.period;
         diag[i++] = r.nutation_period;
         diag[i++] = r.precession_rate;

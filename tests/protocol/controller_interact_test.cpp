@@ -115,6 +115,44 @@ TEST_CASE("measure and the frame's period: a mass on a spring reads 2 pi sqrt(m/
     CHECK(find_event(send(c, {{"type", "measure"}, {"particle", "zz"}}), "error")["pointer"] == "/particle");
 }
 
+TEST_CASE("readouts only where asked for: off for a scene without observables, on mid-run by measure, off again") {
+    Controller c;
+    const double k = 40, m = 0.25, T = 2 * std::numbers::pi * std::sqrt(m / k);
+    send(c, {{"type", "load"}, {"scene", scene_json(test::spring_mass(k, m, 0.05, 1e-3))}});
+    // a plain scene (no lesson, no request): the oscillation runs 16 periods, nothing is measured
+    CHECK_FALSE(c.readouts_on());
+    send(c, {{"type", "step"}, {"n", 8000}});
+    const FrameView off = frame_of(c);
+    CHECK(std::isnan(diag(off, "period")));
+    CHECK(std::isnan(diag(off, "nutation_period")));
+    CHECK(std::isnan(diag(off, "precession_rate")));
+    // turned on mid-run (t = 8 s): nothing yet; the period once the coordinate has turned at a
+    // maximum and a minimum and then crossed its mid level upwards twice: within three periods
+    const json on = find_event(send(c, {{"type", "measure"}}), "readouts");
+    CHECK(on["on"] == true);
+    CHECK(on["period"].is_null());
+    CHECK(c.readouts_on());
+    send(c, {{"type", "step"}, {"n", static_cast<int>(std::ceil(0.5 * T / 1e-3))}});
+    CHECK(std::isnan(diag(frame_of(c), "period")));  // half a period: one turning point only
+    send(c, {{"type", "step"}, {"n", static_cast<int>(std::ceil(2.5 * T / 1e-3))}});
+    CHECK(std::fabs(diag(frame_of(c), "period") - T) / T < 1e-4);
+    // a client's request holds across loads
+    send(c, {{"type", "load"}, {"scene", scene_json(test::spring_mass(4 * k, m, 0.05, 1e-3))}});
+    CHECK(c.readouts_on());
+    send(c, {{"type", "step"}, {"n", 3000}});
+    CHECK(std::fabs(diag(frame_of(c), "period") - T / 2) / T < 1e-4);
+    // and off again: null in the event, NaN in the frame, also after more steps and a new load
+    const json no = find_event(send(c, {{"type", "measure"}, {"on", false}}), "readouts");
+    CHECK(no["on"] == false);
+    CHECK(no["period"].is_null());
+    CHECK_FALSE(c.readouts_on());
+    send(c, {{"type", "step"}, {"n", 3000}});
+    CHECK(std::isnan(diag(frame_of(c), "period")));
+    send(c, {{"type", "load"}, {"scene", scene_json(test::spring_mass(k, m, 0.05, 1e-3))}});
+    CHECK_FALSE(c.readouts_on());
+    CHECK(find_event(send(c, {{"type", "measure"}, {"on", 1}}), "error")["pointer"] == "/on");
+}
+
 TEST_CASE("seek: scrub back 5 s, resume; the hash after N more steps equals an uninterrupted run's") {
     const std::string cube = scene_to_json_text(make_cube(CubeParams{}));  // RK4, dt 5e-4
     Controller a;

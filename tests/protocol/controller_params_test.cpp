@@ -329,3 +329,33 @@ TEST_CASE("the spin diagnostic: the top's rate about its figure axis, as the gen
     send(c, {{"type", "load"}, {"lesson", "01-cube-pendulum"}});
     CHECK(std::isnan(frame_of(c).diagnostics[ispin]));
 }
+
+TEST_CASE("readouts per lesson: on where the lesson's observables name a period, a nutation or a precession") {
+    // lesson.json observables (lessons/*/lesson.json): 01 "period", 02 "nutation_period" and
+    // "mean_precession", 09 "period_m0"; 05 and 08 have none of them
+    for (const auto& [id, on] : std::vector<std::pair<std::string, bool>>{
+             {"01-cube-pendulum", true}, {"02-top", true}, {"09-mass-on-a-spring", true},
+             {"05-irregular-object", false}, {"08-stability", false}}) {
+        CAPTURE(id);
+        Controller c = lesson_controller();
+        send(c, {{"type", "load"}, {"lesson", id}});
+        CHECK(c.readouts_on() == on);
+    }
+    // the top's readouts from the load, without a request: its nutation period after 2 s (4.6
+    // nutations) against expected.json's theory, to the lesson's tolerance doubled (the lesson
+    // measures over 4 s)
+    Controller c = lesson_controller();
+    send(c, {{"type", "load"}, {"lesson", "02-top"}});
+    send(c, {{"type", "step"}, {"n", 16000}});
+    const double theory = json::parse(test::read_text(lessons_dir() + "/02-top/expected.json"))["observables"]["nutation_period"]["theory"];
+    const double nutation = frame_of(c).diagnostics[frame_format::diagnostic_index("nutation_period")];
+    CHECK(std::fabs(nutation - theory) / theory < 1e-3);
+    // a rebuilt lesson (a generator parameter) keeps them on
+    const LessonMeta meta = load_lesson(lessons_dir() + "/02-top");
+    for (const LessonParameter& p : meta.parameters) {
+        if (p.live) continue;
+        send(c, {{"type", "set_param"}, {"name", p.name}, {"value", p.def}});
+        CHECK(c.readouts_on());
+        break;
+    }
+}

@@ -57,6 +57,9 @@ export class HandsOn {
   private watch = { running: false, start: 0, stop: 0 };
   private lastSeq = -1;
   private modelRev = -1;
+  /// The session this panel asked for the live readouts (the core computes them only on request).
+  private readoutsFor: unknown = null;
+  private measure = (): void => {};
   private q = <T extends El = HTMLInputElement>(id: string) => this.root.querySelector(`#${id}`) as T;
 
   constructor(private view: View3D, private client: () => SimClient, private readOnly: () => boolean, private toast: (t: string) => void) {
@@ -140,6 +143,7 @@ export class HandsOn {
       const particle = src.value === 'selected' && m && first !== undefined ? m.ids[first] : null;
       this.send({ type: 'measure', particle, axis: axis.value });
     };
+    this.measure = measure;
     src.onchange = measure;
     axis.onchange = measure;
     const ro = el('div', { id: 'readouts', class: 'readout' });
@@ -322,6 +326,10 @@ export class HandsOn {
     this.drag.tick();
     const c = this.client(), f = c?.frame, m = c?.model;
     if (!f || !m || f.n !== m.ids.length) return;
+    if (this.readoutsFor !== c.session && !this.readOnly()) {  // once per session: the core keeps them on across loads
+      this.readoutsFor = c.session;
+      this.measure();
+    }
     if (m.revision !== this.modelRev) {  // a new model: plane list, selection bounds
       this.modelRev = m.revision;
       const pi = this.q<HTMLSelectElement>('plane-index'), keep = pi.value;

@@ -197,6 +197,10 @@ public:
 
     SessionStatus status() const { return status_; }
     bool loaded() const { return sim_ != nullptr; }
+    /// Whether the session computes the live readouts (period, nutation period, precession rate,
+    /// hooke/readouts.hpp) now: the loaded lesson's observables need them, or a client asked for
+    /// them (`measure`). Off, the frames' readout slots are NaN and the `readouts` event's null.
+    bool readouts_on() const { return sim_ && readouts_sim_ == sim_.get() && readouts_live_; }
     const Simulation* simulation() const { return sim_.get(); }
     double rate() const { return rate_; }
     bool behind() const { return behind_; }
@@ -254,6 +258,11 @@ private:
     Reply on_seek(const nlohmann::json& msg, Role role);
     nlohmann::json drag_event(const char* action) const;
     nlohmann::json readouts_event() const;
+    /// The readouts' values now (all NaN while they are off).
+    ReadoutValues readout_values() const;
+    /// Turn the Simulation's readouts on or off as lesson_readouts_ and readouts_asked_ say
+    /// (restarted when they come on). Runs whenever sim_ or either flag changes.
+    void apply_readouts();
     nlohmann::json history_event() const;
     /// Keep the current state in the history (dropping any entries at or after its time first).
     void record_history();
@@ -327,6 +336,13 @@ private:
     std::map<std::string, std::vector<std::string>> param_targets_;  ///< live m: particle ids; k, c: spring ids
     nlohmann::json theory_ = nlohmann::json::object(); ///< observable -> {label, unit, value}
     std::vector<WatchSeries> watch_;
+    // The live readouts, computed only where asked for: by the loaded lesson (an observable named
+    // for a period, a nutation or a precession) or by a client's `measure` (kept across loads until
+    // a `measure` with on: false).
+    bool lesson_readouts_ = false;
+    bool readouts_asked_ = false;
+    bool readouts_live_ = false;               ///< readouts_sim_ feeds its readouts every step
+    const Simulation* readouts_sim_ = nullptr; ///< the Simulation apply_readouts() last set
     mutable std::vector<long> watch_index_;        ///< model index of each watched target (-1: gone)
     mutable std::uint64_t watch_revision_ = ~std::uint64_t{0};  ///< the revision watch_index_ was found at
 };
