@@ -111,6 +111,7 @@ const std::vector<Controller::Route>& Controller::routes() {
         {{"seek", {"t"}, solo_teacher}, &Controller::on_seek},
         {{"set_param", {"name", "value"}, solo_teacher}, &Controller::on_set_param},
         {{"watch", {"series"}, solo_teacher}, &Controller::on_watch},
+        {{"strobe", {"on", "hz"}, solo_teacher}, &Controller::on_strobe},
         // Class mode runs in the server's hub; a Controller alone (the worker) answers "unsupported".
         {{"host", {"class", "token"}, all_roles, true}, &Controller::on_class_message},
         {{"join", {"class", "name"}, all_roles, true}, &Controller::on_class_message},
@@ -302,7 +303,7 @@ Reply Controller::on_step(const json& msg, Role) {
         // Taken by advance() within the transport's per-tick budget; the frame follows the last.
         pending_steps_ = std::min<std::size_t>(pending_steps_ + static_cast<std::size_t>(n), limits_.max_step_n);
     } else {
-        sim_->step(static_cast<std::size_t>(n));
+        step_strobed(static_cast<std::size_t>(n));
         if (sim_->status() == RunStatus::unstable) {
             out.broadcast.push_back(blowup_event(*sim_->blowup()));
             set_status(SessionStatus::unstable, out);
@@ -551,7 +552,7 @@ Reply Controller::advance(double wall_seconds, std::size_t max_steps) {
             const std::size_t cap = max_steps > 0 ? std::min(max_steps, limits_.max_steps_per_advance)
                                                   : limits_.max_steps_per_advance;
             const std::size_t n = std::min(pending_steps_, std::max<std::size_t>(cap, 1));
-            sim_->step(n);
+            step_strobed(n);
             pending_steps_ -= n;
             if (sim_->status() == RunStatus::unstable) {
                 pending_steps_ = 0;
@@ -586,12 +587,12 @@ Reply Controller::advance(double wall_seconds, std::size_t max_steps) {
             n = static_cast<std::size_t>(want);
             debt_ -= static_cast<double>(n) * sim_->dt();
         }
-        if (n > 0) sim_->step(n);
+        if (n > 0) step_strobed(n);
     } else {
         const double target = sim_->state().t + debt_;
         std::size_t k = 0;
         while (sim_->state().t < target && k < budget && sim_->status() == RunStatus::ok) {
-            sim_->step(1);
+            step_strobed(1);
             ++k;
         }
         if (k == budget && sim_->state().t < target) {

@@ -30,7 +30,7 @@ constexpr Channel channels[] = {
     {"Iyy", "kg m^2"}, {"Iyz", "kg m^2"}, {"Izx", "kg m^2"}, {"Izy", "kg m^2"}, {"Izz", "kg m^2"},
     {"vibration", "J"}, {"tilt", "rad"}, {"precession", "rad"}, {"ratio", "-"}, {"level", "-"},
     {"drag", "J"}, {"work", "J"}, {"period", "s"}, {"nutation_period", "s"}, {"precession_rate", "rad/s"},
-    {"history_t0", "s"}, {"history_t1", "s"}, {"spin", "rad/s"}};
+    {"history_t0", "s"}, {"history_t1", "s"}, {"spin", "rad/s"}, {"strobe_t", "s"}, {"strobe_period", "s"}};
 template <std::size_t Field>
 std::vector<std::string> column() {
     std::vector<std::string> out;
@@ -67,6 +67,7 @@ T get(const std::uint8_t* base, std::size_t offset) {
     std::memcpy(&value, base + offset, sizeof(T));
     return value;
 }
+}  // namespace
 
 /// The top's spin about its figure axis e3 (pivot role -> axis role): omega3 = (L . e3) / I3 with
 /// I3 = e3 . I_com . e3 (the axial moment is the same about every point of the axis, so L about
@@ -86,7 +87,6 @@ double top_spin(const Model& m, const State& s, const Diagnostics& g) {
     const double l3 = g.angular_momentum[0] * e[0] + g.angular_momentum[1] * e[1] + g.angular_momentum[2] * e[2];
     return i3 > 0 ? l3 / i3 : std::numeric_limits<double>::quiet_NaN();
 }
-}  // namespace
 
 void Controller::encode_frame(std::vector<std::uint8_t>& out, double send_ms, bool strains) {
     using namespace frame_format;
@@ -144,17 +144,22 @@ void Controller::encode_frame(std::vector<std::uint8_t>& out, double send_ms, bo
         diag[i++] = history_.empty() ? nan : history_.front().state.t;
         diag[i++] = history_.empty() ? nan : history_.back().state.t;
         diag[i++] = top_spin(sim_->model(), sim_->state(), g);
+        strobe_sync();
+        const bool strobed = strobe_on_ && strobe_x_.size() == sim_->state().x.size();
+        diag[i++] = strobed ? strobe_t_ : nan;
+        diag[i++] = strobed ? strobe_period_ : nan;
     } else {
         diag[diagnostic_index("limit")] = std::numeric_limits<double>::infinity();
         diag[diagnostic_index("tilt")] = diag[diagnostic_index("precession")] = std::numeric_limits<double>::quiet_NaN();  // no top
-        for (const char* name : {"period", "nutation_period", "precession_rate", "history_t0", "history_t1", "spin"})
+        for (const char* name : {"period", "nutation_period", "precession_rate", "history_t0", "history_t1", "spin", "strobe_t", "strobe_period"})
             diag[diagnostic_index(name)] = std::numeric_limits<double>::quiet_NaN();
     }
     std::memcpy(p + header_bytes, diag.data(), 8 * d);
 
     std::size_t off = header_bytes + 8 * d;
     if (sim_) {
-        const std::vector<double>& x = sim_->state().x;
+        // with the stroboscope on: the body as it was at the last flash
+        const std::vector<double>& x = strobe_on_ && strobe_x_.size() == sim_->state().x.size() ? strobe_x_ : sim_->state().x;
         for (std::size_t i = 0; i < 3 * n; ++i, off += 4) put<float>(p, off, static_cast<float>(x[i]));
         if (strains) {
             const Model& m = sim_->model();

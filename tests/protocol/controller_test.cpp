@@ -495,7 +495,7 @@ TEST_CASE("hello gives the frame's diagnostics layout with units; the order is t
     const json f = c.hello(Role::solo)["frame"];
     const json& names = f.at("diagnostics");
     const json& units = f.at("diagnostic_units");
-    REQUIRE(names.size() == 46);  // docs/protocol.md "Diagnostics order": 0 .. 45
+    REQUIRE(names.size() == 48);  // docs/protocol.md "Diagnostics order": 0 .. 47
     REQUIRE(units.size() == names.size());
     CHECK(names[33] == "vibration");
     CHECK(names[34] == "tilt");
@@ -513,6 +513,9 @@ TEST_CASE("hello gives the frame's diagnostics layout with units; the order is t
     CHECK(names[44] == "history_t1");
     CHECK(names[45] == "spin");
     CHECK(units[45] == "rad/s");
+    CHECK(names[46] == "strobe_t");
+    CHECK(names[47] == "strobe_period");
+    CHECK(units[47] == "s");
     CHECK(frame_format::diagnostic_index("vibration") == 33);
     CHECK(frame_format::diagnostic_index("limit") == 21);
     CHECK(frame_format::diagnostic_index("force_evals") == 23);

@@ -4,7 +4,8 @@
 // again), a bulk k x 4 on all springs doubles the advisor's omega_max, the period readout of a
 // mass on a spring matches 2 pi sqrt(m/k), step and rate buttons, scrub back 5 s and resume
 // bit-identically, named snapshots, build (add, connect, delete), plane edits, the stopwatch, and
-// every control focusable with a visible label.
+// every control focusable with a visible label; a keyboard drag (G, arrows, Escape, announced);
+// rate presets and steps reaching the comparison session; the stroboscope on the spinning top.
 // Run: node --test --test-concurrency=1 tests/web/interact.test.mjs
 import test, { after, before } from 'node:test';
 import assert from 'node:assert/strict';
@@ -91,6 +92,47 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   await until(page, () => window.hooke.client.status === 'paused', null, 'paused');
   await page.screenshot({ path: join(shots, 'interact-drag.png') });
 
+  // ---- 1b. drag from the keyboard: select a particle, G grabs, arrows pull in the view plane ----
+  const free = await page.evaluate(() => window.hooke.client.model.pinned.findIndex((p) => !p));
+  await page.focus('#model-pick');
+  await page.selectOption('#model-pick', `p${free}`);
+  await page.focus('#view canvas');
+  const cam0 = await page.evaluate(() => window.hooke.view.parts.camera.position.toArray());
+  const spokenBefore = await page.evaluate(() => window.hooke.a11y.spoken.length);
+  await page.keyboard.press('g');
+  await until(page, (id) => window.hooke.client.events.some((e) => e.type === 'drag' && e.action === 'grab' && e.particle === id)
+    && window.hooke.handsOn.drag.active, await page.evaluate((i) => window.hooke.client.model.ids[i], free), 'the keyboard grab');
+  for (let k = 0; k < 3; k++) await page.keyboard.press('ArrowRight');
+  for (let k = 0; k < 2; k++) await page.keyboard.press('Shift+ArrowUp');
+  await page.keyboard.press('PageUp');
+  // the spring's end moved 3 steps right, 2 fine steps (a tenth) up, 1 step toward the viewer
+  const pulled = await page.evaluate(() => {
+    const v = window.hooke.view.parts, a = window.hooke.handsOn.drag.active;
+    const x = v.positions, i = a.index, dir = v.camera.getWorldDirection(a.target.clone());
+    const right = dir.clone().cross(v.camera.up).normalize(), up = right.clone().cross(dir).normalize();
+    const d = a.target.clone().sub({ x: x[3 * i], y: x[3 * i + 1], z: x[3 * i + 2] });
+    return { right: d.dot(right), up: d.dot(up), toward: -d.dot(dir), step: 0.05 * v.sceneSize };
+  });
+  const near = (a, b) => Math.abs(a - b) < 1e-4 * pulled.step + 2e-6;  // float32 positions of a paused body
+  assert.ok(near(pulled.right, 3 * pulled.step) && near(pulled.up, 0.2 * pulled.step) && near(pulled.toward, pulled.step),
+    `target moved ${JSON.stringify(pulled)}`);
+  assert.deepEqual(await page.evaluate(() => window.hooke.view.parts.camera.position.toArray()), cam0, 'the arrows pulled, they did not turn the view');
+  await page.waitForTimeout(100);  // the last "drag" (at most one every 33 ms) has gone out
+  await step(page, 1);
+  // the core's drag spring: k |x - target|^2 / 2 with the target 3.16 steps away (sqrt(9 + 0.04 + 1))
+  const kd = await page.evaluate(() => window.hooke.client.events.filter((e) => e.type === 'drag' && e.action === 'grab').at(-1).k);
+  const dist = pulled.step * Math.sqrt(9 + 0.04 + 1);
+  const eDrag = (await named(page)).drag;
+  assert.ok(Math.abs(eDrag - 0.5 * kd * dist * dist) < 0.02 * eDrag, `drag spring energy ${eDrag} vs ${0.5 * kd * dist * dist}`);
+  await page.keyboard.press('Escape');
+  await until(page, (n) => window.hooke.client.events.filter((e) => e.type === 'drag' && e.action === 'release').length > n, 1, 'the keyboard release');
+  const said = await until(page, (n) => window.hooke.a11y.spoken.length >= n + 2 && window.hooke.a11y.spoken.slice(n), spokenBefore, 'the announcements');
+  assert.ok(said.some((x) => /grabbed particle \S+: the arrow keys/.test(x)), said.join(' | '));
+  assert.ok(said.some((x) => /pulled [\d.e-]+ m from where it was grabbed/.test(x)), said.join(' | '));
+  assert.ok(said.some((x) => /released particle/.test(x)), said.join(' | '));
+  assert.match(await page.locator('#help-grab').innerText(), /G, ← → ↑ ↓[\s\S]*G \(or Enter on the 3D view\) grabs it/);
+  await page.selectOption('#model-pick', '');
+
   // ---- 2. bulk edit from the keyboard: all springs, k x 4 -> omega_max x 2 ----
   const w0 = await page.evaluate(() => window.hooke.client.advisor.omega_max);
   await page.focus('#sel-all-springs');
@@ -135,6 +177,20 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   await until(page, () => window.hooke.client.rate === 0.1, null, 'rate 1/10');
   await page.click('#rate-1-100');
   await until(page, () => window.hooke.client.rate === 0.01, null, 'rate 1/100');
+  // the comparison session runs at the same rate and takes the same steps
+  await page.check('#compare-on');
+  await until(page, () => window.hooke.compare?.model && window.hooke.compare.frame?.n === window.hooke.compare.model.ids.length, null, 'the comparison session');
+  await page.click('#rate-1-2');
+  await until(page, () => window.hooke.client.rate === 0.5 && window.hooke.compare.rate === 0.5, null, 'rate 1/2 in both sessions');
+  const ct = await page.evaluate(() => [window.hooke.client.frame.t, window.hooke.compare.frame.t]);
+  await page.click('#step-10ms');
+  await until(page, (x) => window.hooke.client.frame.t > x[0] && window.hooke.compare.frame.t > x[1], ct, 'both stepped 10 ms');
+  const ct2 = await page.evaluate(() => [window.hooke.client.frame.t, window.hooke.compare.frame.t]);
+  assert.ok(Math.abs(ct2[0] - ct[0] - 0.01) < 1e-9 && Math.abs(ct2[1] - ct[1] - 0.01) < 1e-9, `both stepped 10 ms: ${ct} -> ${ct2}`);
+  await page.click('#rate-1');
+  await until(page, () => window.hooke.client.rate === 1 && window.hooke.compare.rate === 1, null, 'rate 1 in both');
+  await page.uncheck('#compare-on');
+  await until(page, () => window.hooke.compare === null, null, 'the comparison stopped');
 
   // ---- 4. scrub back 5 s and resume: bit-identical to a run that never went back ----
   await page.evaluate(() => window.hooke.client.send({ type: 'set_rate', rate: 5 }));
@@ -197,6 +253,69 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   await page.fill('#plane-normal', '0, 0, 0');
   await page.click('#plane-apply');
   await until(page, () => window.hooke.client.events.some((e) => e.type === 'error' && e.pointer === '/edit/normal'), null, 'the refused normal');
+
+  // ---- 8. the stroboscope on the spinning top: the ring stands still, the precession shows ----
+  await page.evaluate(() => window.hooke.loadLesson('02-top'));
+  await until(page, () => window.hooke.client.model?.source?.lesson === '02-top' && window.hooke.client.frame?.n === window.hooke.client.model.ids.length
+    && Number.isFinite(window.hooke.client.frame.named.spin), null, 'the top');
+  await page.evaluate(() => window.hooke.client.send({ type: 'set_rate', rate: 1 }));
+  /// What the view draws, image by image while playing: for each new image, the angle of ring
+  /// particle r0 about the figure axis from the line of nodes (psi), the axis' azimuth (phi) and
+  /// tilt (theta), all from the drawn positions; `key` picks when an image counts as new.
+  const watchRing = (key, images) => page.evaluate(async ({ key, images }) => {
+    const h = window.hooke, m = h.client.model, r0 = m.ids.indexOf('r0'), iv = m.roles.pivot, ia = m.roles.axis;
+    const out = [];
+    let last = null;
+    while (out.length < images) {
+      await new Promise((r) => requestAnimationFrame(r));
+      const f = h.client.frame, x = h.view.parts.positions;
+      const k = key === 'strobe' ? f.named.strobe_t : f.seq;
+      if (k === last || !x || !Number.isFinite(k)) continue;
+      last = k;
+      const p = (i) => [x[3 * i], x[3 * i + 1], x[3 * i + 2]];
+      const [v, a, q] = [p(iv), p(ia), p(r0)];
+      const e = a.map((c, j) => c - v[j]), le = Math.hypot(...e), e3 = e.map((c) => c / le);
+      const nodes = [-e3[1], e3[0], 0], ln = Math.hypot(...nodes), n = nodes.map((c) => c / ln);
+      const w = [e3[1] * n[2] - e3[2] * n[1], e3[2] * n[0] - e3[0] * n[2], e3[0] * n[1] - e3[1] * n[0]];  // e3 x n
+      const r = q.map((c, j) => c - v[j]);
+      out.push({ t: key === 'strobe' ? f.named.strobe_t : f.t, psi: Math.atan2(r[0] * w[0] + r[1] * w[1] + r[2] * w[2], r[0] * n[0] + r[1] * n[1] + r[2] * n[2]),
+        phi: Math.atan2(e3[1], e3[0]), theta: Math.acos(e3[2]), spin: f.named.spin, text: document.getElementById('strobe-readout').textContent });
+    }
+    return out;
+  }, { key, images });
+  const wrap = (x) => Math.atan2(Math.sin(x), Math.cos(x));
+  /// Each image's turn of the ring about its axis, less what the precession alone turns it by
+  /// (Euler: omega3 = psi' + phi' cos theta, so over one spin period 2 pi / omega3 the ring's psi
+  /// turns by 2 pi - delta phi cos theta): 0 when the images are one spin period apart.
+  const residuals = (s) => s.slice(1).map((b, k) => { const a = s[k];
+    return Math.abs(wrap(b.psi - a.psi + wrap(b.phi - a.phi) * Math.cos(0.5 * (a.theta + b.theta)))); });
+  await page.click('#play');
+  const plain = await watchRing('seq', 16);
+  await page.focus('#strobe-on');
+  await page.keyboard.press('Space');
+  await until(page, () => Number.isFinite(window.hooke.client.frame.named.strobe_t), null, 'the first flash');
+  const flashes = await watchRing('strobe', 10);
+  await page.click('#play');
+  const rPlain = residuals(plain), rFlash = residuals(flashes);
+  const mean = (a) => a.reduce((x, y) => x + y, 0) / a.length;
+  console.log(`# stroboscope: ring turn per image beyond the precession's, without ${mean(rPlain).toFixed(3)} rad (max ${Math.max(...rPlain).toFixed(3)}), `
+    + `with ${mean(rFlash).toFixed(4)} rad (max ${Math.max(...rFlash).toFixed(4)}); flash gaps ${flashes.slice(1).map((b, k) => (b.t - flashes[k].t).toFixed(5)).join(' ')} s`);
+  // the flash is at the step nearest to each spin period: omega3 dt / 2 = 0.006 rad, plus the springs' give
+  assert.ok(Math.max(...rFlash) < 0.03, `with the stroboscope the ring stands still: ${rFlash}`);
+  assert.ok(mean(rPlain) > 10 * Math.max(...rFlash), `without it the ring jumps between images: ${rPlain}`);
+  // images a whole number of spin periods apart (one, unless the page missed a frame), each
+  // flash at the step nearest to its instant (dt = 1.25e-4 s)
+  for (let k = 1; k < flashes.length; k++) {
+    const gap = flashes[k].t - flashes[k - 1].t, T = 2 * Math.PI / Math.abs(flashes[k - 1].spin);
+    assert.ok(Math.round(gap / T) >= 1 && Math.abs(gap - Math.round(gap / T) * T) < 2e-4, `images ${gap} s apart, spin period ${T}`);
+  }
+  const dPhi = wrap(flashes.at(-1).phi - flashes[0].phi);
+  assert.ok(Math.abs(dPhi) > 0.05, `the axis precessed between the flashes shown: ${dPhi} rad`);
+  const shownText = flashes.at(-1).text, ms = Number(/flash every spin turn: ([\d.]+) ms of simulated time; showing t = [\d.]+ s/.exec(shownText)?.[1]);
+  assert.ok(Math.abs(ms - 2000 * Math.PI / Math.abs(flashes.at(-1).spin)) < 0.05, `${shownText} vs spin ${flashes.at(-1).spin}`);
+  await page.focus('#strobe-on');
+  await page.keyboard.press('Space');
+  await until(page, () => !Number.isFinite(window.hooke.client.frame.named.strobe_t), null, 'the stroboscope off');
 
   await page.screenshot({ path: join(shots, 'interact.png') });
   const real = errors.filter((e) => !(e.includes('Failed to load resource') && e.includes('404')));

@@ -114,6 +114,35 @@ export class DragTool {
     this.line.visible = false;
   }
 
+  /// Keyboard drag (key_drag.ts): grab particle `index` with the target at its current position.
+  /// False when it cannot be grabbed (read-only, pinned, nothing drawn yet, a pointer drag on).
+  keyGrab(index: number): boolean {
+    const c = this.client(), { positions, model, camera } = this.view.parts;
+    if (this.readOnly() || this.active || !c?.model || c.status === 'unstable' || !positions || !model || model.pinned[index]) return false;
+    const at = new THREE.Vector3().fromArray(positions, 3 * index);
+    const plane = new THREE.Plane().setFromNormalAndCoplanarPoint(camera.getWorldDirection(new THREE.Vector3()), at);
+    this.active = { index, id: model.ids[index], plane, target: at.clone() };
+    c.send({ type: 'grab', particle: model.ids[index], target: [at.x, at.y, at.z] });
+    return true;
+  }
+
+  /// Keyboard drag: move the target by `right`, `up` (in the view plane) and `toward` (the camera)
+  /// metres; the drag plane follows the target.
+  keyMove(right: number, up: number, toward: number): void {
+    const a = this.active;
+    if (!a) return;
+    const cam = this.view.parts.camera;
+    const dir = cam.getWorldDirection(new THREE.Vector3());
+    const r = new THREE.Vector3().crossVectors(dir, cam.up).normalize();
+    const u = new THREE.Vector3().crossVectors(r, dir).normalize();
+    a.target.addScaledVector(r, right).addScaledVector(u, up).addScaledVector(dir, -toward);
+    a.plane.setFromNormalAndCoplanarPoint(dir, a.target);
+    this.schedule();
+  }
+
+  /// Let go (pointer or keyboard drag).
+  release(): void { this.up(); }
+
   /// Draw the user's spring from the particle to the pointer (each displayed frame).
   tick(): void {
     const a = this.active, pos = this.view.parts.positions;

@@ -19,6 +19,7 @@ import { View3D } from './view3d';
 import { Sliders, type LessonTheory, type LoadedWithLesson } from './sliders';
 import { PlotBuilder } from './plot_builder';
 import { SpinBlur } from './spin_view';
+import { Strobe } from './strobe';
 import { wideCsv, wireFiles } from './files';
 import { addServerLessons, isServerOnly } from './server_lessons';
 import { TOPICS } from './lessons';
@@ -65,7 +66,8 @@ const inspector = new Inspector($('inspector'), {
 });
 
 // Drag, step sizes, slow motion, readouts, selection and bulk edits, build, planes, history (tools.ts).
-const handsOn = new HandsOn(view, () => client, ro, (t) => toast(t));
+const handsOn = new HandsOn(view, () => client, ro, (t) => toast(t), () => compare);
+const strobe = new Strobe($('view-tools'), () => client, ro);
 
 function sendEdit(redo: Edit[], undo: Edit[] | null): void {
   if (ro()) return;
@@ -537,7 +539,7 @@ Object.assign(window, {
     get compare() { return compare; },
     get classCode() { return classCode; },
     dashboard,
-    plots, view, inspector, handsOn,
+    plots, view, inspector, handsOn, strobe,
     get a11y() { return a11y; },
     plotRows: () => plots.count(),
     loadLesson,

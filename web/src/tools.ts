@@ -7,6 +7,7 @@
 import * as THREE from 'three';
 import type { SimClient } from './app';
 import { DragTool } from './drag';
+import { KeyDrag } from './key_drag';
 import { Scrubber } from './scrubber';
 import type { View3D } from './view3d';
 import { localDecimal, t } from './i18n';
@@ -41,6 +42,7 @@ function fmt(x: number | undefined, digits = 6): string {
 
 export class HandsOn {
   readonly drag: DragTool;
+  readonly keyDrag: KeyDrag;
   readonly scrubber: Scrubber;
   /// Selection: particles by model index, springs by scene index.
   readonly selParticles = new Set<number>();
@@ -63,8 +65,11 @@ export class HandsOn {
   private measure = (): void => {};
   private q = <T extends El = HTMLInputElement>(id: string) => this.root.querySelector(`#${id}`) as T;
 
-  constructor(private view: View3D, private client: () => SimClient, private readOnly: () => boolean, private toast: (t: string) => void) {
+  /// `compare`: the comparison session, if one runs: steps and rates go to it too (one rate for both).
+  constructor(private view: View3D, private client: () => SimClient, private readOnly: () => boolean, private toast: (t: string) => void,
+    private compare: () => SimClient | null = () => null) {
     this.drag = new DragTool(view, client, readOnly);
+    this.keyDrag = new KeyDrag(view, this.drag, client, () => [...this.selParticles][0]);
     this.root = el('section', { id: 'hands-on' });
     this.build();
     document.getElementById('controls')?.after(this.root);
@@ -100,6 +105,12 @@ export class HandsOn {
 
   private send(msg: { type: string; [k: string]: unknown }): void {
     if (!this.readOnly()) this.client().send(msg);
+  }
+  /// To the session and the comparison session (steps and rates: both run at one rate).
+  private sendBoth(msg: { type: string; [k: string]: unknown }): void {
+    if (this.readOnly()) return;
+    this.client().send(msg);
+    this.compare()?.send(msg);
   }
   private edit(edits: Record<string, unknown>[]): void {
     if (edits.length) this.send({ type: 'edit', edit: edits.length === 1 ? edits[0] : edits });
@@ -246,11 +257,11 @@ export class HandsOn {
   private stepBy(seconds: number): void {
     const m = this.client().model;
     if (!m) return;
-    this.send({ type: 'step', n: Math.max(1, Math.round(seconds / m.dt)) });
+    this.sendBoth({ type: 'step', n: Math.max(1, Math.round(seconds / m.dt)) });
   }
 
   private setRate(rate: number): void {
-    this.send({ type: 'set_rate', rate });
+    this.sendBoth({ type: 'set_rate', rate });
     (this.q('rate-slider') as HTMLInputElement).value = String(Math.log10(rate));
   }
 
@@ -325,6 +336,7 @@ export class HandsOn {
 
   private tick(): void {
     this.drag.tick();
+    this.keyDrag.tick();
     const c = this.client(), f = c?.frame, m = c?.model;
     if (!f || !m || f.n !== m.ids.length) return;
     if (this.readoutsFor !== c.session && !this.readOnly()) {  // once per session: the core keeps them on across loads

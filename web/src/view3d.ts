@@ -347,6 +347,7 @@ export class View3D {
 
   private sel: Pick = null;
   select(p: Pick): void { this.sel = p; this.updateSelection(); }
+  get selection(): Pick { return this.sel; }
 
   private updateSelection(): void {
     const pos = this.lastPositions, m = this.model;

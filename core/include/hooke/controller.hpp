@@ -153,6 +153,9 @@ struct WatchSeries {
 };
 /// Parse a frame; nullopt when the bytes are not a well-formed version-1 frame.
 std::optional<FrameView> decode_frame(const std::uint8_t* data, std::size_t size);
+/// The top's spin about its figure axis e3 (pivot role -> axis role), (L . e3) / (e3 . I . e3)
+/// (frame diagnostic `spin`); NaN when the scene is not a top.
+double top_spin(const Model& m, const State& s, const Diagnostics& g);
 
 class Controller {
 public:
@@ -269,6 +272,16 @@ private:
     void clear_history();
     Reply on_set_param(const nlohmann::json& msg, Role role);  // controller_lesson.cpp
     Reply on_watch(const nlohmann::json& msg, Role role);      // controller_watch.cpp
+    // controller_strobe.cpp: the stroboscope
+    Reply on_strobe(const nlohmann::json& msg, Role role);
+    nlohmann::json strobe_event() const;
+    /// sim_->step(n), split at the stroboscope's flashes (the same steps) when it is on.
+    void step_strobed(std::size_t n);
+    /// The current state becomes a flash when it moved by anything but step_strobed.
+    void strobe_sync();
+    void strobe_flash();
+    /// Simulated time between flashes: 1/hz, or one spin period 2 pi / |spin|; NaN when none.
+    double strobe_interval() const;
     void need_scene() const;
     void need_stable() const;
     Reply do_load(const nlohmann::json& msg);
@@ -345,6 +358,14 @@ private:
     const Simulation* readouts_sim_ = nullptr; ///< the Simulation apply_readouts() last set
     mutable std::vector<long> watch_index_;        ///< model index of each watched target (-1: gone)
     mutable std::uint64_t watch_revision_ = ~std::uint64_t{0};  ///< the revision watch_index_ was found at
+    // The stroboscope ("strobe"): frames show the positions of the last flash.
+    bool strobe_on_ = false;
+    double strobe_hz_ = 0;                         ///< flashes per simulated second; 0: one per spin turn
+    std::vector<double> strobe_x_;                 ///< positions at the last flash [m]
+    double strobe_t_ = 0, strobe_period_ = 0;      ///< its time, the interval measured there [s]
+    double strobe_next_ = 0;                       ///< the ideal time of the next flash [s]
+    double strobe_cursor_t_ = 0;                   ///< the time step_strobed left the state at [s]
+    std::uint64_t strobe_rev_ = 0;                 ///< the revision it stepped
 };
 
 }  // namespace hooke
