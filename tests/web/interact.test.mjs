@@ -23,7 +23,15 @@ before(async () => {
 });
 after(async () => { await browser?.close(); await web?.close(); });
 
-const until = (page, fn, arg, what, timeout = 20000) => untilIn(page, fn, arg, what, timeout, 50);
+/// browser.mjs's until, with the session's last events in the message when it times out.
+async function until(page, fn, arg, what, timeout = 20000) {
+  try {
+    return await untilIn(page, fn, arg, what, timeout, 50);
+  } catch (e) {
+    const last = await page.evaluate(() => window.hooke?.client?.events.slice(-4).map((x) => JSON.stringify(x).slice(0, 300))).catch(() => []);
+    throw new Error(`${e.message}; the session's last events: ${last.join(' | ')}`);
+  }
+}
 const named = (page) => page.evaluate(() => ({ ...window.hooke.client.frame.named, t: window.hooke.client.frame.t, hash: window.hooke.client.frame.hash.toString(), seq: window.hooke.client.frame.seq }));
 /// Send a step message and wait for its frame (t moved by n dt).
 async function step(page, n) {
@@ -39,9 +47,10 @@ const springMass = (k, m) => ({
   springs: [{ a: 'anchor', b: 'mass', k, rest: 1 }],
 });
 async function loadScene(page, scene) {
-  const rev = await page.evaluate(() => window.hooke.client.model?.revision ?? -1);
-  await page.evaluate((s) => window.hooke.client.send({ type: 'load', scene: s }), scene);
-  await until(page, (r) => window.hooke.client.model?.revision !== r && window.hooke.client.frame?.n === window.hooke.client.model.ids.length && window.hooke.client.frame.t === 0, rev, 'the scene');
+  // a new "loaded" event makes a new model object (revisions restart at each load: no identity)
+  await page.evaluate((s) => { window.__before = window.hooke.client.model; window.hooke.client.send({ type: 'load', scene: s }); }, scene);
+  await until(page, () => window.hooke.client.model && window.hooke.client.model !== window.__before && window.hooke.client.model.reason === 'load'
+    && window.hooke.client.frame?.n === window.hooke.client.model.ids.length && window.hooke.client.frame.t === 0, null, 'the scene');
 }
 
 test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resume, snapshots, build, planes, keyboard', async () => {
@@ -56,8 +65,7 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   assert.deepEqual(unlabeled, [], 'every control is focusable and labelled');
 
   // ---- 1. drag with the pointer: grab a free particle, pull, release ----
-  await page.click('#play');
-  await until(page, () => window.hooke.client.status === 'playing', null, 'playing');
+  // pressed on the body at rest (where the test sees it is where it is drawn), pulled while it runs
   const before = await named(page);
   const target = await page.evaluate(() => {
     const m = window.hooke.client.model;
@@ -66,8 +74,11 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   });
   await page.mouse.move(target.s.x, target.s.y);
   await page.mouse.down();
-  for (let k = 1; k <= 12; k++) { await page.mouse.move(target.s.x + 8 * k, target.s.y - 5 * k); await page.waitForTimeout(40); }
+  for (let k = 1; k <= 3; k++) { await page.mouse.move(target.s.x + 8 * k, target.s.y - 5 * k); await page.waitForTimeout(40); }
   await until(page, () => window.hooke.client.events.some((e) => e.type === 'drag' && e.action === 'grab'), null, 'the grab');
+  await page.evaluate(() => window.hooke.client.send({ type: 'play' }));
+  await until(page, () => window.hooke.client.status === 'playing', null, 'playing');
+  for (let k = 4; k <= 12; k++) { await page.mouse.move(target.s.x + 8 * k, target.s.y - 5 * k); await page.waitForTimeout(40); }
   await page.waitForTimeout(600);
   const during = await named(page);
   assert.ok(during.drag > 0, `the drag spring holds energy: ${during.drag}`);
@@ -96,6 +107,8 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   const free = await page.evaluate(() => window.hooke.client.model.pinned.findIndex((p) => !p));
   await page.focus('#model-pick');
   await page.selectOption('#model-pick', `p${free}`);
+  await page.uncheck('#follow');  // the camera holds still: the view plane is the one of the grab
+  await page.waitForTimeout(400);  // a glide under way ends (350 ms)
   await page.focus('#view canvas');
   const cam0 = await page.evaluate(() => window.hooke.view.parts.camera.position.toArray());
   const spokenBefore = await page.evaluate(() => window.hooke.a11y.spoken.length);
@@ -107,23 +120,27 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   await page.keyboard.press('PageUp');
   // the spring's end moved 3 steps right, 2 fine steps (a tenth) up, 1 step toward the viewer
   const pulled = await page.evaluate(() => {
-    const v = window.hooke.view.parts, a = window.hooke.handsOn.drag.active;
-    const x = v.positions, i = a.index, dir = v.camera.getWorldDirection(a.target.clone());
+    // from where the keys grabbed it (the particle's drawn position then)
+    const v = window.hooke.view.parts, a = window.hooke.handsOn.drag.active, s = window.hooke.handsOn.keyDrag.start;
+    const dir = v.camera.getWorldDirection(a.target.clone());
     const right = dir.clone().cross(v.camera.up).normalize(), up = right.clone().cross(dir).normalize();
-    const d = a.target.clone().sub({ x: x[3 * i], y: x[3 * i + 1], z: x[3 * i + 2] });
+    const d = a.target.clone().sub(s);
     return { right: d.dot(right), up: d.dot(up), toward: -d.dot(dir), step: 0.05 * v.sceneSize };
   });
-  const near = (a, b) => Math.abs(a - b) < 1e-4 * pulled.step + 2e-6;  // float32 positions of a paused body
+  const near = (a, b) => Math.abs(a - b) < 1e-9;
   assert.ok(near(pulled.right, 3 * pulled.step) && near(pulled.up, 0.2 * pulled.step) && near(pulled.toward, pulled.step),
     `target moved ${JSON.stringify(pulled)}`);
   assert.deepEqual(await page.evaluate(() => window.hooke.view.parts.camera.position.toArray()), cam0, 'the arrows pulled, they did not turn the view');
   await page.waitForTimeout(100);  // the last "drag" (at most one every 33 ms) has gone out
   await step(page, 1);
-  // the core's drag spring: k |x - target|^2 / 2 with the target 3.16 steps away (sqrt(9 + 0.04 + 1))
-  const kd = await page.evaluate(() => window.hooke.client.events.filter((e) => e.type === 'drag' && e.action === 'grab').at(-1).k);
-  const dist = pulled.step * Math.sqrt(9 + 0.04 + 1);
-  const eDrag = (await named(page)).drag;
-  assert.ok(Math.abs(eDrag - 0.5 * kd * dist * dist) < 0.02 * eDrag, `drag spring energy ${eDrag} vs ${0.5 * kd * dist * dist}`);
+  // the core's drag spring holds k |x - target|^2 / 2 for the target the keys set
+  const held = await page.evaluate(() => {
+    const c = window.hooke.client, a = window.hooke.handsOn.drag.active, x = c.frame.positions, i = a.index;
+    const k = c.events.filter((e) => e.type === 'drag' && e.action === 'grab').at(-1).k;
+    const d2 = (x[3 * i] - a.target.x) ** 2 + (x[3 * i + 1] - a.target.y) ** 2 + (x[3 * i + 2] - a.target.z) ** 2;
+    return { expect: 0.5 * k * d2, got: c.frame.named.drag };
+  });
+  assert.ok(Math.abs(held.got - held.expect) < 1e-4 * held.expect, `drag spring energy ${held.got} vs k |x - target|^2 / 2 = ${held.expect}`);
   await page.keyboard.press('Escape');
   await until(page, (n) => window.hooke.client.events.filter((e) => e.type === 'drag' && e.action === 'release').length > n, 1, 'the keyboard release');
   const said = await until(page, (n) => window.hooke.a11y.spoken.length >= n + 2 && window.hooke.a11y.spoken.slice(n), spokenBefore, 'the announcements');
@@ -132,8 +149,12 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   assert.ok(said.some((x) => /released particle/.test(x)), said.join(' | '));
   assert.match(await page.locator('#help-grab').innerText(), /G, ← → ↑ ↓[\s\S]*G \(or Enter on the 3D view\) grabs it/);
   await page.selectOption('#model-pick', '');
+  await page.check('#follow');
 
   // ---- 2. bulk edit from the keyboard: all springs, k x 4 -> omega_max x 2 ----
+  // the advisor linearises at the current state: ask it at the paused state, so both values are at one state
+  await page.evaluate(() => { window.__adv = window.hooke.client.advisor; window.hooke.client.send({ type: 'advise' }); });
+  await until(page, () => window.hooke.client.advisor !== window.__adv, null, 'the advisor at the paused state');
   const w0 = await page.evaluate(() => window.hooke.client.advisor.omega_max);
   await page.focus('#sel-all-springs');
   await page.keyboard.press('Enter');
@@ -228,18 +249,19 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   await until(page, (x) => window.hooke.client.frame.t === x, tA, 'the restore');
 
   // ---- 6. build: add a particle where I click, connect two, delete ----
+  // (the model keeps pinned particles last: the added particle is the one not named mass or anchor)
   const count = await page.evaluate(() => window.hooke.client.model.ids.length);
   await page.check('#build-add');
   const box = await page.locator('#view canvas').boundingBox();
   await page.mouse.click(box.x + box.width * 0.5, box.y + box.height * 0.3);
   await until(page, (n) => window.hooke.client.model.ids.length === n + 1, count, 'the added particle');
   await page.uncheck('#build-add');
-  await page.evaluate(() => { const h = window.hooke.handsOn; h.selParticles.clear(); h.selParticles.add(window.hooke.client.model.ids.indexOf('mass')); h.selParticles.add(window.hooke.client.model.ids.length - 1); });
+  await page.evaluate(() => { const h = window.hooke.handsOn; h.selParticles.clear(); h.selParticles.add(window.hooke.client.model.ids.indexOf('mass')); h.selParticles.add(window.hooke.client.model.ids.findIndex((id) => id !== 'mass' && id !== 'anchor')); });
   const springs = await page.evaluate(() => window.hooke.client.model.springs.length);
   await page.fill('#build-k', '500');
   await page.click('#build-connect');
   await until(page, (n) => window.hooke.client.model.springs.length === n + 1, springs, 'the new spring');
-  await page.evaluate(() => { const h = window.hooke.handsOn; h.selParticles.clear(); h.selParticles.add(window.hooke.client.model.ids.length - 1); });
+  await page.evaluate(() => { const h = window.hooke.handsOn; h.selParticles.clear(); h.selParticles.add(window.hooke.client.model.ids.findIndex((id) => id !== 'mass' && id !== 'anchor')); });
   await page.click('#build-delete');
   await until(page, (n) => window.hooke.client.model.ids.length === n && window.hooke.client.model.springs.length === 1, count, 'the delete');
 

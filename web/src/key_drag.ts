@@ -49,7 +49,7 @@ export class KeyDrag {
     const step = STEP * this.view.parts.sceneSize * (e.shiftKey ? FINE : 1);
     const moves: Record<string, [number, number, number]> = {
       ArrowRight: [step, 0, 0], ArrowLeft: [-step, 0, 0], ArrowUp: [0, step, 0], ArrowDown: [0, -step, 0],
-      PageUp: [0, 0, -step], PageDown: [0, 0, step],
+      PageUp: [0, 0, step], PageDown: [0, 0, -step],
     };
     const m = moves[e.key];
     if (!m) return;
