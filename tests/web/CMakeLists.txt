@@ -54,8 +54,8 @@ hooke_browser_suite(web_dashboard class_dashboard.test.mjs TIMEOUT 300 LABELS op
 hooke_browser_suite(web_reconnect reconnect.test.mjs TIMEOUT 300 SERVER)
 
 # The hands-on tools (drag, bulk edits, readouts, steps, rates, history scrubber, snapshots, build,
-# planes): one page, many checks (about a minute on an idle machine).
-hooke_browser_suite(web_interact interact.test.mjs LABELS open SHOTS)
+# planes, keyboard drag, the comparison's rate, the stroboscope): one page, many checks.
+hooke_browser_suite(web_interact interact.test.mjs SHOTS)
 # web_a11y (labels web, slow): axe-core WCAG 2.2 A/AA on every lesson and theme, keyboard-only use
 # (with a test hooke-server for the class), live region and description, strain palette under
 # colour-vision deficiency, layouts at tablet / Chromebook / phone sizes and 200 % zoom, embed mode
