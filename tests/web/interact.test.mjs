@@ -162,7 +162,10 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   await page.fill('#bulk-kfactor', '4');
   await page.focus('#bulk-scale-k');
   await page.keyboard.press('Space');
-  await until(page, (w) => Math.abs(window.hooke.client.advisor.omega_max / w - 2) < 1e-6, w0, 'omega_max doubled');
+  // sqrt(4): the springs' own stiffness scales by 4; the geometric stiffness of their tension (set
+  // by the motion, not by k) does not, a share of the order of the strain: the tolerance
+  const strain = await page.evaluate(() => window.hooke.client.frame.named.max_strain);
+  await until(page, ({ w, tol }) => Math.abs(window.hooke.client.advisor.omega_max / w - 2) < tol, { w: w0, tol: 1e-9 + 2 * Math.abs(strain) }, 'omega_max doubled');
   await page.click('#sel-clear');
 
   // ---- 3. the period readout of a mass on a spring: 2 pi sqrt(m/k) to 1e-4 ----
