@@ -175,6 +175,8 @@ test('sliders, plot builder, spin blur and files on the top (local mode)', async
   assert.deepEqual(plots[2].series.map((s) => s.label), ['precession', 'theory: rigid mean precession']);
   assert.match(plots[2].text, /precession: -?[\d.]+ rad \(min/);  // value readout without hover
   // hover: the values under the pointer
+  // (the builder's plots sit below the fold: scroll the first one into view, as a user would)
+  await page.evaluate(() => window.hookeBuilder.plots[0].u.over.scrollIntoView({ block: 'center' }));
   const box = await page.evaluate(() => { const r = window.hookeBuilder.plots[0].u.over.getBoundingClientRect(); return { x: r.x, y: r.y, w: r.width, h: r.height }; });
   await page.mouse.move(box.x + box.w * 0.5, box.y + box.h * 0.5);
   await page.waitForTimeout(100);

@@ -19,8 +19,10 @@ export async function addServerLessons(lessons: LessonFiles[], topics: string[])
     const d = await fetch(`api/lessons/${encodeURIComponent(meta.id)}`);
     if (!d.ok) continue;
     const body = (await d.json()) as { scene: unknown; lesson: string; teacher: string; meta: unknown; expected: unknown };
-    lessons.push({ id: meta.id, scene: JSON.stringify(body.scene), markdown: body.lesson ?? '', teacher: body.teacher ?? '',
-      expected: body.expected ? JSON.stringify(body.expected) : '', json: JSON.stringify(body.meta), meta, server: true } as ServerLesson);
+    // A server lesson comes in the language its folder is written in: no translations.
+    const lesson: ServerLesson = { id: meta.id, scene: JSON.stringify(body.scene), markdown: body.lesson ?? '', teacher: body.teacher ?? '',
+      expected: body.expected ? JSON.stringify(body.expected) : '', json: JSON.stringify(body.meta), meta, translations: {}, server: true };
+    lessons.push(lesson);
     added++;
   }
   const rank = (t: string) => { const i = topics.indexOf(t); return i < 0 ? topics.length : i; };
