@@ -23,12 +23,13 @@ namespace fs = std::filesystem;
 namespace {
 
 /// Connect, consume the server's hello, load a scene and wait for its "loaded" event.
-/// `timeout_s` bounds the wait for "loaded" (a big scene under the sanitizers takes seconds).
+/// `timeout_s` bounds the wait for "loaded" (a big scene under the sanitizers takes seconds); it grows
+/// with HOOKE_TEST_TIME_SCALE like the other waits.
 std::unique_ptr<WsClient> open_with(int port, const std::string& scene_text, double timeout_s = 5.0) {
     auto c = std::make_unique<WsClient>(port);
     REQUIRE(c->event("hello").is_object());
     c->send({{"type", "load"}, {"scene", json::parse(scene_text)}, {"req", "load"}});
-    json loaded = c->event("loaded", timeout_s);
+    json loaded = c->event("loaded", timeout_s * time_scale());
     REQUIRE(loaded.is_object());
     return c;
 }
