@@ -61,7 +61,7 @@ hooke_browser_suite(web_interact interact.test.mjs SHOTS)
 # colour-vision deficiency, layouts at tablet / Chromebook / phone sizes and 200 % zoom, embed mode
 hooke_browser_suite(web_a11y a11y.test.mjs TIMEOUT 900 SERVER SHOTS)
 # web_plots_files: lesson sliders, plot builder, spin blur, scene files, the server's lessons
-hooke_browser_suite(web_plots_files plots_files.test.mjs LABELS open SERVER)
+hooke_browser_suite(web_plots_files plots_files.test.mjs SERVER)
 # web_i18n: the page's languages (labels web, slow): string tables, ?lang= and the picker, no English
 # left on the Spanish page for the translated lessons, the core's coded messages in Spanish
 hooke_browser_suite(web_i18n i18n.test.mjs SHOTS)
