@@ -9,6 +9,7 @@
 
 #include "class_store.hpp"
 #include "digest.hpp"
+#include "class_code.hpp"
 #include "sqlite_util.hpp"
 
 namespace hooke::server {
@@ -17,24 +18,8 @@ namespace {
 
 using sql::Stmt;
 
-std::string text_at(sqlite3_stmt* s, int i) {
-    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(s, i));
-    return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s, i))) : std::string();
-}
 
-bool valid_code(const std::string& code) {
-    static const std::string alphabet = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789";
-    if (code.size() != 6) return false;
-    for (char c : code)
-        if (alphabet.find(c) == std::string::npos) return false;
-    return true;
-}
 
-std::string printable(const std::string& s) {
-    std::string out;
-    for (char c : s.substr(0, 16)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
-    return out;
-}
 
 /// The largest hand-in record the server writes (answer 500 bytes, reason, names, hashes: a few
 /// KiB); a stored one above this is refused.
@@ -130,20 +115,20 @@ std::vector<StoredRecords> ClassStore::load_records(std::vector<std::string>& pr
                      "typeof(ended_ms), typeof(expires_ms), typeof(log_dropped), rowid FROM records");
         while (sqlite3_step(st.s) == SQLITE_ROW) {
             StoredRecords r;
-            r.code = text_at(st.s, 0);
+            r.code = sql::column_text(st.s, 0);
             std::string why;
-            if (text_at(st.s, 5) != "text" || !valid_code(r.code)) why = "the code is not 6 characters of the join-code alphabet";
-            else if (text_at(st.s, 6) != "text" || !is_sha256_hex(text_at(st.s, 1))) why = "token_hash is not 64 hex digits";
-            else if ((text_at(st.s, 7) != "integer" && text_at(st.s, 7) != "null") || text_at(st.s, 8) != "integer" ||
-                     text_at(st.s, 9) != "integer")
+            if (sql::column_text(st.s, 5) != "text" || !valid_class_code(r.code)) why = "the code is not 6 characters of the join-code alphabet";
+            else if (sql::column_text(st.s, 6) != "text" || !is_sha256_hex(sql::column_text(st.s, 1))) why = "token_hash is not 64 hex digits";
+            else if ((sql::column_text(st.s, 7) != "integer" && sql::column_text(st.s, 7) != "null") || sql::column_text(st.s, 8) != "integer" ||
+                     sql::column_text(st.s, 9) != "integer")
                 why = "ended_ms, expires_ms and log_dropped must be integers";
             if (!why.empty()) {
-                problems.push_back("records of class \"" + printable(r.code) + "\" rejected and deleted: " + why);
+                problems.push_back("records of class \"" + printable_code(r.code) + "\" rejected and deleted: " + why);
                 bad_classes.push_back(sqlite3_column_int64(st.s, 10));
                 continue;
             }
-            r.token_hash = text_at(st.s, 1);
-            r.ended_ms = text_at(st.s, 7) == "null" ? -1 : sqlite3_column_int64(st.s, 2);
+            r.token_hash = sql::column_text(st.s, 1);
+            r.ended_ms = sql::column_text(st.s, 7) == "null" ? -1 : sqlite3_column_int64(st.s, 2);
             r.expires_ms = sqlite3_column_int64(st.s, 3);
             r.log_dropped = std::max<long long>(0, sqlite3_column_int64(st.s, 4));
             out.push_back(std::move(r));
@@ -158,7 +143,7 @@ std::vector<StoredRecords> ClassStore::load_records(std::vector<std::string>& pr
             st.text(1, r.code);
             std::size_t refused = 0, over = 0;
             while (sqlite3_step(st.s) == SQLITE_ROW) {
-                if (text_at(st.s, 2) != "integer" || text_at(st.s, 3) != "text" ||
+                if (sql::column_text(st.s, 2) != "integer" || sql::column_text(st.s, 3) != "text" ||
                     sqlite3_column_int64(st.s, 4) > max_handin_record_bytes) {
                     ++refused;
                     bad_rows.push_back({"DELETE FROM handins WHERE rowid = ?1", sqlite3_column_int64(st.s, 5)});
@@ -168,7 +153,7 @@ std::vector<StoredRecords> ClassStore::load_records(std::vector<std::string>& pr
                     ++over;
                     continue;
                 }
-                r.handins.push_back({sqlite3_column_int64(st.s, 0), text_at(st.s, 1)});
+                r.handins.push_back({sqlite3_column_int64(st.s, 0), sql::column_text(st.s, 1)});
             }
             if (refused)
                 problems.push_back(who + ": " + std::to_string(refused) + " hand-in rows are not an integer id with a JSON " +
@@ -184,8 +169,8 @@ std::vector<StoredRecords> ClassStore::load_records(std::vector<std::string>& pr
             st.text(1, r.code);
             std::size_t refused = 0, over = 0;
             while (sqlite3_step(st.s) == SQLITE_ROW) {
-                if (text_at(st.s, 5) != "integer" || text_at(st.s, 6) != "integer" || text_at(st.s, 7) != "text" ||
-                    text_at(st.s, 8) != "text" || text_at(st.s, 9) != "text" ||
+                if (sql::column_text(st.s, 5) != "integer" || sql::column_text(st.s, 6) != "integer" || sql::column_text(st.s, 7) != "text" ||
+                    sql::column_text(st.s, 8) != "text" || sql::column_text(st.s, 9) != "text" ||
                     sqlite3_column_int64(st.s, 10) > max_log_field_bytes) {
                     ++refused;
                     bad_rows.push_back({"DELETE FROM activity WHERE rowid = ?1", sqlite3_column_int64(st.s, 11)});
@@ -195,8 +180,8 @@ std::vector<StoredRecords> ClassStore::load_records(std::vector<std::string>& pr
                     ++over;
                     continue;
                 }
-                r.log.push_back({sqlite3_column_int64(st.s, 0), sqlite3_column_int64(st.s, 1), text_at(st.s, 2),
-                                 text_at(st.s, 3), text_at(st.s, 4)});
+                r.log.push_back({sqlite3_column_int64(st.s, 0), sqlite3_column_int64(st.s, 1), sql::column_text(st.s, 2),
+                                 sql::column_text(st.s, 3), sql::column_text(st.s, 4)});
             }
             if (refused)
                 problems.push_back(who + ": " + std::to_string(refused) + " activity rows of the wrong types or over " +

@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include "class_code.hpp"
 #include "sqlite_util.hpp"
 
 #include <chrono>
@@ -25,25 +26,8 @@ long long now_ms() {
     return duration_cast<milliseconds>(system_clock::now().time_since_epoch()).count();
 }
 
-std::string column_text(sqlite3_stmt* s, int i) {
-    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(s, i));
-    return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s, i))) : std::string();
-}
 
-bool valid_code(const std::string& code) {
-    static const std::string alphabet = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789";
-    if (code.size() != 6) return false;
-    for (char c : code)
-        if (alphabet.find(c) == std::string::npos) return false;
-    return true;
-}
 
-/// A code as it may be quoted in a log line: printable ASCII, at most 16 characters.
-std::string printable(const std::string& s) {
-    std::string out;
-    for (char c : s.substr(0, 16)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
-    return out;
-}
 
 }  // namespace
 
@@ -77,7 +61,7 @@ void ClassStore::open_db() {
     sqlite3_busy_timeout(db_, 5000);
     {
         Stmt check(db_, "PRAGMA quick_check");
-        if (sqlite3_step(check.s) != SQLITE_ROW || column_text(check.s, 0) != "ok")
+        if (sqlite3_step(check.s) != SQLITE_ROW || sql::column_text(check.s, 0) != "ok")
             throw std::runtime_error("integrity check failed");
     }
     exec(db_, "PRAGMA journal_mode=WAL");
@@ -123,20 +107,20 @@ std::vector<StoredClass> ClassStore::load_all(std::vector<std::string>& problems
     while (sqlite3_step(st.s) == SQLITE_ROW) {
         const long long rowid = sqlite3_column_int64(st.s, 0);
         StoredClass c;
-        c.code = sqlite3_column_type(st.s, 1) == SQLITE_TEXT ? column_text(st.s, 1) : std::string();
-        const std::string who = "class row " + std::to_string(rowid) + " (code \"" + printable(c.code) + "\")";
+        c.code = sqlite3_column_type(st.s, 1) == SQLITE_TEXT ? sql::column_text(st.s, 1) : std::string();
+        const std::string who = "class row " + std::to_string(rowid) + " (code \"" + printable_code(c.code) + "\")";
         std::string why;
-        if (!valid_code(c.code)) why = "the code is not 6 characters of the join-code alphabet";
-        else if (column_text(st.s, 8) != "text" || !is_sha256_hex(column_text(st.s, 2)))
+        if (!valid_class_code(c.code)) why = "the code is not 6 characters of the join-code alphabet";
+        else if (sql::column_text(st.s, 8) != "text" || !is_sha256_hex(sql::column_text(st.s, 2)))
             why = "token_hash is not 64 hex digits";
-        else if (column_text(st.s, 9) != "integer" || column_text(st.s, 10) != "integer")
+        else if (sql::column_text(st.s, 9) != "integer" || sql::column_text(st.s, 10) != "integer")
             why = "created_ms and last_active_ms must be integers";
         if (!why.empty()) {
             problems.push_back(who + " rejected and deleted: " + why);
             bad.push_back(rowid);
             continue;
         }
-        c.token_hash = column_text(st.s, 2);
+        c.token_hash = sql::column_text(st.s, 2);
         c.created_ms = sqlite3_column_int64(st.s, 3);
         c.last_active_ms = sqlite3_column_int64(st.s, 4);
         const long long state_bytes = sqlite3_column_int64(st.s, 5);
@@ -146,9 +130,9 @@ std::vector<StoredClass> ClassStore::load_all(std::vector<std::string>& problems
         } else if (state_bytes > 0) {
             Stmt s2(db_, "SELECT state FROM classes WHERE rowid = ?1");
             sqlite3_bind_int64(s2.s, 1, rowid);
-            if (sqlite3_step(s2.s) == SQLITE_ROW) c.state = column_text(s2.s, 0);
+            if (sqlite3_step(s2.s) == SQLITE_ROW) c.state = sql::column_text(s2.s, 0);
         }
-        const std::string roster = column_text(st.s, 6);
+        const std::string roster = sql::column_text(st.s, 6);
         try {
             if (roster.size() > max_state_bytes_ || !parse_json_guarded(roster, max_state_bytes_).is_array())
                 throw std::runtime_error("not a JSON array");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 
+#include "class_code.hpp"
 #include "digest.hpp"
 #include "secure_random.hpp"
 
@@ -39,7 +40,7 @@ std::optional<ClassRecord> ClassRegistry::create() {
     if (classes_.size() >= max_) return std::nullopt;
     ClassRecord r;
     do {
-        r.code = random_code(6, "ABCDEFGHJKLMNPQRSTUVWXYZ23456789");
+        r.code = random_code(6, kClassCodeAlphabet);
     } while (classes_.count(r.code));
     r.token = random_hex(32);
     r.token_hash = sha256_hex(r.token);

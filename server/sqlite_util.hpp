@@ -31,4 +31,10 @@ struct Stmt {
     void text(int i, const std::string& v) { sqlite3_bind_text(s, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT); }
 };
 
+/// Column i of the current row as text (empty for NULL), embedded NULs kept.
+inline std::string column_text(sqlite3_stmt* s, int i) {
+    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(s, i));
+    return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s, i))) : std::string();
+}
+
 }  // namespace hooke::server::sql
