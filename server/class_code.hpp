@@ -2,16 +2,17 @@
 // A class code: six characters from an alphabet without look-alikes (no I, O, 0, 1), as the
 // server makes them (classes.cpp) and as the stores accept them back from disk.
 #include <string>
+#include <string_view>
 
 namespace hooke::server {
 
-inline constexpr const char* kClassCodeAlphabet = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789";
+inline constexpr std::string_view kClassCodeAlphabet = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789";
 
 /// True for a code the server could have made.
 inline bool valid_class_code(const std::string& code) {
     if (code.size() != 6) return false;
     for (char c : code)
-        if (std::string(kClassCodeAlphabet).find(c) == std::string::npos) return false;
+        if (kClassCodeAlphabet.find(c) == std::string_view::npos) return false;
     return true;
 }
 
