@@ -57,7 +57,7 @@ export class KeyDrag {
     e.stopPropagation();
     this.drag.keyMove(...m);
     clearTimeout(this.sayTimer);
-    this.sayTimer = window.setTimeout(() => this.sayPull(), SAY_AFTER_MS);
+    this.sayTimer = window.setTimeout(() => { this.sayTimer = 0; this.sayPull(); }, SAY_AFTER_MS);
   }
 
   private grab(): void {
@@ -74,7 +74,10 @@ export class KeyDrag {
     e.preventDefault();
     e.stopPropagation();
     const id = this.drag.active?.id ?? '';
+    // a pull not yet read out (the keys rested less than SAY_AFTER_MS) is read before the release
+    if (this.sayTimer) this.sayPull();
     clearTimeout(this.sayTimer);
+    this.sayTimer = 0;
     this.drag.release();
     this.start = null;
     announce(t('keyDrag.released', { id }));
