@@ -5,7 +5,7 @@
 // Saturated runs are repeated for each --sim-threads count given (e.g. 1,2): the ratio of their
 // total steps/s is the stepping speed-up of the sim threads.
 // With --find-max, it then searches for the most sessions that all keep real time (each within
-// 2 % of 1/dt steps/s, dt from the lesson's scene.json): doubling from --sessions, then bisecting,
+// 2 % of 1/dt steps/s, dt from the lesson's scene.json: integrator.dt): doubling from --sessions, then bisecting,
 // at most --max-tries servers in all.
 // usage: hooke_load_sessions [--sessions 50] [--seconds 10] [--lesson 02-top] [--sim-threads 1,2]
 //                            [--find-max] [--max-tries 8]
@@ -85,7 +85,8 @@ double lesson_dt(const std::string& lesson) {
     text << f.rdbuf();
     try {
         const json scene = json::parse(text.str());
-        return scene.value("dt", 0.0);
+        const auto integ = scene.find("integrator");  // the step lives in integrator.dt (docs/scene-format.md)
+        return integ != scene.end() && integ->is_object() ? integ->value("dt", 0.0) : 0.0;
     } catch (const std::exception&) {
         return 0;
     }

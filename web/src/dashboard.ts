@@ -96,7 +96,9 @@ export class Dashboard {
       document.body.append(a);
       a.click();
       a.remove();
-      setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+      // The browser reads the blob when the download starts, which on a busy machine (a class's
+      // pages drawing) can be seconds after the click: the URL lives a minute, not a second.
+      setTimeout(() => URL.revokeObjectURL(a.href), 60_000);
     } catch (err) { this.toast(t('dash.download', { what: t(what === 'handins' ? 'dash.what.handins' : 'dash.what.activity'), error: String(err) })); }
   }
 
