@@ -42,11 +42,14 @@ Measured measure(int port, pid_t pid, int sessions, double seconds, double rate,
     }
     run_for(ioc, 2.0);  // connect, load, warm up
     for (auto& c : clients) c->measuring = true;
-    const double cpu0 = cpu_seconds(pid);
+    const double cpu0 = cpu_seconds(pid), self0 = cpu_seconds(getpid());
+    const MachineCpu m0 = machine_cpu();
     const auto t0 = std::chrono::steady_clock::now();
     run_for(ioc, seconds);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double cpu = cpu_seconds(pid) - cpu0;
+    const double cpu = cpu_seconds(pid) - cpu0, self = cpu_seconds(getpid()) - self0;
+    const MachineCpu m1 = machine_cpu();
+    const double idle = m1.idle - m0.idle, all = idle + m1.busy - m0.busy;
     std::vector<double> rates;
     int failed = 0;
     for (auto& c : clients) {
@@ -56,9 +59,9 @@ Measured measure(int port, pid_t pid, int sessions, double seconds, double rate,
     }
     double total = 0;
     for (double r : rates) total += r;
-    std::printf("| %.0f | %s | %d | %zu | %.0f / %.0f / %.0f | %.0f | %.1f | %d |\n", rate, threads.c_str(), sessions,
+    std::printf("| %.0f | %s | %d | %zu | %.0f / %.0f / %.0f | %.0f | %.1f | %.1f | %.0f | %d |\n", rate, threads.c_str(), sessions,
                 rates.size(), percentile(rates, 0), percentile(rates, 50), percentile(rates, 100), total,
-                100.0 * cpu / wall, failed);
+                100.0 * cpu / wall, 100.0 * self / wall, all > 0 ? 100.0 * idle / all : 0.0, failed);
     std::fflush(stdout);
     return {total, percentile(rates, 0), failed, static_cast<int>(rates.size())};
 }
@@ -122,8 +125,8 @@ int main(int argc, char** argv) {
         }
     }
     std::printf("load_sessions: %d independent sessions of %s, %.0f s each measurement\n", sessions, lesson.c_str(), seconds);
-    std::printf("| rate | sim threads | sessions | measured | steps/s per session min / median / max | total steps/s | server CPU [%% core] | failed |\n");
-    std::printf("|---|---|---|---|---|---|---|---|\n");
+    std::printf("| rate | sim threads | sessions | measured | steps/s per session min / median / max | total steps/s | server CPU [%% core] | client CPU [%% core] | machine idle [%%] | failed |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     std::vector<std::string> counts;
     for (std::size_t p = 0; !sim_threads.empty() && p != std::string::npos;) {
         const std::size_t q = sim_threads.find(',', p);
@@ -150,8 +153,8 @@ int main(int argc, char** argv) {
     const double target = 1.0 / dt;
     std::printf("\nreal time search (%s threads): every session >= 98 %% of %.0f steps/s\n",
                 counts.back().empty() ? "cores" : counts.back().c_str(), target);
-    std::printf("| rate | sim threads | sessions | measured | steps/s per session min / median / max | total steps/s | server CPU [%% core] | failed |\n");
-    std::printf("|---|---|---|---|---|---|---|---|\n");
+    std::printf("| rate | sim threads | sessions | measured | steps/s per session min / median / max | total steps/s | server CPU [%% core] | client CPU [%% core] | machine idle [%%] | failed |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     auto keeps = [&](int n) {
         const Measured m = run_server(n, seconds, 1.0, lesson, counts.back());
         return m.failed == 0 && m.measured == n && m.min >= 0.98 * target;

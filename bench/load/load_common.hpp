@@ -46,6 +46,20 @@ inline double cpu_seconds(pid_t pid) {
     return (ut + st) / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
+/// CPU time of all the machine's cores, busy and idle [s] (/proc/stat's first line), to state what
+/// share of the machine a measurement had: the server, this client, and everything else.
+struct MachineCpu {
+    double busy = 0, idle = 0;
+};
+inline MachineCpu machine_cpu() {
+    std::ifstream in("/proc/stat");
+    std::string cpu;
+    double user = 0, nice = 0, sys = 0, idle = 0, iowait = 0, irq = 0, softirq = 0, steal = 0;
+    in >> cpu >> user >> nice >> sys >> idle >> iowait >> irq >> softirq >> steal;
+    const double tick = static_cast<double>(sysconf(_SC_CLK_TCK));
+    return {(user + nice + sys + irq + softirq + steal) / tick, (idle + iowait) / tick};
+}
+
 inline double percentile(std::vector<double> v, double p) {
     if (v.empty()) return 0;
     std::sort(v.begin(), v.end());

@@ -49,7 +49,7 @@ endfunction()
 hooke_browser_suite(web_browser browser.test.mjs TIMEOUT 1500 SERVER SHOTS)
 
 # The class dashboard (tests/web/class_dashboard.test.mjs): teacher and two students, one test.
-hooke_browser_suite(web_dashboard class_dashboard.test.mjs TIMEOUT 300 LABELS open SERVER SHOTS)
+hooke_browser_suite(web_dashboard class_dashboard.test.mjs TIMEOUT 300 SERVER SHOTS)
 # web_reconnect (labels web, slow): the page reconnects by itself into its class or private session
 hooke_browser_suite(web_reconnect reconnect.test.mjs TIMEOUT 300 SERVER)
 

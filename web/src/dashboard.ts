@@ -4,7 +4,7 @@
 // downloads (hand-ins, activity log); for a named student, the hand-in form and its answers.
 // Every name and answer is shown as text (textContent), never as markup.
 import type { SimClient } from './app';
-import { localDecimal, t } from './i18n';
+import { localDecimal, onLocaleChange, t } from './i18n';
 
 type Json = Record<string, unknown>;
 interface RosterStudent { name: string; connected: boolean; exploring: boolean }
@@ -33,7 +33,15 @@ export class Dashboard {
   private token = '';  // the class's teacher token: kept in this page's memory only
   private role: 'none' | 'teacher' | 'student' = 'none';
 
-  constructor(private root: HTMLElement, private client: () => SimClient, private toast: (m: string) => void) {}
+  constructor(private root: HTMLElement, private client: () => SimClient, private toast: (m: string) => void) {
+    // the kept buttons are built again in the new language
+    onLocaleChange(() => {
+      this.bar = null;
+      this.csvRow = null;
+      this.showButtons.clear();
+      if (this.role !== 'none') this.render();
+    });
+  }
 
   /// This page hosts class `code` (the token authorises the downloads).
   hosted(code: string, token: string): void {
@@ -173,16 +181,22 @@ export class Dashboard {
       r.append(table);
     }
     this.renderHandins(r, true);
-    const dl = el('div', undefined, 'row');
-    const b1 = el('button', t('dash.handinsCsv'));
-    b1.id = 'dash-handins-csv';
-    b1.onclick = () => void this.download('handins');
-    const b2 = el('button', t('dash.activityCsv'));
-    b2.id = 'dash-activity-csv';
-    b2.onclick = () => void this.download('activity');
-    dl.append(b1, b2);
-    r.append(dl);
+    // the same elements across renders, as the bar: a click whose press and release straddle the
+    // table's redraw would otherwise land on a button that is gone
+    if (!this.csvRow) {
+      this.csvRow = el('div', undefined, 'row');
+      const b1 = el('button', t('dash.handinsCsv'));
+      b1.id = 'dash-handins-csv';
+      b1.onclick = () => void this.download('handins');
+      const b2 = el('button', t('dash.activityCsv'));
+      b2.id = 'dash-activity-csv';
+      b2.onclick = () => void this.download('activity');
+      this.csvRow.append(b1, b2);
+    }
+    r.append(this.csvRow);
   }
+
+  private csvRow: HTMLElement | null = null;
 
   private bar: HTMLElement | null = null;
   private pushLesson = '';  // a lesson being loaded by "Push lesson", pushed once it is loaded
