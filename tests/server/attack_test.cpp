@@ -141,7 +141,7 @@ TEST_CASE("a huge step and repeated heavy messages of one session do not hold up
     victim.send({{"type", "load"}, {"scene", json::parse(cube_scene())}});
     REQUIRE(victim.event("loaded").is_object());
     attacker.send_text("{\"type\":\"load\",\"scene\":" + big + "}");
-    REQUIRE(attacker.event("loaded", 30).is_object());
+    REQUIRE(attacker.event("loaded", scaled_s(30)).is_object());
     // The largest step allowed: 100000 steps of 1331 particles takes many seconds of CPU.
     attacker.send({{"type", "step"}, {"n", 100000}, {"req", "big"}});
     for (int i = 0; i < 5; ++i) attacker.send({{"type", "advise"}});
@@ -411,7 +411,7 @@ TEST_CASE("a WebSocket client that does not read is closed, its queue bounded") 
     auto c = std::make_unique<WsClient>(srv.ws_port);
     c->event("hello");
     c->send_text("{\"type\":\"load\",\"scene\":" + scene + "}");
-    REQUIRE(c->event("loaded", 20).is_object());
+    REQUIRE(c->event("loaded", scaled_s(20)).is_object());
     c->send({{"type", "subscribe"}, {"rate_hz", 0}});
     // 150 scene requests without reading: tens of MB of replies, far beyond socket buffers + 1 MiB.
     for (int i = 0; i < 150; ++i) {

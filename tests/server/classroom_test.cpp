@@ -146,7 +146,7 @@ TEST_CASE("explore: two students edit different k, the teacher's table shows bot
     teacher.send({{"type", "class_mode"}, {"mode", "explore"}, {"req", "x"}});
     CHECK(teacher.event("error")["code"] == "not_loaded");  // nothing to explore yet
     teacher.send({{"type", "load"}, {"scene", json::parse(cube_scene())}});
-    json tl = teacher.event("loaded", 60);
+    json tl = teacher.event("loaded", scaled_s(60));
     REQUIRE(tl.is_object());
     const std::size_t springs = tl["springs"].size() ? tl["springs"].size() : 28;
 
@@ -154,7 +154,7 @@ TEST_CASE("explore: two students edit different k, the teacher's table shows bot
     for (auto [c, name] : {std::pair{&ada, "Ada"}, std::pair{&grace, "Grace"}}) {
         c->event("hello");
         c->send({{"type", "join"}, {"class", cls.code}, {"name", name}});
-        REQUIRE(c->event("loaded", 30).is_object());  // the teacher's scene, read-only
+        REQUIRE(c->event("loaded", scaled_s(30)).is_object());  // the teacher's scene, read-only
     }
     teacher.send({{"type", "class_mode"}, {"mode", "explore"}, {"req", "explore"}});
     json mode = event_where(teacher, "class", [](const json& e) { return e.value("req", json()) == "explore"; });
@@ -164,7 +164,7 @@ TEST_CASE("explore: two students edit different k, the teacher's table shows bot
         json st = event_where(*c, "class", [](const json& e) { return e.value("mode", "") == "explore"; });
         REQUIRE(st.is_object());
         CHECK(st["role"] == "solo");
-        REQUIRE(c->event("loaded", 60).is_object());  // a private copy of the teacher's scene
+        REQUIRE(c->event("loaded", scaled_s(60)).is_object());  // a private copy of the teacher's scene
     }
     ada.send(set_all_k(springs, 2e4));
     REQUIRE(ada.event("edited", 60).is_object());
@@ -249,7 +249,7 @@ TEST_CASE("hand-ins: a true value is verified, a forged one not, a hostile one b
     WsClient teacher(srv.ws_port);
     REQUIRE(host_class(teacher, cls.code, cls.token).is_object());
     teacher.send({{"type", "load"}, {"lesson", "01-cube-pendulum"}});
-    REQUIRE(teacher.event("loaded", 60).is_object());
+    REQUIRE(teacher.event("loaded", scaled_s(60)).is_object());
 
     // The reference: the lesson's golden hash after hash_steps, and E + W from the core here.
     const GoldenRun golden = golden_run("01-cube-pendulum");

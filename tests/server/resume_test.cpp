@@ -219,7 +219,9 @@ TEST_CASE("a closed private session resumes with its token, bit-identical; wrong
 
 TEST_CASE("parked sessions are bounded in count and expire after --resume-minutes") {
     const fs::path tmp = scratch_dir("resume_bounds");
-    ServerProcess srv(tmp / "data", {"--resume-minutes", "0.1", "--resume-max-sessions", "2"});  // 6 s
+    // a 6 s grace period (longer under the sanitizers, so the set-up below stays inside it)
+    const double grace_s = scaled_s(6.0);
+    ServerProcess srv(tmp / "data", {"--resume-minutes", std::to_string(grace_s / 60), "--resume-max-sessions", "2"});
     std::vector<std::string> tokens;
     std::vector<std::chrono::steady_clock::time_point> closed;
     for (int i = 0; i < 3; ++i) {
@@ -235,11 +237,12 @@ TEST_CASE("parked sessions are bounded in count and expire after --resume-minute
     b.event("hello");
     b.send({{"type", "resume"}, {"token", tokens[0]}});
     CHECK(b.event("error")["code"] == "not_found");
-    REQUIRE(std::chrono::steady_clock::now() - closed[0] < std::chrono::seconds(5));  // not by expiry
+    REQUIRE(std::chrono::steady_clock::now() - closed[0] < std::chrono::duration<double>(grace_s - 1));  // not by expiry
     b.send({{"type", "resume"}, {"token", tokens[1]}});
     CHECK(b.event("resumed").is_object());
     // After the grace period the third is gone.
-    std::this_thread::sleep_until(closed[2] + std::chrono::milliseconds(7500));
+    std::this_thread::sleep_until(closed[2] + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                  std::chrono::duration<double>(grace_s + 1.5)));
     WsClient c(srv.ws_port);
     c.event("hello");
     c.send({{"type", "resume"}, {"token", tokens[2]}});
@@ -317,7 +320,7 @@ TEST_CASE("kill -9 during a class: after a restart the class is back at its last
         WsClient teacher(srv.ws_port);
         REQUIRE(host_class(teacher, code, token)["role"] == "teacher");
         teacher.send({{"type", "load"}, {"lesson", "01-cube-pendulum"}});
-        REQUIRE(teacher.event("loaded", 60.0).is_object());
+        REQUIRE(teacher.event("loaded", scaled_s(60.0)).is_object());
         teacher.send({{"type", "edit"}, {"edit", {{"op", "set_spring"}, {"index", 3}, {"k", 12345.5}}}});
         REQUIRE(teacher.event("edited").is_object());
         teacher.send({{"type", "step"}, {"n", 900}});

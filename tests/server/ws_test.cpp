@@ -29,7 +29,7 @@ std::unique_ptr<WsClient> open_with(int port, const std::string& scene_text, dou
     auto c = std::make_unique<WsClient>(port);
     REQUIRE(c->event("hello").is_object());
     c->send({{"type", "load"}, {"scene", json::parse(scene_text)}, {"req", "load"}});
-    json loaded = c->event("loaded", timeout_s * time_scale());
+    json loaded = c->event("loaded", scaled_s(timeout_s));
     REQUIRE(loaded.is_object());
     return c;
 }
@@ -367,7 +367,7 @@ TEST_CASE("every lesson of the lessons folder loads over WebSocket") {
         CAPTURE(l["id"].get<std::string>());
         c.send({{"type", "load"}, {"lesson", l["id"]}});
         // A load runs the advisor's pilot runs before it answers: seconds for the irregular object.
-        json loaded = c.event("loaded", 60);
+        json loaded = c.event("loaded", scaled_s(60));
         REQUIRE(loaded.is_object());
         CHECK(loaded["source"]["lesson"] == l["id"]);
         auto lesson = http.Get(("/api/lessons/" + l["id"].get<std::string>()).c_str());

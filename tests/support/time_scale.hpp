@@ -19,4 +19,8 @@ inline double time_scale() {
 /// The default wait for a message or an HTTP answer: 5 s times the scale.
 inline double default_wait_s() { return 5.0 * time_scale(); }
 
+/// A test's own wait for a step of its set-up (a big scene's `loaded`, a grace period it then
+/// waits out), which is no requirement of the server: `s` [s] times the scale.
+inline double scaled_s(double s) { return s * time_scale(); }
+
 }  // namespace hooke::test
