@@ -171,16 +171,25 @@ TEST_CASE("headless runs: a bounded queue answers 429 when full; the work budget
     p.lattice = 10;
     const json long_run = {{"scene", json::parse(scene_to_json_text(make_cube(p)))}, {"duration", 20}, {"every", 0.1}};
     // The long run holds the slot for seconds (tens under the sanitizers): its client waits for it.
-    auto first = std::async(std::launch::async,
-                            [&] { return post(srv.http_port, "/api/runs", long_run.dump(), "", "application/json", 120); });
+    const auto start_long = [&] {
+        return std::async(std::launch::async,
+                          [&] { return post(srv.http_port, "/api/runs", long_run.dump(), "", "application/json", 120); });
+    };
+    auto first = start_long();
     bool refused = false;
-    std::string second;
+    std::string second, first_answer;
     // Until the long run has taken the slot (its 1000-particle body is parsed before the gate, which
     // takes seconds under the sanitizers at -O0), the short runs go through: keep asking until one is
-    // refused or the long run is over.
+    // refused or the long run is over. A long run that reaches the gate while a short one holds the
+    // slot is itself refused (no queue): it is sent again.
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(100);
     while (!refused && std::chrono::steady_clock::now() < deadline) {
-        if (first.wait_for(std::chrono::milliseconds(50)) == std::future_status::ready) break;
+        if (first.wait_for(std::chrono::milliseconds(50)) == std::future_status::ready) {
+            first_answer = first.get();
+            if (raw_status(first_answer) != 429) break;
+            first = start_long();
+            continue;
+        }
         second = post(srv.http_port, "/api/runs", json{{"scene", json::parse(cube_scene())}, {"duration", 0.01}}.dump());
         refused = raw_status(second) == 429;
     }
@@ -188,7 +197,8 @@ TEST_CASE("headless runs: a bounded queue answers 429 when full; the work budget
     CHECK(body_of(second)["error"]["code"] == "busy");
     CHECK(second.find("Retry-After: 1") != std::string::npos);
     CHECK(healthy(srv.http_port));  // answered while the run slot is taken
-    CHECK(raw_status(first.get()) == 200);
+    if (first.valid()) first_answer = first.get();
+    CHECK(raw_status(first_answer) == 200);
     // Once the slot is free, a run goes through again.
     CHECK(raw_status(post(srv.http_port, "/api/runs", json{{"scene", json::parse(cube_scene())}, {"duration", 0.01}}.dump())) == 200);
     CHECK(srv.stop() == 0);
@@ -423,7 +433,14 @@ TEST_CASE("a WebSocket client that does not read is closed, its queue bounded") 
     while (auto m = c->read(2.0)) ++replies;
     CHECK(replies < 150);
     httplib::Client cli("127.0.0.1", srv.http_port);
+    // The server closed the connection; its count reaches 0 once the close is done (seconds more on a
+    // loaded machine under the sanitizers).
     auto m = cli.Get("/metrics");
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(scaled_s(5));
+    while (m && m->body.find("\nhooke_connections 0\n") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        m = cli.Get("/metrics");
+    }
     REQUIRE(m);
     CHECK(m->body.find("\nhooke_refused_total 0\n") == std::string::npos);
     CHECK(m->body.find("\nhooke_connections 0\n") != std::string::npos);
