@@ -3,7 +3,9 @@
 // plain C++ peer (bench/peers/plain_top.cpp). Every variant is measured in the same run, the
 // variants interleaved round after round, and the best round kept (the machine may be shared).
 // Prints markdown tables; timings never decide a test.
-//   bench_kernels [--quick] [--max-springs N] [--rounds R]
+//   bench_kernels [--quick] [--max-springs N] [--rounds R] [--steps-only] [--loop top|cube STEPS [INTEGRATOR]]
+// --loop takes that many steps of the top or the cube (RK4 unless named) and prints only the time
+// (a target for perf record or valgrind).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -61,68 +63,96 @@ SceneSpec lattice_of(int L) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    bool quick = false;
+    bool quick = false, steps_only = false;  // --steps-only: the steps/s table alone
+    std::size_t loop_steps = 0;
+    std::string loop_model, loop_integrator = "rk4";
     std::size_t max_springs = 1100000;
     int rounds = 7;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--quick")) quick = true;
         else if (!std::strcmp(argv[i], "--max-springs") && i + 1 < argc) max_springs = std::stoul(argv[++i]);
         else if (!std::strcmp(argv[i], "--rounds") && i + 1 < argc) rounds = std::stoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--steps-only")) steps_only = true;
+        else if (!std::strcmp(argv[i], "--loop") && i + 2 < argc) {
+            loop_model = argv[++i];
+            loop_steps = std::stoul(argv[++i]);
+            if (i + 1 < argc && argv[i + 1][0] != '-') loop_integrator = argv[++i];
+        }
     }
     if (quick) rounds = 3;
     const double slice = quick ? 0.02 : 0.06;
     const std::string saved_path = force_path();
 
+    if (loop_steps > 0) {
+        const SceneSpec spec = loop_model == "cube" ? make_cube(CubeParams{}) : make_top(TopParams{});
+        const Model model = compile(spec);
+        State s = initial_state(spec, model);
+        Workspace ws;
+        auto integ = make_integrator(loop_integrator, spec.integrator);
+        const double t0 = now_s();
+        for (std::size_t i = 0; i < loop_steps; ++i) advance(model, s, ws, *integ, spec.integrator.dt);
+        const double t = now_s() - t0;
+        std::printf("%zu %s steps of the %s in %.4g s: %.4g steps/s (fused updates %s, path %s)\n", loop_steps,
+                    loop_integrator.c_str(), loop_model.c_str(), t, double(loop_steps) / t, fused_updates() ? "on" : "off",
+                    force_path().c_str());
+        return 0;
+    }
+
     std::vector<Variant> variants;
     for (const auto& p : force_paths()) variants.push_back({p, p, 1});
     if (threads_available()) variants.push_back({best_force_path() + ", 2 threads", best_force_path(), 2});
 
-    std::printf("## ns per spring evaluation (eval_accel on a damped lattice cube; best of %d interleaved rounds)\n\n",
-                rounds);
-    std::printf("| cells/edge | springs |");
-    for (const auto& v : variants) std::printf(" %s |", v.name.c_str());
-    std::printf(" scalar / %s |", best_force_path().c_str());
-    if (threads_available()) std::printf(" 1 / 2 threads |");
-    std::printf("\n|---|---|");
-    for (std::size_t i = 0; i < variants.size() + 1 + (threads_available() ? 1 : 0); ++i) std::printf("---|");
-    std::printf("\n");
-    for (int L : {2, 4, 9, 19, 42}) {
-        const SceneSpec spec = lattice_of(L);
-        if (spec.springs.size() > max_springs) break;
-        const Model m = compile(spec);
-        State s = initial_state(spec, m);
-        for (std::size_t i = 0; i < 3 * m.n_free; ++i) s.v[i] = 1e-3 * std::sin(double(i));
-        std::vector<double> a(3 * m.n);
-        std::vector<double> best(variants.size(), 1e30);
-        for (int r = 0; r < rounds; ++r)
-            for (std::size_t k = 0; k < variants.size(); ++k) {
-                set_force_path(variants[k].path);
-                set_threads(variants[k].threads);
-                set_parallel_threshold(variants[k].threads > 1 ? 0 : std::size_t(-1));
-                const double t = time_per_call([&] { eval_accel(m, s.x.data(), s.v.data(), 1e-4, a.data()); }, slice);
-                best[k] = std::min(best[k], t / double(m.n_springs()) * 1e9);
-            }
-        std::printf("| %d | %zu |", L, m.n_springs());
-        for (double b : best) std::printf(" %.3f |", b);
-        std::size_t ib = 0;
-        for (std::size_t k = 0; k < variants.size(); ++k)
-            if (variants[k].threads == 1 && variants[k].path == best_force_path()) ib = k;
-        std::printf(" %.2fx |", best[0] / best[ib]);
-        if (threads_available()) std::printf(" %.2fx |", best[ib] / best.back());
+    if (!steps_only) {
+        std::printf("## ns per spring evaluation (eval_accel on a damped lattice cube; best of %d interleaved rounds)\n\n",
+                    rounds);
+        std::printf("| cells/edge | springs |");
+        for (const auto& v : variants) std::printf(" %s |", v.name.c_str());
+        std::printf(" scalar / %s |", best_force_path().c_str());
+        if (threads_available()) std::printf(" 1 / 2 threads |");
+        std::printf("\n|---|---|");
+        for (std::size_t i = 0; i < variants.size() + 1 + (threads_available() ? 1 : 0); ++i) std::printf("---|");
         std::printf("\n");
-        std::fflush(stdout);
+        for (int L : {2, 4, 9, 19, 42}) {
+            const SceneSpec spec = lattice_of(L);
+            if (spec.springs.size() > max_springs) break;
+            const Model m = compile(spec);
+            State s = initial_state(spec, m);
+            for (std::size_t i = 0; i < 3 * m.n_free; ++i) s.v[i] = 1e-3 * std::sin(double(i));
+            std::vector<double> a(3 * m.n);
+            std::vector<double> best(variants.size(), 1e30);
+            for (int r = 0; r < rounds; ++r)
+                for (std::size_t k = 0; k < variants.size(); ++k) {
+                    set_force_path(variants[k].path);
+                    set_threads(variants[k].threads);
+                    set_parallel_threshold(variants[k].threads > 1 ? 0 : std::size_t(-1));
+                    const double t = time_per_call([&] { eval_accel(m, s.x.data(), s.v.data(), 1e-4, a.data()); }, slice);
+                    best[k] = std::min(best[k], t / double(m.n_springs()) * 1e9);
+                }
+            std::printf("| %d | %zu |", L, m.n_springs());
+            for (double b : best) std::printf(" %.3f |", b);
+            std::size_t ib = 0;
+            for (std::size_t k = 0; k < variants.size(); ++k)
+                if (variants[k].threads == 1 && variants[k].path == best_force_path()) ib = k;
+            std::printf(" %.2fx |", best[0] / best[ib]);
+            if (threads_available()) std::printf(" %.2fx |", best[ib] / best.back());
+            std::printf("\n");
+            std::fflush(stdout);
+        }
+        set_threads(0);
+        set_parallel_threshold(20000);
+        set_force_path(saved_path);
     }
-    set_threads(0);
-    set_parallel_threshold(20000);
-    set_force_path(saved_path);
 
     std::printf("\n## Steps per second, one core: hooke (scalar reference and %s) vs the plain C++ peer\n\n",
                 best_force_path().c_str());
     std::printf("The peer (bench/peers/plain_top.cpp) is the same top written as a student would: AoS particles,\n"
                 "one function per step, `-O2`. Same scene, same dt, same steps; best of %d interleaved rounds.\n\n",
                 rounds);
-    std::printf("| model | springs | integrator | peer | hooke scalar | hooke %s | %s / peer |\n|---|---|---|---|---|---|---|\n",
-                best_force_path().c_str(), best_force_path().c_str());
+    std::printf("\"unfused\" is the reference sequence of separate force, acceleration and stage-update passes\n"
+                "(set_fused_updates(false)), the same bits as the fused default, measured in the same rounds.\n\n");
+    std::printf("| model | springs | integrator | peer | hooke scalar | hooke %s unfused | hooke %s | unfused / peer | "
+                "%s / peer | fused / unfused speed |\n|---|---|---|---|---|---|---|---|---|---|\n",
+                best_force_path().c_str(), best_force_path().c_str(), best_force_path().c_str());
     TopParams tp;
     const SceneSpec top = make_top(tp);
     CubeParams cp;
@@ -140,29 +170,35 @@ int main(int argc, char** argv) {
         const Model model = compile(spec);
         const double h = spec.integrator.dt;
         constexpr int kSteps = 200;
-        double b_peer = 1e30, b_scalar = 1e30, b_best = 1e30;
+        double b_peer = 1e30, b_scalar = 1e30, b_best = 1e30, b_unfused = 1e30;
         peer::PlainModel pm = peer::from_scene(spec);
         const bool rk4 = std::string(c.integrator) == "rk4";
         for (int r = 0; r < rounds; ++r) {
             b_peer = std::min(b_peer, time_per_call([&] {
                                  for (int i = 0; i < kSteps; ++i) rk4 ? peer::step_rk4(pm, h) : peer::step_verlet(pm, h);
                              }, slice));
-            for (int which = 0; which < 2; ++which) {
+            for (int which = 0; which < 3; ++which) {  // scalar, best path fused, best path unfused
                 set_force_path(which == 0 ? "scalar" : best_force_path());
+                set_fused_updates(which != 2);
                 State s = initial_state(spec, model);
                 Workspace ws;
                 auto integ = make_integrator(c.integrator, spec.integrator);
                 const double t = time_per_call([&] {
                     for (int i = 0; i < kSteps; ++i) advance(model, s, ws, *integ, h);
                 }, slice);
-                (which == 0 ? b_scalar : b_best) = std::min(which == 0 ? b_scalar : b_best, t);
+                double& best = which == 0 ? b_scalar : which == 1 ? b_best : b_unfused;
+                best = std::min(best, t);
             }
+            set_fused_updates(true);
         }
-        std::printf("| %s | %zu | %s | %.4g | %.4g | %.4g | %.2fx |\n", c.name, model.n_springs(), c.integrator,
-                    kSteps / b_peer, kSteps / b_scalar, kSteps / b_best, b_peer / b_best);
+        std::printf("| %s | %zu | %s | %.4g | %.4g | %.4g | %.4g | %.2fx | %.2fx | %.2fx |\n", c.name, model.n_springs(),
+                    c.integrator, kSteps / b_peer, kSteps / b_scalar, kSteps / b_unfused, kSteps / b_best,
+                    b_peer / b_unfused, b_peer / b_best, b_unfused / b_best);
         std::fflush(stdout);
     }
     set_force_path(saved_path);
+
+    if (steps_only) return 0;
 
     // Real-time capacity: the largest lattice whose steps keep up with the wall clock at
     // dt = 5e-4 s (2,000 steps/s), the same block as bench/wasm_bench.cjs (spacing 0.1 m, 0.1 kg

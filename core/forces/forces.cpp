@@ -20,6 +20,7 @@
 #include <mutex>
 #include <thread>
 
+#include "forces/accel.hpp"
 #include "forces/kernels.hpp"
 #include "hooke/diagnostics.hpp"
 #include "forces/parallel.hpp"
@@ -86,6 +87,14 @@ std::atomic<unsigned>& threads_setting_ref() {
 }
 
 std::atomic<std::size_t> g_threshold{20000};
+
+std::atomic<bool>& fused_setting() {
+    static std::atomic<bool> on{[] {
+        const char* env = std::getenv("HOOKE_FUSED");
+        return !(env && !std::strcmp(env, "0"));
+    }()};
+    return on;
+}
 
 detail::SpringArrays spring_arrays(const Model& m) {
     return {m.spring_a.data(), m.spring_b.data(), m.spring_k.data(), m.spring_c.data(), m.spring_rest.data()};
@@ -215,6 +224,53 @@ double spring_forces_blocked(const Model& m, detail::SpringKernel kernel, const 
         if (cur != std::size_t(-1)) {
             store2(f + cur, axy);
             f[cur + 2] = az;
+        }
+    }
+    return power;
+}
+
+/// The blocked evaluation with its scatter written as runs: the springs that share end a one
+/// after another (a compiled body lists a particle's springs together) form a run, during which
+/// that particle's sum stays in registers. Every particle receives the additions of
+/// spring_forces_blocked (and of the scalar reference) in the same order; the loop only tests
+/// where a run ends instead of testing, for every spring, whether one began.
+template <bool Damping>
+double spring_forces_runs(const Model& m, detail::SpringKernel kernel, const double* x, const double* v, double* f) {
+    constexpr std::size_t B = 128;
+    alignas(64) double fxy[2 * B], fz[B], pw[B];
+    const detail::SpringArrays S = spring_arrays(m);
+    const detail::SpringOut out{nullptr, nullptr, fz, pw, fxy};
+    const std::size_t ns = m.n_springs();
+    double power = 0;
+    for (std::size_t s0 = 0; s0 < ns; s0 += B) {
+        const std::size_t cnt = std::min(B, ns - s0);
+        kernel(S, x, v, s0, s0 + cnt, out);
+        const std::uint32_t* sa = S.a + s0;
+        const std::uint32_t* sb = S.b + s0;
+        std::size_t k = 0;
+        while (k < cnt) {
+            const std::uint32_t a = sa[k];
+            const std::size_t i = 3 * std::size_t(a);
+            Pair axy = load2(f + i);
+            double az = f[i + 2];
+            do {
+                const std::size_t j = 3 * std::size_t(sb[k]);
+                const Pair fk = load2(fxy + 2 * k);
+                const double fzk = fz[k];
+                axy = add2(axy, fk);
+                az += fzk;
+                if (j == i) {  // not in a compiled scene (a spring joins two particles); kept exact anyway
+                    axy = sub2(axy, fk);
+                    az -= fzk;
+                } else {
+                    store2(f + j, sub2(load2(f + j), fk));
+                    f[j + 2] -= fzk;
+                }
+                if constexpr (Damping) power += pw[k];
+                ++k;
+            } while (k < cnt && sa[k] == a);
+            store2(f + i, axy);
+            f[i + 2] = az;
         }
     }
     return power;
@@ -408,6 +464,19 @@ double forces_impl(const Model& m, const double* x, const double* v, double h, d
     return power;
 }
 
+template <bool Damping>
+double accel_forces_impl(const detail::ForcePlan& P, const double* x, const double* v, double h, double* f) {
+    const Model& m = *P.model;
+    double power = 0;
+    if (!(P.threads > 1 && spring_forces_parallel(m, P.threads, P.path, x, v, f, power))) {
+        std::fill(f, f + 3 * m.n, 0.0);
+        power = P.kernel ? spring_forces_runs<Damping>(m, P.kernel, x, v, f) : spring_forces_scalar<Damping>(m, x, v, f);
+    }
+    if (m.terms.planes) power += plane_forces(m, x, v, h, f);
+    if (m.terms.drag) power += drag_force(m, x, v, f);
+    return power;
+}
+
 }  // namespace
 
 std::vector<std::string> force_paths() {
@@ -446,6 +515,27 @@ unsigned threads_for(const Model& m) {
     return n;
 }
 
+void set_fused_updates(bool on) { fused_setting().store(on); }
+bool fused_updates() { return fused_setting().load(std::memory_order_relaxed); }
+
+namespace detail {
+
+ForcePlan force_plan(const Model& m) {
+    ForcePlan P;
+    P.model = &m;
+    P.path = path_setting().load(std::memory_order_relaxed);
+    P.damping = m.terms.spring_damping;
+    P.kernel = P.path == kScalar ? nullptr : kernel_of(P.path, P.damping);
+    P.threads = threads_for(m);
+    return P;
+}
+
+double accel_forces(const ForcePlan& P, const double* x, const double* v, double h, double* f) {
+    return P.damping ? accel_forces_impl<true>(P, x, v, h, f) : accel_forces_impl<false>(P, x, v, h, f);
+}
+
+}  // namespace detail
+
 double eval_force(const Model& m, const double* x, const double* v, double h, double* f) {
     double power = m.terms.spring_damping ? forces_impl<true>(m, x, v, h, f) : forces_impl<false>(m, x, v, h, f);
     if (m.terms.gravity) {
@@ -460,6 +550,11 @@ double eval_force(const Model& m, const double* x, const double* v, double h, do
 }
 
 double eval_accel(const Model& m, const double* x, const double* v, double h, double* a) {
+    if (fused_updates()) {
+        const double power = detail::accel_forces(detail::force_plan(m), x, v, h, a);
+        detail::accel_pass(m, a, [a](std::size_t i, double ai) { a[i] = ai; });
+        return power;
+    }
     const double power = m.terms.spring_damping ? forces_impl<true>(m, x, v, h, a) : forces_impl<false>(m, x, v, h, a);
     const double* im = m.inv_mass.data();
     if (m.terms.gravity) {

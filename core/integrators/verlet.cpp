@@ -9,7 +9,9 @@
 // (with v~ = v+ the error would be O(h) and the method first order). Still one evaluation per
 // step. Symplectic when undamped; stable for h omega < 2 (core/diagnostics/stability_limits.cpp
 // writes out this exact map for the damped mode).
+#include "forces/accel.hpp"
 #include "forces/forces.hpp"
+#include "hooke/compute.hpp"
 #include "integrators/fixed_step.hpp"
 #include "integrators/methods.hpp"
 
@@ -53,8 +55,16 @@ public:
             }
         }
         const double p0 = power_;
-        power_ = eval_accel(m, x, v_end, h, a);
-        for (std::size_t i = 0; i < e; ++i) v[i] += hh * a[i];
+        if (fused_updates()) {  // the closing kick in the pass that forms a (same operations per element)
+            power_ = detail::accel_forces(detail::force_plan(m), x, v_end, h, a);
+            detail::accel_pass(m, a, [=](std::size_t i, double ai) {
+                a[i] = ai;
+                v[i] += hh * ai;
+            });
+        } else {
+            power_ = eval_accel(m, x, v_end, h, a);
+            for (std::size_t i = 0; i < e; ++i) v[i] += hh * a[i];
+        }
         s.dissipated += hh * (p0 + power_);  // trapezoid on the dissipation power
         s.t += h;
         ws.cache_valid = true;

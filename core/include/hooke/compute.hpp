@@ -4,7 +4,8 @@
 /// are process-wide speed settings that never change a result (the state hashes are the judge).
 ///
 /// The environment variable HOOKE_FORCE_PATH (scalar | sse2 | avx2 | simd128 | auto) sets the
-/// initial path; HOOKE_THREADS (a count, or 0 / auto) the initial thread count.
+/// initial path; HOOKE_THREADS (a count, or 0 / auto) the initial thread count; HOOKE_FUSED=0
+/// starts with the unfused reference updates (set_fused_updates).
 #include <cstddef>
 #include <string>
 #include <string_view>
@@ -35,5 +36,13 @@ std::size_t parallel_threshold();
 unsigned threads_for(const Model& model);
 /// Whether this build can run threads at all (false in the single-threaded wasm build).
 bool threads_available();
+
+/// Fused updates (the default): the explicit integrators fold their stage updates into the pass
+/// that turns forces into accelerations, and the SIMD paths' scatter skips pinned ends and keeps
+/// the scene's hub particle in registers (forces/accel.hpp). Off: the reference sequence of
+/// separate passes. Both give the same bits; the switch exists for the tests and benchmarks
+/// that compare them.
+void set_fused_updates(bool on);
+bool fused_updates();
 
 }  // namespace hooke
