@@ -21,6 +21,7 @@ namespace hooke::detail {
 struct ForcePlan {
     const Model* model = nullptr;
     SpringKernel kernel = nullptr;  ///< the SIMD kernel; nullptr: the scalar reference loop
+    RowsKernel rows = nullptr;      ///< the kernel fused with its scatter where the path has one (AVX2)
     unsigned threads = 1;
     int path = 0;
     bool damping = false;

@@ -5,7 +5,9 @@
 // Spring forces, three ways that give the same bits:
 //  - scalar: the reference loop, each spring computed and scattered in turn;
 //  - SIMD (SSE2, AVX2, wasm SIMD128): blocks of springs computed in lanes (forces/kernels.hpp),
-//    then scattered in spring order, so every particle's sum has the reference's order;
+//    then scattered in spring order, so every particle's sum has the reference's order; in the
+//    acceleration pipeline (eval_accel, forces/accel.hpp) the AVX2 path computes 4 springs and
+//    adds them at once as (x, y, z, 0) rows, the SSE2 and SIMD128 paths scatter in runs of end a;
 //  - threads (models >= parallel_threshold() springs): each thread computes a range of springs
 //    into per-spring arrays, then each thread sums its range of particles through the spring
 //    incidence (Model::incidence), again in spring order; the dashpot power is summed in spring
@@ -464,13 +466,37 @@ double forces_impl(const Model& m, const double* x, const double* v, double h, d
     return power;
 }
 
+/// Spring forces through a rows kernel (forces/kernels.hpp): rows zeroed, summed, then copied into
+/// f (3 n). The rows live in a per-thread buffer, 32-byte aligned, grown once per model size.
+double spring_forces_rows(const Model& m, detail::RowsKernel rows, const double* x, const double* v, double* f) {
+    struct alignas(32) Row {
+        double c[4];
+    };
+    thread_local std::vector<Row> buffer;
+    if (buffer.size() < m.n) buffer.resize(m.n);
+    double* f4 = buffer.data()->c;
+    std::fill(f4, f4 + 4 * m.n, 0.0);
+    const double power = rows(spring_arrays(m), m.n_springs(), x, v, f4);
+    for (std::size_t p = 0; p < m.n; ++p) {
+        f[3 * p] = f4[4 * p];
+        f[3 * p + 1] = f4[4 * p + 1];
+        f[3 * p + 2] = f4[4 * p + 2];
+    }
+    return power;
+}
+
 template <bool Damping>
 double accel_forces_impl(const detail::ForcePlan& P, const double* x, const double* v, double h, double* f) {
     const Model& m = *P.model;
     double power = 0;
     if (!(P.threads > 1 && spring_forces_parallel(m, P.threads, P.path, x, v, f, power))) {
-        std::fill(f, f + 3 * m.n, 0.0);
-        power = P.kernel ? spring_forces_runs<Damping>(m, P.kernel, x, v, f) : spring_forces_scalar<Damping>(m, x, v, f);
+        if (P.rows) {
+            power = spring_forces_rows(m, P.rows, x, v, f);
+        } else {
+            std::fill(f, f + 3 * m.n, 0.0);
+            power = P.kernel ? spring_forces_runs<Damping>(m, P.kernel, x, v, f)
+                             : spring_forces_scalar<Damping>(m, x, v, f);
+        }
     }
     if (m.terms.planes) power += plane_forces(m, x, v, h, f);
     if (m.terms.drag) power += drag_force(m, x, v, f);
@@ -526,6 +552,7 @@ ForcePlan force_plan(const Model& m) {
     P.path = path_setting().load(std::memory_order_relaxed);
     P.damping = m.terms.spring_damping;
     P.kernel = P.path == kScalar ? nullptr : kernel_of(P.path, P.damping);
+    if (P.path == kAvx2) P.rows = detail::avx2_rows_kernel(P.damping);
     P.threads = threads_for(m);
     return P;
 }

@@ -77,10 +77,17 @@ inline void springs_scalar_tail(const SpringArrays& S, const double* x, const do
     springs_scalar<Damping>(S, x, v, s, s1, tail);
 }
 
+/// A kernel fused with its scatter: springs [0, ns) computed in lanes and added at once, in spring
+/// order, into rows f4 (4 doubles per particle: x, y, z and a lane that holds no force; zeroed
+/// by the caller), the reference's additions per component. Returns the dashpot power (summed in
+/// spring order).
+using RowsKernel = double (*)(const SpringArrays&, std::size_t ns, const double* x, const double* v, double* f4);
+
 /// Kernels of the SIMD paths (nullptr where the path is not compiled in).
 SpringKernel sse2_kernel(bool damping);
 SpringKernel avx2_kernel(bool damping);
 SpringKernel simd128_kernel(bool damping);
+RowsKernel avx2_rows_kernel(bool damping);
 /// Whether this CPU executes AVX2 (checked once).
 bool cpu_has_avx2();
 

@@ -111,7 +111,82 @@ __attribute__((target("avx2"))) void springs_avx2(const SpringArrays& S, const d
     springs_scalar_tail<Damping>(S, x, v, s0, s, s1, o);
 }
 
+/// Adds spring s's row r at end a and subtracts it at end b of the rows f4; `acc` holds the row of
+/// particle row `cur` (4 x its index) while consecutive springs share end a.
+__attribute__((target("avx2"))) inline void add_row(const SpringArrays& S, double* f4, std::size_t s, __m256d r,
+                                                    std::size_t& cur, __m256d& acc) {
+    const std::size_t i = 4 * std::size_t(S.a[s]), j = 4 * std::size_t(S.b[s]);
+    if (i != cur) {
+        if (cur != std::size_t(-1)) _mm256_store_pd(f4 + cur, acc);
+        cur = i;
+        acc = _mm256_load_pd(f4 + i);
+    }
+    acc = _mm256_add_pd(acc, r);
+    if (j == cur) acc = _mm256_sub_pd(acc, r);
+    else _mm256_store_pd(f4 + j, _mm256_sub_pd(_mm256_load_pd(f4 + j), r));
+}
+
+/// springs_avx2's lanes, then each block of 4 springs transposed into 4 rows (fx, fy, fz, 0) and
+/// added at once into the particle rows f4 in spring order: a particle's x, y and z travel in one
+/// register. While consecutive springs share end a, that particle's row stays in a register.
+template <bool Damping>
+__attribute__((target("avx2"))) double rows_avx2(const SpringArrays& S, std::size_t ns, const double* x,
+                                                 const double* v, double* f4) {
+    const __m256d one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
+    std::size_t cur = std::size_t(-1);
+    __m256d acc = zero;
+    double power = 0;
+    std::size_t s = 0;
+    for (; s + 4 <= ns; s += 4) {
+        const std::size_t i0 = 3 * std::size_t(S.a[s]), i1 = 3 * std::size_t(S.a[s + 1]);
+        const std::size_t i2 = 3 * std::size_t(S.a[s + 2]), i3 = 3 * std::size_t(S.a[s + 3]);
+        const std::size_t j0 = 3 * std::size_t(S.b[s]), j1 = 3 * std::size_t(S.b[s + 1]);
+        const std::size_t j2 = 3 * std::size_t(S.b[s + 2]), j3 = 3 * std::size_t(S.b[s + 3]);
+        __m256d ux, uy, uz;
+        diff4(x, i0, i1, i2, i3, j0, j1, j2, j3, ux, uy, uz);
+        const __m256d len = _mm256_sqrt_pd(
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ux, ux), _mm256_mul_pd(uy, uy)), _mm256_mul_pd(uz, uz)));
+        const __m256d inv = _mm256_div_pd(one, len);
+        __m256d mag = _mm256_mul_pd(_mm256_loadu_pd(S.k + s), _mm256_sub_pd(len, _mm256_loadu_pd(S.rest + s)));
+        if constexpr (Damping) {
+            __m256d wx, wy, wz;
+            diff4(v, i0, i1, i2, i3, j0, j1, j2, j3, wx, wy, wz);
+            const __m256d rv = _mm256_mul_pd(
+                _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, ux), _mm256_mul_pd(wy, uy)), _mm256_mul_pd(wz, uz)),
+                inv);
+            const __m256d cr = _mm256_mul_pd(_mm256_loadu_pd(S.c + s), rv);
+            mag = _mm256_add_pd(mag, cr);
+            alignas(32) double pw[4];
+            _mm256_store_pd(pw, _mm256_mul_pd(cr, rv));
+            power += pw[0];
+            power += pw[1];
+            power += pw[2];
+            power += pw[3];
+        }
+        const __m256d si = _mm256_mul_pd(mag, inv);
+        const __m256d fx = _mm256_mul_pd(si, ux), fy = _mm256_mul_pd(si, uy), fz = _mm256_mul_pd(si, uz);
+        const __m256d t0 = _mm256_unpacklo_pd(fx, fy), t1 = _mm256_unpackhi_pd(fx, fy);      // x0 y0 x2 y2 | x1 y1 x3 y3
+        const __m256d t2 = _mm256_unpacklo_pd(fz, zero), t3 = _mm256_unpackhi_pd(fz, zero);  // z0 0 z2 0 | z1 0 z3 0
+        add_row(S, f4, s, _mm256_permute2f128_pd(t0, t2, 0x20), cur, acc);
+        add_row(S, f4, s + 1, _mm256_permute2f128_pd(t1, t3, 0x20), cur, acc);
+        add_row(S, f4, s + 2, _mm256_permute2f128_pd(t0, t2, 0x31), cur, acc);
+        add_row(S, f4, s + 3, _mm256_permute2f128_pd(t1, t3, 0x31), cur, acc);
+    }
+    if (s < ns) {  // the last 1 to 3 springs: the scalar reference, then the same scatter
+        double fx[4], fy[4], fz[4], pw[4];
+        springs_scalar<Damping>(S, x, v, s, ns, {fx, fy, fz, pw});
+        for (std::size_t k = 0; s + k < ns; ++k) {
+            if constexpr (Damping) power += pw[k];
+            add_row(S, f4, s + k, _mm256_set_pd(0.0, fz[k], fy[k], fx[k]), cur, acc);
+        }
+    }
+    if (cur != std::size_t(-1)) _mm256_store_pd(f4 + cur, acc);
+    return power;
+}
+
 }  // namespace
+
+RowsKernel avx2_rows_kernel(bool damping) { return damping ? &rows_avx2<true> : &rows_avx2<false>; }
 
 SpringKernel sse2_kernel(bool damping) { return damping ? &springs_sse2<true> : &springs_sse2<false>; }
 SpringKernel avx2_kernel(bool damping) { return damping ? &springs_avx2<true> : &springs_avx2<false>; }
