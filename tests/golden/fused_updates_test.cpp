@@ -124,6 +124,8 @@ TEST_CASE("eval_accel with fused updates: the free entries and the power of the 
             // The two parts by hand: the forces' free entries are eval_force's, and the pass
             // hands every free entry over exactly once, in order.
             const detail::ForcePlan plan = detail::force_plan(m);
+            CHECK((plan.rows != nullptr) == (path == "avx2"));  // AVX2: kernel and scatter in one loop, as rows
+            CHECK((plan.kernel == nullptr) == (path == "scalar"));
             const double pf = detail::accel_forces(plan, s.x.data(), s.v.data(), 1e-4, out.data());
             CHECK(std::memcmp(&pf, &p_ref, sizeof pf) == 0);
             Model no_gravity = m;  // eval_force adds m g; accel_forces leaves gravity to the pass
