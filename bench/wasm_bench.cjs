@@ -108,23 +108,30 @@ function nativeStepsPerSecond(scene, steps) {
   const maxSprings = Number(arg('--max-springs', '120000'));
   console.log(`force paths in this module: ${paths.join(', ')}\n`);
   console.log('## ns per spring evaluation in wasm: scalar reference vs SIMD128 (Verlet steps, 1 force evaluation each, lattice with dashpots; fastest of interleaved rounds)');
-  console.log(`| n | particles | springs | scalar ns/spring | ${simd ?? 'simd128'} ns/spring | scalar / simd128 |`);
-  console.log('|---|---|---|---|---|---|');
+  // "unfused": the reference sequence of separate passes (setFusedUpdates(false)), the same bits.
+  const unfused = simd && mod.setFusedUpdates ? `${simd} unfused` : null;
+  console.log(`| n | particles | springs | scalar ns/spring | ${unfused ? unfused + ' ns/spring | ' : ''}${simd ?? 'simd128'} ns/spring | scalar / simd128 |${unfused ? ' fused / unfused speed |' : ''}`);
+  console.log(unfused ? '|---|---|---|---|---|---|---|---|' : '|---|---|---|---|---|---|');
   for (const n of [2, 4, 9, 19, 42]) {
     const scene = lattice(n, 'verlet', 1e-4);
     if (scene.springs.length > maxSprings) break;
     const sim = new mod.Sim();
     const err = sim.load(JSON.stringify(scene));
     if (err) throw new Error(err);
-    const best = { scalar: Infinity, simd: Infinity };
+    const best = { scalar: Infinity, simd: Infinity, unfused: Infinity };
     for (let r = 0; r < 5; r++) {
       for (const p of simd ? ['scalar', simd] : ['scalar']) {
         mod.setForcePath(p);
         best[p === 'scalar' ? 'scalar' : 'simd'] = Math.min(best[p === 'scalar' ? 'scalar' : 'simd'], bestStepMs(sim, 150));
       }
+      if (unfused) {
+        mod.setFusedUpdates(false);
+        best.unfused = Math.min(best.unfused, bestStepMs(sim, 150));
+        mod.setFusedUpdates(true);
+      }
     }
     const ns = (ms) => (ms * 1e6) / scene.springs.length;
-    console.log(`| ${n} | ${scene.particles.length} | ${scene.springs.length} | ${ns(best.scalar).toFixed(3)} | ${simd ? ns(best.simd).toFixed(3) : '-'} | ${simd ? (best.scalar / best.simd).toFixed(2) + 'x' : '-'} |`);
+    console.log(`| ${n} | ${scene.particles.length} | ${scene.springs.length} | ${ns(best.scalar).toFixed(3)} | ${unfused ? ns(best.unfused).toFixed(3) + ' | ' : ''}${simd ? ns(best.simd).toFixed(3) : '-'} | ${simd ? (best.scalar / best.simd).toFixed(2) + 'x' : '-'} |${unfused ? ' ' + (best.unfused / best.simd).toFixed(2) + 'x |' : ''}`);
     sim.delete();
   }
   if (mod.setForcePath) mod.setForcePath('auto');

@@ -41,5 +41,8 @@ EMSCRIPTEN_BINDINGS(hooke_module) {
     emscripten::function("forcePaths", +[]() { return nlohmann::json(hooke::force_paths()).dump(); });
     emscripten::function("forcePath", &hooke::force_path);
     emscripten::function("setForcePath", +[](std::string name) { return hooke::set_force_path(name); });
+    // Fused integrator updates (default) or the reference sequence of passes: the same bits.
+    emscripten::function("setFusedUpdates", &hooke::set_fused_updates);
+    emscripten::function("fusedUpdates", &hooke::fused_updates);
     hooke::web::register_protocol_bindings();
 }
