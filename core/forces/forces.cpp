@@ -472,6 +472,7 @@ double spring_forces_rows(const Model& m, detail::RowsKernel rows, const double*
     struct alignas(32) Row {
         double c[4];
     };
+    if (m.n == 0) return 0;
     thread_local std::vector<Row> buffer;
     if (buffer.size() < m.n) buffer.resize(m.n);
     double* f4 = buffer.data()->c;
