@@ -37,7 +37,12 @@ function lattice(n, integrator, dt, a = 0.1, k = 1e4, c = 0.1, options = undefin
   }
   for (let i = 0; i <= n; i++) for (let j = 0; j <= n; j++) for (let l = 0; l <= n; l++)
     for (const [di, dj, dl] of offsets) // 13 neighbours: 3 edges, 6 face and 4 body diagonals
-      if (inside(i + di, j + dj, l + dl)) springs.push({ a: id(i, j, l), b: id(i + di, j + dj, l + dl), k, c });
+      if (inside(i + di, j + dj, l + dl)) {
+        // xpbd makes every spring a constraint and rejects one between two pinned particles (within
+        // the pinned top face, where a spring moves nothing): its lattice leaves those out
+        const pinnedPair = l === n && l + dl === n;
+        if (!(integrator === 'xpbd' && pinnedPair)) springs.push({ a: id(i, j, l), b: id(i + di, j + dj, l + dl), k, c });
+      }
   return { name: `lattice ${n}`, particles, springs, integrator: { name: integrator, dt, ...(options ? { options } : {}) } };
 }
 

@@ -23,7 +23,7 @@ profile() {  # $1 = force path: perf's split of one long top run, grouped by wha
   perf report -i "$tmp/perf.data" --no-children --stdio --sort symbol 2>/dev/null | awk '
     /^ *[0-9.]+%/ {
       pct = $1; sub("%", "", pct); $1 = ""; sym = $0
-      if (sym ~ /spring|forces_impl|eval_accel|accel_forces|plane_forces/) g = "force evaluation (springs, gravity, 1/m)"
+      if (sym ~ /spring|rows_avx2|forces_impl|eval_accel|accel_forces|plane_forces/) g = "force evaluation (springs, gravity, 1/m)"
       else if (sym ~ /RK4|Verlet|advance|step|fused/) g = "integrator stage updates (fused: with gravity and 1/m)"
       else if (sym ~ /problem|mechanical_energy|spring_energy|check_monitor/) g = "blow-up monitor (energy every few steps)"
       else if (sym ~ /advise|diagnos|apply_matrix|omega/) g = "diagnostics / advisor (once at load)"
