@@ -24,9 +24,9 @@ struct Command {
 };
 
 const Command kCommands[] = {
-    {"info", hooke::cli::cmd_info, "info SCENE [--json] [--accuracy TARGET [--horizon T]]"},
+    {"info", hooke::cli::cmd_info, "info SCENE [--json] [--accuracy TARGET [--measure position|observable] [--horizon T]]"},
     {"run", hooke::cli::cmd_run_or_rigid,
-     "run SCENE [--integrator NAME | --accuracy TARGET [--horizon T]] [--dt H] [--duration T] [--every S] [--track ID]... [--csv FILE]",
+     "run SCENE [--integrator NAME | --accuracy TARGET [--measure position|observable] [--horizon T]] [--dt H] [--duration T] [--every S] [--track ID]... [--csv FILE]",
      "run SCENE --rigid [--duration T] [--every S] [--track ID]... [--csv FILE]   (rigid-body reference)"},
     {"compare", hooke::cli::cmd_compare, "compare SCENE [--duration T] [--every S] [--integrator NAME] [--dt H] [--csv FILE]"},
     {"study", hooke::cli::cmd_study,

@@ -18,19 +18,29 @@ namespace {
 
 Simulation load(const std::string& path) { return Simulation::from_json_text(read_file(path)); }
 
-/// The scene, with `--accuracy TARGET [--horizon T]` turning its integrator into "auto".
+/// The scene, with `--accuracy TARGET [--measure position|observable] [--horizon T]` turning its
+/// integrator into "auto".
 Simulation load_with_accuracy(const std::string& path, const Args& args) {
     const auto target = args.number("accuracy");
     if (!target) {
         if (args.value("horizon")) throw UsageError("--horizon: only with --accuracy");
+        if (args.value("measure")) throw UsageError("--measure: only with --accuracy");
         return load(path);
     }
+    const auto measure = args.value("measure");
+    if (measure && *measure != "position" && *measure != "observable")
+        throw UsageError("--measure: \"position\" (particle position error [m]) or \"observable\" (relative error of "
+                         "the period, or a top's nutation period and precession rate), got \"" + *measure + "\"");
+    if (measure && *measure == "observable" && args.value("horizon"))
+        throw UsageError("--horizon: not with --measure observable (its horizon is whole cycles of the observables)");
     if (args.value("integrator")) throw UsageError("--accuracy picks the integrator: drop --integrator");
     SceneSpec spec = parse_scene(read_file(path));
     if (auto dt = args.number("dt")) spec.integrator.dt = *dt;
     spec.integrator.name = "auto";
     spec.integrator.options = {{"target", *target}};
     if (auto h = args.number("horizon")) spec.integrator.options["horizon"] = *h;
+    spec.integrator.text_options.clear();
+    if (measure) spec.integrator.text_options["measure"] = *measure;
     return Simulation(std::move(spec));
 }
 
@@ -47,6 +57,13 @@ nlohmann::json auto_json(const AutoChoice& c) {
     j["wall_per_second"] = c.wall_per_second;
     j["pilots"] = c.pilots.size();
     j["summary"] = c.summary();
+    j["measure"] = c.measure;
+    if (c.measure == "observable") {
+        j["cycles"] = c.cycles;
+        for (std::size_t i = 0; i < c.observables.size(); ++i)
+            j["observables"][c.observables[i]] = {{"reference", c.reference_values[i]},
+                                                  {"predicted", i < c.predicted_values.size() ? c.predicted_values[i] : std::nan("")}};
+    }
     return j;
 }
 
@@ -81,7 +98,7 @@ nlohmann::json warnings_json(const StabilityReport& r) {
 }  // namespace
 
 int cmd_info(int argc, char** argv) {
-    Args args(argc, argv, 2, {"accuracy", "horizon"}, {"json"});
+    Args args(argc, argv, 2, {"accuracy", "measure", "horizon"}, {"json"});
     const std::string path = args.positional(0, "SCENE");
     Simulation sim = load_with_accuracy(path, args);
     const Model& m = sim.model();
@@ -176,7 +193,7 @@ int cmd_info(int argc, char** argv) {
 }
 
 int cmd_run(int argc, char** argv) {
-    Args args(argc, argv, 2, {"integrator", "dt", "duration", "every", "csv", "accuracy", "horizon"}, {}, {"track"});
+    Args args(argc, argv, 2, {"integrator", "dt", "duration", "every", "csv", "accuracy", "measure", "horizon"}, {}, {"track"});
     const std::string path = args.positional(0, "SCENE");
     Simulation sim = load_with_accuracy(path, args);
     if (sim.auto_choice()) std::fprintf(stderr, "%s\n", sim.auto_choice()->summary().c_str());
@@ -223,6 +240,9 @@ int cmd_validate(int argc, char** argv) {
     try {
         if (spec.integrator.name == "auto") (void)auto_options(spec.integrator);
         else make_integrator(spec.integrator.name, spec.integrator)->check_model(compile(spec));
+    } catch (const AutoOptionError& e) {
+        std::fprintf(stderr, "/integrator/options/%s: %s\n", e.option.c_str(), e.what());
+        return kExitBadInput;
     } catch (const std::invalid_argument& e) {
         std::fprintf(stderr, "/integrator/options: %s\n", e.what());
         return kExitBadInput;

@@ -41,6 +41,8 @@ json auto_params(const AutoChoice& a) {
               {"pilots", a.pilots.size()}};
     if (const auto it = a.spec.options.find("rtol"); it != a.spec.options.end()) p["tol"] = it->second;
     else p["dt"] = a.spec.dt;
+    p["measure"] = a.measure;
+    if (a.measure == "observable") p["cycles"] = a.cycles;
     return p;
 }
 json vec3(const Vec3& v) { return json::array({v[0], v[1], v[2]}); }
@@ -166,11 +168,21 @@ json Controller::advisor_event() const {
                      {"omega_step", omega_max_}};
     }
     // The accuracy dial's choice, while the scene still runs what it chose.
-    if (const auto& a = sim_->auto_choice(); a && a->spec.name == name && a->spec.dt == dt)
+    if (const auto& a = sim_->auto_choice(); a && a->spec.name == name && a->spec.dt == dt) {
         e["auto"] = {{"target", a->target}, {"horizon", a->horizon}, {"met", a->met},
                      {"predicted_error", a->predicted_error}, {"evals_per_second", a->work_per_second},
                      {"summary", a->summary()}, {"code", a->met ? "auto_met" : "auto_not_met"},
-                     {"params", auto_params(*a)}};
+                     {"params", auto_params(*a)}, {"measure", a->measure},
+                     {"wall_per_second", finite_or_null(a->wall_per_second)}, {"dt", a->spec.dt}};
+        if (const auto it = a->spec.options.find("rtol"); it != a->spec.options.end()) e["auto"]["tol"] = it->second;
+        if (a->measure == "observable") {
+            e["auto"]["cycles"] = a->cycles;
+            for (std::size_t i = 0; i < a->observables.size(); ++i)
+                e["auto"]["observables"][a->observables[i]] = {
+                    {"reference", finite_or_null(a->reference_values[i])},
+                    {"predicted", finite_or_null(i < a->predicted_values.size() ? a->predicted_values[i] : NAN)}};
+        }
+    }
     return e;
 }
 

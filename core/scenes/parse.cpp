@@ -276,6 +276,18 @@ void read_integrator(JsonReader& r, const json& doc, SceneSpec& spec) {
             read_constraints(r, e.value(), spec.integrator.constraints);
             continue;
         }
+        if (e.key() == "measure") {  // the accuracy dial's error measure
+            const std::string ptr = "/integrator/options/measure";
+            if (spec.integrator.name != "auto")
+                r.fail(ptr, "only the integrator \"auto\" (the accuracy dial) has this option");
+            else if (!e.value().is_string() || (e.value() != "position" && e.value() != "observable"))
+                r.fail(ptr, "must be \"position\" (particle position error [m]) or \"observable\" (the relative "
+                            "error of the scene's period or its top's nutation period and precession rate), got " +
+                                e.value().dump());
+            else
+                spec.integrator.text_options["measure"] = e.value().get<std::string>();
+            continue;
+        }
         double x = 0;
         if (r.number(*o, "/integrator/options", e.key().c_str(), x)) spec.integrator.options[e.key()] = x;
     }

@@ -74,6 +74,7 @@ json scene_to_json(const SceneSpec& spec) {
     if (!spec.roles.empty()) doc["roles"] = spec.roles;
     json integ = {{"name", spec.integrator.name}, {"dt", spec.integrator.dt}};
     if (!spec.integrator.options.empty()) integ["options"] = spec.integrator.options;
+    for (const auto& [key, word] : spec.integrator.text_options) integ["options"][key] = word;
     if (spec.integrator.constraints.mode != ConstraintSelection::Mode::unset)
         integ["options"]["constraints"] = json::parse(constraint_selection_text(spec.integrator.constraints));
     doc["integrator"] = std::move(integ);

@@ -41,6 +41,8 @@ SceneSpec resolve_scene(SceneSpec spec, const Limits& limits, std::optional<Auto
     AutoChoice c;
     try {
         spec = resolve_auto(std::move(spec), &c);
+    } catch (const AutoOptionError& e) {
+        throw SceneError("/integrator/options/" + e.option, e.what());
     } catch (const std::invalid_argument& e) {
         throw SceneError("/integrator/options", e.what());
     }

@@ -37,11 +37,13 @@ inline double energy_margin(const Model& m, const State& s, double factor = 10) 
 
 /// `on_sample(k, state)` is called at each sample time (k indexes `samples`). `margin_factor`
 /// scales the energy margin (a larger one separates unbounded growth from the bounded, large
-/// energy oscillation of symplectic Euler just below its limit).
+/// energy oscillation of symplectic Euler just below its limit). `on_step(state)`, when given, is
+/// called after every accepted step; returning false ends the run there (still stable).
 inline SampledRun sampled_run(const Model& m, const State& s0, const std::string& integrator,
                               const IntegratorSpec& spec, double dt, const std::vector<double>& samples,
                               const std::function<void(std::size_t, const State&)>& on_sample,
-                              double margin_factor = 10) {
+                              double margin_factor = 10,
+                              const std::function<bool(const State&)>& on_step = {}) {
     SampledRun r;
     auto integ = make_integrator(integrator, spec);
     const bool adaptive = integ->adaptive();
@@ -50,6 +52,7 @@ inline SampledRun sampled_run(const Model& m, const State& s0, const std::string
     const double e0 = mechanical_energy(m, s) + s.dissipated;
     const double margin = energy_margin(m, s, margin_factor);
     const auto start = std::chrono::steady_clock::now();
+    bool stopped = false;
     try {
         for (std::size_t k = 0; k < samples.size(); ++k) {
             const double target = samples[k];
@@ -63,6 +66,10 @@ inline SampledRun sampled_run(const Model& m, const State& s0, const std::string
                 r.steps += std::uint64_t(st.accepted);
                 r.rejected += std::uint64_t(st.rejected);
                 r.iterations += std::uint64_t(st.solver_iterations);
+                if (on_step && !on_step(s)) {
+                    stopped = true;
+                    break;
+                }
             }
             bool finite = std::isfinite(s.dissipated);
             for (std::size_t i = 0; i < s.x.size() && finite; ++i) finite = std::isfinite(s.x[i]) && std::isfinite(s.v[i]);
@@ -71,6 +78,7 @@ inline SampledRun sampled_run(const Model& m, const State& s0, const std::string
                 break;
             }
             r.t_end = s.t;
+            if (stopped) break;
             if (on_sample) on_sample(k, s);
         }
     } catch (const std::exception& e) {

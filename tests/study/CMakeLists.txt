@@ -1,1 +1,1 @@
-hooke_test_sources(test_auto auto_select_test.cpp)
+hooke_test_sources(test_auto auto_select_test.cpp auto_observable_test.cpp)

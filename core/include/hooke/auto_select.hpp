@@ -10,7 +10,17 @@
 /// run found so far (halving the step doubles the work). Cost is work per simulated second:
 /// force evaluations + solver iterations (each about one pass over the springs), so the choice
 /// is deterministic; the pilot's wall time is reported beside it.
+///
+/// Option "measure": "position" (the default, above) or "observable": the error is then the
+/// relative error of the scene's observables against the same observables of the DOP853
+/// reference: a top's (roles pivot and axis) nutation period and mean precession rate (the worse
+/// of the two), any other scene's period of its centre of mass along the axis it moves most (the
+/// page's readouts, hooke/readouts.hpp). The horizon follows the "cycles" rule: the reference runs
+/// until each observable has counted `cycles` whole cycles (default 3, at most max_horizon), each
+/// run's observables are read when it has counted that many, and the pilots run to 1.1 times the
+/// reference's time (so a run whose period is off by a few percent still counts them).
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -19,9 +29,14 @@
 namespace hooke {
 
 struct AutoOptions {
-    double target = 1e-3;   ///< largest particle position error accepted over the horizon [m], > 0
-    double horizon = 0.2;   ///< pilot horizon [s], > 0
-    int samples = 10;       ///< times the error is measured at (horizon k / samples)
+    /// The error accepted, > 0: measure "position": the largest particle position error over the
+    /// horizon [m]; "observable": the largest relative error of the observables [-].
+    double target = 1e-3;
+    double horizon = 0.2;   ///< pilot horizon [s], > 0 (measure "position"; "observable" sets its own)
+    int samples = 10;       ///< times the error is measured at (horizon k / samples; measure "position")
+    std::string measure = "position";  ///< "position" or "observable"
+    int cycles = 3;                    ///< measure "observable": whole cycles the observables are read over
+    double max_horizon = 30;           ///< measure "observable": the reference looks this long for them [s]
     std::vector<std::string> candidates;  ///< default: every registered integrator
     std::uint64_t max_steps = 400000;     ///< a pilot longer than this is not tried
     /// All pilots together: at most this many spring evaluations (work x springs); a pilot that
@@ -29,8 +44,16 @@ struct AutoOptions {
     double max_spring_evals = 2e9;
 };
 
-/// Options of an "auto" integrator block: target (required), horizon, samples. Throws
-/// std::invalid_argument naming the bad option.
+/// A bad option of "auto" (or a measure the scene cannot give): `option` names it ("measure", "cycles").
+struct AutoOptionError : std::invalid_argument {
+    AutoOptionError(std::string option_name, const std::string& what)
+        : std::invalid_argument(what), option(std::move(option_name)) {}
+    std::string option;
+};
+
+/// Options of an "auto" integrator block: target (required), horizon, samples, measure (a text
+/// option), cycles. Throws std::invalid_argument naming the bad option (AutoOptionError for
+/// measure and cycles).
 AutoOptions auto_options(const IntegratorSpec& spec);
 
 struct AutoPilot {
@@ -41,6 +64,7 @@ struct AutoPilot {
     double work_per_second = 0;    ///< work / horizon
     double wall_s = 0;             ///< wall time of the pilot [s]
     bool meets = false;            ///< stable and error <= target
+    std::vector<double> values;    ///< measure "observable": its observables (NaN: not counted)
 };
 
 struct AutoChoice {
@@ -52,6 +76,12 @@ struct AutoChoice {
     bool met = false;              ///< false: no candidate met the target; the most accurate is used
     std::uint64_t reference_work = 0;
     std::vector<AutoPilot> pilots; ///< every pilot run, in the order tried
+    std::string measure = "position";      ///< what predicted_error and target measure
+    /// measure "observable": the observables' names ("period", "nutation_period",
+    /// "precession_rate"), the reference's values, the chosen pilot's, and the cycles read over.
+    std::vector<std::string> observables;
+    std::vector<double> reference_values, predicted_values;
+    int cycles = 0;
     /// One line, e.g. "auto: rk4 dt 1e-3 s, predicted error 2.1e-5 m over 0.2 s (target 1e-4 m), 4000 evals/s".
     std::string summary() const;
 };
@@ -67,6 +97,11 @@ public:
     AutoPilot measure(const IntegratorSpec& spec) const;
     std::uint64_t reference_work() const;
     const AutoOptions& options() const;
+    /// The pilots' horizon [s]: options().horizon, or for measure "observable" the cycles rule's.
+    double horizon() const;
+    /// measure "observable": the observables' names and the reference's values (else empty).
+    const std::vector<std::string>& observables() const;
+    const std::vector<double>& reference_values() const;
 
 private:
     struct Impl;
