@@ -6,7 +6,7 @@ import test, { after, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { cpSync, existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { colourPixels, openPage, startSite, until as untilIn } from './browser.mjs';
+import { colourPixels, openPage, startSite, until as untilIn, withoutConfig404 } from './browser.mjs';
 import { haveServer, startServer } from './server.mjs';
 
 const src = process.env.HOOKE_SOURCE_DIR;
@@ -290,4 +290,61 @@ test('a lesson folder the teacher adds to the server appears in the picker and r
   } finally {
     await srv.stop();
   }
+});
+
+test('the accuracy dial\'s choice is marked on the speed-vs-accuracy plot, at the report\'s error and cost', async () => {
+  const t0 = Date.now();
+  const { page, errors } = await openPage(browser.context, `${web.url}?lesson=01-cube-pendulum`);
+  await until(page, () => window.hooke?.client?.advisor && window.hookeSweep, null, 'the lesson');
+  // the page's accuracy control (measure: position, the default): the scene reloads with "auto"
+  await page.selectOption('#accuracy', '1e-4');
+  await until(page, () => window.hooke.client.advisor?.auto?.measure === 'position', null, 'the dial\'s choice');
+  const tDial = Date.now();
+  // a short sweep (Verlet and RK4, two steps each) through the panel's own run, as its button does
+  await page.evaluate(async () => window.hookeSweep.run(JSON.stringify(await window.hooke.client.scene()), ['verlet', 'rk4'], 0.2, 2));
+  await until(page, () => !window.hookeSweep.running && window.hookeSweep.points.length > 0, null, 'the sweep', 120000);
+  const tSweep = Date.now();
+  /// Marker pixels (AUTO_COLOUR #ff5ce1 within 40 per channel) within `r` px of (x, y), in the legend
+  /// row below the integrators' and, for a line, in the column x over the plot's height.
+  const read = () => page.evaluate(() => {
+    const s = window.hookeSweep, a = window.hooke.client.advisor.auto, p = s.autoPoint();
+    const c = document.querySelector('#sweep-plot'), d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    const hit = (x, y) => { const i = 4 * (y * c.width + x); return Math.abs(d[i] - 0xff) < 40 && Math.abs(d[i + 1] - 0x5c) < 40 && Math.abs(d[i + 2] - 0xe1) < 40; };
+    const px = p && s.toPixel(p.evals, p.error ?? 1);
+    let near = 0, column = 0, legend = 0;
+    if (px) {
+      const [x, y] = px.map(Math.round);
+      for (let v = y - 8; v <= y + 8; v++) for (let u = x - 8; u <= x + 8; u++) if (u >= 0 && v >= 0 && u < c.width && v < c.height && hit(u, v)) near++;
+      for (let v = 0; v < c.height; v++) if (hit(x, v)) column++;
+    }
+    const names = new Set(s.points.map((q) => q.integrator)).size;
+    for (let v = 8 + 13 * names; v < 8 + 13 * (names + 1) + 2; v++) for (let u = c.width - 108; u < c.width; u++) if (hit(u, v)) legend++;
+    return { a, p, px, near, column, legend, duration: s.duration, W: c.width, H: c.height, choice: document.querySelector('#accuracy-choice').textContent };
+  });
+  const r = await read();
+  console.log(`# dial: ${r.choice}; marker at ${JSON.stringify(r.px)}, ${r.near} pixels near it, legend ${r.legend}`);
+  assert.ok(r.a.met, r.choice);
+  // the marker's x and y are the report's cost over the sweep's duration and its predicted error
+  assert.ok(Math.abs(r.p.evals - r.a.evals_per_second * r.duration) <= 1e-9 * r.p.evals, `evals ${r.p.evals}`);
+  assert.equal(r.p.error, r.a.predicted_error);
+  assert.ok(r.duration > 0.1 && r.duration < 0.4, `sweep duration ${r.duration}`);
+  // inside the plot area (margins L 46, B 30, R 8, T 8 of sweep.ts) and drawn there: the diamond's
+  // 6 px half-diagonals fill about 72 pixels
+  const [x, y] = r.px;
+  assert.ok(x >= 46 && x <= r.W - 8 && y >= 8 && y <= r.H - 30, `marker at ${x}, ${y} outside the plot`);
+  assert.ok(r.near >= 40, `${r.near} marker pixels at its point`);
+  assert.ok(r.legend >= 10, `${r.legend} pixels of the marker's legend entry`);
+  // measure "observable": a relative error, not this plot's y; the choice is marked at its cost only
+  await page.selectOption('#accuracy-measure', 'observable');
+  await until(page, () => window.hooke.client.advisor?.auto?.measure === 'observable', null, 'the observable choice', 120000);
+  const tObs = Date.now();
+  const o = await read();
+  console.log(`# dial (observable): ${o.choice}; line at x ${o.px?.[0]}, ${o.column} pixels in its column`);
+  assert.equal(o.p.error, null);
+  assert.ok(o.a.observables?.period?.reference > 2.5 && o.a.observables.period.reference < 2.6, JSON.stringify(o.a.observables));
+  assert.match(await page.locator('#accuracy-unit').innerText(), /relative/);
+  assert.ok(o.column >= 0.5 * (o.H - 38), `${o.column} pixels of the dashed line in its column`);
+  assert.deepEqual(withoutConfig404(errors), []);
+  await page.close();
+  console.log(`# dial on the plot: ${Date.now() - t0} ms (position dial ${tDial - t0} ms, sweep ${tSweep - tDial} ms, observable dial ${tObs - tSweep} ms)`);
 });

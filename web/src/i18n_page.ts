@@ -51,7 +51,9 @@ export function autoText(a: NonNullable<AdvisorEvent['auto']>): string {
   const p = a.params;
   if (!p || locale() === 'en' || !a.code || !translated(`auto.${a.code}`)) return a.summary;
   const step = p.tol !== undefined ? t('auto.tol', { tol: p.tol }) : t('auto.dt', { dt: p.dt });
-  return t(`auto.${a.code}` as never, { ...p, step });
+  const key = a.measure === 'observable' ? `auto.${a.code}.observable` : `auto.${a.code}`;
+  if (!translated(key)) return a.summary;
+  return t(key as never, { ...p, step });
 }
 
 /// An error event: the sentence for its code, naming where (its JSON pointer); the core's English

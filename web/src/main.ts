@@ -160,14 +160,17 @@ function onAdvisor(a: AdvisorEvent): void {
   }));
   box.hidden = !(a.warnings?.length);
   $('accuracy-choice').textContent = a.auto ? autoText(a.auto) : '';
+  (window as unknown as { hookeSweep?: SweepPanel }).hookeSweep?.setAuto(a.auto ?? null);
 }
 
-/// The accuracy dial: reload the current scene with integrator "auto" and this target [m].
+/// The accuracy dial: reload the current scene with integrator "auto" and this target ([m], or
+/// relative with the measure "observable").
 async function setAccuracy(target: number): Promise<void> {
   if (!(target > 0)) return;
   const scene = await client.scene();
   const integ = (scene.integrator ?? {}) as { dt?: number };
-  scene.integrator = { name: 'auto', dt: integ.dt ?? 2.5e-4, options: { target } };
+  const measure = $<HTMLSelectElement>('accuracy-measure').value;
+  scene.integrator = { name: 'auto', dt: integ.dt ?? 2.5e-4, options: measure === 'observable' ? { target, measure } : { target } };
   $('accuracy-choice').textContent = t('ctl.accuracy.pilots');
   client.send({ type: 'load', scene });
 }
@@ -344,6 +347,11 @@ function wireControls(): void {
   $('integrator').onchange = () => { const m = client.model; const name = $<HTMLSelectElement>('integrator').value; client.send({ type: 'set_integrator', name }); if (m) history.record([{ op: 'set_integrator', name }], [{ op: 'set_integrator', name: m.integrator }]); };
   $('accuracy').onchange = () => { const v = $<HTMLSelectElement>('accuracy').value; if (v) { $<HTMLInputElement>('accuracy-target').value = v; void setAccuracy(Number(v)); } };
   $('accuracy-target').onchange = () => void setAccuracy(Number($<HTMLInputElement>('accuracy-target').value));
+  $('accuracy-measure').onchange = () => {
+    $('accuracy-unit').dataset.i18n = $<HTMLSelectElement>('accuracy-measure').value === 'observable' ? 'ctl.accuracy.unit.relative' : 'ctl.accuracy.unit';
+    $('accuracy-unit').textContent = t($('accuracy-unit').dataset.i18n as never);
+    if ($<HTMLSelectElement>('accuracy').value || client.model?.integrator === 'auto' || client.advisor?.auto) void setAccuracy(Number($<HTMLInputElement>('accuracy-target').value));
+  };
   $('undo').onclick = () => { const e = history.undo(); if (e) { client.edit(e); compare?.edit(e.filter((x) => x.op !== 'set_integrator')); } };
   $('redo').onclick = () => { const e = history.redo(); if (e) { client.edit(e); compare?.edit(e.filter((x) => x.op !== 'set_integrator')); } };
   $('use-stable').onclick = () => {

@@ -89,7 +89,12 @@ export interface AdvisorEvent {
   limit: number | null; ratio: number; stable_dt: number | null; stable: Record<string, number | null>;
   level: 'ok' | 'warning' | 'unstable';
   /// The accuracy dial's choice (scene loaded with integrator "auto").
-  auto?: { target: number; horizon: number; met: boolean; predicted_error: number; evals_per_second: number; summary: string; code?: string; params?: MessageParams };
+  auto?: {
+    target: number; horizon: number; met: boolean; predicted_error: number; evals_per_second: number; summary: string; code?: string; params?: MessageParams;
+    /// "position" (predicted_error, target in m) or "observable" (relative errors of `observables`, read over `cycles` cycles)
+    measure?: 'position' | 'observable'; wall_per_second?: number | null; dt?: number; tol?: number; cycles?: number;
+    observables?: Record<string, { reference: number | null; predicted: number | null }>;
+  };
 }
 export interface BlowupEvent { type: 'blowup'; t_detected: number; t_good: number; h: number; omega_max: number; stable_dt: number | null; reason: string; message: string; code?: string; reason_code?: string; params?: MessageParams }
 export interface ErrorEvent { type: 'error'; code: string; message: string; pointer?: string; req?: unknown; issues?: { pointer: string; message: string }[] }

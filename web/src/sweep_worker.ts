@@ -14,6 +14,7 @@ declare const self: DedicatedWorkerGlobalScope;
 export interface SweepRequest { scene: string; integrators: string[]; levels: number; duration: number }
 export interface SweepPoint { integrator: string; dt: number; error: number; evals: number; ms: number }
 export type SweepMessage =
+  | { type: 'start'; duration: number }
   | { type: 'progress'; done: number; total: number }
   | { type: 'point'; point: SweepPoint }
   | { type: 'done'; reference: { integrator: string; dt: number } }
@@ -68,6 +69,7 @@ async function run(req: SweepRequest): Promise<void> {
   const hMax = Math.max(...Object.values(h0));
   const steps0 = Math.max(4, Math.round(req.duration / hMax));
   const T = steps0 * hMax; // every run ends at this time: n_k * h_k = T exactly up to rounding
+  self.postMessage({ type: 'start', duration: T } satisfies SweepMessage);
   const hMin = Math.min(...Object.values(h0)) / 2 ** (req.levels - 1);
   const nRef = Math.ceil(T / (hMin / 4));
   const hRef = T / nRef;
