@@ -32,6 +32,12 @@ for dir in "$ROOT"/lessons/*/; do
     "$HOOKE" study "$dir/scene.json" --integrators rattle,rattle4 --dts 4e-2,2e-2,1e-2,5e-3,2.5e-3 \
         --duration "$DURATION" --samples 25 --repeats "$REPEATS" --ks 1e6 --no-plots --out "$OUT/$id/constraints" > /dev/null \
         || echo "accuracy.sh: constraint study of $id failed" >&2
+    # RK4 at the paper's rule of thumb, dt = rho/5 (h omega_max = 1.26): the summary's yardstick.
+    rule=$(/usr/bin/python3 -c "import json,sys; w=json.load(open(sys.argv[1])).get('omega_max', 0); print(repr(1.26 / w) if w > 0 else '')" "$OUT/$id/info.json")
+    if [ -n "$rule" ]; then
+        "$HOOKE" study "$dir/scene.json" --integrators rk4 --dts "$rule" --duration "$DURATION" --repeats "$REPEATS" --ks 1e6 \
+            --no-plots --out "$OUT/$id/rk4_rule" > /dev/null || echo "accuracy.sh: RK4 rule study of $id failed" >&2
+    fi
     # The tops (started in equilibrium): RK4 alone down to dt/16, where its error reaches 1e-7 m.
     case "$id" in *top*)
         dt=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['integrator']['dt'])" "$dir/scene.json")
@@ -73,6 +79,55 @@ lines = ["# Speed vs accuracy", "",
          "the cheapest stable run), *convergence* (error vs dt, fitted order in the legend), *rigidity* "
          "(error against the rigid body while every spring's k sweeps 1e4 .. 1e7 at half the stable dt), "
          "*spin_loss* (|L| / |L0| over time).", ""]
+
+# The summary: per lesson and accuracy level, the cheapest run of the study grid (study.csv, and
+# RK4's fine steps for the tops) whose position error at T meets the level, against RK4 at the
+# paper's rule dt = rho/5 (rk4_rule/study.csv, measured in the same script run). Cheapest: the least
+# work (force evaluations + solver iterations, the accuracy dial's cost), which does not depend on
+# the machine's load; the median wall time is given beside it.
+levels = (1e-3, 1e-5, 1e-7)
+summary = ["## Summary: the cheapest run per accuracy level", "",
+           f"For each lesson and each accuracy level (largest particle position error at T = {duration:g} s "
+           "against the DOP853 reference), the run of this page's grid with the least work that meets it "
+           "(work: force evaluations + solver iterations, each about one pass over the springs: the accuracy "
+           "dial's cost, which the machine's load does not change), against RK4 at the paper's rule "
+           "dt = rho/5 = 1.26 / omega_max (its own error in the last column). Ratios below 1: the cheapest run "
+           "costs less than RK4 at the rule. *none*: no run of the grid meets the level. Wall times are medians "
+           "of repeated runs on a shared machine: their ratios are rougher than the work's.", "",
+           "| lesson | level [m] | cheapest run | error [m] | force evals | work | wall [s] | work / RK4 rule | "
+           "wall / RK4 rule | RK4 at rho/5: dt [s], error [m], evals, wall [s] |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+work = lambda r: f(r["force_evals"]) + f(r.get("solver_iterations", "0") or "0")
+for lesson in sorted(os.listdir(os.path.join(root, "lessons"))):
+    d = os.path.join(out, lesson)
+    grid = [r for r in rows(os.path.join(d, "study.csv")) + rows(os.path.join(d, "rk4_fine", "study.csv"))
+            if r["stable"] == "1" and f(r["max_error"]) == f(r["max_error"])]
+    if not grid:
+        continue
+    rule = rows(os.path.join(d, "rk4_rule", "study.csv"))
+    rule = rule[0] if rule else None
+    if rule and rule["stable"] == "1":
+        rule_text = f"{f(rule['dt']):.3g}, {f(rule['max_error']):.2g}, {rule['force_evals']}, {f(rule['wall_s']):.3g}"
+    elif rule:
+        rule_text = f"{f(rule['dt']):.3g}, unstable"
+    else:
+        rule_text = "not run"
+    for level in levels:
+        ok = [r for r in grid if f(r["max_error"]) <= level]
+        if not ok:
+            summary.append(f"| {lesson} | {level:g} | *none* | | | | | | | {rule_text} |")
+            continue
+        best = min(ok, key=lambda r: (work(r), f(r["wall_s"])))
+        step = f"dt {f(best['dt']):.3g} s" if f(best["dt"]) > 0 else f"tol {f(best['tol']):g}"
+        if rule and rule["stable"] == "1":
+            re = work(best) / work(rule)
+            rw = f(best["wall_s"]) / f(rule["wall_s"]) if f(rule["wall_s"]) > 0 else math.nan
+            ratios = f"{re:.3g} | {rw:.3g}"
+        else:
+            ratios = "- | -"
+        summary.append(f"| {lesson} | {level:g} | {best['integrator']}, {step} | {f(best['max_error']):.2g} | "
+                       f"{best['force_evals']} | {work(best):.0f} | {f(best['wall_s']):.3g} | {ratios} | {rule_text} |")
+lines += summary + [""]
 for lesson in sorted(os.listdir(os.path.join(root, "lessons"))):
     d = os.path.join(out, lesson)
     st = rows(os.path.join(d, "study.csv"))

@@ -253,6 +253,10 @@ AutoPilot AutoReference::measure(const IntegratorSpec& spec) const {
 AutoChoice choose_integrator(const SceneSpec& spec, const AutoOptions& opt) {
     if (!(opt.target > 0) || !(opt.horizon > 0) || opt.samples < 1)
         throw std::invalid_argument("auto: target, horizon and samples must be > 0");
+    if (opt.measure != "position" && opt.measure != "observable")
+        throw AutoOptionError("measure", "auto: measure must be \"position\" or \"observable\", got \"" + opt.measure + "\"");
+    if (opt.measure == "observable" && !(opt.cycles >= 1 && opt.cycles <= 20))
+        throw AutoOptionError("cycles", "auto: cycles must be a whole number in [1, 20]");
     std::vector<std::string> names = opt.candidates.empty() ? integrator_names() : opt.candidates;
     for (const auto& n : names)
         if (!is_integrator(n)) throw std::invalid_argument("auto: unknown candidate '" + n + "'");

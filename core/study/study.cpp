@@ -8,6 +8,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "hooke/constraints.hpp"
 #include "hooke/csv.hpp"
 #include "hooke/diagnostics.hpp"
 #include "hooke/integrator.hpp"
@@ -48,8 +49,14 @@ StudyResult run_study(const SceneSpec& spec, const StudyOptions& opt_in) {
             if (n != "dop853") opt.integrators.push_back(n);
     for (const auto& n : opt.integrators)
         if (!is_integrator(n)) throw std::invalid_argument("study: unknown integrator '" + n + "'");
-    if (opt.dts.empty())
+    // The default steps: around the scene's dt; the constraint methods (rattle, rattle4, xpbd), which
+    // are not limited by the stiffest spring, from the scene's dt up to 64 times it.
+    const bool default_dts = opt.dts.empty();
+    std::vector<double> large_dts;
+    if (default_dts) {
         for (double f : {4.0, 2.0, 1.0, 0.5, 0.25}) opt.dts.push_back(spec.integrator.dt * f);
+        for (double f : {64.0, 32.0, 16.0, 8.0, 4.0, 2.0, 1.0}) large_dts.push_back(spec.integrator.dt * f);
+    }
     if (opt.tols.empty()) opt.tols = {1e-4, 1e-6, 1e-8, 1e-10};
     for (double d : opt.dts)
         if (!(d > 0) || !std::isfinite(d)) throw std::invalid_argument("study: every dt must be > 0");
@@ -106,7 +113,8 @@ StudyResult run_study(const SceneSpec& spec, const StudyOptions& opt_in) {
         if (make_integrator(n)->adaptive())
             for (double t : opt.tols) configs.push_back({n, 0, t});
         else
-            for (double d : opt.dts) configs.push_back({n, d, 0});
+            for (double d : default_dts && (is_constraint_method(n) || n == "xpbd") ? large_dts : opt.dts)
+                configs.push_back({n, d, 0});
     }
     for (std::size_t c = 0; c < configs.size(); ++c) {
         const Config& cf = configs[c];

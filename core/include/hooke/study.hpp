@@ -14,7 +14,9 @@ namespace hooke {
 
 struct StudyOptions {
     std::vector<std::string> integrators;  ///< default: every registered name except dop853
-    std::vector<double> dts;               ///< steps of the fixed-step methods [s]; default: around the scene's dt
+    /// Steps of the fixed-step methods [s]; default: the scene's dt x {4, 2, 1, 1/2, 1/4}, and for the
+    /// constraint methods (rattle, rattle4, xpbd) the scene's dt x {64, 32, ..., 2, 1}.
+    std::vector<double> dts;
     std::vector<double> tols;              ///< rtol = atol of the adaptive methods; default 1e-4 .. 1e-10
     double duration = 1.0;                 ///< T [s]
     int samples = 50;                      ///< sample times T k / samples for the RMS error and drifts
