@@ -86,7 +86,8 @@ export class SweepPanel {
     if (!pts.length) { g.fillText(t(this.running ? 'sweep.running' : 'sweep.press'), L + 30, H / 2); return; }
     const ap = this.autoPoint();
     const lx = pts.map((p) => Math.log10(p.evals)), ly = pts.map((p) => Math.log10(p.error));
-    if (ap) { lx.push(Math.log10(ap.evals)); if (ap.error !== null) ly.push(Math.log10(ap.error)); }
+    // the marker with a margin of 0.15 decades, so the diamond stays clear of the axes
+    if (ap) { const x = Math.log10(ap.evals); lx.push(x - 0.15, x + 0.15); if (ap.error !== null) { const y = Math.log10(ap.error); ly.push(y - 0.15, y + 0.15); } }
     const x0 = Math.floor(Math.min(...lx)), x1 = Math.ceil(Math.max(...lx)), y0 = Math.floor(Math.min(...ly)), y1 = Math.ceil(Math.max(...ly));
     const X = (v: number) => L + ((v - x0) / Math.max(1, x1 - x0)) * (W - L - R);
     const Y = (v: number) => H - B - ((v - y0) / Math.max(1, y1 - y0)) * (H - B - T);
@@ -117,8 +118,8 @@ export class SweepPanel {
       }
       const a = this.auto!;
       const step = a.tol !== undefined ? t('auto.tol', { tol: a.tol }) : t('auto.dt', { dt: a.dt ?? Number(a.params?.dt) });
-      g.fillText(t(ap.error !== null ? 'sweep.auto' : 'sweep.autoObservable', { integrator: String(a.params?.integrator ?? ''), step }),
-        W - R - 100, T + 12 + 13 * names.length);
+      const label = t(ap.error !== null ? 'sweep.auto' : 'sweep.autoObservable', { integrator: String(a.params?.integrator ?? ''), step });
+      g.fillText(label, Math.max(L + 4, W - R - Math.max(100, g.measureText(label).width)), T + 12 + 13 * names.length);
     }
   }
 }

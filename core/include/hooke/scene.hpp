@@ -72,8 +72,8 @@ struct IntegratorSpec {
     std::string name = "rk4";              ///< see integrator_names()
     double dt = 2.5e-4;                    ///< step (initial step for adaptive methods) [s], > 0
     std::map<std::string, double> options; ///< method options (rtol, atol, min_step, max_step, ...)
-    std::map<std::string, std::string> text_options;  ///< options that are words: auto's "measure"
     ConstraintSelection constraints;       ///< options.constraints: springs a constraint method makes rigid
+    std::map<std::string, std::string> text_options;  ///< options that are words: auto's "measure"
 };
 
 /// Particle roles (docs/scene-format.md, "Roles"): role name -> particle id. The known roles are
