@@ -242,7 +242,7 @@ TEST_CASE("every command takes --help, --key=value, and names an unknown option"
     const std::string cube = lesson("01-cube-pendulum");
     const Result help = run("run --help");
     CHECK(help.code == 0);
-    CHECK(help.out.find("usage: hooke run SCENE [--integrator NAME | --accuracy TARGET [--horizon T]]") != std::string::npos);
+    CHECK(help.out.find("usage: hooke run SCENE [--integrator NAME | --accuracy TARGET [--measure position|observable] [--horizon T]]") != std::string::npos);
     const Result rigid_help = run("run " + cube + " --rigid --help");
     CHECK(rigid_help.code == 0);
     CHECK(rigid_help.out.find("usage: hooke run SCENE --rigid") != std::string::npos);
@@ -250,7 +250,7 @@ TEST_CASE("every command takes --help, --key=value, and names an unknown option"
     // the run's usage on a run error, the rigid reference's on a rigid error
     const Result bad_run = run("run " + cube + " --every 0");
     CHECK(bad_run.code == 2);
-    CHECK(bad_run.err.find("(usage: hooke run SCENE [--integrator NAME | --accuracy TARGET [--horizon T]]") != std::string::npos);
+    CHECK(bad_run.err.find("(usage: hooke run SCENE [--integrator NAME | --accuracy TARGET [--measure position|observable] [--horizon T]]") != std::string::npos);
     const Result bad_rigid = run("run " + cube + " --rigid --integrator rk4");
     CHECK(bad_rigid.code == 2);
     CHECK(bad_rigid.err.find("unknown option --integrator") != std::string::npos);
@@ -301,4 +301,29 @@ TEST_CASE("hooke run --integrator rattle works on a lesson and reports its proje
         "integrator": {"name": "rattle", "dt": 0.01}})").string() + " --duration 0.1");
     CHECK(bad.code == 3);
     CHECK(bad.err.find("rattle: SHAKE projection stopped") != std::string::npos);
+}
+
+TEST_CASE("hooke info --accuracy T --measure observable: the dial's choice for the period, its reference value; bad measures refused") {
+    const std::string cube = lesson("01-cube-pendulum");
+    const Result r = run("info " + cube + " --json --accuracy 1e-4 --measure observable");
+    REQUIRE(r.code == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    REQUIRE(j.contains("auto"));
+    const auto& a = j["auto"];
+    CHECK(a["measure"] == "observable");
+    CHECK(a["cycles"] == 3);
+    CHECK(a["met"] == true);
+    CHECK(a["predicted_error"].get<double>() <= 1e-4);
+    // the reference's period is the lesson's measured one (README: 2.555252 s, rigid theory 2.555220 s)
+    CHECK(a["observables"]["period"]["reference"].get<double>() == doctest::Approx(2.555252).epsilon(2e-5));
+    const double got = a["observables"]["period"]["predicted"].get<double>();
+    const double ref = a["observables"]["period"]["reference"].get<double>();
+    CHECK(std::fabs(got - ref) / ref == doctest::Approx(a["predicted_error"].get<double>()).epsilon(1e-9));
+    const Result bad = run("info " + cube + " --accuracy 1e-4 --measure speed");
+    CHECK(bad.code == 2);
+    CHECK(bad.err.find("--measure: \"position\" (particle position error [m]) or \"observable\"") != std::string::npos);
+    CHECK(run("info " + cube + " --measure observable").err.find("--measure: only with --accuracy") != std::string::npos);
+    const Result both = run("run " + cube + " --accuracy 1e-4 --measure observable --horizon 1 --duration 0.01");
+    CHECK(both.code == 2);
+    CHECK(both.err.find("--horizon: not with --measure observable") != std::string::npos);
 }
