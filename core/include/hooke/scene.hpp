@@ -73,6 +73,7 @@ struct IntegratorSpec {
     double dt = 2.5e-4;                    ///< step (initial step for adaptive methods) [s], > 0
     std::map<std::string, double> options; ///< method options (rtol, atol, min_step, max_step, ...)
     ConstraintSelection constraints;       ///< options.constraints: springs a constraint method makes rigid
+    std::map<std::string, std::string> text_options;  ///< options that are words: auto's "measure"
 };
 
 /// Particle roles (docs/scene-format.md, "Roles"): role name -> particle id. The known roles are
