@@ -10,6 +10,7 @@
 
 #include "forces/forces.hpp"
 #include "hooke/compute.hpp"
+#include "golden_lessons.hpp"
 #include "support/scenes.hpp"
 
 using namespace hooke;
@@ -29,32 +30,7 @@ struct ComputeGuard {
     }
 };
 
-struct Lesson {
-    std::string id;
-    SceneSpec spec;
-    std::size_t steps;
-    std::string hash;
-};
-
-std::vector<Lesson> lessons() {
-    std::vector<Lesson> out;
-    std::vector<fs::path> dirs;
-    for (const auto& e : fs::directory_iterator(fs::path(test::source_dir()) / "lessons"))
-        if (fs::exists(e.path() / "scene.json")) dirs.push_back(e.path());
-    std::sort(dirs.begin(), dirs.end());
-    for (const auto& d : dirs) {
-        const auto golden = nlohmann::json::parse(test::read_text((d / "expected.json").string()));
-        out.push_back({d.filename().string(), parse_scene(test::read_text((d / "scene.json").string())),
-                       golden.at("hash_steps").get<std::size_t>(), golden.at("hash").get<std::string>()});
-    }
-    return out;
-}
-
-std::string run_hash(const SceneSpec& spec, std::size_t steps) {
-    Simulation sim(spec);
-    sim.step(steps);
-    return hash_hex(sim.hash());
-}
+using test::run_hash;
 
 bool cpu_avx2() {
 #if defined(__x86_64__)
@@ -128,7 +104,7 @@ TEST_CASE("every lesson gives its golden state hash on every force path") {
     set_threads(1);
     for (const auto& path : force_paths()) {
         REQUIRE(set_force_path(path));
-        for (const auto& l : lessons()) {
+        for (const auto& l : test::golden_lessons()) {
             CAPTURE(path);
             CAPTURE(l.id);
             CHECK(run_hash(l.spec, l.steps) == l.hash);
@@ -143,13 +119,13 @@ TEST_CASE("every lesson gives the single-threaded state hash when its forces are
     // dispatch of these tiny models costs a wake-up, so only two combinations are run here.
     set_threads(1);
     std::vector<std::string> ref;
-    for (const auto& l : lessons()) ref.push_back(run_hash(l.spec, 100));
+    for (const auto& l : test::golden_lessons()) ref.push_back(run_hash(l.spec, 100));
     set_parallel_threshold(0);  // thread even the small lessons
     for (const auto& [path, threads] : {std::pair<std::string, unsigned>{"scalar", 2u}, {best_force_path(), 3u}}) {
         REQUIRE(set_force_path(path));
         {
             set_threads(threads);
-            const auto all = lessons();
+            const auto all = test::golden_lessons();
             for (std::size_t i = 0; i < all.size(); ++i) {
                 CAPTURE(path);
                 CAPTURE(threads);

@@ -13,6 +13,7 @@
 #include "forces/accel.hpp"
 #include "forces/forces.hpp"
 #include "hooke/compute.hpp"
+#include "golden_lessons.hpp"
 #include "support/scenes.hpp"
 
 using namespace hooke;
@@ -33,32 +34,7 @@ struct SettingsGuard {
     }
 };
 
-struct Lesson {
-    std::string id;
-    SceneSpec spec;
-    std::size_t steps;
-    std::string hash;
-};
-
-std::vector<Lesson> lessons() {
-    std::vector<Lesson> out;
-    std::vector<fs::path> dirs;
-    for (const auto& e : fs::directory_iterator(fs::path(test::source_dir()) / "lessons"))
-        if (fs::exists(e.path() / "scene.json")) dirs.push_back(e.path());
-    std::sort(dirs.begin(), dirs.end());
-    for (const auto& d : dirs) {
-        const auto golden = nlohmann::json::parse(test::read_text((d / "expected.json").string()));
-        out.push_back({d.filename().string(), parse_scene(test::read_text((d / "scene.json").string())),
-                       golden.at("hash_steps").get<std::size_t>(), golden.at("hash").get<std::string>()});
-    }
-    return out;
-}
-
-std::string run_hash(const SceneSpec& spec, std::size_t steps) {
-    Simulation sim(spec);
-    sim.step(steps);
-    return hash_hex(sim.hash());
-}
+using test::run_hash;
 
 bool same_bits(const double* a, const double* b, std::size_t n) { return std::memcmp(a, b, n * sizeof(double)) == 0; }
 
@@ -68,7 +44,7 @@ TEST_CASE("every lesson: fused updates give the reference's state hash with its 
           "on every force path") {
     SettingsGuard guard;
     set_threads(1);
-    for (const auto& l : lessons()) {
+    for (const auto& l : test::golden_lessons()) {
         for (const char* integrator : {"", "rk4", "verlet"}) {
             SceneSpec spec = l.spec;
             if (*integrator) spec.integrator.name = integrator;
