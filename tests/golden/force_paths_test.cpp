@@ -18,18 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// Restores the process-wide compute settings at the end of a test.
-struct ComputeGuard {
-    std::string path = force_path();
-    unsigned threads = threads_setting();
-    std::size_t threshold = parallel_threshold();
-    ~ComputeGuard() {
-        set_force_path(path);
-        set_threads(threads);
-        set_parallel_threshold(threshold);
-    }
-};
-
+using test::ComputeGuard;
 using test::run_hash;
 
 bool cpu_avx2() {

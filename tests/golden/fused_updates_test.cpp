@@ -21,19 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct SettingsGuard {
-    std::string path = force_path();
-    unsigned threads = threads_setting();
-    std::size_t threshold = parallel_threshold();
-    bool fused = fused_updates();
-    ~SettingsGuard() {
-        set_force_path(path);
-        set_threads(threads);
-        set_parallel_threshold(threshold);
-        set_fused_updates(fused);
-    }
-};
-
+using test::ComputeGuard;
 using test::run_hash;
 
 bool same_bits(const double* a, const double* b, std::size_t n) { return std::memcmp(a, b, n * sizeof(double)) == 0; }
@@ -42,7 +30,7 @@ bool same_bits(const double* a, const double* b, std::size_t n) { return std::me
 
 TEST_CASE("every lesson: fused updates give the reference's state hash with its own integrator, RK4 and Verlet, "
           "on every force path") {
-    SettingsGuard guard;
+    ComputeGuard guard;
     set_threads(1);
     for (const auto& l : test::golden_lessons()) {
         for (const char* integrator : {"", "rk4", "verlet"}) {
@@ -67,7 +55,7 @@ TEST_CASE("every lesson: fused updates give the reference's state hash with its 
 }
 
 TEST_CASE("eval_accel with fused updates: the free entries and the power of the reference, on every path") {
-    SettingsGuard guard;
+    ComputeGuard guard;
     set_threads(1);
     set_parallel_threshold(1000000000);
     // The top (a pinned vertex that 12 springs end at), an irregular damped body cut to

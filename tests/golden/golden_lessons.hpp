@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hooke/compute.hpp"
 #include "hooke/scene.hpp"
 #include "hooke/simulation.hpp"
 #include "support/scenes.hpp"
@@ -36,6 +37,21 @@ inline std::vector<GoldenLesson> golden_lessons() {
     }
     return out;
 }
+
+/// Restores the process-wide compute settings (force path, threads, threshold, fused updates) at
+/// the end of a test that changes them.
+struct ComputeGuard {
+    std::string path = force_path();
+    unsigned threads = threads_setting();
+    std::size_t threshold = parallel_threshold();
+    bool fused = fused_updates();
+    ~ComputeGuard() {
+        set_force_path(path);
+        set_threads(threads);
+        set_parallel_threshold(threshold);
+        set_fused_updates(fused);
+    }
+};
 
 /// The state hash (hex) of `spec` after `steps` steps.
 inline std::string run_hash(const SceneSpec& spec, std::size_t steps) {
