@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 
 #include <nlohmann/json.hpp>
 
@@ -18,6 +19,12 @@ namespace {
 double epoch_ms() {
     using namespace std::chrono;
     return duration<double, std::milli>(system_clock::now().time_since_epoch()).count();
+}
+/// CPU time of the calling thread [ns].
+std::int64_t thread_cpu_ns() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 bool is_error_event(const json& e) { return e.is_object() && e.value("type", std::string()) == "error"; }
 /// Messages above this size from a connection that has a session are parsed on its worker.
@@ -480,7 +487,8 @@ void SessionHub::tick(double now_s, double budget_s) {
         double wall;
         std::size_t cap;
         Reply r;
-        std::int64_t ns = 0;
+        std::int64_t ns = 0;      ///< wall time of the advance [ns]
+        std::int64_t cpu_ns = 0;  ///< CPU time of its sim thread during the advance [ns]
     };
     std::vector<Stepping> stepping;
     stepping.reserve(sessions_.size());
@@ -508,7 +516,9 @@ void SessionHub::tick(double now_s, double budget_s) {
     sim_pool_->run(stepping.size(), [&](std::size_t i) {
         Stepping& st = stepping[i];
         const auto t0 = std::chrono::steady_clock::now();
+        const std::int64_t c0 = thread_cpu_ns();
         st.r = st.s->controller->advance(st.wall, st.cap);
+        st.cpu_ns = thread_cpu_ns() - c0;
         st.ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
     });
     // Events and frames, in order, from the io thread.
@@ -522,9 +532,10 @@ void SessionHub::tick(double now_s, double budget_s) {
                 const std::uint64_t n = steps - s.steps_seen;
                 metrics_.steps += n;
                 metrics_.step_ns += static_cast<std::uint64_t>(ns);
-                // Moving average of the cost per step, for the next tick's share.
-                // Rises at once when steps get dearer, decays slowly when they get cheaper.
-                const double measured = std::max(1.0, static_cast<double>(ns) / static_cast<double>(n));
+                // Moving average of the cost per step, for the next tick's share: the sim thread's
+                // CPU time, which a preemption of that thread (another process, the io thread) does
+                // not inflate. Rises at once when steps get dearer, decays slowly when they get cheaper.
+                const double measured = std::max(1.0, static_cast<double>(st.cpu_ns) / static_cast<double>(n));
                 s.ns_per_step = measured > s.ns_per_step ? measured : 0.8 * s.ns_per_step + 0.2 * measured;
             }
             s.steps_seen = steps;

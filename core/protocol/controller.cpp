@@ -574,6 +574,10 @@ Reply Controller::advance(double wall_seconds, std::size_t max_steps) {
         capped = true;
     }
     debt_ += wall_seconds * rate_;  // simulated time owed [s]
+    // Steps the budget leaves out stay owed, up to max_catchup_s of wall time: a tick the transport
+    // had to cut short (its share, a slow tick) is made up in the next ones; a machine that cannot
+    // keep up drops the rest and runs slower than real time.
+    const double max_debt = limits_.max_catchup_s * rate_;
     const std::size_t budget = max_steps > 0 ? std::min(max_steps, limits_.max_steps_per_advance)
                                              : limits_.max_steps_per_advance;
     if (!sim_->integrator().adaptive()) {
@@ -582,7 +586,7 @@ Reply Controller::advance(double wall_seconds, std::size_t max_steps) {
         if (want > static_cast<double>(budget)) {
             n = budget;
             capped = true;
-            debt_ = 0;
+            debt_ = std::min(debt_ - static_cast<double>(n) * sim_->dt(), max_debt);
         } else {
             n = static_cast<std::size_t>(want);
             debt_ -= static_cast<double>(n) * sim_->dt();
@@ -597,7 +601,7 @@ Reply Controller::advance(double wall_seconds, std::size_t max_steps) {
         }
         if (k == budget && sim_->state().t < target) {
             capped = true;
-            debt_ = 0;
+            debt_ = std::min(target - sim_->state().t, max_debt);
         } else {
             debt_ = target - sim_->state().t;
         }

@@ -234,6 +234,33 @@ TEST_CASE("advance steps in real time at rate x dt with bounded catch-up") {
     CHECK(d.behind());
 }
 
+TEST_CASE("steps a step cap leaves out stay owed, up to max_catchup_s of wall time") {
+    ControllerLimits lim;
+    lim.max_catchup_s = 0.25;
+    Controller c(lim);
+    load_cube(c);  // dt = 5e-4 s
+    send(c, {{"type", "play"}});
+    // 0.01 s owes 20 steps; a cap of 5 takes 5 and sets behind; the next uncapped call makes up the
+    // 15 left out with its own 20: 40 steps for 0.02 s, as if nothing had been cut.
+    Reply r = c.advance(0.01, 5);
+    CHECK(c.simulation()->steps_taken() == 5);
+    CHECK(c.behind());
+    CHECK(find_event(r, "status")["behind"] == true);
+    c.advance(0.01, 0);
+    CHECK(c.simulation()->steps_taken() >= 39);
+    CHECK(c.simulation()->steps_taken() <= 40);
+    // What is owed is bounded by max_catchup_s: two calls of 0.25 s capped at 10 steps owe
+    // 0.25 + 0.25 - 20 dt = 0.49 s, of which 0.25 s (500 steps) is kept; a call of 1 ms then takes
+    // those 500 and its own 2.
+    const auto s0 = c.simulation()->steps_taken();
+    c.advance(0.25, 10);
+    c.advance(0.25, 10);
+    CHECK(c.simulation()->steps_taken() - s0 == 20);
+    c.advance(0.001, 0);
+    CHECK(c.simulation()->steps_taken() - s0 >= 20 + 501);
+    CHECK(c.simulation()->steps_taken() - s0 <= 20 + 502);
+}
+
 TEST_CASE("a live edit changes the dynamics and is broadcast") {
     Controller a, b;
     load_cube(a);
