@@ -9,6 +9,7 @@ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DHOOKE_CORE_ON
 cmake --build "$build" -j "${HOOKE_JOBS:-2}"
 cd "$build"
 # Without arguments: every suite but those labelled "open" (work in progress that does not pass yet;
-# `ctest -L open` in the build folder runs them). With arguments: ctest with those.
-if [ $# -eq 0 ]; then set -- -LE open; fi
+# `ctest -L open` in the build folder runs them), two at a time (HOOKE_JOBS); the browser, server and
+# package suites run alone (RUN_SERIAL). With arguments: ctest with those.
+if [ $# -eq 0 ]; then set -- -LE open -j "${HOOKE_JOBS:-2}"; fi
 ctest --output-on-failure "$@"

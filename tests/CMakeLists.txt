@@ -23,18 +23,39 @@
 # tests/package `docs` and `package`.
 find_path(DOCTEST_INCLUDE_DIR doctest/doctest.h REQUIRED)
 
+# The suites' own code is compiled at -O1 in optimised builds: it checks results, the time goes in
+# the core (its own flags), and -O1 compiles the doctest and JSON templates about a third faster
+# than -O3. IEEE results do not depend on the level (-ffp-contract=off, no fast-math).
+if(CMAKE_BUILD_TYPE MATCHES "^Rel")
+  set(HOOKE_TEST_FLAGS_DEFAULT "-O1")
+else()
+  set(HOOKE_TEST_FLAGS_DEFAULT "")
+endif()
+set(HOOKE_TEST_FLAGS "${HOOKE_TEST_FLAGS_DEFAULT}" CACHE STRING "extra compile options for the test suites' own code")
+separate_arguments(HOOKE_TEST_FLAGS_LIST UNIX_COMMAND "${HOOKE_TEST_FLAGS}")
+
+# doctest's implementation and main, compiled once for every suite.
+add_library(hooke_doctest_main OBJECT doctest_main.cpp)
+target_include_directories(hooke_doctest_main PRIVATE ${DOCTEST_INCLUDE_DIR})
+target_compile_options(hooke_doctest_main PRIVATE ${HOOKE_TEST_FLAGS_LIST})
+
 # hooke_add_suite(NAME LABELS l1;l2 [TIMEOUT s] LIBS lib...): the executable (doctest's main only;
 # the folders add the tests) and its ctest test.
 function(hooke_add_suite name)
   cmake_parse_arguments(S "" "TIMEOUT" "LABELS;LIBS" ${ARGN})
-  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp)
+  add_executable(${name} $<TARGET_OBJECTS:hooke_doctest_main>)
   target_include_directories(${name} PRIVATE ${DOCTEST_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}
                                              ${PROJECT_SOURCE_DIR}/core)
   target_link_libraries(${name} PRIVATE ${S_LIBS})
-  target_compile_options(${name} PRIVATE ${HOOKE_WARNINGS})
+  target_compile_options(${name} PRIVATE ${HOOKE_WARNINGS} ${HOOKE_TEST_FLAGS_LIST})
   add_test(NAME ${name} COMMAND ${name} --force-colors=false)
   set_tests_properties(${name} PROPERTIES LABELS "${S_LABELS}" ENVIRONMENT
     "HOOKE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HOOKE_CLI=$<TARGET_FILE:hooke>")
+  # `ctest -j` runs suites side by side; the server suites' clients wait on real sockets and
+  # time their answers, so each runs alone.
+  if("server" IN_LIST S_LABELS)
+    set_tests_properties(${name} PROPERTIES RUN_SERIAL ON)
+  endif()
   if(S_TIMEOUT)
     set_tests_properties(${name} PROPERTIES TIMEOUT ${S_TIMEOUT})
   endif()
