@@ -19,13 +19,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <mutex>
 #include <thread>
 
 #include "forces/accel.hpp"
 #include "forces/kernels.hpp"
 #include "hooke/diagnostics.hpp"
 #include "forces/parallel.hpp"
+#include "forces/parallel_rows.hpp"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -44,6 +44,12 @@ namespace hooke {
 namespace {
 
 enum Path : int { kScalar = 0, kSse2 = 1, kAvx2 = 2, kSimd128 = 3 };
+
+/// The dashpot power is summed in spring order within blocks of kPowerBlock springs (from +0),
+/// and the block sums in block order: every path and thread count performs these additions, so a
+/// thread can sum its whole blocks itself. A model of at most kPowerBlock springs (every lesson)
+/// has one block: the plain sum in spring order. A multiple of every kernel's block (4 and 128).
+using detail::kPowerBlock;
 constexpr const char* kPathNames[] = {"scalar", "sse2", "avx2", "simd128"};
 
 bool path_available(int p) {
@@ -102,6 +108,11 @@ detail::SpringArrays spring_arrays(const Model& m) {
     return {m.spring_a.data(), m.spring_b.data(), m.spring_k.data(), m.spring_c.data(), m.spring_rest.data()};
 }
 
+/// The springs from s0 on, indexed from 0 (what a rows kernel reads).
+detail::SpringArrays springs_from(const detail::SpringArrays& S, std::size_t s0) {
+    return {S.a + s0, S.b + s0, S.k + s0, S.c + s0, S.rest + s0};
+}
+
 detail::SpringKernel kernel_of(int path, bool damping) {
     switch (path) {
         case kSse2: return detail::sse2_kernel(damping);
@@ -122,7 +133,7 @@ double spring_forces_scalar(const Model& m, const double* x, const double* v, do
     const double* sk = m.spring_k.data();
     const double* sc = m.spring_c.data();
     const double* sl = m.spring_rest.data();
-    double power = 0;
+    double power = 0, block = 0;
     for (std::size_t s = 0; s < ns; ++s) {
         const std::size_t i = 3 * std::size_t(sa[s]), j = 3 * std::size_t(sb[s]);
         double u[3];
@@ -135,7 +146,11 @@ double spring_forces_scalar(const Model& m, const double* x, const double* v, do
             // relative speed along the spring: (v_j - v_i) . n
             const double rv = ((v[j] - v[i]) * ux + (v[j + 1] - v[i + 1]) * uy + (v[j + 2] - v[i + 2]) * uz) * inv;
             mag += sc[s] * rv;
-            power += sc[s] * rv * rv;
+            block += sc[s] * rv * rv;
+            if ((s + 1) % kPowerBlock == 0) {
+                power += block;
+                block = 0;
+            }
         }
         const double s_inv = mag * inv;  // F = mag * n = (mag / L) u
         const double fx = s_inv * ux, fy = s_inv * uy, fz = s_inv * uz;
@@ -148,7 +163,7 @@ double spring_forces_scalar(const Model& m, const double* x, const double* v, do
     }
     (void)v;
     (void)sc;
-    return power;
+    return power + block;
 }
 
 /// Two doubles as one 2-lane value: the (x, y) pair of a particle's force in the scatter.
@@ -186,8 +201,12 @@ double spring_forces_blocked(const Model& m, detail::SpringKernel kernel, const 
     const detail::SpringArrays S = spring_arrays(m);
     const detail::SpringOut out{nullptr, nullptr, fz, pw, fxy};
     const std::size_t ns = m.n_springs();
-    double power = 0;
+    double power = 0, block = 0;
     for (std::size_t s0 = 0; s0 < ns; s0 += B) {
+        if (Damping && s0 && s0 % kPowerBlock == 0) {
+            power += block;
+            block = 0;
+        }
         const std::size_t cnt = std::min(B, ns - s0);
         kernel(S, x, v, s0, s0 + cnt, out);
         const std::uint32_t* sa = S.a + s0;
@@ -221,14 +240,14 @@ double spring_forces_blocked(const Model& m, detail::SpringKernel kernel, const 
                 store2(f + j, sub2(load2(f + j), fk));
                 f[j + 2] -= fz[k];
             }
-            if constexpr (Damping) power += pw[k];
+            if constexpr (Damping) block += pw[k];
         }
         if (cur != std::size_t(-1)) {
             store2(f + cur, axy);
             f[cur + 2] = az;
         }
     }
-    return power;
+    return power + block;
 }
 
 /// The blocked evaluation with its scatter written as runs: the springs that share end a one
@@ -243,8 +262,12 @@ double spring_forces_runs(const Model& m, detail::SpringKernel kernel, const dou
     const detail::SpringArrays S = spring_arrays(m);
     const detail::SpringOut out{nullptr, nullptr, fz, pw, fxy};
     const std::size_t ns = m.n_springs();
-    double power = 0;
+    double power = 0, block = 0;
     for (std::size_t s0 = 0; s0 < ns; s0 += B) {
+        if (Damping && s0 && s0 % kPowerBlock == 0) {
+            power += block;
+            block = 0;
+        }
         const std::size_t cnt = std::min(B, ns - s0);
         kernel(S, x, v, s0, s0 + cnt, out);
         const std::uint32_t* sa = S.a + s0;
@@ -268,21 +291,21 @@ double spring_forces_runs(const Model& m, detail::SpringKernel kernel, const dou
                     store2(f + j, sub2(load2(f + j), fk));
                     f[j + 2] -= fzk;
                 }
-                if constexpr (Damping) power += pw[k];
+                if constexpr (Damping) block += pw[k];
                 ++k;
             } while (k < cnt && sa[k] == a);
             store2(f + i, axy);
             f[i + 2] = az;
         }
     }
-    return power;
+    return power + block;
 }
 
 #ifndef HOOKE_NO_THREADS
 /// Process-wide state of the threaded evaluation: the pool and the per-spring arrays. One
 /// evaluation uses it at a time; another one arriving meanwhile runs single-threaded (same bits).
 struct Parallel {
-    std::mutex busy;
+    std::atomic<bool> busy{false};  ///< held by the evaluation that uses the pool and the arrays
     detail::WorkerPool pool;
     std::vector<double> fx, fy, fz, pw;
 };
@@ -350,7 +373,12 @@ void parallel_particles(void* ctx, unsigned t, unsigned T) {
     }
     if (J.damping && t + 1 == T) {  // the last thread has the fewest particles at the tail; it also sums the power
         double power = 0;
-        for (std::size_t s = 0; s < m.n_springs(); ++s) power += J.pw[s];
+        for (std::size_t b0 = 0; b0 < m.n_springs(); b0 += kPowerBlock) {
+            const std::size_t b1 = std::min(m.n_springs(), b0 + kPowerBlock);
+            double block = 0;
+            for (std::size_t s = b0; s < b1; ++s) block += J.pw[s];
+            power += block;
+        }
         J.power = power;
     }
 }
@@ -365,8 +393,7 @@ bool spring_forces_parallel(const Model& m, unsigned threads, int path, const do
     return false;
 #else
     Parallel& P = parallel();
-    std::unique_lock<std::mutex> lock(P.busy, std::try_to_lock);
-    if (!lock.owns_lock()) return false;
+    if (P.busy.exchange(true, std::memory_order_acquire)) return false;
     const std::size_t ns = m.n_springs();
     const bool damping = m.terms.spring_damping;
     if (P.fx.size() < ns) {  // grown once per model size, kept for the next evaluations
@@ -380,6 +407,24 @@ bool spring_forces_parallel(const Model& m, unsigned threads, int path, const do
     P.pool.run(threads, &parallel_springs, &J);
     P.pool.run(threads, &parallel_particles, &J);
     power = J.power;
+    P.busy.store(false, std::memory_order_release);
+    return true;
+#endif
+}
+
+/// The threaded rows evaluation (forces/parallel_rows.hpp) into f (every entry written). False
+/// if the pool is busy.
+bool spring_forces_parallel_rows(const detail::ForcePlan& plan, const double* x, const double* v, double* f,
+                                 double& power) {
+#ifdef HOOKE_NO_THREADS
+    (void)plan, (void)x, (void)v, (void)f, (void)power;
+    return false;
+#else
+    Parallel& P = parallel();
+    if (P.busy.exchange(true, std::memory_order_acquire)) return false;
+    power = detail::rows_parallel(P.pool, *plan.model, plan.threads, plan.rows, detail::avx2_rows_pw_kernel(),
+                                  plan.damping, x, v, f);
+    P.busy.store(false, std::memory_order_release);
     return true;
 #endif
 }
@@ -477,7 +522,10 @@ double spring_forces_rows(const Model& m, detail::RowsKernel rows, const double*
     if (buffer.size() < m.n) buffer.resize(m.n);
     double* f4 = buffer.data()->c;
     std::fill(f4, f4 + 4 * m.n, 0.0);
-    const double power = rows(spring_arrays(m), m.n_springs(), x, v, f4);
+    const detail::SpringArrays S = spring_arrays(m);
+    double power = 0;
+    for (std::size_t b0 = 0; b0 < m.n_springs(); b0 += kPowerBlock)
+        power += rows(springs_from(S, b0), std::min(kPowerBlock, m.n_springs() - b0), x, v, f4);
     for (std::size_t p = 0; p < m.n; ++p) {
         f[3 * p] = f4[4 * p];
         f[3 * p + 1] = f4[4 * p + 1];
@@ -490,7 +538,9 @@ template <bool Damping>
 double accel_forces_impl(const detail::ForcePlan& P, const double* x, const double* v, double h, double* f) {
     const Model& m = *P.model;
     double power = 0;
-    if (!(P.threads > 1 && spring_forces_parallel(m, P.threads, P.path, x, v, f, power))) {
+    const bool threaded = P.threads > 1 && (P.rows ? spring_forces_parallel_rows(P, x, v, f, power)
+                                                    : spring_forces_parallel(m, P.threads, P.path, x, v, f, power));
+    if (!threaded) {
         if (P.rows) {
             power = spring_forces_rows(m, P.rows, x, v, f);
         } else {

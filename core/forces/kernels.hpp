@@ -83,11 +83,17 @@ inline void springs_scalar_tail(const SpringArrays& S, const double* x, const do
 /// spring order).
 using RowsKernel = double (*)(const SpringArrays&, std::size_t ns, const double* x, const double* v, double* f4);
 
+/// The damped rows kernel that writes the dashpot power (c rv) rv of spring k to pw[k] instead of
+/// summing it (the threaded evaluation sums the springs of all threads in spring order).
+using RowsPwKernel = void (*)(const SpringArrays&, std::size_t ns, const double* x, const double* v, double* f4,
+                              double* pw);
+
 /// Kernels of the SIMD paths (nullptr where the path is not compiled in).
 SpringKernel sse2_kernel(bool damping);
 SpringKernel avx2_kernel(bool damping);
 SpringKernel simd128_kernel(bool damping);
 RowsKernel avx2_rows_kernel(bool damping);
+RowsPwKernel avx2_rows_pw_kernel();
 /// Whether this CPU executes AVX2 (checked once).
 bool cpu_has_avx2();
 

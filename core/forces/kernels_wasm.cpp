@@ -60,6 +60,7 @@ SpringKernel simd128_kernel(bool) { return nullptr; }
 SpringKernel sse2_kernel(bool) { return nullptr; }
 SpringKernel avx2_kernel(bool) { return nullptr; }
 RowsKernel avx2_rows_kernel(bool) { return nullptr; }
+RowsPwKernel avx2_rows_pw_kernel() { return nullptr; }
 bool cpu_has_avx2() { return false; }
 
 }  // namespace hooke::detail

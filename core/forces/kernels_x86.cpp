@@ -129,9 +129,10 @@ __attribute__((target("avx2"))) inline void add_row(const SpringArrays& S, doubl
 /// springs_avx2's lanes, then each block of 4 springs transposed into 4 rows (fx, fy, fz, 0) and
 /// added at once into the particle rows f4 in spring order: a particle's x, y and z travel in one
 /// register. While consecutive springs share end a, that particle's row stays in a register.
-template <bool Damping>
-__attribute__((target("avx2"))) double rows_avx2(const SpringArrays& S, std::size_t ns, const double* x,
-                                                 const double* v, double* f4) {
+/// With StorePw the dashpot power of spring k goes to pw_out[k] instead of into the returned sum.
+template <bool Damping, bool StorePw>
+__attribute__((target("avx2"))) double rows_avx2_impl(const SpringArrays& S, std::size_t ns, const double* x,
+                                                      const double* v, double* f4, double* pw_out) {
     const __m256d one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
     std::size_t cur = std::size_t(-1);
     __m256d acc = zero;
@@ -156,12 +157,16 @@ __attribute__((target("avx2"))) double rows_avx2(const SpringArrays& S, std::siz
                 inv);
             const __m256d cr = _mm256_mul_pd(_mm256_loadu_pd(S.c + s), rv);
             mag = _mm256_add_pd(mag, cr);
-            alignas(32) double pw[4];
-            _mm256_store_pd(pw, _mm256_mul_pd(cr, rv));
-            power += pw[0];
-            power += pw[1];
-            power += pw[2];
-            power += pw[3];
+            if constexpr (StorePw) {
+                _mm256_storeu_pd(pw_out + s, _mm256_mul_pd(cr, rv));
+            } else {
+                alignas(32) double pw[4];
+                _mm256_store_pd(pw, _mm256_mul_pd(cr, rv));
+                power += pw[0];
+                power += pw[1];
+                power += pw[2];
+                power += pw[3];
+            }
         }
         const __m256d si = _mm256_mul_pd(mag, inv);
         const __m256d fx = _mm256_mul_pd(si, ux), fy = _mm256_mul_pd(si, uy), fz = _mm256_mul_pd(si, uz);
@@ -176,7 +181,8 @@ __attribute__((target("avx2"))) double rows_avx2(const SpringArrays& S, std::siz
         double fx[4], fy[4], fz[4], pw[4];
         springs_scalar<Damping>(S, x, v, s, ns, {fx, fy, fz, pw});
         for (std::size_t k = 0; s + k < ns; ++k) {
-            if constexpr (Damping) power += pw[k];
+            if constexpr (Damping && StorePw) pw_out[s + k] = pw[k];
+            else if constexpr (Damping) power += pw[k];
             add_row(S, f4, s + k, _mm256_set_pd(0.0, fz[k], fy[k], fx[k]), cur, acc);
         }
     }
@@ -184,9 +190,21 @@ __attribute__((target("avx2"))) double rows_avx2(const SpringArrays& S, std::siz
     return power;
 }
 
+template <bool Damping>
+__attribute__((target("avx2"))) double rows_avx2(const SpringArrays& S, std::size_t ns, const double* x,
+                                                 const double* v, double* f4) {
+    return rows_avx2_impl<Damping, false>(S, ns, x, v, f4, nullptr);
+}
+
+__attribute__((target("avx2"))) void rows_avx2_pw(const SpringArrays& S, std::size_t ns, const double* x,
+                                                  const double* v, double* f4, double* pw) {
+    rows_avx2_impl<true, true>(S, ns, x, v, f4, pw);
+}
+
 }  // namespace
 
 RowsKernel avx2_rows_kernel(bool damping) { return damping ? &rows_avx2<true> : &rows_avx2<false>; }
+RowsPwKernel avx2_rows_pw_kernel() { return &rows_avx2_pw; }
 
 SpringKernel sse2_kernel(bool damping) { return damping ? &springs_sse2<true> : &springs_sse2<false>; }
 SpringKernel avx2_kernel(bool damping) { return damping ? &springs_avx2<true> : &springs_avx2<false>; }
