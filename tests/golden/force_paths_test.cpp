@@ -154,3 +154,64 @@ TEST_CASE("a lattice above the thread threshold: the state hash does not depend 
         }
     }
 }
+
+TEST_CASE("above one power block: forces and dashpot power equal on every path and thread count, in any spring order") {
+    ComputeGuard guard;
+    // 38,066 damped springs (3 blocks of the power sum), once in the lattice's order and once
+    // shuffled (every thread then computes springs of every block and many springs of two
+    // threads' particles), given a velocity field.
+    CubeParams cp;
+    cp.lattice = 14;
+    cp.c = 0.5;
+    SceneSpec spec = make_cube(cp);
+    for (const bool shuffled : {false, true}) {
+        CAPTURE(shuffled);
+        if (shuffled) {
+            std::uint64_t r = 88172645463325252ull;  // xorshift: a fixed permutation
+            for (std::size_t i = spec.springs.size() - 1; i > 0; --i) {
+                r ^= r << 13, r ^= r >> 7, r ^= r << 17;
+                std::swap(spec.springs[i], spec.springs[r % (i + 1)]);
+            }
+        }
+        const Model m = compile(spec);
+        REQUIRE(m.n_springs() > 2 * 16384);
+        State s = initial_state(spec, m);
+        for (std::size_t i = 0; i < 3 * m.n_free; ++i) s.v[i] = std::sin(1.3 * double(i) + 0.2);
+        // The power as defined: (c rv) rv per spring, summed in spring order within blocks of
+        // 16,384 springs from +0, then the block sums in order.
+        double expected = 0, block = 0;
+        for (std::size_t k = 0; k < m.n_springs(); ++k) {
+            const std::size_t i = 3 * std::size_t(m.spring_a[k]), j = 3 * std::size_t(m.spring_b[k]);
+            const double ux = s.x[j] - s.x[i], uy = s.x[j + 1] - s.x[i + 1], uz = s.x[j + 2] - s.x[i + 2];
+            const double inv = 1.0 / std::sqrt(ux * ux + uy * uy + uz * uz);
+            const double rv =
+                ((s.v[j] - s.v[i]) * ux + (s.v[j + 1] - s.v[i + 1]) * uy + (s.v[j + 2] - s.v[i + 2]) * uz) * inv;
+            block += (m.spring_c[k] * rv) * rv;
+            if ((k + 1) % 16384 == 0) expected += block, block = 0;
+        }
+        expected += block;
+        std::vector<double> ref(3 * m.n), out(3 * m.n);
+        REQUIRE(set_force_path("scalar"));
+        set_threads(1);
+        set_parallel_threshold(1000000000);
+        const double p_ref = eval_accel(m, s.x.data(), s.v.data(), 1e-4, ref.data());
+        CHECK(std::memcmp(&p_ref, &expected, sizeof p_ref) == 0);
+        for (const auto& path : force_paths()) {
+            REQUIRE(set_force_path(path));
+            for (unsigned threads : {1u, 2u, 3u, 4u}) {
+                CAPTURE(path);
+                CAPTURE(threads);
+                set_threads(threads);
+                set_parallel_threshold(threads == 1 ? 1000000000 : 0);
+                std::fill(out.begin(), out.end(), std::nan(""));
+                const double p = eval_accel(m, s.x.data(), s.v.data(), 1e-4, out.data());
+                CHECK(std::memcmp(&p, &p_ref, sizeof p) == 0);
+                CHECK(std::memcmp(out.data(), ref.data(), out.size() * sizeof(double)) == 0);
+                // twice: the rows left by one evaluation do not leak into the next
+                const double p2 = eval_accel(m, s.x.data(), s.v.data(), 1e-4, out.data());
+                CHECK(std::memcmp(&p2, &p_ref, sizeof p2) == 0);
+                CHECK(std::memcmp(out.data(), ref.data(), out.size() * sizeof(double)) == 0);
+            }
+        }
+    }
+}
