@@ -102,7 +102,10 @@ function nativeStepsPerSecond(scene, steps) {
   return (steps / Math.max(1e-3, full - base)) * 1000;
 }
 
-(async () => {
+// bench/browser_lattice.mjs measures the same lattices in the page's worker beside these.
+module.exports = { lattice, wasmStepsPerSecond };
+
+if (require.main === module) (async () => {
   const mod = await require(wasmPath)();
   console.log(`wasm module: ${wasmPath}`);
   console.log(`native CLI:  ${cli ?? '(none found: wasm-only figures)'}`);
@@ -185,3 +188,4 @@ function nativeStepsPerSecond(scene, steps) {
   console.log(bestX ? `| **${bestX.n}: largest in real time (wasm)** | ${bestX.particles} | **${bestX.springs}** | ${bestX.sps.toFixed(1)} | | |` : '| none of the sizes tried keeps real time | | | | | |');
   fs.rmSync(tmp, { recursive: true, force: true });
 })();
+else fs.rmSync(tmp, { recursive: true, force: true });
