@@ -2,8 +2,9 @@
 // real time. Serves build-wasm's site on 127.0.0.1 (a port chosen at run time), opens it in
 // Debian's Chromium (headless, through playwright-core, as tests/web/browser.mjs launches it),
 // loads lattice cubes of growing size into the page's worker (the wasm the page uses, through
-// window.hooke.client) and measures steps per wall second there: `step n` from the page to the
-// frame after the last step, n growing until one measurement takes >= 0.4 s, fastest of 3.
+// window.hooke.client) and measures steps per wall second there: played at 100 x real time for
+// 3 s (the worker steps flat out in its own tick loop, encoding frames for the page meanwhile),
+// simulated over wall time from the frames the page receives.
 // RK4 and Verlet at dt = 5e-4 s (real time: 2,000 steps/s), xpbd at dt = 1/60 s with its
 // default substeps (real time: 60 steps/s). Beside each: node's steps/s for the same scene on the
 // node build of the same core (bench/wasm_bench.cjs's lattice and timing), in this run. The
@@ -33,37 +34,36 @@ const { serveStatic } = await import('../tests/web/static_server.mjs');
 const require = createRequire(import.meta.url);
 const { lattice, wasmStepsPerSecond } = require('./wasm_bench.cjs');
 
-/// Steps per wall second of `scene` in the page's worker (fastest of `rounds` timed `step n`).
-async function pageStepsPerSecond(page, scene, rounds) {
-  return page.evaluate(async ({ scene, rounds }) => {
+/// Steps per wall second of `scene` in the page's worker: played at the fastest rate (100 x real
+/// time, so the worker's tick loop steps flat out, as far as its catch-up cap lets it) for
+/// `seconds`, simulated time over wall time between two frames the page received, over dt.
+async function pageStepsPerSecond(page, scene, seconds) {
+  return page.evaluate(async ({ scene, seconds }) => {
     const c = window.hooke.client;
-    const dt = scene.integrator.dt;
-    const next = (pred, ms) => new Promise((ok, fail) => {
-      const l = (f) => {
-        if (f.status === 'unstable') { done(); fail(new Error(`${scene.name} blew up`)); } else if (pred(f)) { done(); ok(f); }
-      };
-      const timer = setTimeout(() => { done(); fail(new Error(`${scene.name}: no frame in ${ms} ms`)); }, ms);
-      const done = () => { clearTimeout(timer); const i = c.frameListeners.indexOf(l); if (i >= 0) c.frameListeners.splice(i, 1); };
-      c.frameListeners.push(l);
-    });
     c.send({ type: 'pause' });
     await c.ask({ type: 'load', scene }, 'loaded', 300000);
-    let t = (await next(() => true, 60000)).t;
-    const steps = async (n) => {
-      const target = t + n * dt - dt / 2;
-      const t0 = performance.now();
-      const waiting = next((f) => f.t >= target, 120000);
-      c.send({ type: 'step', n });
-      t = (await waiting).t;
-      return performance.now() - t0;
-    };
-    await steps(20);  // warm-up (JIT tiers, caches)
-    let n = 20, ms = 0;
-    while ((ms = await steps(n)) < 400 && n < 100000) n = Math.min(100000, Math.ceil(n * Math.max(2, 500 / Math.max(ms, 1))));
-    let best = ms;
-    for (let r = 1; r < rounds; r++) best = Math.min(best, await steps(n));
-    return { sps: (n / best) * 1000, n };
-  }, { scene, rounds });
+    // The worker handles messages in order: its pong comes after the load's advisor and the
+    // page's own follow-ups (snapshot, watch), so the window below holds only the stepping.
+    await c.ask({ type: 'ping', t: 0 }, 'pong', 300000);
+    let unstable = false;
+    const l = (f) => { unstable ||= f.status === 'unstable'; };
+    c.frameListeners.push(l);
+    c.send({ type: 'set_rate', rate: 100 });
+    c.send({ type: 'play' });
+    // The window opens at the first frame that has moved (the worker refreshes its advisor when
+    // play starts: seconds for a lattice).
+    const t0 = c.frame.t;
+    const first = await new Promise((ok) => {
+      const m = (f) => { if (f.t > t0) { c.frameListeners.splice(c.frameListeners.indexOf(m), 1); ok({ t: f.t, wall: performance.now() }); } };
+      c.frameListeners.push(m);
+    });
+    await new Promise((r) => setTimeout(r, seconds * 1000));
+    const sps = (c.frame.t - first.t) / ((performance.now() - first.wall) / 1000) / scene.integrator.dt;
+    c.frameListeners.splice(c.frameListeners.indexOf(l), 1);
+    c.send({ type: 'pause' });
+    c.send({ type: 'set_rate', rate: 1 });
+    return { sps, unstable };
+  }, { scene, seconds });
 }
 
 /// Plays `scene` at rate 1 for `seconds` in the page: simulated / wall time and whether any frame said `behind`.
@@ -72,10 +72,14 @@ async function pagePlay(page, scene, seconds) {
     const c = window.hooke.client;
     c.send({ type: 'pause' });
     await c.ask({ type: 'load', scene }, 'loaded', 300000);
+    await c.ask({ type: 'ping', t: 0 }, 'pong', 300000);
     c.send({ type: 'set_rate', rate: 1 });
     c.send({ type: 'play' });
-    await new Promise((r) => setTimeout(r, 700));  // past the start-up
-    const first = { t: c.frame.t, wall: performance.now() };
+    const t0 = c.frame.t;  // from the first frame that has moved (past the advisor's refresh at play)
+    const first = await new Promise((ok) => {
+      const m = (f) => { if (f.t > t0) { c.frameListeners.splice(c.frameListeners.indexOf(m), 1); ok({ t: f.t, wall: performance.now() }); } };
+      c.frameListeners.push(m);
+    });
     let behind = false, unstable = false;
     const l = (f) => { behind ||= f.behind; unstable ||= f.status === 'unstable'; };
     c.frameListeners.push(l);
@@ -102,18 +106,18 @@ try {
   console.log(`## Browser worker: largest lattice in real time, measured in the page (Chromium ${chrome}, headless) beside node ${process.version}`);
   console.log('');
   console.log(`Site ${site} served on 127.0.0.1; ${os.cpus()[0]?.model ?? '?'}, ${os.cpus().length} cores, load average ${os.loadavg().map((x) => x.toFixed(2)).join(' ')} at the start.`);
-  console.log('The page\'s own worker (its wasm, the default SIMD128 path) runs `step n`; steps/s are n over the wall time from');
-  console.log('the page\'s message to the frame after the last step (fastest of 3). node: the node build of the same core,');
-  console.log('same scene, in this run. The page draws the lattice meanwhile (three.js, main thread).');
+  console.log('The page\'s own worker (its wasm, the default SIMD128 path) plays each lattice at 100 x real time for 3 s;');
+  console.log('steps/s = simulated time over wall time between the frames the page receives, over dt. node: the node build');
+  console.log('of the same core (Sim.step, no frames), same scene, in this run. The page draws the lattice meanwhile (three.js, main thread).');
   console.log('');
   console.log('| integrator | dt [s] | n | particles | springs | page worker steps/s | real-time factor (page) | node steps/s | page / node |');
   console.log('|---|---|---|---|---|---|---|---|---|');
   const cases = [
-    // From 8 cells per edge: loading a smaller lattice takes the page much longer (the load's
-    // constraint advice: about 100 s at 4 cells per edge in node, 5 s at 8).
-    { name: 'rk4', dt: 5e-4, sizes: [8, 9, 10, 11, 12, 13, 14] },
-    { name: 'verlet', dt: 5e-4, sizes: [8, 10, 11, 12, 13, 14, 15, 16, 18, 20] },
-    { name: 'xpbd', dt: 1 / 60, sizes: [8, 10, 12, 14, 16, 18, 20, 22, 24, 28] },
+    // From 8 cells per edge: loading a smaller lattice takes the worker much longer (the load's
+    // advice: about 100 s at 4 cells per edge in node, 5 s at 8; 20 s at 8 in this page).
+    { name: 'rk4', dt: 5e-4, sizes: [8, 9, 10, 11, 12] },
+    { name: 'verlet', dt: 5e-4, sizes: [8, 10, 12, 14, 16] },
+    { name: 'xpbd', dt: 1 / 60, sizes: [8, 10, 12, 14, 16, 18] },
   ];
   const largest = [];
   for (const cs of cases) {
@@ -121,9 +125,9 @@ try {
     const need = 1 / cs.dt;
     for (const n of cs.sizes) {
       const scene = lattice(n, cs.name, cs.dt);
-      const p = await pageStepsPerSecond(page, scene, quick ? 2 : 3);
+      const p = await pageStepsPerSecond(page, scene, quick ? 1.5 : 3);
       const w = wasmStepsPerSecond(mod, scene, quick ? 500 : 1000);
-      console.log(`| ${cs.name} | ${cs.dt === 5e-4 ? '5e-4' : '1/60'} | ${n} | ${scene.particles.length} | ${scene.springs.length} | ${p.sps.toFixed(0)} | ${(p.sps / need).toFixed(2)} | ${w.sps.toFixed(0)} | ${(p.sps / w.sps).toFixed(2)} |`);
+      console.log(`| ${cs.name} | ${cs.dt === 5e-4 ? '5e-4' : '1/60'} | ${n} | ${scene.particles.length} | ${scene.springs.length} | ${p.sps.toFixed(0)} | ${(p.sps / need).toFixed(2)} | ${w.sps.toFixed(0)} | ${(p.sps / w.sps).toFixed(2)} |${p.unstable ? ' (a frame said unstable)' : ''}`);
       if (p.sps >= need) best = { n, scene, sps: p.sps }; else break;
     }
     largest.push({ cs, best });

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Regenerate docs/performance.md: perf profile of the top with RK4, the force-kernel tables
-# (build/bench/bench_kernels) and the wasm tables (bench/wasm_bench.cjs on build-wasm's node module).
+# (build/bench/bench_kernels), 1 vs 2 threads (build/bench/bench_threads), the wasm tables
+# (bench/wasm_bench.cjs on build-wasm's node module) and the page worker's real-time lattice in
+# Chromium (bench/browser_lattice.mjs on build-wasm's site).
 # Every table is measured in this one run. Usage: scripts/bench-performance.sh [--quick]
 # (env: HOOKE_BUILD=build, HOOKE_WASM_BUILD=build-wasm; run scripts/build-web.sh first for wasm)
 set -euo pipefail
@@ -9,7 +11,7 @@ build="${HOOKE_BUILD:-$root/build}"
 wasm="${HOOKE_WASM_BUILD:-$root/build-wasm}"
 quick=""
 [ "${1:-}" = "--quick" ] && quick="--quick"
-cmake --build "$build" -j "${HOOKE_JOBS:-2}" --target hooke bench_kernels >/dev/null
+cmake --build "$build" -j "${HOOKE_JOBS:-2}" --target hooke bench_kernels bench_threads >/dev/null
 out="$root/docs/performance.md"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
@@ -61,11 +63,19 @@ profile() {  # $1 = force path: perf's split of one long top run, grouped by wha
   echo
   "$build/bench/bench_kernels" $quick | sed 's/^## /## /'
   echo
+  "$build/bench/bench_threads" $quick
+  echo
   if [ -f "$wasm/wasm/hooke_node.cjs" ]; then
     NODE_PATH=/usr/share/nodejs node --no-experimental-fetch "$root/bench/wasm_bench.cjs" --cli "$build/hooke" \
       --wasm "$wasm/wasm/hooke_node.cjs" | sed 's/^## /## wasm: /; s/^## wasm: wasm/## wasm/'
   else
     echo "(no wasm module at $wasm/wasm/hooke_node.cjs: run scripts/build-web.sh for the wasm tables)"
+  fi
+  echo
+  if [ -f "$wasm/site/index.html" ] && [ -x /usr/bin/chromium ]; then
+    node "$root/bench/browser_lattice.mjs" --site "$wasm/site" --wasm "$wasm/wasm/hooke_node.cjs" $quick || echo "(bench/browser_lattice.mjs stopped with an error)"
+  else
+    echo "(no site at $wasm/site or no /usr/bin/chromium: the browser worker's table needs scripts/build-web.sh)"
   fi
 } > "$tmp/performance.md"
 mv "$tmp/performance.md" "$out"
