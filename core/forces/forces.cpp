@@ -8,10 +8,12 @@
 //    then scattered in spring order, so every particle's sum has the reference's order; in the
 //    acceleration pipeline (eval_accel, forces/accel.hpp) the AVX2 path computes 4 springs and
 //    adds them at once as (x, y, z, 0) rows, the SSE2 and SIMD128 paths scatter in runs of end a;
-//  - threads (models >= parallel_threshold() springs): each thread computes a range of springs
-//    into per-spring arrays, then each thread sums its range of particles through the spring
-//    incidence (Model::incidence), again in spring order; the dashpot power is summed in spring
-//    order by one thread. Nothing depends on the thread count.
+//  - threads (models >= parallel_threshold() springs): on the AVX2 path each thread runs the rows
+//    kernel over the springs of the particles it owns, into its own rows (forces/parallel_rows.hpp);
+//    on the other paths each thread computes a range of springs into per-spring arrays, then each
+//    thread sums its range of particles through the spring incidence (Model::incidence), again in
+//    spring order. The dashpot power is summed in blocks of kPowerBlock springs (below) on every
+//    path. Nothing depends on the thread count.
 #include "forces/forces.hpp"
 
 #include <algorithm>
