@@ -40,6 +40,13 @@ const { lattice, wasmStepsPerSecond } = require('./wasm_bench.cjs');
 async function pageStepsPerSecond(page, scene, seconds) {
   return page.evaluate(async ({ scene, seconds }) => {
     const c = window.hooke.client;
+    // The first frame whose t passed t0 ({t, wall}), or null after ms.
+    const movedFrame = (c, t0, ms) => new Promise((ok) => {
+      const m = (f) => { if (f.t > t0) { stop(); ok({ t: f.t, wall: performance.now() }); } };
+      const timer = setTimeout(() => { stop(); ok(null); }, ms);
+      const stop = () => { clearTimeout(timer); const i = c.frameListeners.indexOf(m); if (i >= 0) c.frameListeners.splice(i, 1); };
+      c.frameListeners.push(m);
+    });
     c.send({ type: 'pause' });
     await c.ask({ type: 'load', scene }, 'loaded', 300000);
     // The worker handles messages in order: its pong comes after the load's advisor and the
@@ -53,10 +60,12 @@ async function pageStepsPerSecond(page, scene, seconds) {
     // The window opens at the first frame that has moved (the worker refreshes its advisor when
     // play starts: seconds for a lattice).
     const t0 = c.frame.t;
-    const first = await new Promise((ok) => {
-      const m = (f) => { if (f.t > t0) { c.frameListeners.splice(c.frameListeners.indexOf(m), 1); ok({ t: f.t, wall: performance.now() }); } };
-      c.frameListeners.push(m);
-    });
+    const first = await movedFrame(c, t0, 60000);
+    if (!first) {  // nothing moved within a minute: 0 steps/s in the page
+      c.frameListeners.splice(c.frameListeners.indexOf(l), 1);
+      c.send({ type: 'pause' });
+      return { sps: 0, unstable, stalled: true };
+    }
     await new Promise((r) => setTimeout(r, seconds * 1000));
     const sps = (c.frame.t - first.t) / ((performance.now() - first.wall) / 1000) / scene.integrator.dt;
     c.frameListeners.splice(c.frameListeners.indexOf(l), 1);
@@ -70,16 +79,20 @@ async function pageStepsPerSecond(page, scene, seconds) {
 async function pagePlay(page, scene, seconds) {
   return page.evaluate(async ({ scene, seconds }) => {
     const c = window.hooke.client;
+    // The first frame whose t passed t0 ({t, wall}), or null after ms.
+    const movedFrame = (c, t0, ms) => new Promise((ok) => {
+      const m = (f) => { if (f.t > t0) { stop(); ok({ t: f.t, wall: performance.now() }); } };
+      const timer = setTimeout(() => { stop(); ok(null); }, ms);
+      const stop = () => { clearTimeout(timer); const i = c.frameListeners.indexOf(m); if (i >= 0) c.frameListeners.splice(i, 1); };
+      c.frameListeners.push(m);
+    });
     c.send({ type: 'pause' });
     await c.ask({ type: 'load', scene }, 'loaded', 300000);
     await c.ask({ type: 'ping', t: 0 }, 'pong', 300000);
     c.send({ type: 'set_rate', rate: 1 });
     c.send({ type: 'play' });
-    const t0 = c.frame.t;  // from the first frame that has moved (past the advisor's refresh at play)
-    const first = await new Promise((ok) => {
-      const m = (f) => { if (f.t > t0) { c.frameListeners.splice(c.frameListeners.indexOf(m), 1); ok({ t: f.t, wall: performance.now() }); } };
-      c.frameListeners.push(m);
-    });
+    const first = await movedFrame(c, c.frame.t, 60000);  // past the advisor's refresh at play
+    if (!first) { c.send({ type: 'pause' }); return { factor: 0, behind: true, unstable: false }; }
     let behind = false, unstable = false;
     const l = (f) => { behind ||= f.behind; unstable ||= f.status === 'unstable'; };
     c.frameListeners.push(l);
@@ -127,7 +140,7 @@ try {
       const scene = lattice(n, cs.name, cs.dt);
       const p = await pageStepsPerSecond(page, scene, quick ? 1.5 : 3);
       const w = wasmStepsPerSecond(mod, scene, quick ? 500 : 1000);
-      console.log(`| ${cs.name} | ${cs.dt === 5e-4 ? '5e-4' : '1/60'} | ${n} | ${scene.particles.length} | ${scene.springs.length} | ${p.sps.toFixed(0)} | ${(p.sps / need).toFixed(2)} | ${w.sps.toFixed(0)} | ${(p.sps / w.sps).toFixed(2)} |${p.unstable ? ' (a frame said unstable)' : ''}`);
+      console.log(`| ${cs.name} | ${cs.dt === 5e-4 ? '5e-4' : '1/60'} | ${n} | ${scene.particles.length} | ${scene.springs.length} | ${p.sps.toFixed(0)} | ${(p.sps / need).toFixed(2)} | ${w.sps.toFixed(0)} | ${(p.sps / w.sps).toFixed(2)} |${p.stalled ? ' (no frame moved within 60 s of play)' : ''}${p.unstable ? ' (a frame said unstable)' : ''}`);
       if (p.sps >= need) best = { n, scene, sps: p.sps }; else break;
     }
     largest.push({ cs, best });
