@@ -5,8 +5,8 @@
 // window.hooke.client) and measures steps per wall second there: played at 100 x real time for
 // 3 s (the worker steps flat out in its own tick loop, encoding frames for the page meanwhile),
 // simulated over wall time from the frames the page receives.
-// RK4 and Verlet at dt = 5e-4 s (real time: 2,000 steps/s), xpbd at dt = 1/60 s with its
-// default substeps (real time: 60 steps/s). Beside each: node's steps/s for the same scene on the
+// RK4 and Verlet at dt = 5e-4 s (real time: 2,000 steps/s), xpbd at dt = 1/60 s with 8 substeps
+// (real time: 60 steps/s; at its default of 1 substep this lattice blows up). Beside each: node's steps/s for the same scene on the
 // node build of the same core (bench/wasm_bench.cjs's lattice and timing), in this run. The
 // largest size of each that keeps real time is then played at rate 1 for 3 s, and what the page
 // sees is reported (simulated / wall time, the `behind` flag of its frames). Stops by itself.
@@ -130,14 +130,15 @@ try {
     // advice: about 100 s at 4 cells per edge in node, 5 s at 8; 20 s at 8 in this page).
     { name: 'rk4', dt: 5e-4, sizes: [8, 9, 10, 11, 12] },
     { name: 'verlet', dt: 5e-4, sizes: [8, 10, 12, 14, 16] },
-    { name: 'xpbd', dt: 1 / 60, sizes: [8, 10, 12, 14, 16, 18] },
+    // xpbd with wasm_bench's 8 substeps: at its default of 1 the 8-cell lattice blows up (node, this bench).
+    { name: 'xpbd', dt: 1 / 60, sizes: [8, 10, 12, 14, 16, 18], options: { substeps: 8 } },
   ];
   const largest = [];
   for (const cs of cases) {
     let best = null;
     const need = 1 / cs.dt;
     for (const n of cs.sizes) {
-      const scene = lattice(n, cs.name, cs.dt);
+      const scene = lattice(n, cs.name, cs.dt, 0.1, 1e4, 0.1, cs.options);
       const p = await pageStepsPerSecond(page, scene, quick ? 1.5 : 3);
       const w = wasmStepsPerSecond(mod, scene, quick ? 500 : 1000);
       console.log(`| ${cs.name} | ${cs.dt === 5e-4 ? '5e-4' : '1/60'} | ${n} | ${scene.particles.length} | ${scene.springs.length} | ${p.sps.toFixed(0)} | ${(p.sps / need).toFixed(2)} | ${w.sps.toFixed(0)} | ${(p.sps / w.sps).toFixed(2)} |${p.stalled ? ' (no frame moved within 60 s of play)' : ''}${p.unstable ? ' (a frame said unstable)' : ''}`);
