@@ -24,7 +24,7 @@ SceneSpec make_spring(const SpringParams& p) {
     SceneSpec s;
     s.name = "mass on a spring";
     s.description = "Four masses on springs: undamped, underdamped, critically damped and overdamped.";
-    s.integrator = {"rk4", p.dt, {}, {}};
+    s.integrator = {"rk4", p.dt, {}, {}, {}};
     const double zetas[4] = {0.0, p.zeta, 1.0, 2.0};
     const double sag = p.mass * kG / p.k;  // equilibrium stretch under gravity [m]
     for (int i = 0; i < 4; ++i) {
@@ -41,7 +41,7 @@ SceneSpec make_pendulum(const PendulumParams& p) {
     SceneSpec s;
     s.name = "simple pendulums";
     s.description = "Four point masses on stiff rods released from 10, 30, 54.7 and 90 degrees.";
-    s.integrator = {"rk4", p.dt, {}, {}};
+    s.integrator = {"rk4", p.dt, {}, {}, {}};
     const double angles[4] = {10 * std::numbers::pi / 180, 30 * std::numbers::pi / 180, cube_release_angle(), 90 * std::numbers::pi / 180};
     for (int i = 0; i < 4; ++i) {
         const double y = 0.4 * i;
@@ -57,7 +57,7 @@ SceneSpec make_oscillator(const OscillatorParams& p) {
     SceneSpec s;
     s.name = "one spring, explicit Euler";
     s.description = "A mass on a horizontal spring without gravity or damping, integrated with explicit Euler.";
-    s.integrator = {"explicit_euler", p.dt, {}, {}};
+    s.integrator = {"explicit_euler", p.dt, {}, {}, {}};
     s.gravity = {0, 0, 0};
     s.particles.push_back({"a", {0, 0, 0}, {0, 0, 0}, p.mass, true});
     s.particles.push_back({"m", {p.length + p.stretch, 0, 0}, {0, 0, 0}, p.mass, false});
@@ -69,7 +69,7 @@ SceneSpec make_chain(const ChainParams& p) {
     SceneSpec s;
     s.name = "chain of coupled oscillators";
     s.description = "Masses joined by springs between two walls, with a pulse travelling along them.";
-    s.integrator = {"rk4", p.dt, {}, {}};
+    s.integrator = {"rk4", p.dt, {}, {}, {}};
     s.gravity = {0, 0, 0};
     // Travelling pulse u(x - c t): displacement u_i = A exp(-((i - i0) / w)^2), velocity -c du/dx.
     const double c = p.spacing * std::sqrt(p.k / p.mass);
@@ -89,7 +89,7 @@ SceneSpec make_racket(const RacketParams& p) {
     SceneSpec s;
     s.name = "tennis racket";
     s.description = "Three boxes with three unequal moments, spun about each principal axis, without gravity.";
-    s.integrator = {"rk4", p.dt, {}, {}};
+    s.integrator = {"rk4", p.dt, {}, {}, {}};
     s.gravity = {0, 0, 0};
     for (int body = 1; body <= 3; ++body) {
         SceneSpec b;
@@ -123,7 +123,7 @@ SceneSpec make_incline(const InclineParams& p) {
     SceneSpec s;
     s.name = "block on an incline";
     s.description = "A box of point masses on a tilted plane with friction: it sticks or it slides.";
-    s.integrator = {"rk4", p.dt, {}, {}};
+    s.integrator = {"rk4", p.dt, {}, {}, {}};
     const double th = p.angle_deg * std::numbers::pi / 180;
     const Vec3 n{std::sin(th), 0, std::cos(th)}, down{std::cos(th), 0, -std::sin(th)}, side{0, 1, 0};
     PlaneSpec plane;

@@ -39,7 +39,7 @@ SceneSpec make_cube(const CubeParams& p) {
     const int L = p.lattice;
     s.name = L == 1 ? "cube pendulum" : "lattice cube pendulum";
     s.description = "Unit cube of point masses and springs hanging from a pinned corner (paper 5.1).";
-    s.integrator = {"rk4", p.dt, {}, {}};
+    s.integrator = {"rk4", p.dt, {}, {}, {}};
     if (L == 1) {
         // p0..p3: top face in order, p4..p7 directly below (PHYSICS.md 5).
         const double b = p.size;
@@ -79,7 +79,7 @@ SceneSpec make_top(const TopParams& p, EquilibriumReport* report) {
     SceneSpec s;
     s.name = "top";
     s.description = "Spinning top: vertex v, axis particle p, a ring of point masses (paper 5.2).";
-    s.integrator = {"rk4", p.dt, {}, {}};
+    s.integrator = {"rk4", p.dt, {}, {}, {}};
     const double a = p.tilt_deg * std::numbers::pi / 180;
     const Vec3 spin_axis{0, 0, p.omega};
     const Vec3 precession{0, 0, p.precession};
@@ -135,7 +135,7 @@ SceneSpec make_irregular(const IrregularParams& p, EquilibriumReport* report) {
     SceneSpec s;
     s.name = "falling irregular object";
     s.description = "An irregular convex body of point masses dropped on a floor with friction (paper figure 9).";
-    s.integrator = {"rk4", p.dt, {}, {}};
+    s.integrator = {"rk4", p.dt, {}, {}, {}};
     // Vertices on a lumpy ellipsoid (golden-angle spiral, radius varied +-25 % by a fixed LCG
     // sequence, so the shape is irregular but reproducible). Springs join every pair of vertices
     // and each vertex to the centre particle, which makes the body rigid whatever its hull.
@@ -179,7 +179,7 @@ SceneSpec make_rope(const RopeParams& p) {
     SceneSpec s;
     s.name = "rope with a weight";
     s.description = "A chain of light particles holding a 70 kg weight, swinging from a fixed anchor (paper 4.1).";
-    s.integrator = {"rk4", p.dt, {}, {}};
+    s.integrator = {"rk4", p.dt, {}, {}, {}};
     const double a = p.angle_deg * std::numbers::pi / 180;
     const double seg = p.length / p.links;  // rest length of each link [m]
     // Released at rest, the rope is pre-stretched to its static tension there, so it starts as a

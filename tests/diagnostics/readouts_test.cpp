@@ -51,7 +51,7 @@ TEST_CASE("readouts: a mass on a spring reads 2 pi sqrt(m/k) to 1e-4, horizontal
         s.particles.push_back({"anchor", {0, 0, 0}, {0, 0, 0}, 1.0, true});
         s.particles.push_back({"mass", {0, 0, -1.0}, {0, 0, 0}, m, false});
         s.springs.push_back({0, 1, k, 0, 1.0, {}});
-        s.integrator = {"rk4", 1e-3, {}, {}};
+        s.integrator = {"rk4", 1e-3, {}, {}, {}};
         Simulation sim(std::move(s));
         sim.enable_readouts(true);
         sim.readouts().choose("mass", 2);

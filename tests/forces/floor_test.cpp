@@ -20,7 +20,7 @@ SceneSpec particle_on_floor(double m, double z0, const Vec3& v0, double mu, doub
     floor.friction = mu;
     floor.damping = cn;
     s.planes.push_back(floor);
-    s.integrator = {"rk4", dt, {}, {}};
+    s.integrator = {"rk4", dt, {}, {}, {}};
     return s;
 }
 

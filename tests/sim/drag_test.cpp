@@ -22,7 +22,7 @@ SceneSpec lone_particle(double m, double dt, const std::string& integrator = "rk
     s.name = "lone";
     s.gravity = {0, 0, 0};
     s.particles.push_back({"p", {0, 0, 0}, {0, 0, 0}, m, false});
-    s.integrator = {integrator, dt, {}, {}};
+    s.integrator = {integrator, dt, {}, {}, {}};
     return s;
 }
 double drift(const Simulation& sim) { return sim.diagnostics().total - sim.energy_reference(); }

@@ -24,7 +24,7 @@ inline SceneSpec spring_mass(double k, double m, double x0, double dt, const std
     s.particles.push_back({"anchor", {0, 0, 0}, {0, 0, 0}, 1.0, true});
     s.particles.push_back({"mass", {1 + x0, 0, 0}, {0, 0, 0}, m, false});
     s.springs.push_back({0, 1, k, c, 1.0, {}});
-    s.integrator = {integrator, dt, {}, {}};
+    s.integrator = {integrator, dt, {}, {}, {}};
     return s;
 }
 
