@@ -38,8 +38,29 @@
 // projections, constraint_residual the largest relative residual left after the step.
 //
 // Dashpots on constraint springs do no work (the velocity constraint makes (v_b - v_a) . n zero)
-// and are left out. Planes stay penalty forces (with their barrier), so a floor contact limits
-// the step as it does for verlet.
+// and are left out.
+//
+// Planes (option planes = "constraint", the default) are inequality constraints d_i >= reach on
+// every free particle (d = n . (x - point), the surface where xpbd puts them too; the penalty
+// force, its barrier and the normal damping are not used). After SHAKE, the particles below a
+// plane by more than the contact tolerance (tol times the largest constraint length) form the
+// contact set C; the dense solver moves them out with the constrained body's response:
+// Delta x = P M^-1 N^T mu, P = I - M^-1 G^T (G M^-1 G^T + mu I)^-1 G (the start-of-step matrix
+// SHAKE factorised), S mu = penetration with S = N P M^-1 N^T (|C| x |C|, a complete orthogonal
+// decomposition: four corners of a face on the floor make it singular), pushing only: a negative
+// mu (a contact that would pull) is released and the rest solved again. v follows by Delta x / h,
+// SHAKE restores the distances, and the loop repeats until no particle is below the tolerance
+// (at most max_iterations times, then a clear stop). RATTLE then does the same with velocities on
+// the particles in contact (pushed in this substep, or within the tolerance of the surface):
+// the approaching normal velocity is removed (n . v >= 0, restitution 0, the multipliers again
+// pushing only), and Coulomb friction takes from each contact particle's tangential velocity at
+// most mu_plane times its normal impulse of the substep (both stages' impulses, accumulated and
+// clamped, so repeated passes never exceed it); RATTLE's distance projection after each pass
+// shares the impulses with the body. The sparse (Gauss-Seidel) solver pushes each particle alone
+// and alternates with its sweeps. A substep with contacts adds its fall of E = T + V (gravity and
+// soft springs) to W: the inelastic impacts, the friction and that substep's integration error.
+// With planes = "penalty" the planes stay penalty forces with their barrier (the contact layer
+// then limits the step as it does for verlet).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -79,6 +100,12 @@ public:
             }
             // Other keys belong to other methods (a scene keeps its options across set_integrator).
         }
+        if (const auto it = spec.text_options.find("planes"); it != spec.text_options.end()) {
+            if (it->second != "constraint" && it->second != "penalty")
+                throw std::invalid_argument(std::string(name()) +
+                                            ": option planes must be \"constraint\" or \"penalty\", got \"" + it->second + "\"");
+            plane_constraints_ = it->second == "constraint";
+        }
     }
     std::string_view name() const override { return fourth_ ? "rattle4" : "rattle"; }
     std::string_view label() const override { return fourth_ ? "RATTLE 4th order" : "RATTLE"; }
@@ -87,6 +114,7 @@ public:
     StepStats step(const Model& m, State& s, Workspace& ws, double h) override {
         if (&m != model_ || m.n != n_ || m.n_springs() != n_springs_) setup(m, s);
         ws.reserve(m, 2);
+        planes_ = plane_constraints_ && !m.planes.empty() ? &m.planes : nullptr;  // read each step: live edits
         StepStats st;
         st.h = h;
         st.force_evals = 0;
@@ -129,6 +157,10 @@ private:
         soft_.spring_rest.clear();
         soft_.spring_rigid.clear();
         soft_.terms.spring_damping = false;
+        if (plane_constraints_) {
+            soft_.planes.clear();
+            soft_.terms.planes = soft_.terms.plane_friction = soft_.terms.plane_damping = false;
+        }
         cons_.clear();
         for (std::size_t k = 0; k < m.n_springs(); ++k) {
             const std::uint32_t a = m.spring_a[k], b = m.spring_b[k];
@@ -162,7 +194,13 @@ private:
         if (dense_ && reduce_ && !cons_.empty()) choose_independent(s);
         build_touch();
         factored_ = false;
-        v_dependent_ = soft_.terms.spring_damping || m.terms.plane_friction || m.terms.plane_damping;
+        v_dependent_ = soft_.terms.spring_damping || soft_.terms.plane_friction || soft_.terms.plane_damping;
+        len_scale_ = 0;
+        for (const auto& c : cons_) len_scale_ = std::max(len_scale_, std::sqrt(c.d2));
+        if (!(len_scale_ > 0)) len_scale_ = 1.0;
+        cjn_.assign(m.n, 0.0);
+        cjt_.assign(3 * m.n, 0.0);
+        cplane_.assign(m.n, -1);
         x0_.assign(3 * m.n, 0.0);
         cache_ok_ = false;
     }
@@ -257,6 +295,7 @@ private:
             ws.cache_valid = true;
         }
         const double hh = 0.5 * h;
+        const double e_before = planes_ ? energy(x, v) : 0.0;
         std::copy(x, x + 3 * m.n, x0_.data());
         for (std::size_t i = 0; i < e; ++i) {
             v[i] += hh * a[i];
@@ -268,6 +307,12 @@ private:
             st.solver_iterations += shake_newton(x, v, h);
         } else {
             st.solver_iterations += shake(x, v, h);
+        }
+        if (planes_) {
+            std::fill(cjn_.begin(), cjn_.end(), 0.0);
+            std::fill(cjt_.begin(), cjt_.end(), 0.0);
+            std::fill(cplane_.begin(), cplane_.end(), -1);
+            st.solver_iterations += shake_contacts(x, v, h);
         }
         const double* v_end = v;
         if (v_dependent_) {
@@ -286,10 +331,359 @@ private:
         } else {
             st.solver_iterations += rattle(x, v);
         }
-        s.dissipated += hh * (p0 + power_);
+        bool touched = false;
+        if (planes_) {
+            st.solver_iterations += rattle_contacts(x, v);
+            for (std::size_t i = 0; i < m.n_free && !touched; ++i) touched = cplane_[i] >= 0;
+        }
+        // A substep with contacts: W takes its fall of T + V (the impacts, friction, and the
+        // dashpots' share, which the power term would otherwise count).
+        s.dissipated += touched ? e_before - energy(x, v) : hh * (p0 + power_);
         s.t += h;
         cache_ok_ = true;
         cached_h_ = h;
+    }
+
+    /// T + V of the motion the contacts act on: kinetic, gravity and the soft springs [J] (the
+    /// constraint lengths do not change).
+    double energy(const double* x, const double* v) const {
+        const Model& m = soft_;
+        double e = 0;
+        for (std::size_t i = 0; i < m.n_free; ++i) {
+            const double* vi = &v[3 * i];
+            const double* xi = &x[3 * i];
+            e += 0.5 * m.mass[i] * (vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]) -
+                 m.mass[i] * (m.gravity[0] * xi[0] + m.gravity[1] * xi[1] + m.gravity[2] * xi[2]);
+        }
+        for (std::size_t k = 0; k < m.n_springs(); ++k) {
+            const double* xa = &x[3 * std::size_t(m.spring_a[k])];
+            const double* xb = &x[3 * std::size_t(m.spring_b[k])];
+            const double l = std::sqrt((xb[0] - xa[0]) * (xb[0] - xa[0]) + (xb[1] - xa[1]) * (xb[1] - xa[1]) +
+                                       (xb[2] - xa[2]) * (xb[2] - xa[2]));
+            e += 0.5 * m.spring_k[k] * (l - m.spring_rest[k]) * (l - m.spring_rest[k]);
+        }
+        return e;
+    }
+
+    /// Free particle i's distance above its nearest plane's contact surface, d - reach [m]
+    /// (negative: inside), and that plane in `plane`.
+    double gap_of(const double* x, std::size_t i, int& plane) const {
+        double best = std::numeric_limits<double>::infinity();
+        plane = -1;
+        const double* xi = &x[3 * i];
+        for (std::size_t p = 0; p < planes_->size(); ++p) {
+            const Plane& pl = (*planes_)[p];
+            const double d = pl.normal[0] * (xi[0] - pl.point[0]) + pl.normal[1] * (xi[1] - pl.point[1]) +
+                             pl.normal[2] * (xi[2] - pl.point[2]) - pl.reach;
+            if (d < best) best = d, plane = int(p);
+        }
+        return best;
+    }
+
+    /// out (3n) = P M^-1 N^T e: how the constrained body moves for a unit multiplier on particle p
+    /// along the normal nu, with the factorised matrix and directions of the dense solver.
+    void response(std::size_t p, const double* nu, double* out) {
+        std::fill(out, out + 3 * n_, 0.0);
+        const double w = soft_.inv_mass[p];
+        for (int q = 0; q < 3; ++q) out[3 * p + q] = w * nu[q];
+        const std::size_t na = act_.size();
+        if (na == 0) return;
+        for (std::size_t k = 0; k < na; ++k) {
+            const auto& c = cons_[act_[k]];
+            const double* r = &dirs_[3 * k];
+            double g = 0;
+            for (int q = 0; q < 3; ++q) g += r[q] * (out[3 * std::size_t(c.b) + q] - out[3 * std::size_t(c.a) + q]);
+            rhs_(Eigen::Index(k)) = g;
+        }
+        sol_ = -llt_.solve(rhs_);
+        apply(sol_, out, 0.0, nullptr);
+    }
+
+    /// The multipliers on the rows cidx_ (particle) x cdir_ (direction, 3 per row) that make
+    /// N Delta = cneed_ with Delta = sum mu_j P M^-1 N^T e_j. With `push_only`, rows whose mu would
+    /// be negative (contacts that would pull) are released one at a time, the most negative first.
+    /// Delta in delta_, mu in cmu_.
+    void solve_contacts(bool push_only = true) {
+        const std::size_t nc = cidx_.size(), len = 3 * n_;
+        resp_.resize(nc * len);
+        for (std::size_t j = 0; j < nc; ++j) response(cidx_[j], &cdir_[3 * j], &resp_[j * len]);
+        Eigen::MatrixXd full = Eigen::MatrixXd::Zero(Eigen::Index(nc), Eigen::Index(nc));
+        for (std::size_t q = 0; q < nc; ++q) {
+            const double* nu = &cdir_[3 * q];
+            for (std::size_t j = 0; j < nc; ++j) {
+                const double* d = &resp_[j * len + 3 * cidx_[q]];
+                full(Eigen::Index(q), Eigen::Index(j)) = nu[0] * d[0] + nu[1] * d[1] + nu[2] * d[2];
+            }
+        }
+        // Pushing only: a linear complementarity problem (S mu - need >= 0, mu >= 0, complementary),
+        // by principal pivoting: solve the equalities on a working set, release its most negative
+        // multiplier, or take in the released row that is violated most; a bounded number of pivots.
+        std::vector<char> in(nc, 1);
+        cmu_.assign(nc, 0.0);
+        double need_max = 0;
+        for (double c : cneed_) need_max = std::max(need_max, std::fabs(c));
+        const double wtol = tol_ * need_max;
+        for (std::size_t pass = 0; pass < 4 * nc + 4; ++pass) {
+            std::vector<std::size_t> on;
+            for (std::size_t j = 0; j < nc; ++j)
+                if (in[j]) on.push_back(j);
+            std::fill(cmu_.begin(), cmu_.end(), 0.0);
+            if (!on.empty()) {
+                const auto na = Eigen::Index(on.size());
+                Eigen::MatrixXd sa(na, na);
+                Eigen::VectorXd ba(na);
+                for (Eigen::Index q = 0; q < na; ++q) {
+                    ba(q) = cneed_[on[std::size_t(q)]];
+                    for (Eigen::Index j = 0; j < na; ++j)
+                        sa(q, j) = full(Eigen::Index(on[std::size_t(q)]), Eigen::Index(on[std::size_t(j)]));
+                }
+                const Eigen::VectorXd mu = Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(sa).solve(ba);
+                for (Eigen::Index j = 0; j < na; ++j) cmu_[on[std::size_t(j)]] = mu(j);
+            }
+            if (!push_only) break;
+            std::size_t worst = nc;
+            for (std::size_t j : on)
+                if (cmu_[j] < 0 && (worst == nc || cmu_[j] < cmu_[worst])) worst = j;
+            if (worst < nc) {
+                in[worst] = 0;
+                continue;
+            }
+            double wmin = -wtol;
+            for (std::size_t j = 0; j < nc; ++j) {
+                if (in[j]) continue;
+                double w = -cneed_[j];
+                for (std::size_t q = 0; q < nc; ++q) w += full(Eigen::Index(j), Eigen::Index(q)) * cmu_[q];
+                if (w < wmin) wmin = w, worst = j;
+            }
+            if (worst == nc) break;
+            in[worst] = 1;
+        }
+        delta_.assign(len, 0.0);
+        for (std::size_t j = 0; j < nc; ++j)
+            if (cmu_[j] != 0)
+                for (std::size_t e = 0; e < len; ++e) delta_[e] += cmu_[j] * resp_[j * len + e];
+    }
+
+    /// Adds the tangential impulse j (3) to particle i's friction impulse of the substep, clamped to
+    /// mu times its normal impulse; v changes by what was added / m. True when that is more than
+    /// `vtol`.
+    bool add_friction(std::size_t i, const double* j, double vtol, double* v) {
+        const Plane& pl = (*planes_)[std::size_t(cplane_[i])];
+        double jt[3], jj = 0;
+        for (int q = 0; q < 3; ++q) {
+            jt[q] = cjt_[3 * i + q] + j[q];
+            jj += jt[q] * jt[q];
+        }
+        const double cap = pl.friction * cjn_[i], len = std::sqrt(jj);
+        if (len > cap)
+            for (double& c : jt) c *= cap / len;
+        double dv2 = 0;
+        for (int q = 0; q < 3; ++q) {
+            const double dv = (jt[q] - cjt_[3 * i + q]) * soft_.inv_mass[i];
+            v[3 * i + q] += dv;
+            dv2 += dv * dv;
+            cjt_[3 * i + q] = jt[q];
+        }
+        return dv2 > vtol * vtol;
+    }
+
+    /// Friction on the dense solver: the tangential impulses that would stop every contact
+    /// particle with friction, solved with the body's response (two tangent rows per contact),
+    /// each contact's total then clamped to its Coulomb cap. True when some velocity changed by
+    /// more than `vtol`.
+    bool friction_dense(double* v, double vtol) {
+        cidx_.clear();
+        cpl_.clear();
+        cneed_.clear();
+        cdir_.clear();
+        for (std::uint32_t i : ckeep_) {
+            const Plane& pl = (*planes_)[std::size_t(cplane_[i])];
+            if (!(pl.friction > 0) || !(cjn_[i] > 0)) continue;
+            const double* nu = pl.normal.data();
+            // Two unit tangents: nu x (the axis least along nu), and nu x that.
+            double e[3] = {0, 0, 0};
+            const int k = std::fabs(nu[0]) <= std::fabs(nu[1]) && std::fabs(nu[0]) <= std::fabs(nu[2]) ? 0
+                          : std::fabs(nu[1]) <= std::fabs(nu[2])                                      ? 1
+                                                                                                      : 2;
+            e[k] = 1;
+            double t1[3] = {nu[1] * e[2] - nu[2] * e[1], nu[2] * e[0] - nu[0] * e[2], nu[0] * e[1] - nu[1] * e[0]};
+            const double l1 = std::sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
+            for (double& c : t1) c /= l1;
+            const double t2[3] = {nu[1] * t1[2] - nu[2] * t1[1], nu[2] * t1[0] - nu[0] * t1[2], nu[0] * t1[1] - nu[1] * t1[0]};
+            for (const double* t : {static_cast<const double*>(t1), t2}) {
+                const double vt = t[0] * v[3 * i] + t[1] * v[3 * i + 1] + t[2] * v[3 * i + 2];
+                cidx_.push_back(i);
+                cpl_.push_back(cplane_[i]);
+                cneed_.push_back(-vt);
+                for (int q = 0; q < 3; ++q) cdir_.push_back(t[q]);
+            }
+        }
+        if (cidx_.empty()) return false;
+        double vmax = 0;
+        for (double c : cneed_) vmax = std::max(vmax, std::fabs(c));
+        if (vmax <= vtol) return false;
+        solve_contacts(false);
+        // The solved impulses, per contact, clamped to the cap; the body's response scaled with
+        // each contact's clamp (the clamped share is applied through the same response).
+        const std::size_t len = 3 * n_;
+        std::fill(delta_.begin(), delta_.end(), 0.0);
+        bool moved = false;
+        for (std::size_t r = 0; r < cidx_.size(); r += 2) {
+            const std::size_t i = cidx_[r];
+            const Plane& pl = (*planes_)[std::size_t(cplane_[i])];
+            double j[3];
+            for (int q = 0; q < 3; ++q) j[q] = cmu_[r] * cdir_[3 * r + q] + cmu_[r + 1] * cdir_[3 * (r + 1) + q];
+            double jt[3], jj = 0;
+            for (int q = 0; q < 3; ++q) {
+                jt[q] = cjt_[3 * i + q] + j[q];
+                jj += jt[q] * jt[q];
+            }
+            const double cap = pl.friction * cjn_[i], l = std::sqrt(jj);
+            double scale = 1;
+            if (l > cap) {
+                for (double& c : jt) c *= cap / l;
+                // The part of j that is applied: (jt - cjt) along j's rows, by least squares on j.
+                double num = 0, den = 0;
+                for (int q = 0; q < 3; ++q) {
+                    num += (jt[q] - cjt_[3 * i + q]) * j[q];
+                    den += j[q] * j[q];
+                }
+                scale = den > 0 ? std::max(0.0, num / den) : 0.0;
+            }
+            for (int q = 0; q < 3; ++q) cjt_[3 * i + q] += scale * j[q];
+            for (std::size_t rr = r; rr < r + 2; ++rr)
+                for (std::size_t e2 = 0; e2 < len; ++e2) delta_[e2] += scale * cmu_[rr] * resp_[rr * len + e2];
+        }
+        for (std::size_t e2 = 0; e2 < 3 * soft_.n_free; ++e2) {
+            v[e2] += delta_[e2];
+            if (std::fabs(delta_[e2]) > vtol) moved = true;
+        }
+        return moved;
+    }
+
+    /// SHAKE's contacts: the particles below a plane's surface by more than the contact tolerance
+    /// are moved out (with the body's response on the dense solver, alone on the sparse one), v by
+    /// the same displacement / h, then the distances restored, until none is inside. Records
+    /// each particle's normal impulse [N s] in cjn_ and its plane in cplane_. Returns iterations.
+    int shake_contacts(double* x, double* v, double h) {
+        const double ctol = tol_ * len_scale_, inv_h = 1.0 / h;
+        int iters = 0;
+        for (int it = 1; it <= max_iter_; ++it) {
+            cidx_.clear();
+            cpl_.clear();
+            cneed_.clear();
+            cdir_.clear();
+            for (std::size_t i = 0; i < soft_.n_free; ++i) {
+                int p = -1;
+                const double g = gap_of(x, i, p);
+                if (!std::isfinite(g)) fail("SHAKE", it, "the state is not finite");
+                if (g < -ctol) {
+                    cidx_.push_back(std::uint32_t(i));
+                    cpl_.push_back(p);
+                    cneed_.push_back(-g);
+                    for (int q = 0; q < 3; ++q) cdir_.push_back((*planes_)[std::size_t(p)].normal[q]);
+                }
+            }
+            if (cidx_.empty()) return iters;
+            ++iters;
+            if (dense_) {
+                solve_contacts();
+                for (std::size_t e = 0; e < 3 * soft_.n_free; ++e) {
+                    x[e] += delta_[e];
+                    v[e] += delta_[e] * inv_h;
+                }
+                for (std::size_t j = 0; j < cidx_.size(); ++j) {
+                    if (cmu_[j] == 0) continue;
+                    cjn_[cidx_[j]] += cmu_[j] * std::fabs(inv_h);
+                    cplane_[cidx_[j]] = cpl_[j];
+                }
+                iters += shake_newton(x, v, h);
+            } else {
+                for (std::size_t j = 0; j < cidx_.size(); ++j) {
+                    const std::size_t i = cidx_[j];
+                    const Vec3& nu = (*planes_)[std::size_t(cpl_[j])].normal;
+                    for (int q = 0; q < 3; ++q) {
+                        x[3 * i + q] += cneed_[j] * nu[q];
+                        v[3 * i + q] += cneed_[j] * inv_h * nu[q];
+                    }
+                    cjn_[i] += soft_.mass[i] * cneed_[j] * std::fabs(inv_h);
+                    cplane_[i] = cpl_[j];
+                }
+                if (!cons_.empty()) iters += shake(x, v, h);
+            }
+        }
+        fail("SHAKE", max_iter_, "the plane contacts did not converge");
+    }
+
+    /// RATTLE's contacts: on the particles pushed in this substep or within the contact tolerance
+    /// of a surface, the approaching normal velocity is removed (pushing only) and Coulomb friction
+    /// takes at most mu times the normal impulse of the substep from the tangential velocity, then
+    /// the distance projection shares it with the body; repeated until nothing changes by more than
+    /// the velocity tolerance. Returns iterations.
+    int rattle_contacts(const double* x, double* v) {
+        const double ctol = tol_ * len_scale_;
+        ckeep_.clear();
+        for (std::size_t i = 0; i < soft_.n_free; ++i) {
+            int p = -1;
+            const double g = gap_of(x, i, p);
+            if (cplane_[i] < 0 && g <= ctol) cplane_[i] = p;
+            if (cplane_[i] >= 0) ckeep_.push_back(std::uint32_t(i));
+        }
+        if (ckeep_.empty()) return 0;
+        const double vtol = tol_ * max_speed(v);
+        int iters = 0;
+        for (int it = 1; it <= max_iter_; ++it) {
+            cidx_.clear();
+            cpl_.clear();
+            cneed_.clear();
+            cdir_.clear();
+            for (std::uint32_t i : ckeep_) {
+                const Vec3& nu = (*planes_)[std::size_t(cplane_[i])].normal;
+                const double vn = nu[0] * v[3 * i] + nu[1] * v[3 * i + 1] + nu[2] * v[3 * i + 2];
+                if (!std::isfinite(vn)) fail("RATTLE", it, "the state is not finite");
+                if (vn < -vtol) {
+                    cidx_.push_back(i);
+                    cpl_.push_back(cplane_[i]);
+                    cneed_.push_back(-vn);
+                    for (int q = 0; q < 3; ++q) cdir_.push_back(nu[q]);
+                }
+            }
+            bool moved = !cidx_.empty();
+            if (moved) {
+                if (dense_) {
+                    solve_contacts();
+                    for (std::size_t e = 0; e < 3 * soft_.n_free; ++e) v[e] += delta_[e];
+                    for (std::size_t j = 0; j < cidx_.size(); ++j) cjn_[cidx_[j]] += cmu_[j];
+                } else {
+                    for (std::size_t j = 0; j < cidx_.size(); ++j) {
+                        const std::size_t i = cidx_[j];
+                        const Vec3& nu = (*planes_)[std::size_t(cpl_[j])].normal;
+                        for (int q = 0; q < 3; ++q) v[3 * i + q] += cneed_[j] * nu[q];
+                        cjn_[i] += soft_.mass[i] * cneed_[j];
+                    }
+                }
+            }
+            // Friction for at most kFrictionPasses passes: a sliding contact's impulse turns towards
+            // its final direction only geometrically, within the cap (it never exceeds it).
+            if (it > kFrictionPasses) {
+            } else if (dense_) {
+                if (friction_dense(v, vtol)) moved = true;
+            } else {
+                for (std::uint32_t i : ckeep_) {
+                    const Plane& pl = (*planes_)[std::size_t(cplane_[i])];
+                    if (!(pl.friction > 0)) continue;
+                    double* vi = &v[3 * i];
+                    const double vn = pl.normal[0] * vi[0] + pl.normal[1] * vi[1] + pl.normal[2] * vi[2];
+                    double dv[3];
+                    for (int q = 0; q < 3; ++q) dv[q] = -soft_.mass[i] * (vi[q] - vn * pl.normal[q]);
+                    if (add_friction(i, dv, vtol, v)) moved = true;
+                }
+            }
+            if (!moved) return iters;
+            ++iters;
+            if (!cons_.empty()) iters += dense_ ? rattle_newton(x, v) : rattle(x, v);
+        }
+        fail("RATTLE", max_iter_, "the plane contacts did not converge");
     }
 
     /// SHAKE: move x (and v by the same displacement / h) along the start-of-step directions until
@@ -565,6 +959,7 @@ private:
     }
 
     bool fourth_;
+    bool plane_constraints_ = true;  // option planes: "constraint" (true) or "penalty"
     double tol_ = 1e-12;
     int max_iter_ = 1000;
     bool rest_lengths_ = false;
@@ -576,7 +971,8 @@ private:
     std::vector<Constraint> cons_;
     std::vector<std::uint32_t> all_, act_;  // every constraint; the ones the dense solver works on
     bool independent_ = false;              // act_ is an independent subset of all_
-    static constexpr std::size_t kDenseMax = 512;  // the dense normal equations up to this many constraints
+    static constexpr std::size_t kDenseMax = 512;
+    static constexpr int kFrictionPasses = 50;  // friction passes per velocity projection  // the dense normal equations up to this many constraints
     bool dense_ = false, factored_ = false;
     std::vector<std::uint32_t> touch_offsets_;                // per particle, into touch_ (n + 1)
     std::vector<std::pair<std::uint32_t, double>> touch_;     // (constraint, signed inverse mass)
@@ -592,6 +988,16 @@ private:
     bool v_dependent_ = false;
     bool cache_ok_ = false;
     double power_ = 0, cached_h_ = 0, residual_ = 0;
+    // Planes as constraints: the model's planes this step (null: none, or penalty planes).
+    const std::vector<Plane>* planes_ = nullptr;
+    double len_scale_ = 1;                 // the largest constraint length [m]: the contact tolerance's scale
+    std::vector<double> cjn_, cjt_;        // per particle: normal impulse [N s], friction impulse (3) of the substep
+    std::vector<int> cplane_;              // per particle: the plane it touches in this substep, or -1
+    std::vector<std::uint32_t> cidx_, ckeep_;  // the contacts being solved; the particles in contact
+    std::vector<int> cpl_;                 // plane of each of cidx_
+    std::vector<double> cdir_;             // the direction of each of cidx_'s rows (3 each)
+    std::vector<double> cneed_, cmu_;      // what each contact needs (penetration or approach speed); its multiplier
+    std::vector<double> resp_, delta_;     // the body's response per contact (3n each); their sum
 };
 
 }  // namespace

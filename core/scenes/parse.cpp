@@ -288,6 +288,16 @@ void read_integrator(JsonReader& r, const json& doc, SceneSpec& spec) {
                 spec.integrator.text_options["measure"] = e.value().get<std::string>();
             continue;
         }
+        if (e.key() == "planes") {  // rattle and rattle4: planes as constraints or penalty forces
+            if (!e.value().is_string() || (e.value() != "constraint" && e.value() != "penalty"))
+                r.fail("/integrator/options/planes",
+                       "must be \"constraint\" (rattle and rattle4 keep particles on the plane's side as "
+                       "inequality constraints, the default) or \"penalty\" (the planes' repulsion and barrier), got " +
+                           e.value().dump());
+            else
+                spec.integrator.text_options["planes"] = e.value().get<std::string>();
+            continue;
+        }
         double x = 0;
         if (r.number(*o, "/integrator/options", e.key().c_str(), x)) spec.integrator.options[e.key()] = x;
     }
