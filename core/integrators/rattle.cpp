@@ -200,6 +200,7 @@ private:
         if (!(len_scale_ > 0)) len_scale_ = 1.0;
         cjn_.assign(m.n, 0.0);
         cjt_.assign(3 * m.n, 0.0);
+        cjv_.assign(m.n, 0.0);
         cplane_.assign(m.n, -1);
         x0_.assign(3 * m.n, 0.0);
         cache_ok_ = false;
@@ -403,7 +404,7 @@ private:
     /// N Delta = cneed_ with Delta = sum mu_j P M^-1 N^T e_j. With `push_only`, rows whose mu would
     /// be negative (contacts that would pull) are released one at a time, the most negative first.
     /// Delta in delta_, mu in cmu_.
-    void solve_contacts(bool push_only = true) {
+    void solve_contacts(bool push_only = true, const std::vector<double>* base = nullptr) {
         const std::size_t nc = cidx_.size(), len = 3 * n_;
         resp_.resize(nc * len);
         for (std::size_t j = 0; j < nc; ++j) response(cidx_[j], &cdir_[3 * j], &resp_[j * len]);
@@ -415,6 +416,11 @@ private:
                 full(Eigen::Index(q), Eigen::Index(j)) = nu[0] * d[0] + nu[1] * d[1] + nu[2] * d[2];
             }
         }
+        // From multipliers already applied (base): the totals z = base + dmu solve the same problem
+        // with need + S base, and dmu = z - base is applied (a contact may give back what it took).
+        if (base)
+            for (std::size_t q = 0; q < nc; ++q)
+                for (std::size_t j = 0; j < nc; ++j) cneed_[q] += full(Eigen::Index(q), Eigen::Index(j)) * (*base)[j];
         // Pushing only: a linear complementarity problem (S mu - need >= 0, mu >= 0, complementary),
         // by principal pivoting: solve the equalities on a working set, release its most negative
         // multiplier, or take in the released row that is violated most; a bounded number of pivots.
@@ -459,9 +465,11 @@ private:
             in[worst] = 1;
         }
         delta_.assign(len, 0.0);
-        for (std::size_t j = 0; j < nc; ++j)
-            if (cmu_[j] != 0)
-                for (std::size_t e = 0; e < len; ++e) delta_[e] += cmu_[j] * resp_[j * len + e];
+        for (std::size_t j = 0; j < nc; ++j) {
+            const double dmu = base ? cmu_[j] - (*base)[j] : cmu_[j];
+            if (dmu != 0)
+                for (std::size_t e = 0; e < len; ++e) delta_[e] += dmu * resp_[j * len + e];
+        }
     }
 
     /// Adds the tangential impulse j (3) to particle i's friction impulse of the substep, clamped to
@@ -523,36 +531,45 @@ private:
         for (double c : cneed_) vmax = std::max(vmax, std::fabs(c));
         if (vmax <= vtol) return false;
         solve_contacts(false);
-        // The solved impulses, per contact, clamped to the cap; the body's response scaled with
-        // each contact's clamp (the clamped share is applied through the same response).
+        // Per contact: the solved impulse where the total stays within the Coulomb cap (it
+        // sticks); otherwise it slides, and its total is the cap against its sliding velocity.
         const std::size_t len = 3 * n_;
         std::fill(delta_.begin(), delta_.end(), 0.0);
         bool moved = false;
+        std::vector<double>& one = fresp_;
+        one.resize(len);
         for (std::size_t r = 0; r < cidx_.size(); r += 2) {
             const std::size_t i = cidx_[r];
             const Plane& pl = (*planes_)[std::size_t(cplane_[i])];
-            double j[3];
-            for (int q = 0; q < 3; ++q) j[q] = cmu_[r] * cdir_[3 * r + q] + cmu_[r + 1] * cdir_[3 * (r + 1) + q];
             double jt[3], jj = 0;
             for (int q = 0; q < 3; ++q) {
-                jt[q] = cjt_[3 * i + q] + j[q];
+                jt[q] = cjt_[3 * i + q] + cmu_[r] * cdir_[3 * r + q] + cmu_[r + 1] * cdir_[3 * (r + 1) + q];
                 jj += jt[q] * jt[q];
             }
-            const double cap = pl.friction * cjn_[i], l = std::sqrt(jj);
-            double scale = 1;
-            if (l > cap) {
-                for (double& c : jt) c *= cap / l;
-                // The part of j that is applied: (jt - cjt) along j's rows, by least squares on j.
-                double num = 0, den = 0;
-                for (int q = 0; q < 3; ++q) {
-                    num += (jt[q] - cjt_[3 * i + q]) * j[q];
-                    den += j[q] * j[q];
-                }
-                scale = den > 0 ? std::max(0.0, num / den) : 0.0;
+            const double cap = pl.friction * cjn_[i];
+            if (std::sqrt(jj) <= cap) {
+                for (std::size_t rr = r; rr < r + 2; ++rr)
+                    for (std::size_t e2 = 0; e2 < len; ++e2) delta_[e2] += cmu_[rr] * resp_[rr * len + e2];
+                for (int q = 0; q < 3; ++q) cjt_[3 * i + q] = jt[q];
+                continue;
             }
-            for (int q = 0; q < 3; ++q) cjt_[3 * i + q] += scale * j[q];
-            for (std::size_t rr = r; rr < r + 2; ++rr)
-                for (std::size_t e2 = 0; e2 < len; ++e2) delta_[e2] += scale * cmu_[rr] * resp_[rr * len + e2];
+            // Sliding: the tangential velocity is -cneed_ along the two rows.
+            double vt[3];
+            for (int q = 0; q < 3; ++q) vt[q] = -(cneed_[r] * cdir_[3 * r + q] + cneed_[r + 1] * cdir_[3 * (r + 1) + q]);
+            const double vl = std::sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
+            if (!(vl > 0)) continue;
+            double d[3], dl = 0;
+            for (int q = 0; q < 3; ++q) {
+                const double target = -cap * vt[q] / vl;
+                d[q] = target - cjt_[3 * i + q];
+                dl += d[q] * d[q];
+                cjt_[3 * i + q] = target;
+            }
+            dl = std::sqrt(dl);
+            if (!(dl > 0)) continue;
+            const double u[3] = {d[0] / dl, d[1] / dl, d[2] / dl};
+            response(i, u, one.data());
+            for (std::size_t e2 = 0; e2 < len; ++e2) delta_[e2] += dl * one[e2];
         }
         for (std::size_t e2 = 0; e2 < 3 * soft_.n_free; ++e2) {
             v[e2] += delta_[e2];
@@ -630,6 +647,7 @@ private:
             if (cplane_[i] >= 0) ckeep_.push_back(std::uint32_t(i));
         }
         if (ckeep_.empty()) return 0;
+        for (std::uint32_t i : ckeep_) cjv_[i] = 0;
         const double vtol = tol_ * max_speed(v);
         int iters = 0;
         for (int it = 1; it <= max_iter_; ++it) {
@@ -637,23 +655,31 @@ private:
             cpl_.clear();
             cneed_.clear();
             cdir_.clear();
+            cbase_.clear();
+            bool moved = false;
             for (std::uint32_t i : ckeep_) {
                 const Vec3& nu = (*planes_)[std::size_t(cplane_[i])].normal;
                 const double vn = nu[0] * v[3 * i] + nu[1] * v[3 * i + 1] + nu[2] * v[3 * i + 2];
                 if (!std::isfinite(vn)) fail("RATTLE", it, "the state is not finite");
-                if (vn < -vtol) {
+                // The dense solver takes every contact (a contact may give back its impulse of
+                // this projection); the sparse one only the approaching ones.
+                if (dense_ || vn < -vtol) {
                     cidx_.push_back(i);
                     cpl_.push_back(cplane_[i]);
                     cneed_.push_back(-vn);
+                    cbase_.push_back(cjv_[i]);
                     for (int q = 0; q < 3; ++q) cdir_.push_back(nu[q]);
+                    if (vn < -vtol || (vn > vtol && cjv_[i] > 0)) moved = true;
                 }
             }
-            bool moved = !cidx_.empty();
             if (moved) {
                 if (dense_) {
-                    solve_contacts();
+                    solve_contacts(true, &cbase_);
                     for (std::size_t e = 0; e < 3 * soft_.n_free; ++e) v[e] += delta_[e];
-                    for (std::size_t j = 0; j < cidx_.size(); ++j) cjn_[cidx_[j]] += cmu_[j];
+                    for (std::size_t j = 0; j < cidx_.size(); ++j) {
+                        cjn_[cidx_[j]] += cmu_[j] - cjv_[cidx_[j]];
+                        cjv_[cidx_[j]] = cmu_[j];
+                    }
                 } else {
                     for (std::size_t j = 0; j < cidx_.size(); ++j) {
                         const std::size_t i = cidx_[j];
@@ -661,6 +687,22 @@ private:
                         for (int q = 0; q < 3; ++q) v[3 * i + q] += cneed_[j] * nu[q];
                         cjn_[i] += soft_.mass[i] * cneed_[j];
                     }
+                }
+            }
+            // A contact that gave back normal impulse keeps no more friction than its new cap.
+            if (dense_) {
+                for (std::uint32_t i : ckeep_) {
+                    const Plane& pl = (*planes_)[std::size_t(cplane_[i])];
+                    double* jt = &cjt_[3 * i];
+                    const double len = std::sqrt(jt[0] * jt[0] + jt[1] * jt[1] + jt[2] * jt[2]);
+                    const double cap = pl.friction * cjn_[i];
+                    if (!(len > cap)) continue;
+                    const double u[3] = {jt[0] / len, jt[1] / len, jt[2] / len};
+                    resp_.resize(3 * n_);
+                    response(i, u, resp_.data());
+                    for (std::size_t e = 0; e < 3 * soft_.n_free; ++e) v[e] -= (len - cap) * resp_[e];
+                    for (int q = 0; q < 3; ++q) jt[q] = u[q] * cap;
+                    if ((len - cap) * soft_.inv_mass[i] > vtol) moved = true;
                 }
             }
             // Friction for at most kFrictionPasses passes: a sliding contact's impulse turns towards
@@ -679,7 +721,9 @@ private:
                     if (add_friction(i, dv, vtol, v)) moved = true;
                 }
             }
-            if (!moved) return iters;
+            if (!moved) {
+                return iters;
+            }
             ++iters;
             if (!cons_.empty()) iters += dense_ ? rattle_newton(x, v) : rattle(x, v);
         }
@@ -972,7 +1016,7 @@ private:
     std::vector<std::uint32_t> all_, act_;  // every constraint; the ones the dense solver works on
     bool independent_ = false;              // act_ is an independent subset of all_
     static constexpr std::size_t kDenseMax = 512;
-    static constexpr int kFrictionPasses = 50;  // friction passes per velocity projection  // the dense normal equations up to this many constraints
+    static constexpr int kFrictionPasses = 400;  // friction passes per velocity projection  // the dense normal equations up to this many constraints
     bool dense_ = false, factored_ = false;
     std::vector<std::uint32_t> touch_offsets_;                // per particle, into touch_ (n + 1)
     std::vector<std::pair<std::uint32_t, double>> touch_;     // (constraint, signed inverse mass)
@@ -996,8 +1040,10 @@ private:
     std::vector<std::uint32_t> cidx_, ckeep_;  // the contacts being solved; the particles in contact
     std::vector<int> cpl_;                 // plane of each of cidx_
     std::vector<double> cdir_;             // the direction of each of cidx_'s rows (3 each)
+    std::vector<double> cjv_, cbase_;      // per particle: normal impulse of the velocity projection [N s]; per row
     std::vector<double> cneed_, cmu_;      // what each contact needs (penetration or approach speed); its multiplier
     std::vector<double> resp_, delta_;     // the body's response per contact (3n each); their sum
+    std::vector<double> fresp_;            // one sliding contact's response (3n)
 };
 
 }  // namespace
