@@ -201,6 +201,7 @@ private:
         cjn_.assign(m.n, 0.0);
         cjt_.assign(3 * m.n, 0.0);
         cjv_.assign(m.n, 0.0);
+        cpushed_.assign(m.n, 0);
         cplane_.assign(m.n, -1);
         x0_.assign(3 * m.n, 0.0);
         cache_ok_ = false;
@@ -334,7 +335,7 @@ private:
         }
         bool touched = false;
         if (planes_) {
-            st.solver_iterations += rattle_contacts(x, v);
+            st.solver_iterations += rattle_contacts(x, v, h);
             for (std::size_t i = 0; i < m.n_free && !touched; ++i) touched = cplane_[i] >= 0;
         }
         // A substep with contacts: W takes its fall of T + V (the impacts, friction, and the
@@ -637,7 +638,7 @@ private:
     /// takes at most mu times the normal impulse of the substep from the tangential velocity, then
     /// the distance projection shares it with the body; repeated until nothing changes by more than
     /// the velocity tolerance. Returns iterations.
-    int rattle_contacts(const double* x, double* v) {
+    int rattle_contacts(const double* x, double* v, double h) {
         const double ctol = tol_ * len_scale_;
         ckeep_.clear();
         for (std::size_t i = 0; i < soft_.n_free; ++i) {
@@ -647,7 +648,10 @@ private:
             if (cplane_[i] >= 0) ckeep_.push_back(std::uint32_t(i));
         }
         if (ckeep_.empty()) return 0;
-        for (std::uint32_t i : ckeep_) cjv_[i] = 0;
+        for (std::uint32_t i : ckeep_) {
+            cjv_[i] = 0;
+            cpushed_[i] = cjn_[i] > 0;
+        }
         const double vtol = tol_ * max_speed(v);
         int iters = 0;
         for (int it = 1; it <= max_iter_; ++it) {
@@ -663,7 +667,17 @@ private:
                 if (!std::isfinite(vn)) fail("RATTLE", it, "the state is not finite");
                 // The dense solver takes every contact (a contact may give back its impulse of
                 // this projection); the sparse one only the approaching ones.
-                if (dense_ || vn < -vtol) {
+                if (h < 0) {
+                    // A backward substep (rattle4's middle one): the contacts pushed in its
+                    // position projection hold v . n = 0 both ways, its time reverse of an impact
+                    // (without, it would leave them lifting off at h g / 2).
+                    if (!(cpushed_[i] && std::fabs(vn) > vtol)) continue;
+                    cidx_.push_back(i);
+                    cpl_.push_back(cplane_[i]);
+                    cneed_.push_back(-vn);
+                    for (int q = 0; q < 3; ++q) cdir_.push_back(nu[q]);
+                    moved = true;
+                } else if (dense_ || vn < -vtol) {
                     cidx_.push_back(i);
                     cpl_.push_back(cplane_[i]);
                     cneed_.push_back(-vn);
@@ -672,7 +686,20 @@ private:
                     if (vn < -vtol || (vn > vtol && cjv_[i] > 0)) moved = true;
                 }
             }
-            if (moved) {
+            if (moved && h < 0) {
+                if (dense_) {
+                    solve_contacts(false);
+                    for (std::size_t e = 0; e < 3 * soft_.n_free; ++e) v[e] += delta_[e];
+                    for (std::size_t j = 0; j < cidx_.size(); ++j) cjn_[cidx_[j]] += std::fabs(cmu_[j]);
+                } else {
+                    for (std::size_t j = 0; j < cidx_.size(); ++j) {
+                        const std::size_t i = cidx_[j];
+                        const Vec3& nu = (*planes_)[std::size_t(cpl_[j])].normal;
+                        for (int q = 0; q < 3; ++q) v[3 * i + q] += cneed_[j] * nu[q];
+                        cjn_[i] += soft_.mass[i] * std::fabs(cneed_[j]);
+                    }
+                }
+            } else if (moved) {
                 if (dense_) {
                     solve_contacts(true, &cbase_);
                     for (std::size_t e = 0; e < 3 * soft_.n_free; ++e) v[e] += delta_[e];
@@ -1043,6 +1070,7 @@ private:
     std::vector<double> cjv_, cbase_;      // per particle: normal impulse of the velocity projection [N s]; per row
     std::vector<double> cneed_, cmu_;      // what each contact needs (penetration or approach speed); its multiplier
     std::vector<double> resp_, delta_;     // the body's response per contact (3n each); their sum
+    std::vector<std::uint8_t> cpushed_;    // per particle: pushed in this substep's position projection
     std::vector<double> fresp_;            // one sliding contact's response (3n)
 };
 
