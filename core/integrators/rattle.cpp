@@ -122,10 +122,23 @@ public:
         if (!fourth_) {
             substep(s, ws, h, st);
         } else {
+            // A step in which a plane contact acts is one rattle step: the triple jump's backward
+            // middle substep would run the impact and the friction backwards in time, and at an
+            // impact the motion is not smooth enough for its order anyway.
+            if (planes_) {
+                trial_ = s;
+                contact_seen_ = false;
+            }
             const double w1 = 1.0 / (2.0 - std::cbrt(2.0)), w0 = 1.0 - 2.0 * w1;
             substep(s, ws, w1 * h, st);
-            substep(s, ws, w0 * h, st);
-            substep(s, ws, w1 * h, st);
+            if (!contact_seen_) substep(s, ws, w0 * h, st);
+            if (!contact_seen_) substep(s, ws, w1 * h, st);
+            if (contact_seen_) {
+                s = trial_;
+                ws.cache_valid = false;  // the cached force was the trial's
+                residual_ = 0;
+                substep(s, ws, h, st);
+            }
         }
         st.constraint_residual = residual_;
         return st;
@@ -337,6 +350,7 @@ private:
         if (planes_) {
             st.solver_iterations += rattle_contacts(x, v, h);
             for (std::size_t i = 0; i < m.n_free && !touched; ++i) touched = cplane_[i] >= 0;
+            contact_seen_ = contact_seen_ || touched;
         }
         // A substep with contacts: W takes its fall of T + V (the impacts, friction, and the
         // dashpots' share, which the power term would otherwise count).
@@ -473,19 +487,24 @@ private:
         }
     }
 
-    /// Adds the tangential impulse j (3) to particle i's friction impulse of the substep, clamped to
-    /// mu times its normal impulse; v changes by what was added / m. True when that is more than
-    /// `vtol`.
-    bool add_friction(std::size_t i, const double* j, double vtol, double* v) {
+    /// The sparse solver's friction on particle i: j (3) is the impulse that would stop its
+    /// tangential velocity; its friction impulse of the substep becomes cjt + j while that is
+    /// within mu times its normal impulse (it sticks), else the cap against its sliding velocity.
+    /// v changes by what was added / m. True when that is more than `vtol`.
+    bool add_friction(std::size_t i, const double* j, double vtol, double* v, double h) {
         const Plane& pl = (*planes_)[std::size_t(cplane_[i])];
         double jt[3], jj = 0;
         for (int q = 0; q < 3; ++q) {
             jt[q] = cjt_[3 * i + q] + j[q];
             jj += jt[q] * jt[q];
         }
-        const double cap = pl.friction * cjn_[i], len = std::sqrt(jj);
-        if (len > cap)
-            for (double& c : jt) c *= cap / len;
+        const double cap = pl.friction * std::max(0.0, cjn_[i]), len = std::sqrt(jj);
+        // Sliding: the cap against the particle's sliding velocity (-j / m), with it in a backward
+        // substep (see friction_dense()).
+        if (len > cap) {
+            const double jl = std::sqrt(j[0] * j[0] + j[1] * j[1] + j[2] * j[2]);
+            for (int q = 0; q < 3; ++q) jt[q] = jl > 0 ? (h < 0 ? -1.0 : 1.0) * cap * j[q] / jl : 0.0;
+        }
         double dv2 = 0;
         for (int q = 0; q < 3; ++q) {
             const double dv = (jt[q] - cjt_[3 * i + q]) * soft_.inv_mass[i];
@@ -500,7 +519,7 @@ private:
     /// particle with friction, solved with the body's response (two tangent rows per contact),
     /// each contact's total then clamped to its Coulomb cap. True when some velocity changed by
     /// more than `vtol`.
-    bool friction_dense(double* v, double vtol) {
+    bool friction_dense(double* v, double vtol, double h) {
         cidx_.clear();
         cpl_.clear();
         cneed_.clear();
@@ -547,7 +566,7 @@ private:
                 jt[q] = cjt_[3 * i + q] + cmu_[r] * cdir_[3 * r + q] + cmu_[r + 1] * cdir_[3 * (r + 1) + q];
                 jj += jt[q] * jt[q];
             }
-            const double cap = pl.friction * cjn_[i];
+            const double cap = pl.friction * std::max(0.0, cjn_[i]);
             if (std::sqrt(jj) <= cap) {
                 for (std::size_t rr = r; rr < r + 2; ++rr)
                     for (std::size_t e2 = 0; e2 < len; ++e2) delta_[e2] += cmu_[rr] * resp_[rr * len + e2];
@@ -560,8 +579,11 @@ private:
             const double vl = std::sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
             if (!(vl > 0)) continue;
             double d[3], dl = 0;
+            // Against the sliding velocity; with it in a backward substep (rattle4's middle one),
+            // so that the three substeps' friction adds up to mu times the step's normal impulse.
+            const double sign = h < 0 ? 1.0 : -1.0;
             for (int q = 0; q < 3; ++q) {
-                const double target = -cap * vt[q] / vl;
+                const double target = sign * cap * vt[q] / vl;
                 d[q] = target - cjt_[3 * i + q];
                 dl += d[q] * d[q];
                 cjt_[3 * i + q] = target;
@@ -690,13 +712,14 @@ private:
                 if (dense_) {
                     solve_contacts(false);
                     for (std::size_t e = 0; e < 3 * soft_.n_free; ++e) v[e] += delta_[e];
-                    for (std::size_t j = 0; j < cidx_.size(); ++j) cjn_[cidx_[j]] += std::fabs(cmu_[j]);
+                    // Backward in time the holding impulse points into the plane: -mu is its push.
+                    for (std::size_t j = 0; j < cidx_.size(); ++j) cjn_[cidx_[j]] -= cmu_[j];
                 } else {
                     for (std::size_t j = 0; j < cidx_.size(); ++j) {
                         const std::size_t i = cidx_[j];
                         const Vec3& nu = (*planes_)[std::size_t(cpl_[j])].normal;
                         for (int q = 0; q < 3; ++q) v[3 * i + q] += cneed_[j] * nu[q];
-                        cjn_[i] += soft_.mass[i] * std::fabs(cneed_[j]);
+                        cjn_[i] -= soft_.mass[i] * cneed_[j];
                     }
                 }
             } else if (moved) {
@@ -722,7 +745,7 @@ private:
                     const Plane& pl = (*planes_)[std::size_t(cplane_[i])];
                     double* jt = &cjt_[3 * i];
                     const double len = std::sqrt(jt[0] * jt[0] + jt[1] * jt[1] + jt[2] * jt[2]);
-                    const double cap = pl.friction * cjn_[i];
+                    const double cap = pl.friction * std::max(0.0, cjn_[i]);
                     if (!(len > cap)) continue;
                     const double u[3] = {jt[0] / len, jt[1] / len, jt[2] / len};
                     resp_.resize(3 * n_);
@@ -736,7 +759,7 @@ private:
             // its final direction only geometrically, within the cap (it never exceeds it).
             if (it > kFrictionPasses) {
             } else if (dense_) {
-                if (friction_dense(v, vtol)) moved = true;
+                if (friction_dense(v, vtol, h)) moved = true;
             } else {
                 for (std::uint32_t i : ckeep_) {
                     const Plane& pl = (*planes_)[std::size_t(cplane_[i])];
@@ -745,12 +768,10 @@ private:
                     const double vn = pl.normal[0] * vi[0] + pl.normal[1] * vi[1] + pl.normal[2] * vi[2];
                     double dv[3];
                     for (int q = 0; q < 3; ++q) dv[q] = -soft_.mass[i] * (vi[q] - vn * pl.normal[q]);
-                    if (add_friction(i, dv, vtol, v)) moved = true;
+                    if (add_friction(i, dv, vtol, v, h)) moved = true;
                 }
             }
-            if (!moved) {
-                return iters;
-            }
+            if (!moved) return iters;
             ++iters;
             if (!cons_.empty()) iters += dense_ ? rattle_newton(x, v) : rattle(x, v);
         }
@@ -1070,6 +1091,8 @@ private:
     std::vector<double> cjv_, cbase_;      // per particle: normal impulse of the velocity projection [N s]; per row
     std::vector<double> cneed_, cmu_;      // what each contact needs (penetration or approach speed); its multiplier
     std::vector<double> resp_, delta_;     // the body's response per contact (3n each); their sum
+    State trial_;                          // rattle4: the state before a step that may meet a contact
+    bool contact_seen_ = false;            // a substep of this step had a plane contact
     std::vector<std::uint8_t> cpushed_;    // per particle: pushed in this substep's position projection
     std::vector<double> fresp_;            // one sliding contact's response (3n)
 };
