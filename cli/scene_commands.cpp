@@ -112,6 +112,12 @@ int cmd_info(int argc, char** argv) {
         n_rigid += chosen[k];
         if (chosen[k] && m.spring_c[k] > 0) ++n_dashpots;
     }
+    // How rattle and rattle4 would treat the planes (integrator option planes).
+    const auto planes_opt = m.integrator.text_options.find("planes");
+    const std::string plane_model =
+        planes_are_constraints("rattle", planes_opt == m.integrator.text_options.end() ? "" : planes_opt->second)
+            ? "constraint"
+            : "penalty";
     const std::string dashpot_note =
         n_dashpots == 0 ? std::string()
                         : std::to_string(n_dashpots) + " of the springs made constraints have dashpots (c > 0): a rigid "
@@ -153,7 +159,7 @@ int cmd_info(int argc, char** argv) {
         for (const auto& l : adv.limits)
             if (!l.note.empty()) notes[l.integrator] = l.note;
         j["limit_notes"] = notes;
-        j["constraints"] = {{"springs", n_rigid}, {"ignored_dashpots", n_dashpots}, {"note", dashpot_note}};
+        j["constraints"] = {{"springs", n_rigid}, {"ignored_dashpots", n_dashpots}, {"note", dashpot_note}, {"planes", plane_model}};
         if (sim.auto_choice()) j["auto"] = auto_json(*sim.auto_choice());
         std::printf("%s\n", j.dump(2).c_str());
         return kExitOk;
@@ -188,6 +194,10 @@ int cmd_info(int argc, char** argv) {
     for (const auto& l : adv.limits)
         if (!l.note.empty()) std::printf("note: %s\n", l.note.c_str());
     std::printf("constraints    rattle, rattle4: %zu of %zu springs rigid\n", n_rigid, m.n_springs());
+    if (!m.planes.empty())
+        std::printf("planes         rattle, rattle4: %s\n",
+                    plane_model == "constraint" ? "inequality constraints (option planes = \"constraint\", the default)"
+                                                : "penalty forces with their barrier (option planes = \"penalty\")");
     if (!dashpot_note.empty()) std::printf("note: %s\n", dashpot_note.c_str());
     return kExitOk;
 }

@@ -195,7 +195,8 @@ std::vector<double> load_multipliers(const Model& m, const State& s, const std::
 }
 
 /// omega_load (see the head of this file): the force elements' load on the constraints `cons`.
-double load_frequency(const Model& m, const State& s, const std::vector<std::uint8_t>& constraint, bool& projected) {
+double load_frequency(const Model& m, const State& s, const std::vector<std::uint8_t>& constraint, bool plane_constraints,
+                      bool& projected) {
     projected = false;
     const std::size_t nf = m.n_free;
     std::vector<std::size_t> cons;
@@ -223,6 +224,10 @@ double load_frequency(const Model& m, const State& s, const std::vector<std::uin
     soft.terms.spring_damping = false;
     soft.terms.plane_friction = false;
     soft.terms.plane_damping = false;
+    if (plane_constraints) {  // rattle's constraint planes: no penalty force loads the body
+        soft.planes.clear();
+        soft.terms.planes = false;
+    }
     soft.incidence = std::make_shared<const SpringIncidence>(spring_incidence(soft));
     std::vector<double> f(3 * m.n, 0.0);
     eval_force(soft, s.x.data(), s.v.data(), 0.0, f.data());
@@ -312,6 +317,28 @@ double fall_rate(const Model& m, const State& s) {
     return std::isfinite(inv) ? std::sqrt(g * inv) : 0.0;
 }
 
+/// The rotation an inelastic impact at speed u can give a free rigid body: an impulse J at a
+/// point r_perp from the centre of mass that stops the point's normal velocity is
+/// J = u / (1/M + r_perp^2 / I), so omega = J r_perp / I = u r_perp / (I/M + r_perp^2) <= u / (2 r_g),
+/// r_g^2 = the smallest principal I_c / M of the free particles [rad/s].
+double impact_rate(const Model& m, const State& s, double u) {
+    if (!(u > 0) || m.n_free == 0) return 0;
+    double mass = 0;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (std::size_t p = 0; p < m.n_free; ++p) {
+        mass += m.mass[p];
+        c += m.mass[p] * Eigen::Vector3d(s.x[3 * p], s.x[3 * p + 1], s.x[3 * p + 2]);
+    }
+    c /= mass;
+    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+    for (std::size_t p = 0; p < m.n_free; ++p) {
+        const Eigen::Vector3d r = Eigen::Vector3d(s.x[3 * p], s.x[3 * p + 1], s.x[3 * p + 2]) - c;
+        inertia += m.mass[p] * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+    }
+    const double i_min = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly).eigenvalues()(0);
+    return i_min > 0 ? u / (2 * std::sqrt(i_min / mass)) : 0.0;
+}
+
 /// The fastest approach to a plane a free particle can reach before contact: its normal speed
 /// towards the plane and the fall through its height above it under gravity [m/s]; and that
 /// plane's reach (the depth of its contact layer) in `reach`.
@@ -350,8 +377,13 @@ ConstraintMotion constraint_motion(const Model& m, const State& s, std::string_v
         soft[k] = !chosen[k];
     }
     r.omega_soft = omega_of(m, s, soft);
-    r.omega_load = load_frequency(m, s, chosen, r.load_projected);
-    for (const auto& pl : m.planes) {
+    // rattle and rattle4 with planes as constraints: no contact layer to integrate (xpbd's planes
+    // are constraints too, but its accurate step still counts the contact's stiffness).
+    const auto po = m.integrator.text_options.find("planes");
+    r.plane_constraints = integrator != "xpbd" && !m.planes.empty() &&
+                          planes_are_constraints(integrator, po == m.integrator.text_options.end() ? "" : po->second);
+    r.omega_load = load_frequency(m, s, chosen, r.plane_constraints, r.load_projected);
+    for (const auto& pl : r.plane_constraints ? std::vector<Plane>{} : m.planes) {
         for (std::size_t p = 0; p < m.n_free; ++p) {
             const double* x = &s.x[3 * p];
             const double d = (x[0] - pl.point[0]) * pl.normal[0] + (x[1] - pl.point[1]) * pl.normal[1] +
@@ -362,13 +394,18 @@ ConstraintMotion constraint_motion(const Model& m, const State& s, std::string_v
     r.omega_body = rotation_rate(m, s);
     r.omega_fall = fall_rate(m, s);
     r.impact_speed = impact_speed(m, s, r.contact_reach);
+    if (r.plane_constraints) {
+        // No contact layer to cross; the impact's spin-up is what SHAKE has to follow.
+        r.omega_impact = impact_rate(m, s, r.impact_speed);
+        r.impact_speed = 0;
+    }
     r.omega_step = std::hypot(std::hypot(r.omega_soft, r.omega_load), r.omega_contact) + r.omega_body;
     return r;
 }
 
 void constraint_limit(const Model& m, const State& s, double omega_max, double omega_contact, StabilityReport::Limit& l) {
     ConstraintMotion c = constraint_motion(m, s, l.integrator);
-    if (omega_contact > c.omega_contact) {
+    if (omega_contact > c.omega_contact && !c.plane_constraints) {
         c.omega_step += std::hypot(std::hypot(c.omega_soft, c.omega_load), omega_contact) -
                         std::hypot(std::hypot(c.omega_soft, c.omega_load), c.omega_contact);
         c.omega_contact = omega_contact;
@@ -411,7 +448,8 @@ void constraint_limit(const Model& m, const State& s, double omega_max, double o
     const double max_weight = l.integrator == "rattle4" ? (std::cbrt(2.0) / (2.0 - std::cbrt(2.0))) : 1.0;
     const double dt_linear = c.omega_step > 0 ? z / c.omega_step : inf;
     // The turn rate the run can reach: the rotation now and what falling on the pin adds.
-    const double omega_turn = std::hypot(c.omega_body, 2 * c.omega_fall);
+    // With planes as constraints an impact may add up to omega_impact to the rotation.
+    const double omega_turn = std::hypot(c.omega_body + c.omega_impact, 2 * c.omega_fall);
     const double dt_turn = omega_turn > 0 ? kTurn / (max_weight * omega_turn) : inf;
     // A contact layer is crossed in no fewer than two (sub)steps at the fastest approach, so the
     // penalty force is met where omega_contact describes it.
@@ -431,6 +469,15 @@ void constraint_limit(const Model& m, const State& s, double omega_max, double o
                   l.label.c_str(), c.constraints, limiter, c.omega_soft, c.omega_load, c.omega_contact, c.omega_body, z,
                   c.omega_step, kTurn, omega_turn, dt_turn, c.impact_speed, dt_layer, omega_max);
     l.note = buf;
+    if (c.plane_constraints) {
+        char more[400];
+        std::snprintf(more, sizeof more,
+                      "; its planes are inequality constraints (option planes = \"constraint\", the default): no contact "
+                      "layer limits the step (\"penalty\" would), but an impact can spin the body up by %.4g rad/s "
+                      "(impact speed / (2 r_g)), counted in the turn rate",
+                      c.omega_impact);
+        l.note += more;
+    }
     l.note_params = {num_param("constraints", double(c.constraints)), num_param("omega_soft", c.omega_soft),
                      num_param("omega_contact", c.omega_contact), num_param("omega_body", c.omega_body),
                      num_param("h_omega_limit", z), num_param("omega_step", c.omega_step), num_param("turn", kTurn),

@@ -16,6 +16,8 @@ struct ConstraintMotion {
     double omega_fall = 0;     ///< a pinned body's fall: the rotation rate it can gain is hypot(omega_body, 2 omega_fall) [rad/s]
     double impact_speed = 0;   ///< fastest approach to a plane a particle can reach (its speed and fall) [m/s]
     double contact_reach = 0;  ///< that plane's contact layer [m]
+    double omega_impact = 0;   ///< planes as constraints: the spin an impact at impact speed can add, u / (2 r_g) [rad/s]
+    bool plane_constraints = false;  ///< rattle, rattle4: planes are inequality constraints (no contact layer, omega_contact 0)
     bool load_projected = false;  ///< omega_load is the eigenvalue on the allowed motions (dense, small
                                   ///< bodies); otherwise a Gershgorin bound of the unprojected stiffness
     std::size_t constraints = 0;  ///< springs made constraints

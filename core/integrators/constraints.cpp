@@ -9,6 +9,11 @@ bool is_constraint_method(std::string_view integrator) {
     return integrator == "rattle" || integrator == "rattle4" || integrator == "xpbd";
 }
 
+bool planes_are_constraints(std::string_view integrator, std::string_view planes_option) {
+    if (integrator == "xpbd") return true;
+    return (integrator == "rattle" || integrator == "rattle4") && planes_option != "penalty";
+}
+
 std::vector<std::uint8_t> select_constraints(const ConstraintSelection& sel, const std::vector<double>& k,
                                              const std::vector<RigidMark>& marks) {
     using Mode = ConstraintSelection::Mode;

@@ -130,9 +130,14 @@ public:
                 contact_seen_ = false;
             }
             const double w1 = 1.0 / (2.0 - std::cbrt(2.0)), w0 = 1.0 - 2.0 * w1;
-            substep(s, ws, w1 * h, st);
-            if (!contact_seen_) substep(s, ws, w0 * h, st);
-            if (!contact_seen_) substep(s, ws, w1 * h, st);
+            try {
+                substep(s, ws, w1 * h, st);
+                if (!contact_seen_) substep(s, ws, w0 * h, st);
+                if (!contact_seen_) substep(s, ws, w1 * h, st);
+            } catch (const std::runtime_error&) {
+                if (!planes_) throw;
+                contact_seen_ = true;  // a trial that meets a plane may fail where one rattle step does not
+            }
             if (contact_seen_) {
                 s = trial_;
                 ws.cache_valid = false;  // the cached force was the trial's

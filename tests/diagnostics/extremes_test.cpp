@@ -197,19 +197,17 @@ void check_scene(const Scene& sc, Tally& t, int index = -1) {
         // counts the spring energy of what one Gauss-Seidel iteration leaves of each stiff
         // constraint, which the monitor can stop on (k = 1e9 on 1e-3 kg, and the soft light cube
         // and irregular body at k = 1e3): counted apart (xpbd_broken), not asserted.
-        // rattle and rattle4 keep the planes as penalty forces: a heavy rigid body (the irregular
-        // object at M = 1e3 kg, k = 1e9) lands its whole mass on the few lowest particles, more than
-        // the contact layer absorbs, and E + W is lost at the impact; their advice does not model
-        // that (an open limit, docs/accuracy.md): counted apart (impact_broken), not asserted.
-        const bool impact = (name == "rattle" || name == "rattle4") && !sc.spec.planes.empty();
+        // rattle and rattle4 on a floor: the planes are inequality constraints (their default), the
+        // impact's energy goes into W, and the advice counts the spin an impact can give; held like
+        // the others where unwarned, and counted apart too (impact_broken) for the table.
+        const bool on_floor = (name == "rattle" || name == "rattle4") && !sc.spec.planes.empty();
         if (!held && name == "xpbd") {
             ++t.xpbd_broken;
-        } else if (!held && impact) {
-            ++t.impact_broken;
         } else if (!held) {
+            if (on_floor) ++t.impact_broken;
             ++(warned ? t.broken_warned : t.broken_unwarned);
         }
-        if (!warned && name != "xpbd" && !impact) {
+        if (!warned && name != "xpbd") {
             CAPTURE(half.drift);
             CAPTURE(half.message);
             CHECK(held);

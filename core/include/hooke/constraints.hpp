@@ -26,6 +26,11 @@ using RigidMark = std::int8_t;
 /// True for the integrators that turn selected springs into constraints.
 bool is_constraint_method(std::string_view integrator);
 
+/// True when `integrator` (rattle or rattle4) treats planes as inequality constraints: its
+/// option planes is "constraint" (or absent: the default) rather than "penalty". xpbd always
+/// does; the other methods never.
+bool planes_are_constraints(std::string_view integrator, std::string_view planes_option);
+
 /// For each spring (k, mark), whether the selection makes it a constraint. `marks` may be empty
 /// (no spring marked) or shorter than `k` (the rest unmarked).
 std::vector<std::uint8_t> select_constraints(const ConstraintSelection& selection, const std::vector<double>& k,
