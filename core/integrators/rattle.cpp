@@ -40,25 +40,32 @@
 // Dashpots on constraint springs do no work (the velocity constraint makes (v_b - v_a) . n zero)
 // and are left out.
 //
-// Planes (option planes = "constraint", the default) are inequality constraints d_i >= reach on
-// every free particle (d = n . (x - point), the surface where xpbd puts them too; the penalty
-// force, its barrier and the normal damping are not used). After SHAKE, the particles below a
+// Planes (option planes = "constraint", the default) are inequality constraints d_i >= c on
+// every free particle (d = n . (x - point); c = the reach, where xpbd puts the surface too, or the
+// lowest particle's d at the first step when that is less: a body started resting in the contact
+// layer stays there). The penalty force, its barrier and the normal damping are not used. After SHAKE, the particles below a
 // plane by more than the contact tolerance (tol times the largest constraint length) form the
 // contact set C; the dense solver moves them out with the constrained body's response:
 // Delta x = P M^-1 N^T mu, P = I - M^-1 G^T (G M^-1 G^T + mu I)^-1 G (the start-of-step matrix
 // SHAKE factorised), S mu = penetration with S = N P M^-1 N^T (|C| x |C|, a complete orthogonal
-// decomposition: four corners of a face on the floor make it singular), pushing only: a negative
-// mu (a contact that would pull) is released and the rest solved again. v follows by Delta x / h,
-// SHAKE restores the distances, and the loop repeats until no particle is below the tolerance
-// (at most max_iterations times, then a clear stop). RATTLE then does the same with velocities on
-// the particles in contact (pushed in this substep, or within the tolerance of the surface):
-// the approaching normal velocity is removed (n . v >= 0, restitution 0, the multipliers again
-// pushing only), and Coulomb friction takes from each contact particle's tangential velocity at
-// most mu_plane times its normal impulse of the substep (both stages' impulses, accumulated and
-// clamped, so repeated passes never exceed it); RATTLE's distance projection after each pass
-// shares the impulses with the body. The sparse (Gauss-Seidel) solver pushes each particle alone
-// and alternates with its sweeps. A substep with contacts adds its fall of E = T + V (gravity and
+// decomposition: four corners of a face on the floor make it singular), pushing only: a linear
+// complementarity problem solved by principal pivoting (a multiplier that would pull releases
+// its contact, a released contact still inside comes back). v follows by Delta x / h, SHAKE
+// restores the distances, and the loop repeats until no particle is below the tolerance (at most
+// max_iterations times, then a clear stop). RATTLE then works on the velocities of the particles
+// in contact (pushed in this substep, or within the tolerance of the surface): the approaching
+// normal velocity is removed (n . v >= 0, restitution 0; the same complementarity problem on the
+// totals of this projection, so a contact may give back what an earlier pass gave it), and
+// Coulomb friction: the tangential impulses that would stop every contact particle, solved with
+// the body's response; a contact whose total stays within mu_plane times its normal impulse of the
+// substep (both projections') sticks, the others slide with that cap against their sliding
+// velocity (a block decelerates at mu g). RATTLE's distance projection follows each pass, and the
+// passes repeat until nothing changes by more than the velocity tolerance (friction for at most
+// kFrictionPasses of them). The sparse (Gauss-Seidel) solver pushes each particle alone and
+// alternates with its sweeps. A substep with contacts adds its fall of E = T + V (gravity and
 // soft springs) to W: the inelastic impacts, the friction and that substep's integration error.
+// rattle4 takes a step in which a contact acts (or in which its trial fails) as one rattle step:
+// the triple jump's backward middle substep would run an impact and friction backwards in time.
 // With planes = "penalty" the planes stay penalty forces with their barrier (the contact layer
 // then limits the step as it does for verlet).
 #include <algorithm>
@@ -115,6 +122,7 @@ public:
         if (&m != model_ || m.n != n_ || m.n_springs() != n_springs_) setup(m, s);
         ws.reserve(m, 2);
         planes_ = plane_constraints_ && !m.planes.empty() ? &m.planes : nullptr;  // read each step: live edits
+        if (planes_ && surface_.size() != planes_->size()) contact_surfaces(s);
         StepStats st;
         st.h = h;
         st.force_evals = 0;
@@ -219,8 +227,8 @@ private:
         cjn_.assign(m.n, 0.0);
         cjt_.assign(3 * m.n, 0.0);
         cjv_.assign(m.n, 0.0);
-        cpushed_.assign(m.n, 0);
         cplane_.assign(m.n, -1);
+        surface_.clear();
         x0_.assign(3 * m.n, 0.0);
         cache_ok_ = false;
     }
@@ -353,7 +361,7 @@ private:
         }
         bool touched = false;
         if (planes_) {
-            st.solver_iterations += rattle_contacts(x, v, h);
+            st.solver_iterations += rattle_contacts(x, v);
             for (std::size_t i = 0; i < m.n_free && !touched; ++i) touched = cplane_[i] >= 0;
             contact_seen_ = contact_seen_ || touched;
         }
@@ -386,7 +394,24 @@ private:
         return e;
     }
 
-    /// Free particle i's distance above its nearest plane's contact surface, d - reach [m]
+    /// Each plane's contact surface d = c: its reach, or the lowest distance of a free particle
+    /// now when that is less (a body that starts resting inside the contact layer, as the penalty
+    /// force holds it, stays where it is instead of being thrown out in one step).
+    void contact_surfaces(const State& s) {
+        surface_.assign(planes_->size(), 0.0);
+        for (std::size_t p = 0; p < planes_->size(); ++p) {
+            const Plane& pl = (*planes_)[p];
+            double c = pl.reach;
+            for (std::size_t i = 0; i < soft_.n_free; ++i) {
+                const double* xi = &s.x[3 * i];
+                c = std::min(c, pl.normal[0] * (xi[0] - pl.point[0]) + pl.normal[1] * (xi[1] - pl.point[1]) +
+                                    pl.normal[2] * (xi[2] - pl.point[2]));
+            }
+            surface_[p] = c;
+        }
+    }
+
+    /// Free particle i's distance above its nearest plane's contact surface, d - c [m]
     /// (negative: inside), and that plane in `plane`.
     double gap_of(const double* x, std::size_t i, int& plane) const {
         double best = std::numeric_limits<double>::infinity();
@@ -395,7 +420,7 @@ private:
         for (std::size_t p = 0; p < planes_->size(); ++p) {
             const Plane& pl = (*planes_)[p];
             const double d = pl.normal[0] * (xi[0] - pl.point[0]) + pl.normal[1] * (xi[1] - pl.point[1]) +
-                             pl.normal[2] * (xi[2] - pl.point[2]) - pl.reach;
+                             pl.normal[2] * (xi[2] - pl.point[2]) - surface_[p];
             if (d < best) best = d, plane = int(p);
         }
         return best;
@@ -496,19 +521,18 @@ private:
     /// tangential velocity; its friction impulse of the substep becomes cjt + j while that is
     /// within mu times its normal impulse (it sticks), else the cap against its sliding velocity.
     /// v changes by what was added / m. True when that is more than `vtol`.
-    bool add_friction(std::size_t i, const double* j, double vtol, double* v, double h) {
+    bool add_friction(std::size_t i, const double* j, double vtol, double* v) {
         const Plane& pl = (*planes_)[std::size_t(cplane_[i])];
         double jt[3], jj = 0;
         for (int q = 0; q < 3; ++q) {
             jt[q] = cjt_[3 * i + q] + j[q];
             jj += jt[q] * jt[q];
         }
-        const double cap = pl.friction * std::max(0.0, cjn_[i]), len = std::sqrt(jj);
-        // Sliding: the cap against the particle's sliding velocity (-j / m), with it in a backward
-        // substep (see friction_dense()).
+        const double cap = pl.friction * cjn_[i], len = std::sqrt(jj);
+        // Sliding: the cap against the particle's sliding velocity (-j / m).
         if (len > cap) {
             const double jl = std::sqrt(j[0] * j[0] + j[1] * j[1] + j[2] * j[2]);
-            for (int q = 0; q < 3; ++q) jt[q] = jl > 0 ? (h < 0 ? -1.0 : 1.0) * cap * j[q] / jl : 0.0;
+            for (int q = 0; q < 3; ++q) jt[q] = jl > 0 ? cap * j[q] / jl : 0.0;
         }
         double dv2 = 0;
         for (int q = 0; q < 3; ++q) {
@@ -524,7 +548,7 @@ private:
     /// particle with friction, solved with the body's response (two tangent rows per contact),
     /// each contact's total then clamped to its Coulomb cap. True when some velocity changed by
     /// more than `vtol`.
-    bool friction_dense(double* v, double vtol, double h) {
+    bool friction_dense(double* v, double vtol) {
         cidx_.clear();
         cpl_.clear();
         cneed_.clear();
@@ -571,7 +595,7 @@ private:
                 jt[q] = cjt_[3 * i + q] + cmu_[r] * cdir_[3 * r + q] + cmu_[r + 1] * cdir_[3 * (r + 1) + q];
                 jj += jt[q] * jt[q];
             }
-            const double cap = pl.friction * std::max(0.0, cjn_[i]);
+            const double cap = pl.friction * cjn_[i];
             if (std::sqrt(jj) <= cap) {
                 for (std::size_t rr = r; rr < r + 2; ++rr)
                     for (std::size_t e2 = 0; e2 < len; ++e2) delta_[e2] += cmu_[rr] * resp_[rr * len + e2];
@@ -584,11 +608,8 @@ private:
             const double vl = std::sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
             if (!(vl > 0)) continue;
             double d[3], dl = 0;
-            // Against the sliding velocity; with it in a backward substep (rattle4's middle one),
-            // so that the three substeps' friction adds up to mu times the step's normal impulse.
-            const double sign = h < 0 ? 1.0 : -1.0;
             for (int q = 0; q < 3; ++q) {
-                const double target = sign * cap * vt[q] / vl;
+                const double target = -cap * vt[q] / vl;
                 d[q] = target - cjt_[3 * i + q];
                 dl += d[q] * d[q];
                 cjt_[3 * i + q] = target;
@@ -665,7 +686,7 @@ private:
     /// takes at most mu times the normal impulse of the substep from the tangential velocity, then
     /// the distance projection shares it with the body; repeated until nothing changes by more than
     /// the velocity tolerance. Returns iterations.
-    int rattle_contacts(const double* x, double* v, double h) {
+    int rattle_contacts(const double* x, double* v) {
         const double ctol = tol_ * len_scale_;
         ckeep_.clear();
         for (std::size_t i = 0; i < soft_.n_free; ++i) {
@@ -675,10 +696,7 @@ private:
             if (cplane_[i] >= 0) ckeep_.push_back(std::uint32_t(i));
         }
         if (ckeep_.empty()) return 0;
-        for (std::uint32_t i : ckeep_) {
-            cjv_[i] = 0;
-            cpushed_[i] = cjn_[i] > 0;
-        }
+        for (std::uint32_t i : ckeep_) cjv_[i] = 0;
         const double vtol = tol_ * max_speed(v);
         int iters = 0;
         for (int it = 1; it <= max_iter_; ++it) {
@@ -694,17 +712,7 @@ private:
                 if (!std::isfinite(vn)) fail("RATTLE", it, "the state is not finite");
                 // The dense solver takes every contact (a contact may give back its impulse of
                 // this projection); the sparse one only the approaching ones.
-                if (h < 0) {
-                    // A backward substep (rattle4's middle one): the contacts pushed in its
-                    // position projection hold v . n = 0 both ways, its time reverse of an impact
-                    // (without, it would leave them lifting off at h g / 2).
-                    if (!(cpushed_[i] && std::fabs(vn) > vtol)) continue;
-                    cidx_.push_back(i);
-                    cpl_.push_back(cplane_[i]);
-                    cneed_.push_back(-vn);
-                    for (int q = 0; q < 3; ++q) cdir_.push_back(nu[q]);
-                    moved = true;
-                } else if (dense_ || vn < -vtol) {
+                if (dense_ || vn < -vtol) {
                     cidx_.push_back(i);
                     cpl_.push_back(cplane_[i]);
                     cneed_.push_back(-vn);
@@ -713,21 +721,7 @@ private:
                     if (vn < -vtol || (vn > vtol && cjv_[i] > 0)) moved = true;
                 }
             }
-            if (moved && h < 0) {
-                if (dense_) {
-                    solve_contacts(false);
-                    for (std::size_t e = 0; e < 3 * soft_.n_free; ++e) v[e] += delta_[e];
-                    // Backward in time the holding impulse points into the plane: -mu is its push.
-                    for (std::size_t j = 0; j < cidx_.size(); ++j) cjn_[cidx_[j]] -= cmu_[j];
-                } else {
-                    for (std::size_t j = 0; j < cidx_.size(); ++j) {
-                        const std::size_t i = cidx_[j];
-                        const Vec3& nu = (*planes_)[std::size_t(cpl_[j])].normal;
-                        for (int q = 0; q < 3; ++q) v[3 * i + q] += cneed_[j] * nu[q];
-                        cjn_[i] -= soft_.mass[i] * cneed_[j];
-                    }
-                }
-            } else if (moved) {
+            if (moved) {
                 if (dense_) {
                     solve_contacts(true, &cbase_);
                     for (std::size_t e = 0; e < 3 * soft_.n_free; ++e) v[e] += delta_[e];
@@ -750,7 +744,7 @@ private:
                     const Plane& pl = (*planes_)[std::size_t(cplane_[i])];
                     double* jt = &cjt_[3 * i];
                     const double len = std::sqrt(jt[0] * jt[0] + jt[1] * jt[1] + jt[2] * jt[2]);
-                    const double cap = pl.friction * std::max(0.0, cjn_[i]);
+                    const double cap = pl.friction * cjn_[i];
                     if (!(len > cap)) continue;
                     const double u[3] = {jt[0] / len, jt[1] / len, jt[2] / len};
                     resp_.resize(3 * n_);
@@ -760,11 +754,12 @@ private:
                     if ((len - cap) * soft_.inv_mass[i] > vtol) moved = true;
                 }
             }
-            // Friction for at most kFrictionPasses passes: a sliding contact's impulse turns towards
-            // its final direction only geometrically, within the cap (it never exceeds it).
+            // Friction for at most kFrictionPasses passes (the sparse solver's sticking contacts
+            // converge only geometrically; the impulses stay within their caps whenever it stops).
             if (it > kFrictionPasses) {
+                // no more friction: the normal velocities finish converging
             } else if (dense_) {
-                if (friction_dense(v, vtol, h)) moved = true;
+                if (friction_dense(v, vtol)) moved = true;
             } else {
                 for (std::uint32_t i : ckeep_) {
                     const Plane& pl = (*planes_)[std::size_t(cplane_[i])];
@@ -773,7 +768,7 @@ private:
                     const double vn = pl.normal[0] * vi[0] + pl.normal[1] * vi[1] + pl.normal[2] * vi[2];
                     double dv[3];
                     for (int q = 0; q < 3; ++q) dv[q] = -soft_.mass[i] * (vi[q] - vn * pl.normal[q]);
-                    if (add_friction(i, dv, vtol, v, h)) moved = true;
+                    if (add_friction(i, dv, vtol, v)) moved = true;
                 }
             }
             if (!moved) return iters;
@@ -1068,8 +1063,8 @@ private:
     std::vector<Constraint> cons_;
     std::vector<std::uint32_t> all_, act_;  // every constraint; the ones the dense solver works on
     bool independent_ = false;              // act_ is an independent subset of all_
-    static constexpr std::size_t kDenseMax = 512;
-    static constexpr int kFrictionPasses = 400;  // friction passes per velocity projection  // the dense normal equations up to this many constraints
+    static constexpr std::size_t kDenseMax = 512;  // the dense normal equations up to this many constraints
+    static constexpr int kFrictionPasses = 400;    // friction passes per velocity projection, at most
     bool dense_ = false, factored_ = false;
     std::vector<std::uint32_t> touch_offsets_;                // per particle, into touch_ (n + 1)
     std::vector<std::pair<std::uint32_t, double>> touch_;     // (constraint, signed inverse mass)
@@ -1088,6 +1083,7 @@ private:
     // Planes as constraints: the model's planes this step (null: none, or penalty planes).
     const std::vector<Plane>* planes_ = nullptr;
     double len_scale_ = 1;                 // the largest constraint length [m]: the contact tolerance's scale
+    std::vector<double> surface_;          // per plane: its contact surface d = c [m] (contact_surfaces())
     std::vector<double> cjn_, cjt_;        // per particle: normal impulse [N s], friction impulse (3) of the substep
     std::vector<int> cplane_;              // per particle: the plane it touches in this substep, or -1
     std::vector<std::uint32_t> cidx_, ckeep_;  // the contacts being solved; the particles in contact
@@ -1098,7 +1094,6 @@ private:
     std::vector<double> resp_, delta_;     // the body's response per contact (3n each); their sum
     State trial_;                          // rattle4: the state before a step that may meet a contact
     bool contact_seen_ = false;            // a substep of this step had a plane contact
-    std::vector<std::uint8_t> cpushed_;    // per particle: pushed in this substep's position projection
     std::vector<double> fresp_;            // one sliding contact's response (3n)
 };
 

@@ -327,3 +327,20 @@ TEST_CASE("hooke info --accuracy T --measure observable: the dial's choice for t
     CHECK(both.code == 2);
     CHECK(both.err.find("--horizon: not with --measure observable") != std::string::npos);
 }
+
+TEST_CASE("hooke run lesson 05 --integrator rattle --dt 1e-3: lands on the floor and rests; hooke info names the plane model") {
+    // 3 s: the fall (0.5 s) and the impacts; then the body rests on a face, its kinetic energy
+    // below the one step's gravity velocity, M (g h)^2 / 2 = 4.8e-5 J for M = 1 kg.
+    const Result r = run("run " + lesson("05-irregular-object") + " --integrator rattle --dt 1e-3 --duration 3 --every 1");
+    REQUIRE(r.code == 0);
+    const std::string last = r.out.substr(r.out.rfind('\n', r.out.size() - 2) + 1);
+    const double kinetic = std::stod(last.substr(last.find(',') + 1));
+    CHECK(kinetic <= 0.5 * (9.81e-3) * (9.81e-3));
+    const Result i = run("info " + lesson("05-irregular-object"));
+    REQUIRE(i.code == 0);
+    CHECK(i.out.find("planes         rattle, rattle4: inequality constraints") != std::string::npos);
+    CHECK(i.out.find("its planes are inequality constraints") != std::string::npos);
+    const Result j = run("info " + lesson("05-irregular-object") + " --json");
+    REQUIRE(j.code == 0);
+    CHECK(nlohmann::json::parse(j.out)["constraints"]["planes"] == "constraint");
+}
