@@ -6,7 +6,7 @@ foreach(src ${HOOKE_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(bench_${name} ${src})
   target_link_libraries(bench_${name} PRIVATE hooke_core)
-  target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/core)
+  target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/core ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(bench_${name} PRIVATE ${HOOKE_WARNINGS})
 endforeach()
 

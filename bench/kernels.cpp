@@ -20,33 +20,17 @@
 #include "hooke/generators.hpp"
 #include "hooke/simulation.hpp"
 #include "peers/plain_top.hpp"
+#include "timing.hpp"
 
 using namespace hooke;
-using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double now_s() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
+using bench::now_s;
 
 /// Seconds per call of fn: the fastest batch of calls (each batch about 50 us) seen during `slice`
-/// seconds. On a loaded machine most batches are interrupted by other processes; the fastest one
-/// ran undisturbed, so the minimum is the machine's own speed.
-double time_per_call(const std::function<void()>& fn, double slice) {
-    fn();
-    double t0 = now_s();
-    fn();
-    const double one = std::max(1e-9, now_s() - t0);
-    const std::size_t batch = std::max<std::size_t>(1, std::size_t(50e-6 / one));
-    double best = 1e30;
-    const double start = now_s();
-    slice = std::max(slice, 40 * one);  // large models: enough calls for one to run undisturbed
-    do {
-        t0 = now_s();
-        for (std::size_t i = 0; i < batch; ++i) fn();
-        best = std::min(best, (now_s() - t0) / double(batch));
-    } while (now_s() - start < slice);
-    return best;
-}
+/// seconds, and at least 40 calls' time (bench/timing.hpp).
+double time_per_call(const std::function<void()>& fn, double slice) { return bench::time_per_call(fn, slice, 50e-6, 40); }
 
 struct Variant {
     std::string name;

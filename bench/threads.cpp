@@ -23,38 +23,16 @@
 #include "hooke/compute.hpp"
 #include "hooke/generators.hpp"
 #include "hooke/simulation.hpp"
+#include "timing.hpp"
 
 using namespace hooke;
-using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double now_s() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
+using bench::now_s;
 
 /// Seconds per call: the fastest batch (each about 200 us or one call) seen during `slice` seconds.
-double time_per_call(const std::function<void()>& fn, double slice) {
-    fn();
-    double t0 = now_s();
-    fn();
-    const double one = std::max(1e-9, now_s() - t0);
-    const std::size_t batch = std::max<std::size_t>(1, std::size_t(200e-6 / one));
-    double best = 1e30;
-    const double start = now_s();
-    slice = std::max(slice, 30 * one);
-    do {
-        t0 = now_s();
-        for (std::size_t i = 0; i < batch; ++i) fn();
-        best = std::min(best, (now_s() - t0) / double(batch));
-    } while (now_s() - start < slice);
-    return best;
-}
-
-std::string loadavg() {
-    std::ifstream in("/proc/loadavg");
-    std::string a, b, c;
-    in >> a >> b >> c;
-    return a.empty() ? "unknown" : a + " " + b + " " + c;
-}
+double time_per_call(const std::function<void()>& fn, double slice) { return bench::time_per_call(fn, slice, 200e-6, 30); }
 
 struct Lattice {
     Model model;
@@ -126,7 +104,7 @@ int main(int argc, char** argv) {
 
     std::printf("## Threads: ns per spring of the acceleration forces, 1 and 2 threads (best of %d interleaved rounds)\n\n",
                 rounds);
-    std::printf("Load average before: %s (%u hardware threads).\n\n", loadavg().c_str(),
+    std::printf("Load average before: %s (%u hardware threads).\n\n", bench::loadavg().c_str(),
                 std::thread::hardware_concurrency());
     {
         detail::WorkerPool pool;
@@ -156,6 +134,6 @@ int main(int argc, char** argv) {
     }
     set_threads(0);
     set_parallel_threshold(20000);
-    std::printf("\nLoad average after: %s.\n", loadavg().c_str());
+    std::printf("\nLoad average after: %s.\n", bench::loadavg().c_str());
     return 0;
 }
