@@ -289,6 +289,29 @@ double load_frequency(const Model& m, const State& s, const std::vector<std::uin
 }
 
 
+/// The free particles as one body: their mass [kg], centre of mass [m] and smallest principal
+/// moment of inertia about it [kg m^2].
+struct FreeBody {
+    double mass = 0;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    double i_min = 0;
+};
+FreeBody free_body(const Model& m, const State& s) {
+    FreeBody b;
+    for (std::size_t p = 0; p < m.n_free; ++p) {
+        b.mass += m.mass[p];
+        b.c += m.mass[p] * Eigen::Vector3d(s.x[3 * p], s.x[3 * p + 1], s.x[3 * p + 2]);
+    }
+    b.c /= b.mass;
+    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+    for (std::size_t p = 0; p < m.n_free; ++p) {
+        const Eigen::Vector3d r = Eigen::Vector3d(s.x[3 * p], s.x[3 * p + 1], s.x[3 * p + 2]) - b.c;
+        inertia += m.mass[p] * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+    }
+    b.i_min = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly).eigenvalues()(0);
+    return b;
+}
+
 /// The rotation a pinned body can gain by falling: a rigid body on a pivot, its free mass M with
 /// centre d from the pivot, has omega^2 <= omega_b^2 + 4 M g d / I (energy: the centre falls by at
 /// most 2 d), and M g d / I <= g min(1 / d, 1 / (2 r_g)) (I = I_c + M d^2 >= M d^2, and >= 2 M d r_g
@@ -297,21 +320,9 @@ double load_frequency(const Model& m, const State& s, const std::vector<std::uin
 double fall_rate(const Model& m, const State& s) {
     const double g = std::sqrt(m.gravity[0] * m.gravity[0] + m.gravity[1] * m.gravity[1] + m.gravity[2] * m.gravity[2]);
     if (m.pivot < 0 || !(g > 0) || m.n_free == 0) return 0;
-    double mass = 0;
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (std::size_t p = 0; p < m.n_free; ++p) {
-        mass += m.mass[p];
-        c += m.mass[p] * Eigen::Vector3d(s.x[3 * p], s.x[3 * p + 1], s.x[3 * p + 2]);
-    }
-    c /= mass;
+    const auto [mass, c, i_min] = free_body(m, s);
     const std::size_t q = std::size_t(m.pivot);
     const double d = (c - Eigen::Vector3d(s.x[3 * q], s.x[3 * q + 1], s.x[3 * q + 2])).norm();
-    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
-    for (std::size_t p = 0; p < m.n_free; ++p) {
-        const Eigen::Vector3d r = Eigen::Vector3d(s.x[3 * p], s.x[3 * p + 1], s.x[3 * p + 2]) - c;
-        inertia += m.mass[p] * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
-    }
-    const double i_min = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly).eigenvalues()(0);
     double inv = d > 0 ? 1 / d : std::numeric_limits<double>::infinity();
     if (i_min > 0) inv = std::min(inv, 1 / (2 * std::sqrt(i_min / mass)));
     return std::isfinite(inv) ? std::sqrt(g * inv) : 0.0;
@@ -323,19 +334,7 @@ double fall_rate(const Model& m, const State& s) {
 /// r_g^2 = the smallest principal I_c / M of the free particles [rad/s].
 double impact_rate(const Model& m, const State& s, double u) {
     if (!(u > 0) || m.n_free == 0) return 0;
-    double mass = 0;
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (std::size_t p = 0; p < m.n_free; ++p) {
-        mass += m.mass[p];
-        c += m.mass[p] * Eigen::Vector3d(s.x[3 * p], s.x[3 * p + 1], s.x[3 * p + 2]);
-    }
-    c /= mass;
-    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
-    for (std::size_t p = 0; p < m.n_free; ++p) {
-        const Eigen::Vector3d r = Eigen::Vector3d(s.x[3 * p], s.x[3 * p + 1], s.x[3 * p + 2]) - c;
-        inertia += m.mass[p] * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
-    }
-    const double i_min = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly).eigenvalues()(0);
+    const auto [mass, c, i_min] = free_body(m, s);
     return i_min > 0 ? u / (2 * std::sqrt(i_min / mass)) : 0.0;
 }
 
