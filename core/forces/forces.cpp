@@ -513,21 +513,20 @@ double forces_impl(const Model& m, const double* x, const double* v, double h, d
     return power;
 }
 
-/// Spring forces through a rows kernel (forces/kernels.hpp): rows zeroed, summed, then copied into
-/// f (3 n). The rows live in a per-thread buffer, 32-byte aligned, grown once per model size.
-double spring_forces_rows(const Model& m, detail::RowsKernel rows, const double* x, const double* v, double* f) {
-    struct alignas(32) Row {
-        double c[4];
-    };
+/// Spring forces through a rows kernel (forces/kernels.hpp): positions (and velocities where damped)
+/// copied into rows, force rows zeroed, summed, then copied into f (3 n). The rows live in
+/// per-thread buffers, 32-byte aligned, grown once per model size.
+double spring_forces_rows(const Model& m, detail::RowsKernel rows, bool damping, const double* x, const double* v,
+                          double* f) {
     if (m.n == 0) return 0;
-    thread_local std::vector<Row> buffer;
-    if (buffer.size() < m.n) buffer.resize(m.n);
-    double* f4 = buffer.data()->c;
-    std::fill(f4, f4 + 4 * m.n, 0.0);
+    thread_local detail::RowBuffer fb, xb, vb;
+    double* f4 = fb.zeroed(m.n);
+    const double* x4 = xb.copy(m.n, x);
+    const double* v4 = damping ? vb.copy(m.n, v) : nullptr;
     const detail::SpringArrays S = spring_arrays(m);
     double power = 0;
     for (std::size_t b0 = 0; b0 < m.n_springs(); b0 += kPowerBlock)
-        power += rows(springs_from(S, b0), std::min(kPowerBlock, m.n_springs() - b0), x, v, f4);
+        power += rows(springs_from(S, b0), std::min(kPowerBlock, m.n_springs() - b0), x4, v4, f4);
     for (std::size_t p = 0; p < m.n; ++p) {
         f[3 * p] = f4[4 * p];
         f[3 * p + 1] = f4[4 * p + 1];
@@ -544,7 +543,7 @@ double accel_forces_impl(const detail::ForcePlan& P, const double* x, const doub
                                                     : spring_forces_parallel(m, P.threads, P.path, x, v, f, power));
     if (!threaded) {
         if (P.rows) {
-            power = spring_forces_rows(m, P.rows, x, v, f);
+            power = spring_forces_rows(m, P.rows, Damping, x, v, f);
         } else {
             std::fill(f, f + 3 * m.n, 0.0);
             power = P.kernel ? spring_forces_runs<Damping>(m, P.kernel, x, v, f)

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace hooke::detail {
 
@@ -77,15 +78,49 @@ inline void springs_scalar_tail(const SpringArrays& S, const double* x, const do
     springs_scalar<Damping>(S, x, v, s, s1, tail);
 }
 
-/// A kernel fused with its scatter: springs [0, ns) computed in lanes and added at once, in spring
-/// order, into rows f4 (4 doubles per particle: x, y, z and a lane that holds no force; zeroed
-/// by the caller), the reference's additions per component. Returns the dashpot power (summed in
-/// spring order).
-using RowsKernel = double (*)(const SpringArrays&, std::size_t ns, const double* x, const double* v, double* f4);
+/// Rows of 4 doubles per particle (x, y, z and a lane that is 0), 32-byte aligned: the layout the
+/// rows kernels read positions and velocities in and write forces to. A buffer grows once per model
+/// size and is reused.
+class RowBuffer {
+public:
+    /// n zero rows.
+    double* zeroed(std::size_t n) {
+        double* r = grow(n);
+        for (std::size_t i = 0; i < 4 * n; ++i) r[i] = 0.0;
+        return r;
+    }
+    /// The 3-vectors p[3 i .. 3 i + 2] of n particles as rows (p_x, p_y, p_z, 0).
+    const double* copy(std::size_t n, const double* p) {
+        double* r = grow(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            r[4 * i] = p[3 * i];
+            r[4 * i + 1] = p[3 * i + 1];
+            r[4 * i + 2] = p[3 * i + 2];
+            r[4 * i + 3] = 0.0;
+        }
+        return r;
+    }
+
+private:
+    struct alignas(32) Row {
+        double c[4];
+    };
+    double* grow(std::size_t n) {
+        if (rows_.size() < n) rows_.resize(n);
+        return rows_.data()->c;
+    }
+    std::vector<Row> rows_;
+};
+
+/// A kernel fused with its scatter: springs [0, ns) computed in lanes from the position rows x4
+/// and (damped) velocity rows v4 (RowBuffer::copy), and added at once, in spring order, into rows
+/// f4 (zeroed by the caller), the reference's additions per component. Returns the dashpot power
+/// (summed in spring order).
+using RowsKernel = double (*)(const SpringArrays&, std::size_t ns, const double* x4, const double* v4, double* f4);
 
 /// The damped rows kernel that writes the dashpot power (c rv) rv of spring k to pw[k] instead of
 /// summing it (the threaded evaluation sums the springs of all threads in spring order).
-using RowsPwKernel = void (*)(const SpringArrays&, std::size_t ns, const double* x, const double* v, double* f4,
+using RowsPwKernel = void (*)(const SpringArrays&, std::size_t ns, const double* x4, const double* v4, double* f4,
                               double* pw);
 
 /// Kernels of the SIMD paths (nullptr where the path is not compiled in).

@@ -3,6 +3,8 @@
 // is the scalar reference's, operation for operation (see kernels.hpp).
 #include "forces/kernels.hpp"
 
+#include <cmath>
+
 #if defined(__x86_64__) || defined(_M_X64)
 #include <immintrin.h>
 
@@ -111,11 +113,26 @@ __attribute__((target("avx2"))) void springs_avx2(const SpringArrays& S, const d
     springs_scalar_tail<Damping>(S, x, v, s0, s, s1, o);
 }
 
-/// Adds spring s's row r at end a and subtracts it at end b of the rows f4; `acc` holds the row of
-/// particle row `cur` (4 x its index) while consecutive springs share end a.
-__attribute__((target("avx2"))) inline void add_row(const SpringArrays& S, double* f4, std::size_t s, __m256d r,
+/// p4[4 b_l] - p4[4 a_l] for the 3 components of 4 springs l, from rows of 4 doubles per particle
+/// (x, y, z, 0): one 256-bit subtraction per spring (the same IEEE subtractions as the scalar loop,
+/// plus one on the zero lane), then a 4 x 3 transpose into component vectors.
+__attribute__((target("avx2"))) inline void diff4_rows(const double* p4, const std::size_t* a, const std::size_t* b,
+                                                       __m256d& dx, __m256d& dy, __m256d& dz) {
+    const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(p4 + b[0]), _mm256_load_pd(p4 + a[0]));  // x0 y0 z0 0
+    const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(p4 + b[1]), _mm256_load_pd(p4 + a[1]));
+    const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(p4 + b[2]), _mm256_load_pd(p4 + a[2]));
+    const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(p4 + b[3]), _mm256_load_pd(p4 + a[3]));
+    const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);  // x0 x1 z0 z1 | y0 y1 0 0
+    const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);  // x2 x3 z2 z3 | y2 y3 0 0
+    dx = _mm256_permute2f128_pd(t0, t2, 0x20);
+    dy = _mm256_permute2f128_pd(t1, t3, 0x20);
+    dz = _mm256_permute2f128_pd(t0, t2, 0x31);
+}
+
+/// Adds row r at row i (end a) and subtracts it at row j (end b) of the rows f4; `acc` holds the
+/// row `cur` (an offset into f4) while consecutive springs share end a.
+__attribute__((target("avx2"))) inline void add_row(double* __restrict f4, std::size_t i, std::size_t j, __m256d r,
                                                     std::size_t& cur, __m256d& acc) {
-    const std::size_t i = 4 * std::size_t(S.a[s]), j = 4 * std::size_t(S.b[s]);
     if (i != cur) {
         if (cur != std::size_t(-1)) _mm256_store_pd(f4 + cur, acc);
         cur = i;
@@ -126,79 +143,104 @@ __attribute__((target("avx2"))) inline void add_row(const SpringArrays& S, doubl
     else _mm256_store_pd(f4 + j, _mm256_sub_pd(_mm256_load_pd(f4 + j), r));
 }
 
-/// springs_avx2's lanes, then each block of 4 springs transposed into 4 rows (fx, fy, fz, 0) and
-/// added at once into the particle rows f4 in spring order: a particle's x, y and z travel in one
-/// register. While consecutive springs share end a, that particle's row stays in a register.
-/// With StorePw the dashpot power of spring k goes to pw_out[k] instead of into the returned sum.
+/// The reference arithmetic of spring s (springs_scalar's operations, in its order) on rows of 4
+/// doubles per particle; returns its row (fx, fy, fz, 0) and writes its dashpot power to pw.
+template <bool Damping>
+__attribute__((target("avx2"))) inline __m256d spring_row_scalar(const SpringArrays& S, std::size_t s,
+                                                                 const double* x4, const double* v4, double& pw) {
+    const std::size_t i = 4 * std::size_t(S.a[s]), j = 4 * std::size_t(S.b[s]);
+    const double ux = x4[j] - x4[i], uy = x4[j + 1] - x4[i + 1], uz = x4[j + 2] - x4[i + 2];
+    const double len = std::sqrt(ux * ux + uy * uy + uz * uz);
+    const double inv = 1.0 / len;
+    double mag = S.k[s] * (len - S.rest[s]);
+    if constexpr (Damping) {
+        const double rv = ((v4[j] - v4[i]) * ux + (v4[j + 1] - v4[i + 1]) * uy + (v4[j + 2] - v4[i + 2]) * uz) * inv;
+        const double cr = S.c[s] * rv;
+        mag += cr;
+        pw = cr * rv;
+    }
+    (void)v4, (void)pw;
+    const double s_inv = mag * inv;
+    return _mm256_set_pd(0.0, s_inv * uz, s_inv * uy, s_inv * ux);
+}
+
+/// The 4-lane spring arithmetic on rows x4, v4 (4 doubles per particle: x, y, z, 0), then each block
+/// of 4 springs transposed into 4 rows (fx, fy, fz, 0) and added at once into the particle rows f4
+/// in spring order: a particle's x, y and z travel in one register. While consecutive springs share
+/// end a, that particle's row stays in a register. With StorePw the dashpot power of spring k goes
+/// to pw_out[k] instead of into the returned sum.
 template <bool Damping, bool StorePw>
-__attribute__((target("avx2"))) double rows_avx2_impl(const SpringArrays& S, std::size_t ns, const double* x,
-                                                      const double* v, double* f4, double* pw_out) {
+__attribute__((target("avx2"))) double rows_avx2_impl(const SpringArrays& S, std::size_t ns, const double* x4,
+                                                      const double* v4, double* __restrict f4, double* pw_out) {
     const __m256d one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
+    const std::uint32_t* __restrict sa = S.a;
+    const std::uint32_t* __restrict sb = S.b;
+    const double* __restrict sk = S.k;
+    const double* __restrict sc = S.c;
+    const double* __restrict sr = S.rest;
     std::size_t cur = std::size_t(-1);
     __m256d acc = zero;
     double power = 0;
     std::size_t s = 0;
     for (; s + 4 <= ns; s += 4) {
-        const std::size_t i0 = 3 * std::size_t(S.a[s]), i1 = 3 * std::size_t(S.a[s + 1]);
-        const std::size_t i2 = 3 * std::size_t(S.a[s + 2]), i3 = 3 * std::size_t(S.a[s + 3]);
-        const std::size_t j0 = 3 * std::size_t(S.b[s]), j1 = 3 * std::size_t(S.b[s + 1]);
-        const std::size_t j2 = 3 * std::size_t(S.b[s + 2]), j3 = 3 * std::size_t(S.b[s + 3]);
+        const std::size_t a[4] = {4 * std::size_t(sa[s]), 4 * std::size_t(sa[s + 1]), 4 * std::size_t(sa[s + 2]),
+                                  4 * std::size_t(sa[s + 3])};
+        const std::size_t b[4] = {4 * std::size_t(sb[s]), 4 * std::size_t(sb[s + 1]), 4 * std::size_t(sb[s + 2]),
+                                  4 * std::size_t(sb[s + 3])};
         __m256d ux, uy, uz;
-        diff4(x, i0, i1, i2, i3, j0, j1, j2, j3, ux, uy, uz);
+        diff4_rows(x4, a, b, ux, uy, uz);
         const __m256d len = _mm256_sqrt_pd(
             _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ux, ux), _mm256_mul_pd(uy, uy)), _mm256_mul_pd(uz, uz)));
         const __m256d inv = _mm256_div_pd(one, len);
-        __m256d mag = _mm256_mul_pd(_mm256_loadu_pd(S.k + s), _mm256_sub_pd(len, _mm256_loadu_pd(S.rest + s)));
+        __m256d mag = _mm256_mul_pd(_mm256_loadu_pd(sk + s), _mm256_sub_pd(len, _mm256_loadu_pd(sr + s)));
         if constexpr (Damping) {
             __m256d wx, wy, wz;
-            diff4(v, i0, i1, i2, i3, j0, j1, j2, j3, wx, wy, wz);
+            diff4_rows(v4, a, b, wx, wy, wz);
             const __m256d rv = _mm256_mul_pd(
                 _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, ux), _mm256_mul_pd(wy, uy)), _mm256_mul_pd(wz, uz)),
                 inv);
-            const __m256d cr = _mm256_mul_pd(_mm256_loadu_pd(S.c + s), rv);
+            const __m256d cr = _mm256_mul_pd(_mm256_loadu_pd(sc + s), rv);
             mag = _mm256_add_pd(mag, cr);
             if constexpr (StorePw) {
                 _mm256_storeu_pd(pw_out + s, _mm256_mul_pd(cr, rv));
             } else {
-                alignas(32) double pw[4];
-                _mm256_store_pd(pw, _mm256_mul_pd(cr, rv));
-                power += pw[0];
-                power += pw[1];
-                power += pw[2];
-                power += pw[3];
+                const __m256d p = _mm256_mul_pd(cr, rv);
+                const __m128d lo = _mm256_castpd256_pd128(p), hi = _mm256_extractf128_pd(p, 1);
+                power += _mm_cvtsd_f64(lo);
+                power += _mm_cvtsd_f64(_mm_unpackhi_pd(lo, lo));
+                power += _mm_cvtsd_f64(hi);
+                power += _mm_cvtsd_f64(_mm_unpackhi_pd(hi, hi));
             }
         }
         const __m256d si = _mm256_mul_pd(mag, inv);
         const __m256d fx = _mm256_mul_pd(si, ux), fy = _mm256_mul_pd(si, uy), fz = _mm256_mul_pd(si, uz);
         const __m256d t0 = _mm256_unpacklo_pd(fx, fy), t1 = _mm256_unpackhi_pd(fx, fy);      // x0 y0 x2 y2 | x1 y1 x3 y3
         const __m256d t2 = _mm256_unpacklo_pd(fz, zero), t3 = _mm256_unpackhi_pd(fz, zero);  // z0 0 z2 0 | z1 0 z3 0
-        add_row(S, f4, s, _mm256_permute2f128_pd(t0, t2, 0x20), cur, acc);
-        add_row(S, f4, s + 1, _mm256_permute2f128_pd(t1, t3, 0x20), cur, acc);
-        add_row(S, f4, s + 2, _mm256_permute2f128_pd(t0, t2, 0x31), cur, acc);
-        add_row(S, f4, s + 3, _mm256_permute2f128_pd(t1, t3, 0x31), cur, acc);
+        add_row(f4, a[0], b[0], _mm256_permute2f128_pd(t0, t2, 0x20), cur, acc);
+        add_row(f4, a[1], b[1], _mm256_permute2f128_pd(t1, t3, 0x20), cur, acc);
+        add_row(f4, a[2], b[2], _mm256_permute2f128_pd(t0, t2, 0x31), cur, acc);
+        add_row(f4, a[3], b[3], _mm256_permute2f128_pd(t1, t3, 0x31), cur, acc);
     }
-    if (s < ns) {  // the last 1 to 3 springs: the scalar reference, then the same scatter
-        double fx[4], fy[4], fz[4], pw[4];
-        springs_scalar<Damping>(S, x, v, s, ns, {fx, fy, fz, pw});
-        for (std::size_t k = 0; s + k < ns; ++k) {
-            if constexpr (Damping && StorePw) pw_out[s + k] = pw[k];
-            else if constexpr (Damping) power += pw[k];
-            add_row(S, f4, s + k, _mm256_set_pd(0.0, fz[k], fy[k], fx[k]), cur, acc);
-        }
+    for (; s < ns; ++s) {  // the last 1 to 3 springs: the scalar reference, then the same scatter
+        double pw = 0;
+        const __m256d r = spring_row_scalar<Damping>(S, s, x4, v4, pw);
+        if constexpr (Damping && StorePw) pw_out[s] = pw;
+        else if constexpr (Damping) power += pw;
+        add_row(f4, 4 * std::size_t(sa[s]), 4 * std::size_t(sb[s]), r, cur, acc);
     }
     if (cur != std::size_t(-1)) _mm256_store_pd(f4 + cur, acc);
     return power;
 }
 
 template <bool Damping>
-__attribute__((target("avx2"))) double rows_avx2(const SpringArrays& S, std::size_t ns, const double* x,
-                                                 const double* v, double* f4) {
-    return rows_avx2_impl<Damping, false>(S, ns, x, v, f4, nullptr);
+__attribute__((target("avx2"))) double rows_avx2(const SpringArrays& S, std::size_t ns, const double* x4,
+                                                 const double* v4, double* f4) {
+    return rows_avx2_impl<Damping, false>(S, ns, x4, v4, f4, nullptr);
 }
 
-__attribute__((target("avx2"))) void rows_avx2_pw(const SpringArrays& S, std::size_t ns, const double* x,
-                                                  const double* v, double* f4, double* pw) {
-    rows_avx2_impl<true, true>(S, ns, x, v, f4, pw);
+__attribute__((target("avx2"))) void rows_avx2_pw(const SpringArrays& S, std::size_t ns, const double* x4,
+                                                  const double* v4, double* f4, double* pw) {
+    rows_avx2_impl<true, true>(S, ns, x4, v4, f4, pw);
 }
 
 }  // namespace

@@ -44,6 +44,7 @@ struct Plan {
     std::vector<double> pw;                  ///< per-spring power of kStore segments
     std::vector<double> block_sum;           ///< per power block
     std::vector<std::uint32_t> open_blocks;  ///< blocks not summed by one kSum segment
+    RowBuffer x4, v4;                        ///< position and velocity rows of the evaluation
 };
 
 Plan& plan_state() {
@@ -121,8 +122,8 @@ struct Job {
     RowsKernel rows;
     RowsPwKernel rows_pw;
     bool damping;
-    const double* x;
-    const double* v;
+    const double* x4;  ///< position rows (RowBuffer::copy)
+    const double* v4;  ///< velocity rows (damped), else nullptr
     double* f;
 };
 
@@ -134,9 +135,9 @@ void run_thread(void* ctx, unsigned t, unsigned) {
     for (const Segment& g : R.segments) {
         const SpringArrays S{J.S.a + g.s0, J.S.b + g.s0, J.S.k + g.s0, J.S.c + g.s0, J.S.rest + g.s0};
         const std::size_t cnt = g.s1 - g.s0;
-        if (!J.damping) J.rows(S, cnt, J.x, J.v, f4);
-        else if (g.pw == Pw::kSum) P.block_sum[g.s0 / kPowerBlock] = J.rows(S, cnt, J.x, J.v, f4);
-        else J.rows_pw(S, cnt, J.x, J.v, f4, g.pw == Pw::kStore ? P.pw.data() + g.s0 : R.scratch.data());
+        if (!J.damping) J.rows(S, cnt, J.x4, J.v4, f4);
+        else if (g.pw == Pw::kSum) P.block_sum[g.s0 / kPowerBlock] = J.rows(S, cnt, J.x4, J.v4, f4);
+        else J.rows_pw(S, cnt, J.x4, J.v4, f4, g.pw == Pw::kStore ? P.pw.data() + g.s0 : R.scratch.data());
     }
     double* f = J.f;
     for (std::size_t p = R.p0; p < R.p1; ++p) {
@@ -153,8 +154,10 @@ double rows_parallel(WorkerPool& pool, const Model& m, unsigned threads, RowsKer
                      bool damping, const double* x, const double* v, double* f) {
     Plan& P = plan_state();
     if (P.threads != threads || !same_topology(P, m)) build(P, m, threads);
+    const double* x4 = P.x4.copy(m.n, x);
+    const double* v4 = damping ? P.v4.copy(m.n, v) : nullptr;
     Job J{&P, {m.spring_a.data(), m.spring_b.data(), m.spring_k.data(), m.spring_c.data(), m.spring_rest.data()},
-          rows, rows_pw, damping, x, v, f};
+          rows, rows_pw, damping, x4, v4, f};
     pool.run(threads, &run_thread, &J);
     if (!damping) return 0;
     const std::size_t ns = m.n_springs();
