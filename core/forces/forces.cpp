@@ -424,7 +424,8 @@ bool spring_forces_parallel_rows(const detail::ForcePlan& plan, const double* x,
 #else
     Parallel& P = parallel();
     if (P.busy.exchange(true, std::memory_order_acquire)) return false;
-    power = detail::rows_parallel(P.pool, *plan.model, plan.threads, plan.rows, detail::avx2_rows_pw_kernel(),
+    power = detail::rows_parallel(P.pool, *plan.model, plan.threads, plan.rows,
+                                  plan.path == kAvx2 ? detail::avx2_rows_pw_kernel() : detail::simd128_rows_pw_kernel(),
                                   plan.damping, x, v, f);
     P.busy.store(false, std::memory_order_release);
     return true;
@@ -605,6 +606,7 @@ ForcePlan force_plan(const Model& m) {
     P.damping = m.terms.spring_damping;
     P.kernel = P.path == kScalar ? nullptr : kernel_of(P.path, P.damping);
     if (P.path == kAvx2) P.rows = detail::avx2_rows_kernel(P.damping);
+    if (P.path == kSimd128) P.rows = detail::simd128_rows_kernel(P.damping);
     P.threads = threads_for(m);
     return P;
 }

@@ -129,6 +129,8 @@ SpringKernel avx2_kernel(bool damping);
 SpringKernel simd128_kernel(bool damping);
 RowsKernel avx2_rows_kernel(bool damping);
 RowsPwKernel avx2_rows_pw_kernel();
+RowsKernel simd128_rows_kernel(bool damping);
+RowsPwKernel simd128_rows_pw_kernel();
 /// Whether this CPU executes AVX2 (checked once).
 bool cpu_has_avx2();
 

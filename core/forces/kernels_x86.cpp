@@ -251,6 +251,8 @@ RowsPwKernel avx2_rows_pw_kernel() { return &rows_avx2_pw; }
 SpringKernel sse2_kernel(bool damping) { return damping ? &springs_sse2<true> : &springs_sse2<false>; }
 SpringKernel avx2_kernel(bool damping) { return damping ? &springs_avx2<true> : &springs_avx2<false>; }
 SpringKernel simd128_kernel(bool) { return nullptr; }
+RowsKernel simd128_rows_kernel(bool) { return nullptr; }
+RowsPwKernel simd128_rows_pw_kernel() { return nullptr; }
 bool cpu_has_avx2() {
     static const bool has = [] {
         __builtin_cpu_init();
