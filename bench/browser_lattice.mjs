@@ -2,9 +2,12 @@
 // real time. Serves build-wasm's site on 127.0.0.1 (a port chosen at run time), opens it in
 // Debian's Chromium (headless, through playwright-core, as tests/web/browser.mjs launches it),
 // loads lattice cubes of growing size into the page's worker (the wasm the page uses, through
-// window.hooke.client) and measures steps per wall second there: played at 100 x real time for
-// 3 s (the worker steps flat out in its own tick loop, encoding frames for the page meanwhile),
-// simulated over wall time from the frames the page receives.
+// window.hooke.client) and measures steps per wall second there: played at a few times real time
+// (5 x for RK4 and Verlet, 20 x for xpbd) for 5 s (the worker steps as fast as it can up to that
+// rate in its own tick loop, encoding frames for the page meanwhile), simulated over wall time
+// from the frames the page receives. The rate is a cap: a lattice that reaches it is reported as
+// "at least" that factor. (Played much faster, one tick of the worker owes up to its catch-up cap,
+// 0.25 s of wall time at that rate, which takes longer than the window to step: no frame arrives.)
 // RK4 and Verlet at dt = 5e-4 s (real time: 2,000 steps/s), xpbd at dt = 1/60 s with 8 substeps
 // (real time: 60 steps/s; at its default of 1 substep this lattice blows up). Beside each: node's steps/s for the same scene on the
 // node build of the same core (bench/wasm_bench.cjs's lattice and timing), in this run. The
@@ -34,11 +37,10 @@ const { serveStatic } = await import('../tests/web/static_server.mjs');
 const require = createRequire(import.meta.url);
 const { lattice, wasmStepsPerSecond } = require('./wasm_bench.cjs');
 
-/// Steps per wall second of `scene` in the page's worker: played at the fastest rate (100 x real
-/// time, so the worker's tick loop steps flat out, as far as its catch-up cap lets it) for
+/// Steps per wall second of `scene` in the page's worker: played at `rate` x real time for
 /// `seconds`, simulated time over wall time between two frames the page received, over dt.
-async function pageStepsPerSecond(page, scene, seconds) {
-  return page.evaluate(async ({ scene, seconds }) => {
+async function pageStepsPerSecond(page, scene, seconds, rate) {
+  return page.evaluate(async ({ scene, seconds, rate }) => {
     const c = window.hooke.client;
     // The first frame whose t passed t0 ({t, wall}), or null after ms.
     const movedFrame = (c, t0, ms) => new Promise((ok) => {
@@ -55,7 +57,7 @@ async function pageStepsPerSecond(page, scene, seconds) {
     let unstable = false;
     const l = (f) => { unstable ||= f.status === 'unstable'; };
     c.frameListeners.push(l);
-    c.send({ type: 'set_rate', rate: 100 });
+    c.send({ type: 'set_rate', rate });
     c.send({ type: 'play' });
     // The window opens at the first frame that has moved (the worker refreshes its advisor when
     // play starts: seconds for a lattice).
@@ -72,7 +74,7 @@ async function pageStepsPerSecond(page, scene, seconds) {
     c.send({ type: 'pause' });
     c.send({ type: 'set_rate', rate: 1 });
     return { sps, unstable };
-  }, { scene, seconds });
+  }, { scene, seconds, rate });
 }
 
 /// Plays `scene` at rate 1 for `seconds` in the page: simulated / wall time and whether any frame said `behind`.
@@ -119,7 +121,8 @@ try {
   console.log(`## Browser worker: largest lattice in real time, measured in the page (Chromium ${chrome}, headless) beside node ${process.version}`);
   console.log('');
   console.log(`Site ${site} served on 127.0.0.1; ${os.cpus()[0]?.model ?? '?'}, ${os.cpus().length} cores, load average ${os.loadavg().map((x) => x.toFixed(2)).join(' ')} at the start.`);
-  console.log('The page\'s own worker (its wasm, the default SIMD128 path) plays each lattice at 100 x real time for 3 s;');
+  console.log('The page\'s own worker (its wasm, the default SIMD128 path) plays each lattice for 5 s at 5 x real time (RK4, Verlet) or 20 x (xpbd): a factor');
+  console.log('that reaches the rate played (within 2 %) is a lower bound, marked ">=".');
   console.log('steps/s = simulated time over wall time between the frames the page receives, over dt. node: the node build');
   console.log('of the same core (Sim.step, no frames), same scene, in this run. The page draws the lattice meanwhile (three.js, main thread).');
   console.log('');
@@ -128,10 +131,10 @@ try {
   const cases = [
     // From 8 cells per edge: loading a smaller lattice takes the worker much longer (the load's
     // advice: about 100 s at 4 cells per edge in node, 5 s at 8; 20 s at 8 in this page).
-    { name: 'rk4', dt: 5e-4, sizes: [8, 9, 10, 11, 12] },
-    { name: 'verlet', dt: 5e-4, sizes: [8, 10, 12, 14, 16] },
+    { name: 'rk4', dt: 5e-4, rate: 5, sizes: [8, 9, 10, 11, 12] },
+    { name: 'verlet', dt: 5e-4, rate: 5, sizes: [8, 10, 12, 14, 16] },
     // xpbd with wasm_bench's 8 substeps: at its default of 1 the 8-cell lattice blows up (node, this bench).
-    { name: 'xpbd', dt: 1 / 60, sizes: [8, 10, 12, 14, 16, 18], options: { substeps: 8 } },
+    { name: 'xpbd', dt: 1 / 60, rate: 20, sizes: [8, 10, 12, 14, 16, 18, 20, 22], options: { substeps: 8 } },
   ];
   const largest = [];
   for (const cs of cases) {
@@ -139,9 +142,9 @@ try {
     const need = 1 / cs.dt;
     for (const n of cs.sizes) {
       const scene = lattice(n, cs.name, cs.dt, 0.1, 1e4, 0.1, cs.options);
-      const p = await pageStepsPerSecond(page, scene, quick ? 1.5 : 3);
+      const p = await pageStepsPerSecond(page, scene, quick ? 2 : 5, cs.rate);
       const w = wasmStepsPerSecond(mod, scene, quick ? 500 : 1000);
-      console.log(`| ${cs.name} | ${cs.dt === 5e-4 ? '5e-4' : '1/60'} | ${n} | ${scene.particles.length} | ${scene.springs.length} | ${p.sps.toFixed(0)} | ${(p.sps / need).toFixed(2)} | ${w.sps.toFixed(0)} | ${(p.sps / w.sps).toFixed(2)} |${p.stalled ? ' (no frame moved within 60 s of play)' : ''}${p.unstable ? ' (a frame said unstable)' : ''}`);
+      console.log(`| ${cs.name} | ${cs.dt === 5e-4 ? '5e-4' : '1/60'} | ${n} | ${scene.particles.length} | ${scene.springs.length} | ${p.sps.toFixed(0)} | ${p.sps >= 0.98 * cs.rate * need ? '>= ' : ''}${(p.sps / need).toFixed(2)} | ${w.sps.toFixed(0)} | ${(p.sps / w.sps).toFixed(2)} |${p.stalled ? ' (no frame moved within 60 s of play)' : ''}${p.unstable ? ' (a frame said unstable)' : ''}`);
       if (p.sps >= need) best = { n, scene, sps: p.sps }; else break;
     }
     largest.push({ cs, best });
