@@ -83,32 +83,37 @@ inline void springs_scalar_tail(const SpringArrays& S, const double* x, const do
 /// size and is reused.
 class RowBuffer {
 public:
+    /// n rows, contents unspecified.
+    double* get(std::size_t n) {
+        if (rows_.size() < n) rows_.resize(n);
+        return rows_.data()->c;
+    }
     /// n zero rows.
     double* zeroed(std::size_t n) {
-        double* r = grow(n);
+        double* r = get(n);
         for (std::size_t i = 0; i < 4 * n; ++i) r[i] = 0.0;
         return r;
     }
     /// The 3-vectors p[3 i .. 3 i + 2] of n particles as rows (p_x, p_y, p_z, 0).
     const double* copy(std::size_t n, const double* p) {
-        double* r = grow(n);
-        for (std::size_t i = 0; i < n; ++i) {
+        double* r = get(n);
+        copy_rows(r, p, 0, n);
+        return r;
+    }
+    /// Particles [p0, p1) of the 3-vectors p into the rows r.
+    static void copy_rows(double* r, const double* p, std::size_t p0, std::size_t p1) {
+        for (std::size_t i = p0; i < p1; ++i) {
             r[4 * i] = p[3 * i];
             r[4 * i + 1] = p[3 * i + 1];
             r[4 * i + 2] = p[3 * i + 2];
             r[4 * i + 3] = 0.0;
         }
-        return r;
     }
 
 private:
     struct alignas(32) Row {
         double c[4];
     };
-    double* grow(std::size_t n) {
-        if (rows_.size() < n) rows_.resize(n);
-        return rows_.data()->c;
-    }
     std::vector<Row> rows_;
 };
 

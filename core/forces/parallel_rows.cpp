@@ -122,10 +122,21 @@ struct Job {
     RowsKernel rows;
     RowsPwKernel rows_pw;
     bool damping;
-    const double* x4;  ///< position rows (RowBuffer::copy)
-    const double* v4;  ///< velocity rows (damped), else nullptr
+    const double* x;   ///< positions (3 n)
+    const double* v;   ///< velocities (3 n)
+    double* x4;        ///< position rows (RowBuffer), filled by copy_thread
+    double* v4;        ///< velocity rows (damped), else nullptr
     double* f;
 };
+
+/// The rows of thread t's own particles from x and v: every thread fills its part before any
+/// thread's springs read them (the pool's run returns when every thread is done).
+void copy_thread(void* ctx, unsigned t, unsigned) {
+    const Job& J = *static_cast<const Job*>(ctx);
+    const ThreadPlan& R = J.plan->th[t];
+    RowBuffer::copy_rows(J.x4, J.x, R.p0, R.p1);
+    if (J.v4) RowBuffer::copy_rows(J.v4, J.v, R.p0, R.p1);
+}
 
 void run_thread(void* ctx, unsigned t, unsigned) {
     const Job& J = *static_cast<const Job*>(ctx);
@@ -154,10 +165,9 @@ double rows_parallel(WorkerPool& pool, const Model& m, unsigned threads, RowsKer
                      bool damping, const double* x, const double* v, double* f) {
     Plan& P = plan_state();
     if (P.threads != threads || !same_topology(P, m)) build(P, m, threads);
-    const double* x4 = P.x4.copy(m.n, x);
-    const double* v4 = damping ? P.v4.copy(m.n, v) : nullptr;
-    Job J{&P, {m.spring_a.data(), m.spring_b.data(), m.spring_k.data(), m.spring_c.data(), m.spring_rest.data()},
-          rows, rows_pw, damping, x4, v4, f};
+    Job J{&P,   {m.spring_a.data(), m.spring_b.data(), m.spring_k.data(), m.spring_c.data(), m.spring_rest.data()},
+          rows, rows_pw, damping, x, v, P.x4.get(m.n), damping ? P.v4.get(m.n) : nullptr, f};
+    pool.run(threads, &copy_thread, &J);
     pool.run(threads, &run_thread, &J);
     if (!damping) return 0;
     const std::size_t ns = m.n_springs();
