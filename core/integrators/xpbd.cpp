@@ -33,6 +33,7 @@
 
 #include "hooke/scene.hpp"
 #include "integrators/xpbd.hpp"
+#include "integrators/xpbd_sweep.hpp"
 
 namespace hooke {
 
@@ -82,19 +83,33 @@ public:
             gamma_.resize(ns);
             denom_.resize(ns);
             const double inv_hs2 = 1.0 / (hs * hs);
-            for (std::size_t j = 0; j < ns; ++j) {
-                alpha_[j] = inv_hs2 / m.spring_k[j];
-                gamma_[j] = alpha_[j] * m.spring_c[j] * hs;
-                const double w = m.inv_mass[m.spring_a[j]] + m.inv_mass[m.spring_b[j]];
-                denom_[j] = (1 + gamma_[j]) * w + alpha_[j];
-            }
             order_springs(m);
+            // Everything the sweep reads per spring, in sweep order q, so that it streams through
+            // contiguous arrays (and the lane paths load 2 or 4 springs at once).
+            qa_.resize(ns);
+            qb_.resize(ns);
+            wa_.resize(ns);
+            wb_.resize(ns);
+            rest_.resize(ns);
+            for (std::size_t q = 0; q < ns; ++q) {
+                const std::size_t j = order_[q];
+                qa_[q] = m.spring_a[j];
+                qb_[q] = m.spring_b[j];
+                wa_[q] = m.inv_mass[m.spring_a[j]];
+                wb_[q] = m.inv_mass[m.spring_b[j]];
+                rest_[q] = m.spring_rest[j];
+                alpha_[q] = inv_hs2 / m.spring_k[j];
+                gamma_[q] = alpha_[q] * m.spring_c[j] * hs;
+                const double w = m.inv_mass[m.spring_a[j]] + m.inv_mass[m.spring_b[j]];
+                denom_[q] = (1 + gamma_[q]) * w + alpha_[q];
+            }
             cached_model_ = &m;
             cached_hs_ = hs;
             ws.cache_valid = true;
         }
         double* x = s.x.data();
         double* v = s.v.data();
+        const detail::XpbdSweep sweep = detail::xpbd_sweep_for_path();
         const double g[3] = {m.gravity[0], m.gravity[1], m.gravity[2]};
         int sweeps = 0;
         for (int sub = 0; sub < substeps_; ++sub) {
@@ -109,34 +124,10 @@ public:
             for (int it = 0; it < iterations_; ++it) {
                 ++sweeps;
                 double worst = 0;
-                for (std::size_t q = 0; q < ns; ++q) {
-                    const std::size_t j = order_[q];
-                    const std::size_t a = m.spring_a[j], b = m.spring_b[j];
-                    const double wa = m.inv_mass[a], wb = m.inv_mass[b];
-                    const double w = wa + wb;
-                    if (w == 0) continue;  // both ends pinned: rejected by check_model()
-                    const double u0 = x[3 * b] - x[3 * a], u1 = x[3 * b + 1] - x[3 * a + 1], u2 = x[3 * b + 2] - x[3 * a + 2];
-                    const double len = std::sqrt(u0 * u0 + u1 * u1 + u2 * u2);
-                    if (len == 0) continue;  // no direction: the next substep moves them apart
-                    const double inv_len = 1.0 / len;
-                    const double n0 = u0 * inv_len, n1 = u1 * inv_len, n2 = u2 * inv_len;
-                    const double c_val = len - m.spring_rest[j];
-                    const double alpha = alpha_[j], gamma = gamma_[j];
-                    double rate = 0;  // grad C . (x - x_prev)
-                    if (gamma != 0)
-                        rate = n0 * ((x[3 * b] - x_prev_[3 * b]) - (x[3 * a] - x_prev_[3 * a])) +
-                               n1 * ((x[3 * b + 1] - x_prev_[3 * b + 1]) - (x[3 * a + 1] - x_prev_[3 * a + 1])) +
-                               n2 * ((x[3 * b + 2] - x_prev_[3 * b + 2]) - (x[3 * a + 2] - x_prev_[3 * a + 2]));
-                    const double dl = (-c_val - alpha * lambda_[j] - gamma * rate) / denom_[j];
-                    lambda_[j] += dl;
-                    x[3 * a] -= wa * dl * n0;
-                    x[3 * a + 1] -= wa * dl * n1;
-                    x[3 * a + 2] -= wa * dl * n2;
-                    x[3 * b] += wb * dl * n0;
-                    x[3 * b + 1] += wb * dl * n1;
-                    x[3 * b + 2] += wb * dl * n2;
-                    worst = std::max(worst, std::fabs(dl) * w);
-                }
+                const detail::XpbdSprings S{qa_.data(),    qb_.data(),    wa_.data(),    wb_.data(),     rest_.data(),
+                                            alpha_.data(), gamma_.data(), denom_.data(), lambda_.data()};
+                for (std::size_t c = 0; c + 1 < groups_.size(); ++c)
+                    worst = sweep(S, groups_[c], groups_[c + 1], x, x_prev_.data(), worst);
                 for (std::size_t p = 0; p < m.planes.size(); ++p) {
                     const Plane& pl = m.planes[p];
                     for (std::size_t i = 0; i < nf; ++i) {
@@ -246,6 +237,7 @@ private:
             ++count[c + 1];
         }
         for (unsigned c = 1; c <= kColours; ++c) count[c] += count[c - 1];
+        groups_.assign(count.begin(), count.end());  // group c is [groups_[c], groups_[c + 1])
         order_.resize(ns);
         for (std::size_t j = 0; j < ns; ++j) order_[count[colour[j]]++] = std::uint32_t(j);
     }
@@ -258,7 +250,12 @@ private:
     int substeps_ = 1;
     int iterations_ = 1;
     double tolerance_ = 0;
-    std::vector<double> x_prev_, lambda_, push_, alpha_, gamma_, denom_;
+    std::vector<double> x_prev_, push_;
+    // Per spring in sweep order q (order_[q] is the spring; integrators/xpbd_sweep.hpp): ends,
+    // their 1/m, rest length, a~, gamma, the denominator, and lambda within a substep.
+    std::vector<std::uint32_t> qa_, qb_;
+    std::vector<double> wa_, wb_, rest_, alpha_, gamma_, denom_, lambda_;
+    std::vector<std::size_t> groups_;  ///< colour group boundaries in sweep order (kColours + 1)
     const Model* cached_model_ = nullptr;
     double cached_hs_ = 0;
     std::vector<std::uint32_t> plane_of_, order_;
