@@ -110,6 +110,7 @@ public:
         double* x = s.x.data();
         double* v = s.v.data();
         const detail::XpbdSweep sweep = detail::xpbd_sweep_for_path();
+        const detail::XpbdDampingWork damping_work = detail::xpbd_damping_work_for_path();
         const double g[3] = {m.gravity[0], m.gravity[1], m.gravity[2]};
         int sweeps = 0;
         for (int sub = 0; sub < substeps_; ++sub) {
@@ -180,22 +181,8 @@ public:
                 const double ke1 = vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2];
                 removed += 0.5 * m.mass[i] * (ke0 - ke1);  // the stopped approach and friction's share
             }
-            if (m.terms.spring_damping) {
-                for (std::size_t j = 0; j < ns; ++j) {
-                    const double c = m.spring_c[j];
-                    if (c == 0) continue;
-                    const std::size_t a = m.spring_a[j], b = m.spring_b[j];
-                    double u[3], dv[3];
-                    for (int k = 0; k < 3; ++k) {
-                        u[k] = x[3 * b + k] - x[3 * a + k];
-                        dv[k] = v[3 * b + k] - v[3 * a + k];
-                    }
-                    const double len = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-                    if (len == 0) continue;
-                    const double rate = (u[0] * dv[0] + u[1] * dv[1] + u[2] * dv[2]) / len;
-                    removed += hs * c * rate * rate;
-                }
-            }
+            if (m.terms.spring_damping)
+                removed = damping_work(m.spring_a.data(), m.spring_b.data(), m.spring_c.data(), ns, x, v, hs, removed);
             s.dissipated += removed;
         }
         s.t += h;

@@ -36,6 +36,15 @@ using XpbdSweep = double (*)(const XpbdSprings& S, std::size_t q0, std::size_t q
 double xpbd_sweep_scalar(const XpbdSprings& S, std::size_t q0, std::size_t q1, double* x, const double* x_prev,
                          double worst);
 
+/// removed + the dashpots' energy over a substep, added spring by spring in spring order:
+/// removed += ((h_s c) rate) rate with rate = (u . (v_b - v_a)) / |u|, u = x_b - x_a, skipping
+/// springs with c = 0 or |u| = 0. The lane paths compute the terms in lanes and add them in order.
+using XpbdDampingWork = double (*)(const std::uint32_t* a, const std::uint32_t* b, const double* c, std::size_t ns,
+                                   const double* x, const double* v, double hs, double removed);
+
+/// The damping work of the force path in use (as xpbd_sweep_for_path).
+XpbdDampingWork xpbd_damping_work_for_path();
+
 /// The sweep of the force path in use (compute.hpp set_force_path): AVX2 or SIMD128 where that is
 /// the path, else the scalar reference (SSE2 has no sweep of its own).
 XpbdSweep xpbd_sweep_for_path();

@@ -91,3 +91,44 @@ test('every wasm force path (scalar reference, SIMD128) gives the native state h
   }
   mod.setForcePath('auto');
 });
+
+test('xpbd gives the native state hash on every wasm path (its SIMD128 sweep and damping work)', async () => {
+  const mod = await require(wasmPath)();
+  const tmp = fs.mkdtempSync(path.join(process.env.TMPDIR ?? os.tmpdir(), 'hooke-xpbd-'));
+  // Lessons with a pivot, a floor with friction, an incline; and a damped lattice with several
+  // iterations and a tolerance (the sweep's worst correction ends them), 1/60 s steps.
+  const scenes = ['01-cube-pendulum', '05-irregular-object', '14-block-on-incline'].filter((id) => lessons.includes(id))
+    .map((id) => {
+      const s = JSON.parse(fs.readFileSync(path.join(lessonsDir, id, 'scene.json'), 'utf8'));
+      s.integrator = { name: 'xpbd', dt: 2e-3, options: { substeps: 4 } };
+      return { name: id, scene: s };
+    });
+  const lattice = JSON.parse(mod.generateScene('cube', JSON.stringify({ lattice: 5, c: 0.1 })));
+  lattice.integrator = { name: 'xpbd', dt: 1 / 60, options: { substeps: 8, iterations: 4, tolerance: 1e-9 } };
+  scenes.push({ name: 'damped lattice 5', scene: lattice });
+  const steps = 300;
+  for (const { name, scene } of scenes) {
+    const file = path.join(tmp, 'scene.json');
+    fs.writeFileSync(file, JSON.stringify(scene));
+    let native;
+    try {
+      native = execFileSync(cli, ['hash', file, '--steps', String(steps)], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] }).trim();
+    } catch (e) {
+      native = (e.stdout ?? '').trim();  // a run the monitor stopped still prints its last good state's hash
+    }
+    assert.match(native, /^[0-9a-f]{16}$/, `${name}: native hash`);
+    for (const p of JSON.parse(mod.forcePaths())) {
+      assert.equal(mod.setForcePath(p), true);
+      const c = new mod.Controller();
+      const loaded = [...c.handle(JSON.stringify({ type: 'load', scene: JSON.stringify(scene) })).reply].map((e) => JSON.parse(e));
+      assert.deepEqual(loaded.filter((e) => e.type === 'error'), [], `${name}: wasm load`);
+      const maxStep = JSON.parse(c.hello()).limits.max_step_n;
+      for (let left = steps; left > 0 && c.status() !== 3 /* unstable: stopped at the last good state */; left -= maxStep)
+        c.handle(JSON.stringify({ type: 'step', n: Math.min(left, maxStep) }));
+      assert.equal(c.hash(), native, `${name}, wasm path ${p}`);
+      c.delete();
+    }
+  }
+  mod.setForcePath('auto');
+  fs.rmSync(tmp, { recursive: true, force: true });
+});
