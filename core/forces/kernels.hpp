@@ -37,33 +37,46 @@ struct SpringOut {
 using SpringKernel = void (*)(const SpringArrays&, const double* x, const double* v, std::size_t s0, std::size_t s1,
                               const SpringOut& out);
 
+/// The force on end a of spring s (F[0..2]) and its dashpot power (pw, damped only): the reference
+/// operations on the ends' coordinates at offsets i (end a) and j (end b) of x and v, whatever
+/// their layout (3-vectors or rows of 4).
+template <bool Damping>
+inline void spring_scalar(const SpringArrays& S, std::size_t s, const double* x, const double* v, std::size_t i,
+                          std::size_t j, double* F, double& pw) {
+    const double ux = x[j] - x[i], uy = x[j + 1] - x[i + 1], uz = x[j + 2] - x[i + 2];
+    const double len = std::sqrt(ux * ux + uy * uy + uz * uz);
+    const double inv = 1.0 / len;
+    double mag = S.k[s] * (len - S.rest[s]);
+    if constexpr (Damping) {
+        const double rv = ((v[j] - v[i]) * ux + (v[j + 1] - v[i + 1]) * uy + (v[j + 2] - v[i + 2]) * uz) * inv;
+        const double cr = S.c[s] * rv;
+        mag += cr;
+        pw = cr * rv;
+    }
+    (void)v, (void)pw;
+    const double s_inv = mag * inv;
+    F[0] = s_inv * ux;
+    F[1] = s_inv * uy;
+    F[2] = s_inv * uz;
+}
+
 /// The scalar reference (also the tail of the SIMD kernels).
 template <bool Damping>
 inline void springs_scalar(const SpringArrays& S, const double* x, const double* v, std::size_t s0, std::size_t s1,
                            const SpringOut& o) {
     for (std::size_t s = s0; s < s1; ++s) {
-        const std::size_t i = 3 * std::size_t(S.a[s]), j = 3 * std::size_t(S.b[s]);
-        const double ux = x[j] - x[i], uy = x[j + 1] - x[i + 1], uz = x[j + 2] - x[i + 2];
-        const double len = std::sqrt(ux * ux + uy * uy + uz * uz);
-        const double inv = 1.0 / len;
-        double mag = S.k[s] * (len - S.rest[s]);
-        if constexpr (Damping) {
-            const double rv = ((v[j] - v[i]) * ux + (v[j + 1] - v[i + 1]) * uy + (v[j + 2] - v[i + 2]) * uz) * inv;
-            const double cr = S.c[s] * rv;
-            mag += cr;
-            o.pw[s - s0] = cr * rv;
-        }
-        const double s_inv = mag * inv;
+        double F[3], pw = 0;
+        spring_scalar<Damping>(S, s, x, v, 3 * std::size_t(S.a[s]), 3 * std::size_t(S.b[s]), F, pw);
+        if constexpr (Damping) o.pw[s - s0] = pw;
         if (o.fxy) {
-            o.fxy[2 * (s - s0)] = s_inv * ux;
-            o.fxy[2 * (s - s0) + 1] = s_inv * uy;
+            o.fxy[2 * (s - s0)] = F[0];
+            o.fxy[2 * (s - s0) + 1] = F[1];
         } else {
-            o.fx[s - s0] = s_inv * ux;
-            o.fy[s - s0] = s_inv * uy;
+            o.fx[s - s0] = F[0];
+            o.fy[s - s0] = F[1];
         }
-        o.fz[s - s0] = s_inv * uz;
+        o.fz[s - s0] = F[2];
     }
-    (void)v;
 }
 
 /// The scalar reference for the springs [s, s1) left over after a SIMD kernel's full lanes, written

@@ -2,8 +2,6 @@
 // Lane arithmetic is the scalar reference's, operation for operation (see kernels.hpp).
 #include "forces/kernels.hpp"
 
-#include <cmath>
-
 #if !(defined(__x86_64__) || defined(_M_X64))
 
 #if defined(__wasm_simd128__)
@@ -136,22 +134,13 @@ double rows_simd128_impl(const SpringArrays& S, std::size_t ns, const double* x4
         add_row(f4, a0, b0, wasm_i64x2_shuffle(fx, fy, 0, 2), wasm_i64x2_shuffle(fz, zero, 0, 2), cur, acc_xy, acc_z0);
         add_row(f4, a1, b1, wasm_i64x2_shuffle(fx, fy, 1, 3), wasm_i64x2_shuffle(fz, zero, 1, 3), cur, acc_xy, acc_z0);
     }
-    for (; s < ns; ++s) {  // the last spring: the scalar reference's operations, then the same scatter
+    for (; s < ns; ++s) {  // the last spring: the scalar reference, then the same scatter
         const std::size_t i = 4 * std::size_t(sa[s]), j = 4 * std::size_t(sb[s]);
-        const double ux = x4[j] - x4[i], uy = x4[j + 1] - x4[i + 1], uz = x4[j + 2] - x4[i + 2];
-        const double len = std::sqrt(ux * ux + uy * uy + uz * uz);
-        const double inv = 1.0 / len;
-        double mag = sk[s] * (len - sr[s]);
-        if constexpr (Damping) {
-            const double rv =
-                ((v4[j] - v4[i]) * ux + (v4[j + 1] - v4[i + 1]) * uy + (v4[j + 2] - v4[i + 2]) * uz) * inv;
-            const double cr = sc[s] * rv;
-            mag += cr;
-            if constexpr (StorePw) pw_out[s] = cr * rv;
-            else power += cr * rv;
-        }
-        const double si = mag * inv;
-        add_row(f4, i, j, wasm_f64x2_make(si * ux, si * uy), wasm_f64x2_make(si * uz, 0.0), cur, acc_xy, acc_z0);
+        double F[3], pw = 0;
+        spring_scalar<Damping>(S, s, x4, v4, i, j, F, pw);
+        if constexpr (Damping && StorePw) pw_out[s] = pw;
+        else if constexpr (Damping) power += pw;
+        add_row(f4, i, j, wasm_f64x2_make(F[0], F[1]), wasm_f64x2_make(F[2], 0.0), cur, acc_xy, acc_z0);
     }
     if (cur != std::size_t(-1)) {
         wasm_v128_store(f4 + cur, acc_xy);

@@ -3,8 +3,6 @@
 // is the scalar reference's, operation for operation (see kernels.hpp).
 #include "forces/kernels.hpp"
 
-#include <cmath>
-
 #if defined(__x86_64__) || defined(_M_X64)
 #include <immintrin.h>
 
@@ -143,27 +141,6 @@ __attribute__((target("avx2"))) inline void add_row(double* __restrict f4, std::
     else _mm256_store_pd(f4 + j, _mm256_sub_pd(_mm256_load_pd(f4 + j), r));
 }
 
-/// The reference arithmetic of spring s (springs_scalar's operations, in its order) on rows of 4
-/// doubles per particle; returns its row (fx, fy, fz, 0) and writes its dashpot power to pw.
-template <bool Damping>
-__attribute__((target("avx2"))) inline __m256d spring_row_scalar(const SpringArrays& S, std::size_t s,
-                                                                 const double* x4, const double* v4, double& pw) {
-    const std::size_t i = 4 * std::size_t(S.a[s]), j = 4 * std::size_t(S.b[s]);
-    const double ux = x4[j] - x4[i], uy = x4[j + 1] - x4[i + 1], uz = x4[j + 2] - x4[i + 2];
-    const double len = std::sqrt(ux * ux + uy * uy + uz * uz);
-    const double inv = 1.0 / len;
-    double mag = S.k[s] * (len - S.rest[s]);
-    if constexpr (Damping) {
-        const double rv = ((v4[j] - v4[i]) * ux + (v4[j + 1] - v4[i + 1]) * uy + (v4[j + 2] - v4[i + 2]) * uz) * inv;
-        const double cr = S.c[s] * rv;
-        mag += cr;
-        pw = cr * rv;
-    }
-    (void)v4, (void)pw;
-    const double s_inv = mag * inv;
-    return _mm256_set_pd(0.0, s_inv * uz, s_inv * uy, s_inv * ux);
-}
-
 /// The 4-lane spring arithmetic on rows x4, v4 (4 doubles per particle: x, y, z, 0), then each block
 /// of 4 springs transposed into 4 rows (fx, fy, fz, 0) and added at once into the particle rows f4
 /// in spring order: a particle's x, y and z travel in one register. While consecutive springs share
@@ -222,11 +199,12 @@ __attribute__((target("avx2"))) double rows_avx2_impl(const SpringArrays& S, std
         add_row(f4, a[3], b[3], _mm256_permute2f128_pd(t1, t3, 0x31), cur, acc);
     }
     for (; s < ns; ++s) {  // the last 1 to 3 springs: the scalar reference, then the same scatter
-        double pw = 0;
-        const __m256d r = spring_row_scalar<Damping>(S, s, x4, v4, pw);
+        const std::size_t i = 4 * std::size_t(sa[s]), j = 4 * std::size_t(sb[s]);
+        double F[3], pw = 0;
+        spring_scalar<Damping>(S, s, x4, v4, i, j, F, pw);
         if constexpr (Damping && StorePw) pw_out[s] = pw;
         else if constexpr (Damping) power += pw;
-        add_row(f4, 4 * std::size_t(sa[s]), 4 * std::size_t(sb[s]), r, cur, acc);
+        add_row(f4, i, j, _mm256_set_pd(0.0, F[2], F[1], F[0]), cur, acc);
     }
     if (cur != std::size_t(-1)) _mm256_store_pd(f4 + cur, acc);
     return power;
