@@ -159,6 +159,12 @@ int cmd_info(int argc, char** argv) {
         for (const auto& l : adv.limits)
             if (!l.note.empty()) notes[l.integrator] = l.note;
         j["limit_notes"] = notes;
+        nlohmann::json limited = nlohmann::json::array();
+        for (const auto& l : adv.limits)
+            if (l.work_limited) limited.push_back(l.integrator);
+        j["advisor_work"] = adv.work;
+        j["advisor_work_budget"] = adv.work_budget;
+        j["work_limited"] = limited;
         j["constraints"] = {{"springs", n_rigid}, {"ignored_dashpots", n_dashpots}, {"note", dashpot_note}, {"planes", plane_model}};
         if (sim.auto_choice()) j["auto"] = auto_json(*sim.auto_choice());
         std::printf("%s\n", j.dump(2).c_str());
@@ -193,6 +199,11 @@ int cmd_info(int argc, char** argv) {
     for (const auto& w : adv.warnings) std::printf("warning        %s: %s\n", w.code.c_str(), w.message.c_str());
     for (const auto& l : adv.limits)
         if (!l.note.empty()) std::printf("note: %s\n", l.note.c_str());
+    std::string limited;
+    for (const auto& l : adv.limits)
+        if (l.work_limited) limited += (limited.empty() ? "" : ", ") + l.integrator;
+    std::printf("advisor work   %.3g spring evaluations (budget %.3g)%s%s\n", adv.work, adv.work_budget,
+                limited.empty() ? "" : "; out of budget before its pilots were done: ", limited.c_str());
     std::printf("constraints    rattle, rattle4: %zu of %zu springs rigid\n", n_rigid, m.n_springs());
     if (!m.planes.empty())
         std::printf("planes         rattle, rattle4: %s\n",

@@ -13,6 +13,7 @@
 #include "hooke/diagnostics.hpp"
 #include "hooke/integrator.hpp"
 #include "hooke/vec3.hpp"
+#include "diagnostics/advisor_work.hpp"
 #include "diagnostics/constraint_advice.hpp"
 
 namespace hooke {
@@ -63,8 +64,54 @@ Basis method_basis(std::string_view name) {
 /// method's pilot fails on a loss of E + W as on a gain. A new dissipative method adds itself here.
 bool dissipative(std::string_view name) { return name == "implicit_euler"; }
 
+/// What one advise call has spent, in spring evaluations (one spring's force, or one particle's
+/// term: a force evaluation costs n_springs + n of them), and where pilots must stop: the call's
+/// budget (kAdviseWork; unbounded for the Verlet pilots before the methods' own).
+struct WorkMeter {
+    double used = 0;
+    double stop = INFINITY;
+    bool cut = false;  ///< a pilot of the current method ran out of budget
+};
+
+/// Multiply-adds per spring evaluation: what one multiply-add of the sparse LDLT factorisation
+/// costs next to one spring's force (measured by bench/advisor_cost.cpp).
+constexpr double kMaddsPerSpringEval = 8;
+
+double solve_work(const Model& m) { return detail::advisor_solve_work(m); }
+}  // namespace
+
+/// Cost of one linear solve of an implicit pilot step in spring evaluations: the Jacobian's
+/// assembly (one pass over the springs) plus the sparse LDLT factorisation and its two triangular
+/// solves in natural order (the implicit methods' direct solver: pilots run only on models small
+/// enough for it). Row i of the factor fills from its first non-zero column to the diagonal (the
+/// envelope), so column j holds count_j = #{i > j : first(i) <= j} entries and the factorisation
+/// costs sum count_j^2 multiply-adds: an upper bound, close for lattices.
+double detail::advisor_solve_work(const Model& m) {
+    const std::size_t nf = m.n_free, dofs = 3 * nf;
+    std::vector<std::size_t> first(nf);
+    for (std::size_t p = 0; p < nf; ++p) first[p] = p;
+    for (std::size_t k = 0; k < m.n_springs(); ++k) {
+        const std::size_t i = m.spring_a[k], j = m.spring_b[k];
+        if (i >= nf || j >= nf) continue;
+        const std::size_t lo = std::min(i, j), hi = std::max(i, j);
+        first[hi] = std::min(first[hi], lo);
+    }
+    std::vector<double> starts(dofs + 1, 0.0);  // count_j = (rows whose envelope starts at or before j) - (rows <= j)
+    for (std::size_t row = 0; row < dofs; ++row) starts[3 * first[row / 3]] += 1;
+    double madds = 0, open = 0;
+    for (std::size_t j = 0; j < dofs; ++j) {
+        open += starts[j];
+        const double count = open - double(j + 1);  // rows i > j whose envelope covers column j
+        madds += count * count + 4 * count;       // the factorisation's column, two solves
+    }
+    return double(m.n_springs()) + madds / kMaddsPerSpringEval;
+}
+
+namespace {
+
 /// The linearised part of the report: omega_max (warm-started power iteration), zeta, omega_body.
-void linearise(const Model& m, const State& s, const StabilityReport* previous, StabilityReport& r) {
+void linearise(const Model& m, const State& s, const StabilityReport* previous, StabilityReport& r,
+               double* work = nullptr) {
     const std::size_t nf = m.n_free, ns = m.n_springs();
     r.omega_body = body_rotation_rate(m, s);
     if (ns > 0) spring_energy(m, s.x.data(), &r.max_strain);
@@ -101,6 +148,7 @@ void linearise(const Model& m, const State& s, const StabilityReport* previous, 
                 for (double& e : z) e /= zn0;
             for (int it = 0; it < 5000 && zn0 > 0; ++it) {
                 apply_matrix(m, n_dir, geo, inv_sqrt_m, m.spring_k, z, y);
+                if (work) *work += double(ns);
                 if (shift != 0)
                     for (std::size_t i = 0; i < z.size(); ++i) y[i] += shift * z[i];
                 const double next = dot(z, y);
@@ -145,6 +193,7 @@ double energy_scale(const Model& m, const State& s) {
 
 struct PilotRun {
     bool ok = true;            // finite, converged, E + W within the margin
+    bool cut = false;          // stopped by the work budget (ok is then false)
     double max_strain = 0;     // [-]
     double omega_contact = 0;  // largest contact frequency met, sqrt(2 K / (m d^3)) [rad/s]
     State worst;               // the state of largest strain
@@ -193,21 +242,40 @@ double time_to_contact(const Model& m, const State& s) {
 /// `steps` steps of `name` at h from s0; E + W may exceed its start by `margin` [J]. A run that
 /// needs more than `max_work` force evaluations plus solver iterations (an implicit step retaken as
 /// thousands of sub-steps by its energy guard) fails too: such a step is not a practical one.
+/// Every step's cost (force evaluations and linear solves, in spring evaluations) is added to
+/// `meter`; the run ends as cut (not ok) before a step that would pass meter.stop at the cost of
+/// the step before it (the first: one force evaluation per stage, one solve), or after a step
+/// that did pass it.
 PilotRun pilot_run(const Model& m, const State& s0, std::string_view name, double h, int steps, double margin,
-                   double max_work = INFINITY, bool two_sided = false) {
+                   WorkMeter& meter, double max_work = INFINITY, bool two_sided = false) {
     PilotRun p;
+    const double eval_cost = double(m.n_springs() + m.n);
+    const double solve_cost = method_basis(name) == Basis::pilot ? solve_work(m) : 0.0;
+    auto integ = make_integrator(name);
     p.worst = s0;
     spring_energy(m, s0.x.data(), &p.max_strain);
-    auto integ = make_integrator(name);
     Workspace ws;
     State s = s0;
     const double e0 = mechanical_energy(m, s0.x.data(), s0.v.data()) + s0.dissipated;
     const bool planes = m.terms.planes;
     double work = 0, contact2 = planes ? contact_omega2(m, s.x.data()) : 0.0;
+    double last_cost = eval_cost * integ->evals_per_step() + solve_cost;
     try {
         for (int i = 1; i <= steps; ++i) {
+            if (meter.used + last_cost > meter.stop) {
+                p.ok = false;
+                p.cut = meter.cut = true;
+                return p;
+            }
             const StepStats st = advance(m, s, ws, *integ, h);
             work += st.force_evals + st.solver_iterations;
+            last_cost = st.force_evals * eval_cost + st.solver_iterations * solve_cost;
+            meter.used += last_cost;
+            if (meter.used > meter.stop) {
+                p.ok = false;
+                p.cut = meter.cut = true;
+                return p;
+            }
             if (work > max_work) {
                 p.ok = false;
                 return p;
@@ -248,6 +316,11 @@ constexpr int kCheckSteps = 3000;          // steps of the pilot that checks a f
 constexpr double kBoundHOmega = 2;         // pilot-basis limit when no pilot was run
 constexpr std::size_t kPilotMaxDofs = 600; // implicit pilots only up to this many unknowns (else the bound)
 constexpr double kPilotStepWork = 40;      // force evaluations + solver iterations per implicit pilot step
+/// The work one advise call with pilots may spend, in spring evaluations (about 1 s natively at
+/// 5 to 8 ns each; docs/accuracy.md, "The work budget"). The power iterations and the Verlet
+/// pilots for the warnings come first (each pilot at most 4 kPilotWork); the methods' pilots then
+/// spend what is left in integrator order. The lessons need at most 1.03e8 (lesson 05).
+constexpr double kAdviseWork = 1.5e8;
 
 void warn(StabilityReport& r, const char* code, double value, double limit, const std::string& message,
           MessageParams params) {
@@ -307,7 +380,8 @@ const StabilityReport::Limit* StabilityReport::find(std::string_view integrator)
 
 StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt) {
     StabilityReport r;
-    linearise(m, s, opt.previous, r);
+    WorkMeter meter;
+    linearise(m, s, opt.previous, r, &meter.used);
     const bool pilots = opt.pilot && r.omega_step > 0 && m.n_free > 0;
     const int pilot_steps =
         int(std::clamp(kPilotWork / double(std::max<std::size_t>(m.n_springs() + m.n, 1)), 64.0, 2000.0));
@@ -319,12 +393,12 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
     const double step_cap = std::max(double(pilot_steps), kPilotWork * 4 / double(std::max<std::size_t>(m.n_springs() + m.n, 1)));
     if (pilots) {
         const double h = 0.5 * stability_limit("verlet", r.zeta) / r.omega_step;
-        const PilotRun run = pilot_run(m, s, "verlet", h, pilot_length(pilot_steps, t_contact, h, step_cap), INFINITY);
+        const PilotRun run = pilot_run(m, s, "verlet", h, pilot_length(pilot_steps, t_contact, h, step_cap), INFINITY, meter);
         r.pilot_strain = run.ok ? run.max_strain : INFINITY;
         r.omega_contact = run.omega_contact;
         if (run.ok && run.max_strain > r.max_strain) {
             StabilityReport deformed;
-            linearise(m, run.worst, &r, deformed);
+            linearise(m, run.worst, &r, deformed, &meter.used);
             if (deformed.omega_max > r.omega_max) {
                 r.omega_max = deformed.omega_max;
                 r.zeta = deformed.zeta;
@@ -343,7 +417,7 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
             if (m.terms.gravity) {
                 State still = s;
                 std::fill(still.v.begin(), still.v.end(), 0.0);
-                const PilotRun g = pilot_run(m, still, "verlet", h, pilot_length(pilot_steps, t_contact, h, step_cap), INFINITY);
+                const PilotRun g = pilot_run(m, still, "verlet", h, pilot_length(pilot_steps, t_contact, h, step_cap), INFINITY, meter);
                 sag = !g.ok || g.max_strain > kStrainInRun;
             }
             const std::string found = std::isfinite(r.pilot_strain) ? pct(r.pilot_strain) : std::string("without bound");
@@ -371,10 +445,14 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
     }
 
     const double scale = energy_scale(m, s);
+    // The methods' pilots spend the rest of the budget, in integrator order.
+    const double budget = std::max(kAdviseWork, meter.used);
+    meter.stop = budget;
     for (const auto& name : integrator_names()) {
         StabilityReport::Limit l;
         l.integrator = name;
         l.label = std::string(make_integrator(name)->label());
+        meter.cut = false;
         if (is_constraint_method(name)) {
             // The constraint methods: the limit is set by the motion the constraints leave (soft
             // springs, the load they carry, contact, the body's rotation), not by the rigid springs'
@@ -396,7 +474,13 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
                 for (int j = 0; j < 8; ++j) {
                     const double h = 0.5 * l.h_omega / r.omega_step;
                     const int steps = pilot_length(kCheckSteps, t_contact, h, step_cap);
-                    if (pilot_run(m, s, name, h, steps, 1e-2 * scale, INFINITY, true).ok) break;
+                    const PilotRun run = pilot_run(m, s, name, h, steps, 1e-2 * scale, meter, INFINITY, true);
+                    if (run.cut) {
+                        // Out of budget: the check is incomplete; the limit found so far stands.
+                        l.work_limited = true;
+                        break;
+                    }
+                    if (run.ok) break;
                     l.h_omega *= 0.5;
                     l.basis = "pilot";
                 }
@@ -413,10 +497,13 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
             // advised). Where the first rung fails, the ladder goes down, 1/2 ... 1/16 (Newton
             // that needs more iterations than a practical step allows: k = 1e9 on 1e-3 kg).
             const bool two_sided = !dissipative(name);
+            double failed = INFINITY;  // the lowest rung whose run failed (not cut by the budget)
             auto rung = [&](double z) {
                 const double h = z / r.omega_step;
                 const int steps = pilot_length(std::max(32, pilot_steps / 8), t_contact, h, step_cap / 4);
-                return pilot_run(m, s, name, h, steps, 1e-2 * scale, kPilotStepWork * steps, two_sided).ok;
+                const PilotRun run = pilot_run(m, s, name, h, steps, 1e-2 * scale, meter, kPilotStepWork * steps, two_sided);
+                if (!run.ok && !run.cut) failed = std::min(failed, z);
+                return run.ok;
             };
             l.basis = "pilot";
             l.h_omega = 0;
@@ -432,11 +519,19 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
             // growth of a soft rotating body. The advice is checked as a linear method's is, by a
             // pilot of 3000 steps at half of it through the first contact, and halved until that
             // holds (at most 8 times).
-            for (int j = 0; j < 8 && l.h_omega > 0; ++j) {
+            for (int j = 0; j < 8 && l.h_omega > 0 && !meter.cut; ++j) {
                 const double h = 0.5 * l.h_omega / r.omega_step;
                 const int steps = pilot_length(kCheckSteps, t_contact, h, step_cap);
-                if (pilot_run(m, s, name, h, steps, 1e-2 * scale, kPilotStepWork * steps, two_sided).ok) break;
+                if (pilot_run(m, s, name, h, steps, 1e-2 * scale, meter, kPilotStepWork * steps, two_sided).ok) break;
+                if (meter.cut) break;
                 l.h_omega *= 0.5;
+            }
+            if (meter.cut) {
+                // Out of budget before the ladder and its check were done: the bound, or lower
+                // where the ladder found less (the last rung that held, half the lowest that failed).
+                l.basis = "bound";
+                l.work_limited = true;
+                l.h_omega = std::min({l.h_omega > 0 ? l.h_omega : kBoundHOmega, 0.5 * failed, kBoundHOmega});
             }
         } else if (const StabilityReport::Limit* old = opt.previous ? opt.previous->find(name) : nullptr;
                    old && old->basis == "pilot") {
@@ -450,6 +545,8 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
         else l.stable_dt = l.h_omega / r.omega_step;
         r.limits.push_back(l);
     }
+    r.work = meter.used;
+    r.work_budget = pilots ? budget : 0.0;
     return r;
 }
 

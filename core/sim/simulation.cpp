@@ -23,6 +23,10 @@ constexpr double kEnergyMargin = 1e-2;
 /// 5 % of the step frequency omega_max + |omega_body|.
 constexpr std::uint64_t kAdviceEvery = 256;
 constexpr double kAdviceStrainMove = 1e-3, kAdviceStrainRel = 0.1, kAdviceSpinMove = 0.05;
+/// A re-linearisation may cost at most this share of the stepping since the last one (both in
+/// spring evaluations, the last one's work standing for the next one's): on a large model it waits
+/// until enough steps have gone by. Below kAdviceFreeWork (about 5 ms natively) it is not deferred.
+constexpr double kAdviceShare = 0.05, kAdviceFreeWork = 1e6;
 
 bool all_finite(const State& s) {
     double acc = s.t + s.dissipated;
@@ -102,6 +106,10 @@ const StabilityReport& Simulation::advisor() const {
         AdviseOptions o;
         o.pilot = true;
         advice_ = advise(model_, state_, o);
+        // The next refresh is a re-linearisation without pilots: a warm-started one costs less.
+        last_refresh_work_ = 0;
+        advice_evals_ = force_evals_;
+        advice_solves_ = solver_iterations_;
     }
     return *advice_;
 }
@@ -116,11 +124,18 @@ void Simulation::follow_advice() {
     const bool moved = std::fabs(strain - a.max_strain) > kAdviceStrainMove + kAdviceStrainRel * a.max_strain ||
                        std::fabs(spin - a.omega_body) > kAdviceSpinMove * a.omega_step;
     if (!moved) return;
+    auto since = [](std::uint64_t now, std::uint64_t then) { return now > then ? double(now - then) : 0.0; };
+    const double stepped = since(force_evals_, advice_evals_) * double(model_.n_springs() + model_.n) +
+                           since(solver_iterations_, advice_solves_) * double(model_.n_springs());
+    if (last_refresh_work_ > kAdviceFreeWork && kAdviceShare * stepped < last_refresh_work_) return;
     AdviseOptions o;
     o.previous = &a;
     StabilityReport next = advise(model_, state_, o);
     next.warnings = a.warnings;  // the warnings are about the run as a whole (from the pilots)
     next.pilot_strain = a.pilot_strain;
+    last_refresh_work_ = next.work;
+    advice_evals_ = force_evals_;
+    advice_solves_ = solver_iterations_;
     advice_ = std::move(next);
     ++advice_revision_;
 }

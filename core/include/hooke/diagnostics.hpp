@@ -114,10 +114,16 @@ struct StabilityReport {
         double linear_dt = 0;   ///< the linear map's limit / omega_step (linear-map methods; 0 otherwise) [s]
         std::string note;       ///< what sets the limit, where it is not omega_max (constraint methods)
         MessageParams note_params;  ///< the numbers of `note` (code "constraint_limit")
+        /// The advise call's work budget ran out before this method's pilots were done: an
+        /// implicit method then reports basis "bound", a checked linear one its limit as far as
+        /// its checks got (see AdviseOptions and docs/accuracy.md, "The work budget").
+        bool work_limited = false;
     };
     std::vector<Limit> limits;  ///< one per integrator name
     std::vector<AdvisorWarning> warnings;  ///< model outside the regime where the advice is reliable
     std::vector<double> mode;   ///< the fastest mode (3 n_free, unit), to warm-start the next call
+    double work = 0;            ///< what this call spent: power iterations and pilots [spring evaluations]
+    double work_budget = 0;     ///< what its pilots were allowed (0: no pilots) [spring evaluations]
     const Limit* find(std::string_view integrator) const;
 };
 

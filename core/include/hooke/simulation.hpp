@@ -230,6 +230,10 @@ private:
     mutable std::optional<StabilityReport> advice_;  ///< the advisor's report, empty until asked for after an install
     mutable std::uint64_t advice_revision_ = 0;      ///< counts the reports advice_ has held
     std::uint64_t steps_since_advice_ = 0;           ///< steps since the advice was last re-linearised
+    /// The last re-linearisation's work, and the run's force evaluations and solver iterations
+    /// when the advice was last made: follow_advice() bounds its share of the stepping.
+    mutable double last_refresh_work_ = 0;
+    mutable std::uint64_t advice_evals_ = 0, advice_solves_ = 0;
     std::optional<DragState> drag_;  ///< the user's drag spring, while one is attached
     double user_work_ = 0;           ///< work of the drag spring's moves [J]
     bool readouts_on_ = false;       ///< feed readouts_ every step
