@@ -3,7 +3,8 @@
 // evaluations, core/diagnostics/advisor.cpp), the budget, and which methods' pilots the budget
 // cut short; then the calibration of the work unit: the measured cost of one sparse LDLT solve of
 // an implicit pilot step next to one spring evaluation, against the advisor's estimate of it.
-// A table, never pass/fail. Timed by this thread's CPU time (the machine is shared).
+// Then the re-linearisations during play: 10,000 Verlet steps of a hanging lattice with the
+// advice followed and without. A table, never pass/fail. Timed by this thread's CPU time (the machine is shared).
 //   build/bench_advisor_cost [N ...]     (default 2 4 6 8 12)
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +19,7 @@
 #include "hooke/generators.hpp"
 #include "hooke/model.hpp"
 #include "hooke/scene.hpp"
+#include "hooke/simulation.hpp"
 
 using namespace hooke;
 
@@ -29,6 +31,35 @@ double cpu_s() {
 }
 
 SceneSpec cube(int n) { return generate("cube", {{"lattice", std::to_string(n)}}); }
+
+/// bench/wasm_bench.cjs's lattice: (n+1)^3 particles of 0.1 kg, spacing 0.1 m, 13 neighbours,
+/// k = 1e4, c = 0.1, the top face pinned (it sags and rings: the advice is re-linearised).
+SceneSpec hanging(int n) {
+    SceneSpec s;
+    auto id = [n](int i, int j, int l) { return std::size_t((i * (n + 1) + j) * (n + 1) + l); };
+    for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j)
+            for (int l = 0; l <= n; ++l) s.particles.push_back({"p" + std::to_string(id(i, j, l)), {i * 0.1, j * 0.1, l * 0.1}, {0, 0, 0}, 0.1, l == n});
+    for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j)
+            for (int l = 0; l <= n; ++l)
+                for (int di = -1; di <= 1; ++di)
+                    for (int dj = -1; dj <= 1; ++dj)
+                        for (int dl = -1; dl <= 1; ++dl) {
+                            const int first = di != 0 ? di : dj != 0 ? dj : dl;
+                            const int a = i + di, b = j + dj, c = l + dl;
+                            if (first != 1 || a < 0 || b < 0 || c < 0 || a > n || b > n || c > n) continue;
+                            SpringSpec sp;
+                            sp.a = id(i, j, l);
+                            sp.b = id(a, b, c);
+                            sp.k = 1e4;
+                            sp.c = 0.1;
+                            s.springs.push_back(sp);
+                        }
+    s.integrator.name = "verlet";
+    s.integrator.dt = 5e-4;
+    return s;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -81,6 +112,25 @@ int main(int argc, char** argv) {
         const double estimate = detail::advisor_solve_work(m);
         std::printf("%4d %8zu %14.3g %14.4g %14.4g %12.3g\n", n, 3 * m.n_free, 1e6 * t_unit, t_solve / t_unit, estimate,
                     estimate / (t_solve / t_unit));
+    }
+
+    // Play: 10,000 Verlet steps (5 s at dt = 5e-4) of the hanging lattice with the advice asked
+    // for at load (re-linearised as the state moves) and without (never re-linearised).
+    std::printf("\nplay: 10,000 Verlet steps of bench/wasm_bench.cjs's lattice, with the advice followed and without\n");
+    std::printf("%4s %8s %12s %12s %10s %12s\n", "N", "springs", "with [s]", "without [s]", "share", "refreshes");
+    for (int n : {4, 8}) {
+        const SceneSpec spec = hanging(n);
+        Simulation with(spec), without(spec);
+        (void)with.advisor();
+        const std::uint64_t rev0 = with.advice_revision();
+        double t0 = cpu_s();
+        for (int i = 0; i < 100; ++i) with.step(100);
+        const double t_with = cpu_s() - t0;
+        t0 = cpu_s();
+        for (int i = 0; i < 100; ++i) without.step(100);
+        const double t_without = cpu_s() - t0;
+        std::printf("%4d %8zu %12.3f %12.3f %9.1f%% %12llu\n", n, spec.springs.size(), t_with, t_without,
+                    100 * (t_with - t_without) / t_with, (unsigned long long)(with.advice_revision() - rev0));
     }
     return 0;
 }

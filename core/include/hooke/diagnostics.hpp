@@ -129,7 +129,10 @@ struct StabilityReport {
 
 struct AdviseOptions {
     /// Run the pilots: a short Verlet run for the warnings (strain under gravity and spin) and the
-    /// implicit methods' pilot ladders. Costs up to a few thousand force evaluations per method.
+    /// implicit methods' pilot ladders. The whole call spends at most a fixed work budget (1.5e8
+    /// spring evaluations, about 1 s natively; StabilityReport::work): where it runs out, the
+    /// methods still to be piloted report basis "bound" (implicit) or their limit unchecked, with
+    /// Limit::work_limited set.
     bool pilot = false;
     /// An earlier report for the same model: its mode warm-starts the power iteration and (without
     /// a pilot) its pilot limits are kept.
