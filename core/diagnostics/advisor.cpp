@@ -448,6 +448,7 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
     // The methods' pilots spend the rest of the budget, in integrator order.
     const double budget = std::max(kAdviseWork, meter.used);
     meter.stop = budget;
+    detail::ConstraintLoadMemo load_memo;  // the constraint methods' shared load frequency
     for (const auto& name : integrator_names()) {
         StabilityReport::Limit l;
         l.integrator = name;
@@ -457,7 +458,7 @@ StabilityReport advise(const Model& m, const State& s, const AdviseOptions& opt)
             // The constraint methods: the limit is set by the motion the constraints leave (soft
             // springs, the load they carry, contact, the body's rotation), not by the rigid springs'
             // omega_max.
-            detail::constraint_limit(m, s, r.omega_max, r.omega_contact, l);
+            detail::constraint_limit(m, s, r.omega_max, r.omega_contact, l, &meter.used, &load_memo);
             l.basis = "constraints";
             r.limits.push_back(l);
             continue;

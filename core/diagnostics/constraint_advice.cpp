@@ -38,7 +38,8 @@ constexpr double kTurn = 0.8;  // rad of body rotation per (sub)step SHAKE is tr
 
 /// Largest eigenfrequency of M^-1 K over the free particles, K from the springs with use[s] set
 /// (stretch stiffness along the current directions); power iteration from a fixed start vector.
-double omega_of(const Model& m, const State& s, const std::vector<std::uint8_t>& use) {
+/// Adds its work (spring evaluations: one pass over the springs per iteration) to `work`.
+double omega_of(const Model& m, const State& s, const std::vector<std::uint8_t>& use, double& work) {
     const std::size_t nf = m.n_free, ns = m.n_springs();
     bool any = false;
     for (std::size_t k = 0; k < ns; ++k) any = any || use[k];
@@ -66,6 +67,7 @@ double omega_of(const Model& m, const State& s, const std::vector<std::uint8_t>&
     for (double& e : z) e /= z0;
     double lambda = 0;
     for (int it = 0; it < 5000; ++it) {
+        work += double(ns + nf);
         std::fill(y.begin(), y.end(), 0.0);
         for (std::size_t k = 0; k < ns; ++k) {
             if (!use[k]) continue;
@@ -125,12 +127,14 @@ double rotation_rate(const Model& m, const State& s) {
 
 
 constexpr std::size_t kDenseDofs = 384;  // free coordinates up to which the load is projected exactly
+constexpr double kMaddsPerUnit = 8;      // dense multiply-adds per unit of the advisor's work (one spring evaluation)
 
 /// lambda of the constraints `cons` (spring indices) holding the force elements' load f (3 n entries,
 /// the free particles' used), G W G^T lambda = -G W f, by conjugate gradients on the regularised
 /// normal equations (matrix-free; from zero, so the redundant constraints' self-stress stays out).
+/// Adds its work (each conjugate-gradient iteration: two passes over the constraints) to `work`.
 std::vector<double> load_multipliers(const Model& m, const State& s, const std::vector<std::size_t>& cons,
-                                     const std::vector<double>& f) {
+                                     const std::vector<double>& f, double& work) {
     const std::size_t nc = cons.size(), n = m.n;
     std::vector<double> r(3 * nc);
     for (std::size_t c = 0; c < nc; ++c) {
@@ -179,6 +183,7 @@ std::vector<double> load_multipliers(const Model& m, const State& s, const std::
     const double stop = 1e-24 * std::max(rr, 1e-300);
     const std::size_t max_it = std::min<std::size_t>(std::max<std::size_t>(2 * nc, 50), 400);
     for (std::size_t it = 0; it < max_it && rr > stop; ++it) {
+        work += 2.0 * double(nc) + double(n);
         apply(p, ap);
         const double pap = dot(p, ap);
         if (!(pap > 0)) break;
@@ -195,8 +200,10 @@ std::vector<double> load_multipliers(const Model& m, const State& s, const std::
 }
 
 /// omega_load (see the head of this file): the force elements' load on the constraints `cons`.
+/// Adds its work to `work`: the force evaluation, the multipliers, and on the dense path the SVD
+/// and the eigenvalues (multiply-adds estimated as nc dofs^2 + 12 dofs^3, at kMaddsPerUnit each).
 double load_frequency(const Model& m, const State& s, const std::vector<std::uint8_t>& constraint, bool plane_constraints,
-                      bool& projected) {
+                      bool& projected, double& work) {
     projected = false;
     const std::size_t nf = m.n_free;
     std::vector<std::size_t> cons;
@@ -231,10 +238,13 @@ double load_frequency(const Model& m, const State& s, const std::vector<std::uin
     soft.incidence = std::make_shared<const SpringIncidence>(spring_incidence(soft));
     std::vector<double> f(3 * m.n, 0.0);
     eval_force(soft, s.x.data(), s.v.data(), 0.0, f.data());
+    work += double(soft.n_springs() + m.n);
     for (std::size_t i = 3 * nf; i < 3 * m.n; ++i) f[i] = 0.0;
-    const std::vector<double> lambda = load_multipliers(m, s, cons, f);
+    const std::vector<double> lambda = load_multipliers(m, s, cons, f, work);
     const std::size_t nc = cons.size(), dofs = 3 * nf;
     if (dofs <= kDenseDofs && nc <= 4 * kDenseDofs) {
+        const double d = double(dofs);
+        work += (double(nc) * d * d + 12 * d * d * d) / kMaddsPerUnit;
         // B = W^1/2 K W^1/2 and J = G W^1/2 in mass-weighted coordinates; the eigenvalues of B on
         // the null space of J.
         Eigen::MatrixXd B = Eigen::MatrixXd::Zero(Eigen::Index(dofs), Eigen::Index(dofs));
@@ -365,8 +375,10 @@ double impact_speed(const Model& m, const State& s, double& reach) {
 
 }  // namespace
 
-ConstraintMotion constraint_motion(const Model& m, const State& s, std::string_view integrator) {
+ConstraintMotion constraint_motion(const Model& m, const State& s, std::string_view integrator, double* work,
+                                   ConstraintLoadMemo* memo) {
     ConstraintMotion r;
+    double used = 0;
     // xpbd makes every spring a compliant constraint; rattle and rattle4 follow the selection.
     std::vector<std::uint8_t> chosen = integrator == "xpbd" ? std::vector<std::uint8_t>(m.n_springs(), 1)
                                                             : select_constraints(m.integrator.constraints, m.spring_k, m.spring_rigid);
@@ -375,13 +387,23 @@ ConstraintMotion constraint_motion(const Model& m, const State& s, std::string_v
         r.constraints += chosen[k];
         soft[k] = !chosen[k];
     }
-    r.omega_soft = omega_of(m, s, soft);
+    r.omega_soft = omega_of(m, s, soft, used);
     // rattle and rattle4 with planes as constraints: no contact layer to integrate (xpbd's planes
     // are constraints too, but its accurate step still counts the contact's stiffness).
     const auto po = m.integrator.text_options.find("planes");
     r.plane_constraints = integrator != "xpbd" && !m.planes.empty() &&
                           planes_are_constraints(integrator, po == m.integrator.text_options.end() ? "" : po->second);
-    r.omega_load = load_frequency(m, s, chosen, r.plane_constraints, r.load_projected);
+    const ConstraintLoadMemo::Entry* known = nullptr;
+    if (memo)
+        for (const auto& e : memo->entries)
+            if (e.plane_constraints == r.plane_constraints && e.chosen == chosen) known = &e;
+    if (known) {
+        r.omega_load = known->omega_load;
+        r.load_projected = known->projected;
+    } else {
+        r.omega_load = load_frequency(m, s, chosen, r.plane_constraints, r.load_projected, used);
+        if (memo) memo->entries.push_back({chosen, r.plane_constraints, r.omega_load, r.load_projected});
+    }
     for (const auto& pl : r.plane_constraints ? std::vector<Plane>{} : m.planes) {
         for (std::size_t p = 0; p < m.n_free; ++p) {
             const double* x = &s.x[3 * p];
@@ -399,11 +421,13 @@ ConstraintMotion constraint_motion(const Model& m, const State& s, std::string_v
         r.impact_speed = 0;
     }
     r.omega_step = std::hypot(std::hypot(r.omega_soft, r.omega_load), r.omega_contact) + r.omega_body;
+    if (work) *work += used;
     return r;
 }
 
-void constraint_limit(const Model& m, const State& s, double omega_max, double omega_contact, StabilityReport::Limit& l) {
-    ConstraintMotion c = constraint_motion(m, s, l.integrator);
+void constraint_limit(const Model& m, const State& s, double omega_max, double omega_contact, StabilityReport::Limit& l,
+                      double* work, ConstraintLoadMemo* memo) {
+    ConstraintMotion c = constraint_motion(m, s, l.integrator, work, memo);
     if (omega_contact > c.omega_contact && !c.plane_constraints) {
         c.omega_step += std::hypot(std::hypot(c.omega_soft, c.omega_load), omega_contact) -
                         std::hypot(std::hypot(c.omega_soft, c.omega_load), c.omega_contact);

@@ -1,6 +1,9 @@
 #pragma once
 /// What limits the step of a constraint integrator (rattle, rattle4): not omega_max of the springs
 /// made constraints, but the fastest motion they leave to be integrated.
+#include <cstdint>
+#include <vector>
+
 #include "hooke/diagnostics.hpp"
 
 namespace hooke::detail {
@@ -23,8 +26,23 @@ struct ConstraintMotion {
     std::size_t constraints = 0;  ///< springs made constraints
 };
 
-/// The motion a constraint method `integrator` integrates on this model at this state.
-ConstraintMotion constraint_motion(const Model& model, const State& state, std::string_view integrator);
+/// What one advise call computes once for the constraint methods that share it: the load
+/// frequency depends only on which springs are constraints and whether planes are (rattle and
+/// rattle4 with the same selection, xpbd where its all-springs selection and planes agree).
+struct ConstraintLoadMemo {
+    struct Entry {
+        std::vector<std::uint8_t> chosen;  ///< the springs made constraints
+        bool plane_constraints = false;
+        double omega_load = 0;
+        bool projected = false;
+    };
+    std::vector<Entry> entries;
+};
+
+/// The motion a constraint method `integrator` integrates on this model at this state. Adds its
+/// work (spring evaluations, the advisor's unit) to *work where given; reuses and fills *memo.
+ConstraintMotion constraint_motion(const Model& model, const State& state, std::string_view integrator,
+                                   double* work = nullptr, ConstraintLoadMemo* memo = nullptr);
 
 /// The advisor's limit for a constraint method. rattle, rattle4: stable_dt = stability_limit(integrator)
 /// / omega_step, and at most kTurn rad of body rotation per substep. xpbd (unconditionally stable):
@@ -33,6 +51,6 @@ ConstraintMotion constraint_motion(const Model& model, const State& state, std::
 /// dt / stable_dt, as for the others), and a note naming the motion that sets it. `omega_contact` is
 /// the stiffest contact the advisor's pilot met (0 without one): it counts beside the state's own.
 void constraint_limit(const Model& model, const State& state, double omega_max, double omega_contact,
-                      StabilityReport::Limit& limit);
+                      StabilityReport::Limit& limit, double* work = nullptr, ConstraintLoadMemo* memo = nullptr);
 
 }  // namespace hooke::detail
