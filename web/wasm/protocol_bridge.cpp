@@ -22,10 +22,19 @@ namespace {
 
 using emscripten::val;
 
+/// The limits of the page's own worker. It serves one client, the page, whose messages are the
+/// user's own scenes (a file opened, a lattice generated), so a message may be as large as a
+/// scene within the scene limits gets: a lattice of 20 cells per edge (108,860 springs) is about
+/// 7 MB of JSON. The server keeps its 1 MiB default (hooke-server --max-message-bytes).
+ControllerLimits worker_limits() {
+    ControllerLimits l;
+    l.max_message_bytes = std::size_t(64) << 20;
+    return l;
+}
+
 class WorkerController {
 public:
-    WorkerController()
-        : controller_(ControllerLimits{}, [this](const std::string& id) { return find(id); }, "worker") {}
+    WorkerController() : controller_(worker_limits(), [this](const std::string& id) { return find(id); }, "worker") {}
 
     void add_lesson(const std::string& id, const std::string& scene, const std::string& md, const std::string& expected,
                     const std::string& lesson_json) {
