@@ -110,7 +110,11 @@ TEST_CASE("every lesson gives the single-threaded state hash when its forces are
     std::vector<std::string> ref;
     for (const auto& l : test::golden_lessons()) ref.push_back(run_hash(l.spec, 100));
     set_parallel_threshold(0);  // thread even the small lessons
-    for (const auto& [path, threads] : {std::pair<std::string, unsigned>{"scalar", 2u}, {best_force_path(), 3u}}) {
+    for (const auto& combo : {std::pair<std::string, unsigned>{"scalar", 2u}, {best_force_path(), 3u}}) {
+        // Named variables rather than a structured binding: CAPTURE's lambda captures them, which
+        // clang 14 rejects for structured bindings.
+        const std::string& path = combo.first;
+        const unsigned threads = combo.second;
         REQUIRE(set_force_path(path));
         {
             set_threads(threads);

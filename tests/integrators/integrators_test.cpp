@@ -66,7 +66,9 @@ TEST_CASE("the new integrators are registered by name") {
 }
 
 TEST_CASE("observed order on the single spring: implicit Euler 1, implicit midpoint 2") {
-    for (auto [name, p] : {std::pair{"implicit_euler", 1.0}, std::pair{"implicit_midpoint", 2.0}}) {
+    for (auto np : {std::pair{"implicit_euler", 1.0}, std::pair{"implicit_midpoint", 2.0}}) {
+        const char* name = np.first;  // named: CAPTURE's lambda captures it
+        const double p = np.second;
         CAPTURE(name);
         const double e1 = spring_error(name, 2e-3, 1.0), e2 = spring_error(name, 1e-3, 1.0);
         CHECK(std::log2(e1 / e2) == doctest::Approx(p).epsilon(0.25));
@@ -74,7 +76,9 @@ TEST_CASE("observed order on the single spring: implicit Euler 1, implicit midpo
 }
 
 TEST_CASE("observed order by tolerance on the single spring: rk45 5, dop853 8") {
-    for (auto [name, p] : {std::pair{"rk45", 5.0}, std::pair{"dop853", 8.0}}) {
+    for (auto np : {std::pair{"rk45", 5.0}, std::pair{"dop853", 8.0}}) {
+        const char* name = np.first;  // named: CAPTURE's lambda captures it
+        const double p = np.second;
         CAPTURE(name);
         IntegratorSpec loose, tight;
         loose.options["rtol"] = loose.options["atol"] = 1e-5;

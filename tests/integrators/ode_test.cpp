@@ -39,7 +39,9 @@ TEST_CASE("dopri5 and dop853 reach the oscillator's exact solution within a few 
 
 TEST_CASE("observed order by tolerance: cost grows like tol^(-1/p)") {
     // For a method of order p, steps ~ tol^(-1/p): a 1e4 drop in tolerance costs 10^(4/p) steps.
-    for (auto [m, p] : {std::pair{ode::Method::dopri5, 5.0}, std::pair{ode::Method::dop853, 8.0}}) {
+    for (auto mp : {std::pair{ode::Method::dopri5, 5.0}, std::pair{ode::Method::dop853, 8.0}}) {
+        const ode::Method m = mp.first;  // named: CAPTURE's lambda captures it
+        const double p = mp.second;
         CAPTURE(ode::method_name(m));
         ode::Stats a, b;
         oscillator_error(m, 1e-5, 20.0, &a);

@@ -319,8 +319,10 @@ TEST_CASE("rattle options: bad values rejected with the option named; a solver t
         s.integrator.options[key] = key_value;
         return s;
     };
-    for (auto [v, k] : {std::pair{0.0, "tol"}, std::pair{-1e-12, "tol"}, std::pair{0.0, "max_iterations"},
+    for (auto vk : {std::pair{0.0, "tol"}, std::pair{-1e-12, "tol"}, std::pair{0.0, "max_iterations"},
                         std::pair{2.5, "max_iterations"}, std::pair{0.5, "rest_lengths"}, std::pair{2.0, "reduce"}}) {
+        const char* k = vk.second;  // named: CAPTURE's lambda captures it
+        const double v = vk.first;
         CAPTURE(k);
         try {
             Simulation sim(make(v, k));

@@ -333,9 +333,11 @@ TEST_CASE("the spin diagnostic: the top's rate about its figure axis, as the gen
 TEST_CASE("readouts per lesson: on where the lesson's observables name a period, a nutation or a precession") {
     // lesson.json observables (lessons/*/lesson.json): 01 "period", 02 "nutation_period" and
     // "mean_precession", 09 "period_m0"; 05 and 08 have none of them
-    for (const auto& [id, on] : std::vector<std::pair<std::string, bool>>{
+    for (const auto& lesson_on : std::vector<std::pair<std::string, bool>>{
              {"01-cube-pendulum", true}, {"02-top", true}, {"09-mass-on-a-spring", true},
              {"05-irregular-object", false}, {"08-stability", false}}) {
+        const std::string& id = lesson_on.first;  // named: CAPTURE's lambda captures it
+        const bool on = lesson_on.second;
         CAPTURE(id);
         Controller c = lesson_controller();
         send(c, {{"type", "load"}, {"lesson", id}});

@@ -665,7 +665,9 @@ TEST_CASE("lesson.xx.md follows lesson.md's format in its language and names the
             std::size_t last = 0;
             const std::vector<std::pair<std::string, const char*>> parts = {
                 {w.predict, "Predict"}, {w.observe, "Observe"}, {w.explain, "Explain"}, {w.try_it, "What to try"}};
-            for (const auto& [name, english] : parts) {
+            for (const auto& part : parts) {
+                const std::string& name = part.first;  // named: CAPTURE's lambda captures it
+                const char* english = part.second;
                 CAPTURE(name);
                 const auto at = t.md.find("\n## " + name);
                 REQUIRE(at != std::string::npos);

@@ -64,7 +64,9 @@ TEST_CASE("catalogue of invalid edits: each is rejected with a pointer and leave
         {json::array(), ": an edit must be a JSON object"},
     };
     CHECK(cases.size() >= 20);
-    for (const auto& [edit, expected] : cases) {
+    for (const auto& c : cases) {
+        const auto& edit = c.first;  // named: CAPTURE's lambda captures it
+        const auto& expected = c.second;
         CAPTURE(edit.dump());
         const std::string got = rejection(sim, edit);
         CHECK(got.find(expected) != std::string::npos);
