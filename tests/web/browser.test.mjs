@@ -542,23 +542,25 @@ test('what a user sees, server mode', { skip: !haveServer && 'no hooke-server bu
 });
 
 test('screenshots of the top and the cube after 10 s at three window sizes', async () => {
-  for (const [w, h] of [[1400, 850], [1024, 700], [1920, 1080]]) {
-    for (const id of lessons.filter((l) => /cube|^02-top/.test(l))) {
-      const page = await open(`${web.url}?lesson=${encodeURIComponent(id)}`);
+  // One page per lesson, played to t = 10 s once and then shown at each window size (the view and
+  // the plots follow the window).
+  for (const id of lessons.filter((l) => /cube|^02-top/.test(l))) {
+    const page = await open(`${web.url}?lesson=${encodeURIComponent(id)}`);
+    await page.fill('#rate', '4');
+    await page.locator('#rate').dispatchEvent('change');
+    await page.click('#play');
+    await until(page, () => window.hooke.client.frame.t >= 10, null, 't >= 10 s', 40000);
+    await page.click('#play');
+    for (const [w, h] of [[1400, 850], [1024, 700], [1920, 1080]]) {
       await page.setViewportSize({ width: w, height: h });
-      await page.fill('#rate', '4');
-      await page.locator('#rate').dispatchEvent('change');
-      await page.click('#play');
-      await until(page, () => window.hooke.client.frame.t >= 10, null, 't >= 10 s', 40000);
-      await page.click('#play');
-      await page.waitForTimeout(300);
+      await page.waitForTimeout(300);  // the resize, then a plot redraw (every 100 ms)
       await page.screenshot({ path: join(shots, `${id}-10s-${w}x${h}.png`) });
       const plotBoxes = page.locator('#plots .plot');
       for (let k = 0; k < await plotBoxes.count(); k++) await plotBoxes.nth(k).screenshot({ path: join(shots, `${id}-10s-${w}x${h}-plot${k}.png`) });
       await checkPlots(page, id, false, `${id} ${w}x${h}`);
       await checkInView(page, `${id} ${w}x${h} after 10 s`);
-      assert.deepEqual(page.check(), []);
-      await page.close();
     }
+    assert.deepEqual(page.check(), []);
+    await page.close();
   }
 });
