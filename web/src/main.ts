@@ -44,6 +44,15 @@ let compare: SimClient | null = null;
 let serverConfig: ServerConfig | null = null;
 let lessonId = '';
 let lastDrawnSeq = -1, lastCompareSeq = -1, lastPlotDraw = 0;
+// When the 3D view is drawn (frameLoop): a new frame, a glide of the camera, or the user's input in
+// the last second (orbit, zoom, keys, drag, the tools) draw it at display rate; otherwise it is drawn
+// IDLE_DRAW_MS apart, which shows any other change soon. In software WebGL (no GPU, as in headless
+// Chromium and on many school machines) drawing a paused view at 60 Hz took a whole CPU core.
+const INPUT_DRAW_MS = 1000, IDLE_DRAW_MS = 200;
+let lastViewDraw = -Infinity, lastInput = -Infinity, viewChanged = true;
+for (const type of ['pointerdown', 'pointermove', 'pointerup', 'wheel', 'keydown', 'keyup', 'input', 'change', 'click']) {
+  window.addEventListener(type, () => { lastInput = performance.now(); }, { capture: true, passive: true });
+}
 let staleSeq = -1; // the frame from before the plots were last cleared (not plotted again)
 let classCode = '';
 const ro = () => client?.readOnly ?? false;
@@ -227,6 +236,7 @@ function frameLoop(now: number): void {
   const f = client?.frame, m = client?.model;
   if (f && m && f.seq !== lastDrawnSeq && f.n === m.ids.length) {
     lastDrawnSeq = f.seq;
+    viewChanged = true;
     const d = f.named;  // diagnostics by the names of the session's hello
     view.update(f.positions, f.strains, [d.Lx, d.Ly, d.Lz]);
     const cf = compare?.frame;
@@ -246,7 +256,11 @@ function frameLoop(now: number): void {
     inspector.tick();
   }
   if (now - lastPlotDraw > 100) { lastPlotDraw = now; plots.redraw(); builder.redraw(); }
-  view.render();
+  if (viewChanged || view.gliding || now - lastInput < INPUT_DRAW_MS || now - lastViewDraw >= IDLE_DRAW_MS) {
+    view.render();
+    lastViewDraw = now;
+    viewChanged = false;
+  }
   requestAnimationFrame(frameLoop);
 }
 

@@ -449,6 +449,9 @@ export class View3D {
     return true;
   }
 
+  /// A glide to a new fitted view is under way (render() moves the camera a step further).
+  get gliding(): boolean { return this.goal !== null; }
+
   render(): void {
     if (this.goal) {
       const g = this.goal, a = this.glideMs > 0 ? Math.min(1, (performance.now() - g.t0) / this.glideMs) : 1, e = a * a * (3 - 2 * a);
