@@ -130,7 +130,10 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   const near = (a, b) => Math.abs(a - b) < 1e-9;
   assert.ok(near(pulled.right, 3 * pulled.step) && near(pulled.up, 0.2 * pulled.step) && near(pulled.toward, pulled.step),
     `target moved ${JSON.stringify(pulled)}`);
-  assert.deepEqual(await page.evaluate(() => window.hooke.view.parts.camera.position.toArray()), cam0, 'the arrows pulled, they did not turn the view');
+  // (to rounding: the orbit controls' update, run with each drawing, moves the camera by ~1e-14;
+  // an arrow that turned the view would move it by a step, 0.05 of the scene's size)
+  const cam1 = await page.evaluate(() => window.hooke.view.parts.camera.position.toArray());
+  assert.ok(cam1.every((x, i) => Math.abs(x - cam0[i]) <= 1e-9 * pulled.step), `the arrows pulled, they did not turn the view: camera ${cam0} -> ${cam1}`);
   await page.waitForTimeout(100);  // the last "drag" (at most one every 33 ms) has gone out
   await step(page, 1);
   // the core's drag spring holds k |x - target|^2 / 2 for the target the keys set
@@ -143,7 +146,8 @@ test('hands on: drag, bulk edit, period readout, steps and rates, scrub and resu
   assert.ok(Math.abs(held.got - held.expect) < 1e-4 * held.expect, `drag spring energy ${held.got} vs k |x - target|^2 / 2 = ${held.expect}`);
   await page.keyboard.press('Escape');
   await until(page, (n) => window.hooke.client.events.filter((e) => e.type === 'drag' && e.action === 'release').length > n, 1, 'the keyboard release');
-  const said = await until(page, (n) => window.hooke.a11y.spoken.length >= n + 2 && window.hooke.a11y.spoken.slice(n), spokenBefore, 'the announcements');
+  // up to the release's (the pull is read out with it, or before it once the keys rested 400 ms)
+  const said = await until(page, (n) => window.hooke.a11y.spoken.slice(n).some((x) => /released particle/.test(x)) && window.hooke.a11y.spoken.slice(n), spokenBefore, 'the announcements');
   assert.ok(said.some((x) => /grabbed particle \S+: the arrow keys/.test(x)), said.join(' | '));
   assert.ok(said.some((x) => /pulled [\d.e-]+ m from where it was grabbed/.test(x)), said.join(' | '));
   assert.ok(said.some((x) => /released particle/.test(x)), said.join(' | '));
