@@ -108,7 +108,9 @@ TEST_CASE("every lesson run with xpbd, and a damped lattice, give the same state
     lattice.integrator.options["iterations"] = 4;
     lattice.integrator.options["tolerance"] = 1e-9;  // the sweep's worst correction ends the iterations
     scenes.emplace_back("lattice 5", lattice);
-    for (const auto& [id, spec] : scenes) {
+    for (const auto& scene : scenes) {
+        const std::string& id = scene.first;  // named: CAPTURE's lambda captures it
+        const auto& spec = scene.second;
         REQUIRE(set_force_path("scalar"));
         const std::string ref = test::run_hash(spec, 200);
         for (const auto& path : force_paths()) {
