@@ -336,7 +336,7 @@ void parallel_springs(void* ctx, unsigned t, unsigned T) {
     auto& J = *static_cast<ParallelJob*>(ctx);
     const std::size_t ns = J.m->n_springs();
     const std::size_t s0 = ns * t / T, s1 = ns * (t + 1) / T;
-    J.kernel(J.S, J.x, J.v, s0, s1, {J.fx + s0, J.fy + s0, J.fz + s0, J.pw + s0});
+    J.kernel(J.S, J.x, J.v, s0, s1, {J.fx + s0, J.fy + s0, J.fz + s0, J.pw ? J.pw + s0 : nullptr});  // undamped: no power
 }
 
 void parallel_particles(void* ctx, unsigned t, unsigned T) {

@@ -75,6 +75,9 @@ test('the page reconnects by itself: teacher, student and a private session resu
   await until(student, ([h, q]) => window.hooke.client.frame.hash.toString(16) === h && window.hooke.client.frame.seq > q,
     [tf.hash, seqBefore], "the teacher's frame at the student");
   assert.equal((await frameOf(student)).t, tf.t);
+  // Each page writes its clock when it next draws a frame: wait for both to show the frame's time.
+  await until(teacher, ([t]) => document.getElementById('hud-t').textContent.includes(t), [tf.t.toFixed(3)], "the teacher's clock");
+  await until(student, ([t]) => document.getElementById('hud-t').textContent.includes(t), [tf.t.toFixed(3)], "the student's clock");
   assert.equal(await shownTime(student), await shownTime(teacher), 'the student sees the teacher\'s time');
   const px = await litPixels(student);
   assert.ok(px.lit > px.total * 0.005, 'the body is drawn at the student after the reconnect');
