@@ -15,7 +15,8 @@
 // sees is reported (simulated / wall time, the `behind` flag of its frames). Stops by itself.
 //
 //   node bench/browser_lattice.mjs [--site build-wasm/site]   (plain node: playwright-core needs fetch)
-//        [--wasm build-wasm/wasm/hooke_node.cjs] [--quick]
+//        [--wasm build-wasm/wasm/hooke_node.cjs] [--quick] [--only rk4|verlet|xpbd] [--from N]
+// --only plays one integrator's lattices, --from starts its sizes at N cells per edge.
 import { createRequire } from 'node:module';
 import { existsSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
@@ -136,8 +137,10 @@ try {
     // xpbd with wasm_bench's 8 substeps: at its default of 1 the 8-cell lattice blows up (node, this bench).
     { name: 'xpbd', dt: 1 / 60, rate: 20, sizes: [8, 10, 12, 14, 16, 18, 20, 22], options: { substeps: 8 } },
   ];
+  const only = arg('--only', null), from = Number(arg('--from', '0'));
   const largest = [];
-  for (const cs of cases) {
+  for (const cs of cases.filter((c) => !only || c.name === only)) {
+    cs.sizes = cs.sizes.filter((n) => n >= from);
     let best = null;
     const need = 1 / cs.dt;
     for (const n of cs.sizes) {
