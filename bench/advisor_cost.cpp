@@ -20,6 +20,7 @@
 #include "hooke/model.hpp"
 #include "hooke/scene.hpp"
 #include "hooke/simulation.hpp"
+#include "lattice.hpp"
 
 using namespace hooke;
 
@@ -32,30 +33,10 @@ double cpu_s() {
 
 SceneSpec cube(int n) { return generate("cube", {{"lattice", std::to_string(n)}}); }
 
-/// bench/wasm_bench.cjs's lattice: (n+1)^3 particles of 0.1 kg, spacing 0.1 m, 13 neighbours,
-/// k = 1e4, c = 0.1, the top face pinned (it sags and rings: the advice is re-linearised).
+/// The hanging lattice (bench/lattice.hpp) under Verlet at dt = 5e-4 s: it sags and rings, so the
+/// advice is re-linearised during play.
 SceneSpec hanging(int n) {
-    SceneSpec s;
-    auto id = [n](int i, int j, int l) { return std::size_t((i * (n + 1) + j) * (n + 1) + l); };
-    for (int i = 0; i <= n; ++i)
-        for (int j = 0; j <= n; ++j)
-            for (int l = 0; l <= n; ++l) s.particles.push_back({"p" + std::to_string(id(i, j, l)), {i * 0.1, j * 0.1, l * 0.1}, {0, 0, 0}, 0.1, l == n});
-    for (int i = 0; i <= n; ++i)
-        for (int j = 0; j <= n; ++j)
-            for (int l = 0; l <= n; ++l)
-                for (int di = -1; di <= 1; ++di)
-                    for (int dj = -1; dj <= 1; ++dj)
-                        for (int dl = -1; dl <= 1; ++dl) {
-                            const int first = di != 0 ? di : dj != 0 ? dj : dl;
-                            const int a = i + di, b = j + dj, c = l + dl;
-                            if (first != 1 || a < 0 || b < 0 || c < 0 || a > n || b > n || c > n) continue;
-                            SpringSpec sp;
-                            sp.a = id(i, j, l);
-                            sp.b = id(a, b, c);
-                            sp.k = 1e4;
-                            sp.c = 0.1;
-                            s.springs.push_back(sp);
-                        }
+    SceneSpec s = bench::hanging_lattice(n);
     s.integrator.name = "verlet";
     s.integrator.dt = 5e-4;
     return s;

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "hooke/auto_select.hpp"
+#include "lattice.hpp"
 #include "hooke/compute.hpp"
 #include "hooke/integrator.hpp"
 #include "hooke/model.hpp"
@@ -22,33 +23,7 @@
 using namespace hooke;
 
 namespace {
-SceneSpec lattice(int n) {
-    SceneSpec s;
-    s.name = "lattice " + std::to_string(n);
-    const double a = 0.1;
-    auto id = [n](int i, int j, int l) { return std::size_t((i * (n + 1) + j) * (n + 1) + l); };
-    for (int i = 0; i <= n; ++i)
-        for (int j = 0; j <= n; ++j)
-            for (int l = 0; l <= n; ++l)
-                {
-                    char name[24];
-                    std::snprintf(name, sizeof name, "p%zu", id(i, j, l));
-                    s.particles.push_back({name, {i * a, j * a, l * a}, {0, 0, 0}, 0.1, l == n});
-                }
-    for (int i = 0; i <= n; ++i)
-        for (int j = 0; j <= n; ++j)
-            for (int l = 0; l <= n; ++l)
-                for (int di = -1; di <= 1; ++di)
-                    for (int dj = -1; dj <= 1; ++dj)
-                        for (int dl = -1; dl <= 1; ++dl) {
-                            const int first = di != 0 ? di : (dj != 0 ? dj : dl);
-                            if (first != 1) continue;
-                            const int I = i + di, J = j + dj, L = l + dl;
-                            if (I < 0 || J < 0 || L < 0 || I > n || J > n || L > n) continue;
-                            s.springs.push_back({id(i, j, l), id(I, J, L), 1e4, 0.1, std::nullopt});
-                        }
-    return s;
-}
+using bench::hanging_lattice;
 
 double cpu_now() {
     timespec ts{};
@@ -96,7 +71,7 @@ int main(int argc, char** argv) {
     for (const auto& [is, need] : {std::pair{xp, 60.0}, std::pair{rk, 2000.0}}) {
         int& best = is.name == "xpbd" ? best_x : best_r;
         for (int n = 4; n <= 44; n += (n < 16 ? 2 : 4)) {
-            const SceneSpec spec = lattice(n);
+            const SceneSpec spec = hanging_lattice(n);
             const double sps = steps_per_second(spec, is);
             std::printf("| %s | %d | %zu | %zu | %.1f | %.2f |\n", is.name.c_str(), n, spec.particles.size(),
                         spec.springs.size(), sps, sps / need);
@@ -113,7 +88,7 @@ int main(int argc, char** argv) {
     o.target = 1;
     for (int n : {best_r, best_x}) {
         if (n == 0) continue;
-        const SceneSpec spec = lattice(n);
+        const SceneSpec spec = hanging_lattice(n);
         AutoReference ref(spec, o);
         for (const IntegratorSpec& is : {xp, rk}) {
             IntegratorSpec run = is;
