@@ -4,7 +4,6 @@
 // face pinned. Under gravity it sags and rings.
 #include <cstddef>
 #include <cstdio>
-#include <optional>
 #include <string>
 
 #include "hooke/scene.hpp"
@@ -33,7 +32,12 @@ inline SceneSpec hanging_lattice(int n) {
                             if (first != 1) continue;
                             const int I = i + di, J = j + dj, L = l + dl;
                             if (I < 0 || J < 0 || L < 0 || I > n || J > n || L > n) continue;
-                            s.springs.push_back({id(i, j, l), id(I, J, L), 1e4, 0.1, std::nullopt});
+                            SpringSpec sp;
+                            sp.a = id(i, j, l);
+                            sp.b = id(I, J, L);
+                            sp.k = 1e4;
+                            sp.c = 0.1;
+                            s.springs.push_back(sp);
                         }
     return s;
 }
