@@ -111,15 +111,25 @@ __attribute__((target("avx2"))) void springs_avx2(const SpringArrays& S, const d
     springs_scalar_tail<Damping>(S, x, v, s0, s, s1, o);
 }
 
-/// p4[4 b_l] - p4[4 a_l] for the 3 components of 4 springs l, from rows of 4 doubles per particle
-/// (x, y, z, 0): one 256-bit subtraction per spring (the same IEEE subtractions as the scalar loop,
-/// plus one on the zero lane), then a 4 x 3 transpose into component vectors.
-__attribute__((target("avx2"))) inline void diff4_rows(const double* p4, const std::size_t* a, const std::size_t* b,
+/// The row of 4 doubles at byte offset `off` of `base` (a particle's row index times 32: one
+/// offset serves the loads, the stores and the comparisons of the scatter, so the loop computes no
+/// second, element-scaled index).
+__attribute__((target("avx2"))) inline __m256d load_row(const char* base, std::size_t off) {
+    return _mm256_load_pd(reinterpret_cast<const double*>(base + off));
+}
+__attribute__((target("avx2"))) inline void store_row(char* base, std::size_t off, __m256d r) {
+    _mm256_store_pd(reinterpret_cast<double*>(base + off), r);
+}
+
+/// p4 row b_l - p4 row a_l (byte offsets) for the 3 components of 4 springs l, from rows of 4
+/// doubles per particle (x, y, z, 0): one 256-bit subtraction per spring (the same IEEE subtractions
+/// as the scalar loop, plus one on the zero lane), then a 4 x 3 transpose into component vectors.
+__attribute__((target("avx2"))) inline void diff4_rows(const char* p4, const std::size_t* a, const std::size_t* b,
                                                        __m256d& dx, __m256d& dy, __m256d& dz) {
-    const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(p4 + b[0]), _mm256_load_pd(p4 + a[0]));  // x0 y0 z0 0
-    const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(p4 + b[1]), _mm256_load_pd(p4 + a[1]));
-    const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(p4 + b[2]), _mm256_load_pd(p4 + a[2]));
-    const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(p4 + b[3]), _mm256_load_pd(p4 + a[3]));
+    const __m256d d0 = _mm256_sub_pd(load_row(p4, b[0]), load_row(p4, a[0]));  // x0 y0 z0 0
+    const __m256d d1 = _mm256_sub_pd(load_row(p4, b[1]), load_row(p4, a[1]));
+    const __m256d d2 = _mm256_sub_pd(load_row(p4, b[2]), load_row(p4, a[2]));
+    const __m256d d3 = _mm256_sub_pd(load_row(p4, b[3]), load_row(p4, a[3]));
     const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);  // x0 x1 z0 z1 | y0 y1 0 0
     const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);  // x2 x3 z2 z3 | y2 y3 0 0
     dx = _mm256_permute2f128_pd(t0, t2, 0x20);
@@ -127,43 +137,49 @@ __attribute__((target("avx2"))) inline void diff4_rows(const double* p4, const s
     dz = _mm256_permute2f128_pd(t0, t2, 0x31);
 }
 
-/// Adds row r at row i (end a) and subtracts it at row j (end b) of the rows f4; `acc` holds the
-/// row `cur` (an offset into f4) while consecutive springs share end a.
-__attribute__((target("avx2"))) inline void add_row(double* __restrict f4, std::size_t i, std::size_t j, __m256d r,
+/// Adds row r at row i (end a) and subtracts it at row j (end b) of the rows f4 (byte offsets);
+/// `acc` holds the row at offset `cur` while consecutive springs share end a.
+__attribute__((target("avx2"))) inline void add_row(char* __restrict f4, std::size_t i, std::size_t j, __m256d r,
                                                     std::size_t& cur, __m256d& acc) {
     if (i != cur) {
-        if (cur != std::size_t(-1)) _mm256_store_pd(f4 + cur, acc);
+        store_row(f4, cur, acc);
         cur = i;
-        acc = _mm256_load_pd(f4 + i);
+        acc = load_row(f4, i);
     }
     acc = _mm256_add_pd(acc, r);
     if (j == cur) acc = _mm256_sub_pd(acc, r);
-    else _mm256_store_pd(f4 + j, _mm256_sub_pd(_mm256_load_pd(f4 + j), r));
+    else store_row(f4, j, _mm256_sub_pd(load_row(f4, j), r));
 }
 
 /// The 4-lane spring arithmetic on rows x4, v4 (4 doubles per particle: x, y, z, 0), then each block
 /// of 4 springs transposed into 4 rows (fx, fy, fz, 0) and added at once into the particle rows f4
 /// in spring order: a particle's x, y and z travel in one register. While consecutive springs share
-/// end a, that particle's row stays in a register. With StorePw the dashpot power of spring k goes
-/// to pw_out[k] instead of into the returned sum.
+/// end a, that particle's row stays in a register (from the first spring's end a on, so the loop
+/// has no "nothing held yet" case). With StorePw the dashpot power of spring k goes to pw_out[k]
+/// instead of into the returned sum.
 template <bool Damping, bool StorePw>
-__attribute__((target("avx2"))) double rows_avx2_impl(const SpringArrays& S, std::size_t ns, const double* x4,
-                                                      const double* v4, double* __restrict f4, double* pw_out) {
+__attribute__((target("avx2"))) double rows_avx2_impl(const SpringArrays& S, std::size_t ns, const double* x4d,
+                                                      const double* v4d, double* f4d, double* pw_out) {
+    if (ns == 0) return 0.0;
     const __m256d one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
     const std::uint32_t* __restrict sa = S.a;
     const std::uint32_t* __restrict sb = S.b;
     const double* __restrict sk = S.k;
     const double* __restrict sc = S.c;
     const double* __restrict sr = S.rest;
-    std::size_t cur = std::size_t(-1);
-    __m256d acc = zero;
+    const char* x4 = reinterpret_cast<const char*>(x4d);
+    const char* v4 = reinterpret_cast<const char*>(v4d);
+    char* __restrict f4 = reinterpret_cast<char*>(f4d);
+    constexpr int kRowShift = 5;  // 4 doubles = 32 bytes per row
+    std::size_t cur = std::size_t(sa[0]) << kRowShift;
+    __m256d acc = load_row(f4, cur);
     double power = 0;
     std::size_t s = 0;
     for (; s + 4 <= ns; s += 4) {
-        const std::size_t a[4] = {4 * std::size_t(sa[s]), 4 * std::size_t(sa[s + 1]), 4 * std::size_t(sa[s + 2]),
-                                  4 * std::size_t(sa[s + 3])};
-        const std::size_t b[4] = {4 * std::size_t(sb[s]), 4 * std::size_t(sb[s + 1]), 4 * std::size_t(sb[s + 2]),
-                                  4 * std::size_t(sb[s + 3])};
+        const std::size_t a[4] = {std::size_t(sa[s]) << kRowShift, std::size_t(sa[s + 1]) << kRowShift,
+                                  std::size_t(sa[s + 2]) << kRowShift, std::size_t(sa[s + 3]) << kRowShift};
+        const std::size_t b[4] = {std::size_t(sb[s]) << kRowShift, std::size_t(sb[s + 1]) << kRowShift,
+                                  std::size_t(sb[s + 2]) << kRowShift, std::size_t(sb[s + 3]) << kRowShift};
         __m256d ux, uy, uz;
         diff4_rows(x4, a, b, ux, uy, uz);
         const __m256d len = _mm256_sqrt_pd(
@@ -199,14 +215,14 @@ __attribute__((target("avx2"))) double rows_avx2_impl(const SpringArrays& S, std
         add_row(f4, a[3], b[3], _mm256_permute2f128_pd(t1, t3, 0x31), cur, acc);
     }
     for (; s < ns; ++s) {  // the last 1 to 3 springs: the scalar reference, then the same scatter
-        const std::size_t i = 4 * std::size_t(sa[s]), j = 4 * std::size_t(sb[s]);
         double F[3], pw = 0;
-        spring_scalar<Damping>(S, s, x4, v4, i, j, F, pw);
+        spring_scalar<Damping>(S, s, x4d, v4d, 4 * std::size_t(sa[s]), 4 * std::size_t(sb[s]), F, pw);
         if constexpr (Damping && StorePw) pw_out[s] = pw;
         else if constexpr (Damping) power += pw;
-        add_row(f4, i, j, _mm256_set_pd(0.0, F[2], F[1], F[0]), cur, acc);
+        add_row(f4, std::size_t(sa[s]) << kRowShift, std::size_t(sb[s]) << kRowShift,
+                _mm256_set_pd(0.0, F[2], F[1], F[0]), cur, acc);
     }
-    if (cur != std::size_t(-1)) _mm256_store_pd(f4 + cur, acc);
+    store_row(f4, cur, acc);
     return power;
 }
 
@@ -220,6 +236,7 @@ __attribute__((target("avx2"))) void rows_avx2_pw(const SpringArrays& S, std::si
                                                   const double* v4, double* f4, double* pw) {
     rows_avx2_impl<true, true>(S, ns, x4, v4, f4, pw);
 }
+
 
 }  // namespace
 
