@@ -1,15 +1,20 @@
 #!/usr/bin/env bash
-# Build the libFuzzer harnesses with clang (ASan + UBSan) in build-fuzz and run each for a bounded
-# time. Exit non-zero on any crash or sanitizer report. Usage: fuzz/run.sh [seconds per harness]
+# Build the libFuzzer harnesses with clang (ASan + UBSan) in build-fuzz and run them for a bounded
+# time, all three at once (each is one process; on CI's two cores each gets about 2/3 of a core).
+# Exit non-zero on any crash or sanitizer report.
+# Usage: fuzz/run.sh [seconds per harness]   fuzz/run.sh --build-only   (what .ci/run builds early)
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 secs="${1:-60}"
 build="${HOOKE_FUZZ_BUILD:-$here/build-fuzz}"
+harnesses=(fuzz_scene fuzz_controller fuzz_entry)
 CXX=clang++ cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" -DHOOKE_FUZZ=ON \
   -DHOOKE_BUILD_TESTS=OFF -DHOOKE_BUILD_BENCH=OFF >/dev/null
-cmake --build "$build" -j2 --target fuzz_scene fuzz_controller fuzz_entry
-status=0
-for h in fuzz_scene fuzz_controller fuzz_entry; do
+cmake --build "$build" -j2 --target "${harnesses[@]}"
+[ "$secs" = "--build-only" ] && exit 0
+
+declare -A pids
+for h in "${harnesses[@]}"; do
   corpus="$build/corpus/$h"
   mkdir -p "$corpus"
   seeds="$here/fuzz/corpus/${h#fuzz_}"
@@ -17,12 +22,18 @@ for h in fuzz_scene fuzz_controller fuzz_entry; do
   maxlen=8192; [ "$h" = fuzz_entry ] && maxlen=131072
   echo "== $h: ${secs}s"
   # -max_len keeps messages near the protocol's sizes; artifacts (crashing inputs) land in $build.
-  if ! "$build/fuzz/$h" -max_total_time="$secs" -max_len=$maxlen -timeout=10 -rss_limit_mb=2048 \
-        -artifact_prefix="$build/$h-" -print_final_stats=1 "$corpus" "$seeds" 2>"$build/$h.log"; then
+  "$build/fuzz/$h" -max_total_time="$secs" -max_len=$maxlen -timeout=10 -rss_limit_mb=2048 \
+    -artifact_prefix="$build/$h-" -print_final_stats=1 "$corpus" "$seeds" 2>"$build/$h.log" &
+  pids[$h]=$!
+done
+status=0
+for h in "${harnesses[@]}"; do
+  if ! wait "${pids[$h]}"; then
     echo "!! $h failed; see $build/$h.log"
     tail -40 "$build/$h.log"
     status=1
   fi
+  echo "== $h"
   grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "$build/$h.log" || true
 done
 exit $status
