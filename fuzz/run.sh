@@ -17,7 +17,7 @@ cmake --build "$build" -j2 --target "${harnesses[@]}"
 # (each of its inputs loads a scene and runs the stability advisor, seconds under ASan: sharing two
 # cores with both others cut it from 156 to 26 executions a minute).
 run_wave() {
-  local h pid status=0
+  local h status=0
   declare -A pids
   for h in "$@"; do
     local corpus="$build/corpus/$h" seeds="$here/fuzz/corpus/${h#fuzz_}"

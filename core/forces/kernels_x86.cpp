@@ -237,7 +237,6 @@ __attribute__((target("avx2"))) void rows_avx2_pw(const SpringArrays& S, std::si
     rows_avx2_impl<true, true>(S, ns, x4, v4, f4, pw);
 }
 
-
 }  // namespace
 
 RowsKernel avx2_rows_kernel(bool damping) { return damping ? &rows_avx2<true> : &rows_avx2<false>; }
